@@ -1,0 +1,301 @@
+//! Han's nonlinear active disturbance rejection control, second order (MODEL.md, "ADRC"):
+//! tracking differentiator (TD), nonlinear extended state observer (ESO) and nonlinear
+//! state-error feedback (NLSEF), compensated with `b0`.
+
+use crate::control::{Controller, saturate};
+use crate::plant::{ParamError, require_non_negative, require_positive};
+
+/// Han's power function with a linear zone:
+///
+/// ```text
+/// fal(e, a, d) = e / d^(1-a)       if |e| <= d
+///              = |e|^a * sign(e)   otherwise
+/// ```
+///
+/// `d > 0` is required for the linear zone; `d <= 0` degenerates to the pure power law.
+pub fn fal(e: f64, alpha: f64, delta: f64) -> f64 {
+    if e.abs() <= delta {
+        e / delta.powf(1.0 - alpha)
+    } else {
+        e.abs().powf(alpha) * e.signum()
+    }
+}
+
+/// Han's time-optimal synthesis function (the discrete "fastest" control of a double integrator
+/// with acceleration bound `r` and filter factor `h0`):
+///
+/// ```text
+/// d = r*h0;  d0 = h0*d;  y = x1 + h0*x2;  a0 = sqrt(d^2 + 8*r*|y|)
+/// a = x2 + (a0 - d)/2*sign(y)   if |y| > d0,   else  x2 + y/h0
+/// fhan = -r*sign(a)             if |a| > d,    else  -r*a/d
+/// ```
+pub fn fhan(x1: f64, x2: f64, r: f64, h0: f64) -> f64 {
+    let d = r * h0;
+    let d0 = h0 * d;
+    let y = x1 + h0 * x2;
+    let a0 = (d * d + 8.0 * r * y.abs()).sqrt();
+    let a = if y.abs() > d0 { x2 + 0.5 * (a0 - d) * sign(y) } else { x2 + y / h0 };
+    if a.abs() > d { -r * sign(a) } else { -r * a / d }
+}
+
+/// `sign` with sign(0) = 0, as in Han's formulas (`f64::signum` gives +-1 at +-0).
+fn sign(v: f64) -> f64 {
+    if v > 0.0 {
+        1.0
+    } else if v < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// Table 3 parameters (MODEL.md's reading) plus the optional voltage saturation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdrcParams {
+    /// TD speed factor r0.
+    pub r0: f64,
+    /// TD filter factor h0 [s].
+    pub h0: f64,
+    /// ESO linear-zone width delta [m].
+    pub delta: f64,
+    /// ESO exponent for z2's correction, alpha1.
+    pub alpha1: f64,
+    /// ESO exponent for z3's correction, alpha2.
+    pub alpha2: f64,
+    /// Input gain the ESO assumes, b.
+    pub b: f64,
+    /// ESO gain beta01.
+    pub beta01: f64,
+    /// ESO gain beta02.
+    pub beta02: f64,
+    /// ESO gain beta03.
+    pub beta03: f64,
+    /// NLSEF exponent on the position error, alpha11 (0 < alpha11 < 1).
+    pub alpha11: f64,
+    /// NLSEF exponent on the velocity error, alpha12 (> 1).
+    pub alpha12: f64,
+    /// NLSEF linear-zone width delta1 [m].
+    pub delta1: f64,
+    /// NLSEF gain on the position error, beta11.
+    pub beta11: f64,
+    /// NLSEF gain on the velocity error, beta12.
+    pub beta12: f64,
+    /// Compensation gain b0.
+    pub b0: f64,
+    /// Saturation of the voltage command [V], `None` for unsaturated (the paper's simulations).
+    pub voltage_limit: Option<f64>,
+}
+
+impl AdrcParams {
+    /// Table 3 with the ESO gains derived from the sample time `h` [s]:
+    /// beta01 = 1/h, beta02 = 1/(1.6*h^1.5), beta03 = 1/(8.6*h^2.2).
+    pub fn for_sample_time(h: f64) -> Self {
+        let (beta01, beta02, beta03) = Self::eso_gains(h);
+        Self {
+            r0: 10.0,
+            h0: 0.005,
+            delta: 0.005,
+            alpha1: 0.5,
+            alpha2: 0.25,
+            b: 0.4,
+            beta01,
+            beta02,
+            beta03,
+            alpha11: 0.75,
+            alpha12: 1.5,
+            delta1: 0.005,
+            beta11: 500.0,
+            beta12: 1500.0,
+            b0: 0.4,
+            voltage_limit: None,
+        }
+    }
+
+    /// Han's sample-time rule for the ESO gains: (1/h, 1/(1.6 h^1.5), 1/(8.6 h^2.2)).
+    pub fn eso_gains(h: f64) -> (f64, f64, f64) {
+        (1.0 / h, 1.0 / (1.6 * h.powf(1.5)), 1.0 / (8.6 * h.powf(2.2)))
+    }
+
+    /// Rejects non-finite values, non-positive r0, h0, delta, delta1, b0 and limits, negative
+    /// gains, and exponents outside (0, 2].
+    pub fn validate(&self) -> Result<(), ParamError> {
+        require_positive("r0", self.r0)?;
+        require_positive("h0", self.h0)?;
+        require_positive("delta", self.delta)?;
+        require_positive("delta1", self.delta1)?;
+        require_positive("b0", self.b0)?;
+        for (name, value) in [
+            ("b", self.b),
+            ("beta01", self.beta01),
+            ("beta02", self.beta02),
+            ("beta03", self.beta03),
+            ("beta11", self.beta11),
+            ("beta12", self.beta12),
+        ] {
+            require_non_negative(name, value)?;
+        }
+        for (name, value) in [
+            ("alpha1", self.alpha1),
+            ("alpha2", self.alpha2),
+            ("alpha11", self.alpha11),
+            ("alpha12", self.alpha12),
+        ] {
+            if !(value.is_finite() && value > 0.0 && value <= 2.0) {
+                return Err(ParamError { name, value, expected: "an exponent in (0, 2]" });
+            }
+        }
+        if let Some(limit) = self.voltage_limit {
+            require_positive("voltage_limit", limit)?;
+        }
+        Ok(())
+    }
+}
+
+impl Default for AdrcParams {
+    /// Table 3 at the paper's sample time of 1 ms.
+    fn default() -> Self {
+        Self::for_sample_time(0.001)
+    }
+}
+
+/// Tracking differentiator: v1 follows the setpoint along a time-optimal transient, v2 = v1'.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackingDifferentiator {
+    /// Tracked setpoint v1 [m].
+    pub v1: f64,
+    /// Its derivative v2 [m/s].
+    pub v2: f64,
+}
+
+impl TrackingDifferentiator {
+    /// `fh = fhan(v1 - v0, v2, r0, h0); v1 += h*v2; v2 += h*fh`.
+    pub fn update(&mut self, setpoint: f64, r0: f64, h0: f64, h: f64) {
+        let fh = fhan(self.v1 - setpoint, self.v2, r0, h0);
+        self.v1 += h * self.v2;
+        self.v2 += h * fh;
+    }
+}
+
+/// Third-order nonlinear ESO: z1 estimates the output, z2 its rate, z3 the total disturbance
+/// (everything in y'' except b*u).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ExtendedStateObserver {
+    /// Estimated output z1 [m].
+    pub z1: f64,
+    /// Estimated velocity z2 [m/s].
+    pub z2: f64,
+    /// Estimated total disturbance z3 [m/s2].
+    pub z3: f64,
+}
+
+impl ExtendedStateObserver {
+    /// One sample with measurement `y` and the command `u_prev` applied since the last sample;
+    /// all three estimates are updated from the old ones:
+    ///
+    /// ```text
+    /// e = z1 - y;  z1 += h*(z2 - beta01*e);  z2 += h*(z3 - beta02*fal(e, alpha1, delta) + b*u)
+    /// z3 += h*(-beta03*fal(e, alpha2, delta))
+    /// ```
+    pub fn update(&mut self, y: f64, u_prev: f64, p: &AdrcParams, h: f64) {
+        let e = self.z1 - y;
+        let fe = fal(e, p.alpha1, p.delta);
+        let fe1 = fal(e, p.alpha2, p.delta);
+        let Self { z1, z2, z3 } = *self;
+        self.z1 = z1 + h * (z2 - p.beta01 * e);
+        self.z2 = z2 + h * (z3 - p.beta02 * fe + p.b * u_prev);
+        self.z3 = z3 + h * (-p.beta03 * fe1);
+    }
+}
+
+/// Internal signals of the ADRC after a sample, for plotting and for the FMU's extra outputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AdrcState {
+    /// Tracking differentiator.
+    pub td: TrackingDifferentiator,
+    /// Extended state observer.
+    pub eso: ExtendedStateObserver,
+    /// Applied (possibly saturated) command of the latest sample [V].
+    pub u_prev: f64,
+}
+
+/// Han's ADRC; all states start at zero.
+#[derive(Clone, Debug)]
+pub struct Adrc {
+    params: AdrcParams,
+    state: AdrcState,
+}
+
+impl Adrc {
+    /// A controller at rest; rejects invalid parameters.
+    pub fn new(params: AdrcParams) -> Result<Self, ParamError> {
+        params.validate()?;
+        Ok(Self { params, state: AdrcState::default() })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &AdrcParams {
+        &self.params
+    }
+
+    /// TD, ESO and last command after the latest sample.
+    pub fn state(&self) -> &AdrcState {
+        &self.state
+    }
+}
+
+impl Controller for Adrc {
+    /// One sample: TD, ESO (driven by the previous applied command), then the NLSEF on the
+    /// updated estimates, `u = (beta11*fal(v1 - z1, alpha11, delta1)
+    /// + beta12*fal(v2 - z2, alpha12, delta1) - z3)/b0`; returns the applied command.
+    fn step(&mut self, setpoint: f64, measurement: f64, h: f64) -> f64 {
+        let p = &self.params;
+        let s = &mut self.state;
+        s.td.update(setpoint, p.r0, p.h0, h);
+        s.eso.update(measurement, s.u_prev, p, h);
+        let e1 = s.td.v1 - s.eso.z1;
+        let e2 = s.td.v2 - s.eso.z2;
+        let u0 = p.beta11 * fal(e1, p.alpha11, p.delta1) + p.beta12 * fal(e2, p.alpha12, p.delta1);
+        let u = saturate((u0 - s.eso.z3) / p.b0, p.voltage_limit);
+        s.u_prev = u;
+        u
+    }
+
+    fn reset(&mut self) {
+        self.state = AdrcState::default();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_eso_gains_follow_the_sample_time_rule() {
+        let p = AdrcParams::default();
+        assert!((p.beta01 - 1000.0).abs() < 1e-9);
+        assert!((p.beta02 - 1.0 / (1.6 * 0.001f64.powf(1.5))).abs() < 1e-6);
+        assert!((p.beta03 - 1.0 / (8.6 * 0.001f64.powf(2.2))).abs() < 1e-3);
+        assert!(p.validate().is_ok());
+    }
+
+    #[test]
+    fn invalid_parameters_are_named() {
+        let p = AdrcParams { delta: 0.0, ..AdrcParams::default() };
+        assert_eq!(Adrc::new(p).unwrap_err().name, "delta");
+        let p = AdrcParams { alpha12: f64::NAN, ..AdrcParams::default() };
+        assert_eq!(Adrc::new(p).unwrap_err().name, "alpha12");
+        let p = AdrcParams { voltage_limit: Some(-1.0), ..AdrcParams::default() };
+        assert_eq!(Adrc::new(p).unwrap_err().name, "voltage_limit");
+    }
+
+    #[test]
+    fn saturation_limits_the_command_and_feeds_the_observer() {
+        let p = AdrcParams { voltage_limit: Some(24.0), ..AdrcParams::default() };
+        let mut adrc = Adrc::new(p).unwrap();
+        for _ in 0..50 {
+            let u = adrc.step(0.02, 0.0, 0.001);
+            assert!(u.abs() <= 24.0);
+            assert_eq!(adrc.state().u_prev, u);
+        }
+    }
+}

@@ -1,0 +1,124 @@
+//! Figures of merit of a closed-loop run (MODEL.md, "What the paper reports").
+
+use crate::plant::ActuatorLimits;
+use crate::simulate::Sample;
+
+/// Step-response and ride figures of one run. Times are measured from t = 0, where the setpoint
+/// steps; the step figures are `None` for runs with a zero setpoint or that never get there.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Metrics {
+    /// How far the body goes past the setpoint, max(x - r) (in the step's direction) [m].
+    pub overshoot: f64,
+    /// Last time |x - r| leaves a 2 % band around r [s].
+    pub settling_time_2: Option<f64>,
+    /// Last time |x - r| leaves a 5 % band around r [s].
+    pub settling_time_5: Option<f64>,
+    /// First time x reaches 50 % of r [s].
+    pub rise_time_50: Option<f64>,
+    /// max |x| [m].
+    pub peak_body_displacement: f64,
+    /// max |xw - x| [m].
+    pub peak_suspension_deflection: f64,
+    /// max |xr - xw| [m].
+    pub peak_tire_deflection: f64,
+    /// Root mean square of x'' over the run [m/s2].
+    pub rms_body_acceleration: f64,
+    /// max |va| [V].
+    pub peak_voltage: f64,
+    /// max |ia| [A].
+    pub peak_current: f64,
+    /// max |F0| [N].
+    pub peak_force: f64,
+}
+
+fn settling_time(trace: &[Sample], target: f64, band: f64) -> Option<f64> {
+    let outside = |s: &Sample| (s.plant.body_displacement - target).abs() > band * target.abs();
+    match trace.iter().rposition(outside) {
+        None => trace.first().map(|s| s.time),
+        Some(last) if last + 1 < trace.len() => Some(trace[last + 1].time),
+        Some(_) => None,
+    }
+}
+
+impl Metrics {
+    /// Computes every figure from the samples (the setpoint of the first sample is the target).
+    pub fn of(trace: &[Sample]) -> Self {
+        let target = trace.first().map_or(0.0, |s| s.setpoint);
+        let peak = |f: fn(&Sample) -> f64| trace.iter().map(f).fold(0.0, |m: f64, v| m.max(v.abs()));
+        let step = target != 0.0;
+        let direction = target.signum();
+        let overshoot = if step {
+            trace.iter().map(|s| direction * (s.plant.body_displacement - target)).fold(0.0, f64::max)
+        } else {
+            0.0
+        };
+        let mean_square = trace.iter().map(|s| s.plant.body_acceleration.powi(2)).sum::<f64>()
+            / trace.len().max(1) as f64;
+        Self {
+            overshoot,
+            settling_time_2: step.then(|| settling_time(trace, target, 0.02)).flatten(),
+            settling_time_5: step.then(|| settling_time(trace, target, 0.05)).flatten(),
+            rise_time_50: step
+                .then(|| trace.iter().find(|s| direction * s.plant.body_displacement >= 0.5 * target.abs()))
+                .flatten()
+                .map(|s| s.time),
+            peak_body_displacement: peak(|s| s.plant.body_displacement),
+            peak_suspension_deflection: peak(|s| s.plant.suspension_deflection),
+            peak_tire_deflection: peak(|s| s.plant.tire_deflection),
+            rms_body_acceleration: mean_square.sqrt(),
+            peak_voltage: peak(|s| s.voltage),
+            peak_current: peak(|s| s.plant.coil_current),
+            peak_force: peak(|s| s.plant.actuator_force),
+        }
+    }
+
+    /// The Table 1 limits this run exceeded, by name.
+    pub fn limits_exceeded(&self, limits: &ActuatorLimits) -> Vec<&'static str> {
+        let checks = [
+            ("voltage", self.peak_voltage, limits.max_voltage),
+            ("current", self.peak_current, limits.max_current),
+            ("force", self.peak_force, limits.max_force),
+            ("motor stroke", self.peak_suspension_deflection, 0.5 * limits.motor_stroke),
+        ];
+        checks.iter().filter(|(_, peak, limit)| peak > limit).map(|(name, _, _)| *name).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::PlantOutputs;
+
+    fn trace(xs: &[f64], setpoint: f64) -> Vec<Sample> {
+        xs.iter()
+            .enumerate()
+            .map(|(k, &x)| Sample {
+                time: k as f64 * 0.1,
+                setpoint,
+                road_height: 0.0,
+                voltage: -2.0 * x,
+                plant: PlantOutputs { body_displacement: x, body_acceleration: 1.0, ..Default::default() },
+            })
+            .collect()
+    }
+
+    #[test]
+    fn step_figures_on_a_known_response() {
+        let m = Metrics::of(&trace(&[0.0, 0.4, 0.8, 1.1, 1.04, 0.99, 1.01, 1.0], 1.0));
+        assert!((m.overshoot - 0.1).abs() < 1e-12);
+        assert_eq!(m.rise_time_50, Some(0.2));
+        assert_eq!(m.settling_time_5, Some(0.4));
+        assert_eq!(m.settling_time_2, Some(0.5));
+        assert!((m.peak_voltage - 2.2).abs() < 1e-12);
+        assert!((m.rms_body_acceleration - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn unsettled_and_zero_setpoint_runs_have_no_step_figures() {
+        let m = Metrics::of(&trace(&[0.0, 0.5, 0.7], 1.0));
+        assert_eq!(m.settling_time_2, None);
+        let m = Metrics::of(&trace(&[0.0, -0.3, 0.2], 0.0));
+        assert_eq!((m.overshoot, m.rise_time_50), (0.0, None));
+        assert!((m.peak_body_displacement - 0.3).abs() < 1e-12);
+    }
+}

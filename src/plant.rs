@@ -1,0 +1,489 @@
+//! The 2-DOF quarter car with a voice-coil motor (VCM) between body and wheel (MODEL.md, "Plant").
+//!
+//! State `s = [x, x', xw, xw', ia]`, inputs `u = [va, xr]`:
+//!
+//! ```text
+//! mb*x''  = F0 + Ks*(xw - x) + Cs*(xw' - x')
+//! mw*xw'' = Kt*(xr - xw) - Ks*(xw - x) - Cs*(xw' - x') - F0
+//! La*ia'  = va - ve - Ra*ia,   F0 = kF*ia,   ve = kb*(x' - xw')   (energy-consistent sign)
+//! ```
+//!
+//! The plant is linear time-invariant, so with the inputs held over a step of length `h` it is
+//! advanced *exactly* by `s(t+h) = Ad(h)*s(t) + Bd(h)*u` with `[Ad Bd; 0 I] = exp([A B; 0 0]*h)`
+//! (Van Loan's augmented matrix exponential). The only error is the Padé/scaling-and-squaring
+//! error of the exponential, about 1e-13 relative; `tests/plant_integrator.rs` measures it against
+//! fine RK4 for steps from 0.1 ms to 10 ms.
+
+use core::fmt;
+
+use nalgebra::{SMatrix, SVector};
+
+/// Index of each state in [`PlantState`]'s vector form.
+pub const STATE_NAMES: [&str; 5] = [
+    "body_displacement",
+    "body_velocity",
+    "wheel_displacement",
+    "wheel_velocity",
+    "coil_current",
+];
+
+type Mat5 = SMatrix<f64, 5, 5>;
+type Mat5x2 = SMatrix<f64, 5, 2>;
+type Mat7 = SMatrix<f64, 7, 7>;
+type Vec5 = SVector<f64, 5>;
+
+/// Which sign the back-EMF `ve` takes (MODEL.md, "Back-EMF sign").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BackEmfSign {
+    /// `ve = kb*(x' - xw')`: the coil absorbs exactly the mechanical power the motor delivers.
+    #[default]
+    EnergyConsistent,
+    /// `ve = kb*(xw' - x')`, as printed in the paper; the coupling then creates energy.
+    Paper,
+}
+
+/// Table 1 of the paper, SI units. Displacements are measured from static equilibrium.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantParams {
+    /// Sprung (body) mass mb [kg].
+    pub body_mass: f64,
+    /// Unsprung (wheel) mass mw [kg].
+    pub wheel_mass: f64,
+    /// Suspension spring stiffness Ks [N/m].
+    pub spring_stiffness: f64,
+    /// Suspension damping Cs [N s/m].
+    pub damping: f64,
+    /// Tyre stiffness Kt [N/m].
+    pub tire_stiffness: f64,
+    /// Coil inductance La [H].
+    pub coil_inductance: f64,
+    /// Coil resistance Ra [ohm].
+    pub coil_resistance: f64,
+    /// Force constant kF [N/A].
+    pub force_constant: f64,
+    /// Back-EMF constant kb [V s/m].
+    pub back_emf_constant: f64,
+    /// Sign convention of the back-EMF.
+    pub back_emf_sign: BackEmfSign,
+}
+
+impl Default for PlantParams {
+    fn default() -> Self {
+        Self {
+            body_mass: 5.6,
+            wheel_mass: 1.6,
+            spring_stiffness: 420.0,
+            damping: 40.0,
+            tire_stiffness: 48_000.0,
+            coil_inductance: 4.2e-3,
+            coil_resistance: 5.9,
+            force_constant: 8.2,
+            back_emf_constant: 8.2,
+            back_emf_sign: BackEmfSign::EnergyConsistent,
+        }
+    }
+}
+
+/// The actuator and stroke limits of Table 1 and the bench supply. The plant model itself is
+/// linear; these are checked against a run's peaks (see [`crate::metrics`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActuatorLimits {
+    /// Vp [V].
+    pub max_voltage: f64,
+    /// Ip [A].
+    pub max_current: f64,
+    /// Fp [N].
+    pub max_force: f64,
+    /// S, total motor stroke [m]; the suspension deflection must stay within +-S/2.
+    pub motor_stroke: f64,
+    /// Ls, suspension static stroke [m].
+    pub suspension_stroke: f64,
+}
+
+impl ActuatorLimits {
+    /// Table 1 limits.
+    pub const TABLE_1: Self = Self {
+        max_voltage: 63.4,
+        max_current: 10.6,
+        max_force: 87.0,
+        motor_stroke: 56.3e-3,
+        suspension_stroke: 129e-3,
+    };
+    /// The voltage of the bench's H-bridge supply [V].
+    pub const BENCH_SUPPLY_VOLTAGE: f64 = 24.0;
+}
+
+/// A rejected parameter set: which field and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamError {
+    /// Name of the offending parameter (as in the FMU variable names).
+    pub name: &'static str,
+    /// The rejected value.
+    pub value: f64,
+    /// What was expected.
+    pub expected: &'static str,
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "parameter {} = {} is invalid: expected {}", self.name, self.value, self.expected)
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+/// Checks that `value` is finite and strictly positive.
+pub(crate) fn require_positive(name: &'static str, value: f64) -> Result<f64, ParamError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(ParamError { name, value, expected: "a finite value > 0" })
+    }
+}
+
+/// Checks that `value` is finite and not negative.
+pub(crate) fn require_non_negative(name: &'static str, value: f64) -> Result<f64, ParamError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(ParamError { name, value, expected: "a finite value >= 0" })
+    }
+}
+
+impl PlantParams {
+    /// Rejects non-finite or non-physical values (masses, stiffnesses, La, Ra must be > 0;
+    /// damping and the motor constants >= 0).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        require_positive("body_mass", self.body_mass)?;
+        require_positive("wheel_mass", self.wheel_mass)?;
+        require_non_negative("spring_stiffness", self.spring_stiffness)?;
+        require_non_negative("damping", self.damping)?;
+        require_positive("tire_stiffness", self.tire_stiffness)?;
+        require_positive("coil_inductance", self.coil_inductance)?;
+        require_positive("coil_resistance", self.coil_resistance)?;
+        require_non_negative("force_constant", self.force_constant)?;
+        require_non_negative("back_emf_constant", self.back_emf_constant)?;
+        Ok(())
+    }
+
+    /// +1 for the energy-consistent back-EMF, -1 for the paper's: `ve = sign*kb*(x' - xw')`.
+    fn back_emf_factor(&self) -> f64 {
+        match self.back_emf_sign {
+            BackEmfSign::EnergyConsistent => 1.0,
+            BackEmfSign::Paper => -1.0,
+        }
+    }
+}
+
+/// Plant state, displacements from static equilibrium.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PlantState {
+    /// Body displacement x [m].
+    pub body_displacement: f64,
+    /// Body velocity x' [m/s].
+    pub body_velocity: f64,
+    /// Wheel displacement xw [m].
+    pub wheel_displacement: f64,
+    /// Wheel velocity xw' [m/s].
+    pub wheel_velocity: f64,
+    /// Coil current ia [A].
+    pub coil_current: f64,
+}
+
+impl PlantState {
+    /// The state as `[x, x', xw, xw', ia]`.
+    pub fn to_array(&self) -> [f64; 5] {
+        [
+            self.body_displacement,
+            self.body_velocity,
+            self.wheel_displacement,
+            self.wheel_velocity,
+            self.coil_current,
+        ]
+    }
+
+    /// Inverse of [`PlantState::to_array`].
+    pub fn from_array(s: [f64; 5]) -> Self {
+        Self {
+            body_displacement: s[0],
+            body_velocity: s[1],
+            wheel_displacement: s[2],
+            wheel_velocity: s[3],
+            coil_current: s[4],
+        }
+    }
+}
+
+/// Plant inputs, held constant over a step (zero-order hold).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PlantInputs {
+    /// Coil voltage va [V].
+    pub voltage: f64,
+    /// Road height under the tyre xr [m].
+    pub road_height: f64,
+}
+
+/// Everything a user of the plant wants to see at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PlantOutputs {
+    /// x [m].
+    pub body_displacement: f64,
+    /// x' [m/s].
+    pub body_velocity: f64,
+    /// x'' [m/s2].
+    pub body_acceleration: f64,
+    /// xw [m].
+    pub wheel_displacement: f64,
+    /// xw' [m/s].
+    pub wheel_velocity: f64,
+    /// xw - x [m].
+    pub suspension_deflection: f64,
+    /// xr - xw [m].
+    pub tire_deflection: f64,
+    /// ia [A].
+    pub coil_current: f64,
+    /// F0 = kF*ia, on the body, upward positive [N].
+    pub actuator_force: f64,
+}
+
+/// Time derivative of the state, written term by term from the equations of motion.
+/// (The exact discretisation uses [`system_matrices`]; tests check the two agree.)
+pub fn derivatives(p: &PlantParams, s: &PlantState, u: &PlantInputs) -> PlantState {
+    let force = p.force_constant * s.coil_current;
+    let suspension = p.spring_stiffness * (s.wheel_displacement - s.body_displacement)
+        + p.damping * (s.wheel_velocity - s.body_velocity);
+    let tire = p.tire_stiffness * (u.road_height - s.wheel_displacement);
+    let back_emf = p.back_emf_factor() * p.back_emf_constant * (s.body_velocity - s.wheel_velocity);
+    PlantState {
+        body_displacement: s.body_velocity,
+        body_velocity: (force + suspension) / p.body_mass,
+        wheel_displacement: s.wheel_velocity,
+        wheel_velocity: (tire - suspension - force) / p.wheel_mass,
+        coil_current: (u.voltage - back_emf - p.coil_resistance * s.coil_current) / p.coil_inductance,
+    }
+}
+
+/// Continuous-time `(A, B)` with `s' = A s + B [va, xr]`.
+pub fn system_matrices(p: &PlantParams) -> (SMatrix<f64, 5, 5>, SMatrix<f64, 5, 2>) {
+    let (mb, mw, ks, cs, kt) =
+        (p.body_mass, p.wheel_mass, p.spring_stiffness, p.damping, p.tire_stiffness);
+    let (la, ra, kf) = (p.coil_inductance, p.coil_resistance, p.force_constant);
+    let kb = p.back_emf_factor() * p.back_emf_constant;
+    #[rustfmt::skip]
+    let a = Mat5::new(
+        0.0,      1.0,      0.0,             0.0,      0.0,
+        -ks / mb, -cs / mb, ks / mb,         cs / mb,  kf / mb,
+        0.0,      0.0,      0.0,             1.0,      0.0,
+        ks / mw,  cs / mw,  -(ks + kt) / mw, -cs / mw, -kf / mw,
+        0.0,      -kb / la, 0.0,             kb / la,  -ra / la,
+    );
+    #[rustfmt::skip]
+    let b = Mat5x2::new(
+        0.0,      0.0,
+        0.0,      0.0,
+        0.0,      0.0,
+        0.0,      kt / mw,
+        1.0 / la, 0.0,
+    );
+    (a, b)
+}
+
+/// A step longer than this is discretised as `2^k` halvings of it, squared back up, so that the
+/// Padé approximant only ever sees a moderate norm.
+pub const MAX_EXACT_STEP: f64 = 1.0;
+
+/// How many discretisations (one per distinct step size) a plant keeps.
+const CACHE_SLOTS: usize = 4;
+
+#[derive(Clone, Copy, Debug)]
+struct Discretisation {
+    step: f64,
+    ad: Mat5,
+    bd: Mat5x2,
+}
+
+/// A rejected step size.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepError {
+    /// The rejected step.
+    pub step: f64,
+}
+
+impl fmt::Display for StepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "step size {} is invalid: expected a finite value > 0", self.step)
+    }
+}
+
+impl std::error::Error for StepError {}
+
+/// The quarter-car plant with its exact discretisation cached per step size.
+#[derive(Clone, Debug)]
+pub struct Plant {
+    params: PlantParams,
+    a: Mat5,
+    b: Mat5x2,
+    state: PlantState,
+    cache: [Option<Discretisation>; CACHE_SLOTS],
+    next_slot: usize,
+}
+
+impl Plant {
+    /// A plant at rest in static equilibrium; rejects invalid parameters.
+    pub fn new(params: PlantParams) -> Result<Self, ParamError> {
+        params.validate()?;
+        let (a, b) = system_matrices(&params);
+        Ok(Self { params, a, b, state: PlantState::default(), cache: [None; CACHE_SLOTS], next_slot: 0 })
+    }
+
+    /// The parameters the plant was built with.
+    pub fn params(&self) -> &PlantParams {
+        &self.params
+    }
+
+    /// The current state.
+    pub fn state(&self) -> &PlantState {
+        &self.state
+    }
+
+    /// Overwrites the state (e.g. an initial condition).
+    pub fn set_state(&mut self, state: PlantState) {
+        self.state = state;
+    }
+
+    /// Outputs at the current state with the given (held) inputs.
+    pub fn outputs(&self, inputs: &PlantInputs) -> PlantOutputs {
+        let s = &self.state;
+        let rate = derivatives(&self.params, s, inputs);
+        PlantOutputs {
+            body_displacement: s.body_displacement,
+            body_velocity: s.body_velocity,
+            body_acceleration: rate.body_velocity,
+            wheel_displacement: s.wheel_displacement,
+            wheel_velocity: s.wheel_velocity,
+            suspension_deflection: s.wheel_displacement - s.body_displacement,
+            tire_deflection: inputs.road_height - s.wheel_displacement,
+            coil_current: s.coil_current,
+            actuator_force: self.params.force_constant * s.coil_current,
+        }
+    }
+
+    /// Advances the state by `step` seconds with `inputs` held constant (exact for the LTI plant).
+    pub fn step(&mut self, inputs: &PlantInputs, step: f64) -> Result<(), StepError> {
+        if !(step.is_finite() && step > 0.0) {
+            return Err(StepError { step });
+        }
+        let d = self.discretisation(step);
+        let u = SVector::<f64, 2>::new(inputs.voltage, inputs.road_height);
+        let s = d.ad * Vec5::from(self.state.to_array()) + d.bd * u;
+        self.state = PlantState::from_array(s.into());
+        Ok(())
+    }
+
+    fn discretisation(&mut self, step: f64) -> Discretisation {
+        if let Some(hit) = self.cache.iter().flatten().find(|d| d.step == step) {
+            return *hit;
+        }
+        let mut halvings = 0;
+        let mut base_step = step;
+        while base_step > MAX_EXACT_STEP {
+            base_step /= 2.0;
+            halvings += 1;
+        }
+        let mut m = Mat7::zeros();
+        m.fixed_view_mut::<5, 5>(0, 0).copy_from(&(self.a * base_step));
+        m.fixed_view_mut::<5, 2>(0, 5).copy_from(&(self.b * base_step));
+        let e = m.exp();
+        let (mut ad, mut bd): (Mat5, Mat5x2) =
+            (e.fixed_view::<5, 5>(0, 0).into_owned(), e.fixed_view::<5, 2>(0, 5).into_owned());
+        // Two held-input steps of length h make one of length 2h: Ad(2h) = Ad^2, Bd(2h) = Ad*Bd + Bd.
+        for _ in 0..halvings {
+            bd = ad * bd + bd;
+            ad = ad * ad;
+        }
+        let d = Discretisation { step, ad, bd };
+        self.cache[self.next_slot] = Some(d);
+        self.next_slot = (self.next_slot + 1) % CACHE_SLOTS;
+        d
+    }
+}
+
+/// Mechanical, magnetic and tyre energy stored in the plant [J] (road held at `road_height`).
+pub fn stored_energy(p: &PlantParams, s: &PlantState, road_height: f64) -> f64 {
+    let spring = s.wheel_displacement - s.body_displacement;
+    let tire = road_height - s.wheel_displacement;
+    0.5 * (p.body_mass * s.body_velocity.powi(2)
+        + p.wheel_mass * s.wheel_velocity.powi(2)
+        + p.spring_stiffness * spring.powi(2)
+        + p.tire_stiffness * tire.powi(2)
+        + p.coil_inductance * s.coil_current.powi(2))
+}
+
+/// Power dissipated in the damper and the coil resistance [W].
+pub fn dissipated_power(p: &PlantParams, s: &PlantState) -> f64 {
+    p.damping * (s.wheel_velocity - s.body_velocity).powi(2)
+        + p.coil_resistance * s.coil_current.powi(2)
+}
+
+/// Steady state under constant inputs: ia = va/Ra, xw = xr, x = xr + kF*ia/Ks.
+/// Returns `None` when Ks = 0 (no static equilibrium under a constant force).
+pub fn steady_state(p: &PlantParams, u: &PlantInputs) -> Option<PlantState> {
+    if p.spring_stiffness <= 0.0 {
+        return None;
+    }
+    let current = u.voltage / p.coil_resistance;
+    Some(PlantState {
+        body_displacement: u.road_height + p.force_constant * current / p.spring_stiffness,
+        body_velocity: 0.0,
+        wheel_displacement: u.road_height,
+        wheel_velocity: 0.0,
+        coil_current: current,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matrices_agree_with_the_equations_of_motion() {
+        for sign in [BackEmfSign::EnergyConsistent, BackEmfSign::Paper] {
+            let p = PlantParams { back_emf_sign: sign, ..PlantParams::default() };
+            let (a, b) = system_matrices(&p);
+            let s = PlantState::from_array([0.01, -0.3, 0.002, 0.7, 1.5]);
+            let u = PlantInputs { voltage: 3.0, road_height: 0.004 };
+            let via_matrices = a * Vec5::from(s.to_array()) + b * SVector::<f64, 2>::new(3.0, 0.004);
+            let direct = derivatives(&p, &s, &u).to_array();
+            for i in 0..5 {
+                assert!((via_matrices[i] - direct[i]).abs() <= 1e-12 * direct[i].abs().max(1.0));
+            }
+        }
+    }
+
+    #[test]
+    fn invalid_parameters_and_steps_are_rejected() {
+        let bad = PlantParams { wheel_mass: f64::NAN, ..PlantParams::default() };
+        assert_eq!(Plant::new(bad).unwrap_err().name, "wheel_mass");
+        let bad = PlantParams { damping: -1.0, ..PlantParams::default() };
+        assert_eq!(Plant::new(bad).unwrap_err().name, "damping");
+        let mut plant = Plant::new(PlantParams::default()).unwrap();
+        for step in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+            assert!(plant.step(&PlantInputs::default(), step).is_err());
+        }
+    }
+
+    #[test]
+    fn long_steps_are_split_and_stay_finite() {
+        let mut plant = Plant::new(PlantParams::default()).unwrap();
+        let u = PlantInputs { voltage: 1.0, road_height: 0.0 };
+        let expected = steady_state(plant.params(), &u).unwrap();
+        for step in [1e4, 1e300] {
+            plant.set_state(PlantState::default());
+            plant.step(&u, step).unwrap();
+            let got = plant.state().to_array();
+            for (g, e) in got.iter().zip(expected.to_array()) {
+                assert!((g - e).abs() < 1e-12 * e.abs().max(1.0), "{got:?} vs {expected:?}");
+            }
+        }
+    }
+}

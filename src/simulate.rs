@@ -1,0 +1,190 @@
+//! The native closed loop (MODEL.md, "Controller outputs and loop timing"): at t_k = k*h the
+//! controller samples y_k = x(t_k) and the setpoint, returns u_k with no computation delay, and
+//! the plant is advanced exactly over [t_k, t_k+1) with u_k and the road height xr(t_k) held
+//! (zero-order hold on both). It is the reference the FMU co-simulations are compared against.
+
+use core::fmt;
+
+use crate::adrc::{Adrc, AdrcParams};
+use crate::control::{Controller, Passive, Pid, PidParams};
+use crate::ladrc::{Ladrc, LadrcParams};
+use crate::plant::{ActuatorLimits, ParamError, Plant, PlantInputs, PlantOutputs, PlantParams};
+use crate::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadProfile};
+
+/// What a closed-loop run drives: a setpoint step at t = 0 and a road.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    /// Short name used in tables and file names.
+    pub name: &'static str,
+    /// Body-height setpoint from t = 0 on [m].
+    pub setpoint: f64,
+    /// Road under the tyre.
+    pub road: RoadProfile,
+    /// Length of the run [s].
+    pub duration: f64,
+    /// Voltage saturation the scenario imposes on every controller [V].
+    pub voltage_limit: Option<f64>,
+}
+
+impl Scenario {
+    /// Flat road, body-height setpoint 0 -> 20 mm at t = 0, 1 s, unsaturated.
+    pub fn step() -> Self {
+        Self { name: "step", setpoint: 0.02, road: RoadProfile::Flat, duration: 1.0, voltage_limit: None }
+    }
+
+    /// Setpoint 0, the 20 mm / 10 rad/s half-sine bump at t0 = 0.1 s, 1 s, unsaturated.
+    pub fn bump() -> Self {
+        Self {
+            name: "bump",
+            setpoint: 0.0,
+            road: RoadProfile::HalfSineBump(HalfSineBump::default()),
+            duration: 1.0,
+            voltage_limit: None,
+        }
+    }
+
+    /// The bench: setpoint 0, the (assumed eccentric, 10 mm lift) cam at 50 rpm, the 24 V
+    /// supply as voltage limit, 3.6 s (three turns).
+    pub fn cam() -> Self {
+        Self {
+            name: "cam",
+            setpoint: 0.0,
+            road: RoadProfile::Cam(Cam::default()),
+            duration: 3.6,
+            voltage_limit: Some(ActuatorLimits::BENCH_SUPPLY_VOLTAGE),
+        }
+    }
+
+    /// Setpoint 0 on an ISO 8608 random road, 5 s, saturated at Table 1's 63.4 V.
+    pub fn random(road: &Iso8608) -> Result<Self, ParamError> {
+        Ok(Self {
+            name: "random",
+            setpoint: 0.0,
+            road: RoadProfile::Random(RandomRoad::new(road)?),
+            duration: 5.0,
+            voltage_limit: Some(ActuatorLimits::TABLE_1.max_voltage),
+        })
+    }
+}
+
+/// The controllers the library compares.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ControllerKind {
+    /// Han's nonlinear ADRC with Table 3's parameters.
+    Adrc,
+    /// The paper's PID.
+    Pid,
+    /// Gao's linear ADRC with our defaults.
+    Ladrc,
+    /// 0 V on the coil.
+    Passive,
+}
+
+impl ControllerKind {
+    /// All of them, in table order.
+    pub const ALL: [ControllerKind; 4] = [Self::Adrc, Self::Pid, Self::Ladrc, Self::Passive];
+
+    /// Display name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Adrc => "ADRC",
+            Self::Pid => "PID",
+            Self::Ladrc => "LADRC",
+            Self::Passive => "passive",
+        }
+    }
+
+    /// The controller with its default parameters at sample time `h`, saturated at `voltage_limit`.
+    pub fn build(self, h: f64, voltage_limit: Option<f64>) -> Result<Box<dyn Controller>, ParamError> {
+        Ok(match self {
+            Self::Adrc => Box::new(Adrc::new(AdrcParams { voltage_limit, ..AdrcParams::for_sample_time(h) })?),
+            Self::Pid => Box::new(Pid::new(PidParams { voltage_limit, ..PidParams::default() })?),
+            Self::Ladrc => Box::new(Ladrc::new(LadrcParams { voltage_limit, ..LadrcParams::default() })?),
+            Self::Passive => Box::new(Passive),
+        })
+    }
+}
+
+/// One sample of a closed-loop run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// t_k [s].
+    pub time: f64,
+    /// Setpoint at t_k [m].
+    pub setpoint: f64,
+    /// Road height at t_k, held over the next step [m].
+    pub road_height: f64,
+    /// Command u_k, held over [t_k, t_k+1) [V].
+    pub voltage: f64,
+    /// Plant outputs at t_k.
+    pub plant: PlantOutputs,
+}
+
+/// A closed-loop run sampled at every t_k.
+pub type Trace = Vec<Sample>;
+
+/// Why a run could not start.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimError {
+    /// A plant, controller or road parameter is invalid.
+    Param(ParamError),
+    /// The sample time or duration is not finite and positive.
+    Timing { sample_time: f64, duration: f64 },
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Param(e) => e.fmt(f),
+            Self::Timing { sample_time, duration } => write!(
+                f,
+                "sample time {sample_time} s and duration {duration} s must be finite and > 0"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+impl From<ParamError> for SimError {
+    fn from(e: ParamError) -> Self {
+        Self::Param(e)
+    }
+}
+
+/// Runs `controller` against the plant on `scenario` with sample time `h`; returns the samples
+/// at t_k = k*h for k = 0..=round(duration/h).
+pub fn simulate(
+    plant: &PlantParams,
+    controller: &mut dyn Controller,
+    scenario: &Scenario,
+    h: f64,
+) -> Result<Trace, SimError> {
+    let timing_ok = h.is_finite() && h > 0.0 && scenario.duration.is_finite() && scenario.duration > 0.0;
+    if !timing_ok {
+        return Err(SimError::Timing { sample_time: h, duration: scenario.duration });
+    }
+    scenario.road.validate()?;
+    let mut plant = Plant::new(*plant)?;
+    let samples = (scenario.duration / h).round() as usize;
+    let mut trace = Vec::with_capacity(samples + 1);
+    for k in 0..=samples {
+        let time = k as f64 * h;
+        let inputs = PlantInputs { voltage: 0.0, road_height: scenario.road.height(time) };
+        let measurement = plant.state().body_displacement;
+        let voltage = controller.step(scenario.setpoint, measurement, h);
+        let inputs = PlantInputs { voltage, ..inputs };
+        trace.push(Sample {
+            time,
+            setpoint: scenario.setpoint,
+            road_height: inputs.road_height,
+            voltage,
+            plant: plant.outputs(&inputs),
+        });
+        if k < samples {
+            // h was checked to be finite and > 0.
+            plant.step(&inputs, h).map_err(|e| SimError::Timing { sample_time: e.step, duration: scenario.duration })?;
+        }
+    }
+    Ok(trace)
+}
