@@ -1,0 +1,258 @@
+//! `modelDescription.xml` generated from the variable table: byte-stable (no timestamps),
+//! attributes in a fixed order, so the checked-in XML changes only when the interface does.
+
+use std::io;
+
+use quick_xml::Writer;
+use quick_xml::events::{BytesDecl, Event};
+
+use crate::instance::Category;
+use crate::slave::{Slave, guid};
+use crate::var::{Causality, Initial, Var, format_real};
+
+type Attrs<'a> = Vec<(&'a str, String)>;
+type Xml = Writer<Vec<u8>>;
+
+/// The modelDescription.xml text of slave `S`.
+///
+/// Panics with a descriptive message if the variable table breaks an FMI 2.0 rule
+/// (duplicate names, illegal causality/variability/initial, unknown `depends_on` input),
+/// so an FMU crate's test fails before an importer would.
+pub fn model_description<S: Slave>(generation_tool: &str) -> String {
+    let vars = S::variables();
+    if let Err(message) = check_table(vars) {
+        panic!("{}: invalid variable table: {message}", S::MODEL_NAME);
+    }
+    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+    write_document::<S>(&mut w, generation_tool).expect("writing to a Vec cannot fail");
+    let mut text = String::from_utf8(w.into_inner()).expect("the writer emits UTF-8");
+    text.push('\n');
+    text
+}
+
+fn check_table<S>(vars: &[Var<S>]) -> Result<(), String> {
+    for (vr, v) in vars.iter().enumerate() {
+        v.check().map_err(|e| format!("variable {} (vr {vr}): {e}", v.name()))?;
+        if vars[..vr].iter().any(|other| other.name() == v.name()) {
+            return Err(format!("variable name {} is declared twice", v.name()));
+        }
+        for input in v.dependencies() {
+            if !vars.iter().any(|i| i.name() == *input && i.causality() == Causality::Input) {
+                return Err(format!("output {} depends on {input}, which is not an input", v.name()));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()> {
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+    let root: Attrs = vec![
+        ("fmiVersion", "2.0".into()),
+        ("modelName", S::MODEL_NAME.into()),
+        ("guid", guid::<S>()),
+        ("description", S::DESCRIPTION.into()),
+        ("generationTool", generation_tool.into()),
+        ("variableNamingConvention", "flat".into()),
+        ("numberOfEventIndicators", "0".into()),
+    ];
+    element(w, "fmiModelDescription", root, |w| {
+        write_co_simulation::<S>(w)?;
+        write_units(w, S::variables())?;
+        element(w, "LogCategories", vec![], |w| {
+            for c in Category::ALL {
+                empty(w, "Category", vec![("name", c.name().into()), ("description", c.description().into())])?;
+            }
+            let all = "All categories above";
+            empty(w, "Category", vec![("name", Category::LOG_ALL.into()), ("description", all.into())])
+        })?;
+        let e = S::DEFAULT_EXPERIMENT;
+        let mut experiment: Attrs = vec![("startTime", format_real(e.start_time)), ("stopTime", format_real(e.stop_time))];
+        experiment.extend(e.tolerance.map(|t| ("tolerance", format_real(t))));
+        experiment.push(("stepSize", format_real(e.step_size)));
+        empty(w, "DefaultExperiment", experiment)?;
+        write_variables::<S>(w)?;
+        write_structure(w, S::variables())
+    })
+}
+
+fn write_co_simulation<S: Slave>(w: &mut Xml) -> io::Result<()> {
+    let flag = |b: bool| b.to_string();
+    empty(w, "CoSimulation", vec![
+        ("modelIdentifier", S::MODEL_NAME.into()),
+        ("canHandleVariableCommunicationStepSize", flag(S::CAN_HANDLE_VARIABLE_COMMUNICATION_STEP_SIZE)),
+        ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
+        ("canNotUseMemoryManagementFunctions", flag(true)),
+        ("canGetAndSetFMUstate", flag(false)),
+        ("canSerializeFMUstate", flag(false)),
+        ("providesDirectionalDerivative", flag(false)),
+    ])
+}
+
+/// SI base-unit exponents in the order kg, m, s, A, K, mol, cd, rad.
+fn base_unit(unit: &str) -> Option<[i8; 8]> {
+    Some(match unit {
+        "1" => [0, 0, 0, 0, 0, 0, 0, 0],
+        "kg" => [1, 0, 0, 0, 0, 0, 0, 0],
+        "m" => [0, 1, 0, 0, 0, 0, 0, 0],
+        "s" => [0, 0, 1, 0, 0, 0, 0, 0],
+        "A" => [0, 0, 0, 1, 0, 0, 0, 0],
+        "K" => [0, 0, 0, 0, 1, 0, 0, 0],
+        "rad" => [0, 0, 0, 0, 0, 0, 0, 1],
+        "Hz" | "1/s" => [0, 0, -1, 0, 0, 0, 0, 0],
+        "m/s" => [0, 1, -1, 0, 0, 0, 0, 0],
+        "m/s2" => [0, 1, -2, 0, 0, 0, 0, 0],
+        "rad/s" => [0, 0, -1, 0, 0, 0, 0, 1],
+        "rad/s2" => [0, 0, -2, 0, 0, 0, 0, 1],
+        "N" => [1, 1, -2, 0, 0, 0, 0, 0],
+        "N/m" => [1, 0, -2, 0, 0, 0, 0, 0],
+        "N.s/m" => [1, 0, -1, 0, 0, 0, 0, 0],
+        "N/A" | "V.s/m" => [1, 1, -2, -1, 0, 0, 0, 0],
+        "V" => [1, 2, -3, -1, 0, 0, 0, 0],
+        "Ohm" => [1, 2, -3, -2, 0, 0, 0, 0],
+        "H" => [1, 2, -2, -2, 0, 0, 0, 0],
+        "W" => [1, 2, -3, 0, 0, 0, 0, 0],
+        "J" => [1, 2, -2, 0, 0, 0, 0, 0],
+        "Wb" => [1, 2, -2, -1, 0, 0, 0, 0],
+        "T" => [1, 0, -2, -1, 0, 0, 0, 0],
+        "Pa" => [1, -1, -2, 0, 0, 0, 0, 0],
+        "V/A" => [1, 2, -3, -2, 0, 0, 0, 0],
+        "A/V" => [-1, -2, 3, 2, 0, 0, 0, 0],
+        _ => return None,
+    })
+}
+
+/// Every unit used, in order of first use; units outside the table are declared without a BaseUnit.
+fn write_units<S>(w: &mut Xml, vars: &[Var<S>]) -> io::Result<()> {
+    let mut units: Vec<&str> = Vec::new();
+    for unit in vars.iter().filter_map(Var::get_unit) {
+        if !units.contains(&unit) {
+            units.push(unit);
+        }
+    }
+    if units.is_empty() {
+        return Ok(());
+    }
+    element(w, "UnitDefinitions", vec![], |w| {
+        for unit in units {
+            let Some(exponents) = base_unit(unit) else {
+                empty(w, "Unit", vec![("name", unit.into())])?;
+                continue;
+            };
+            element(w, "Unit", vec![("name", unit.into())], |w| {
+                let names = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
+                let attrs = names.into_iter().zip(exponents).filter(|&(_, e)| e != 0).map(|(n, e)| (n, e.to_string()));
+                empty(w, "BaseUnit", attrs.collect())
+            })?;
+        }
+        Ok(())
+    })
+}
+
+fn write_variables<S: Slave>(w: &mut Xml) -> io::Result<()> {
+    let fresh = S::new();
+    element(w, "ModelVariables", vec![], |w| {
+        for (vr, v) in S::variables().iter().enumerate() {
+            let mut attrs: Attrs = vec![("name", v.name().into()), ("valueReference", vr.to_string())];
+            attrs.extend(v.description().map(|d| ("description", d.into())));
+            attrs.push(("causality", v.causality().as_str().into()));
+            attrs.push(("variability", v.get_variability().as_str().into()));
+            if v.initial_is_explicit() {
+                attrs.extend(v.get_initial().map(|i| ("initial", i.as_str().into())));
+            }
+            element(w, "ScalarVariable", attrs, |w| {
+                let mut typed: Attrs = Vec::new();
+                typed.extend(v.get_unit().map(|u| ("unit", u.into())));
+                typed.extend(v.get_min().map(|m| ("min", format_real(m))));
+                typed.extend(v.get_max().map(|m| ("max", format_real(m))));
+                if v.has_start() {
+                    typed.push(("start", v.start_text(&fresh)));
+                }
+                empty(w, v.var_type().as_str(), typed)
+            })?;
+        }
+        Ok(())
+    })
+}
+
+/// `<Outputs>` lists every output; `<InitialUnknowns>` the outputs with initial
+/// approx/calculated and the calculated parameters. Dependencies are the 1-based indices of
+/// the inputs named in `depends_on`, written as `dependencies=""` (no feedthrough) when none.
+fn write_structure<S>(w: &mut Xml, vars: &[Var<S>]) -> io::Result<()> {
+    let unknown = |w: &mut Xml, index: usize, v: &Var<S>| {
+        let deps: Vec<String> = vars
+            .iter()
+            .enumerate()
+            .filter(|(_, i)| v.dependencies().contains(&i.name()))
+            .map(|(j, _)| (j + 1).to_string())
+            .collect();
+        let kinds = vec!["dependent"; deps.len()];
+        empty(w, "Unknown", vec![
+            ("index", (index + 1).to_string()),
+            ("dependencies", deps.join(" ")),
+            ("dependenciesKind", kinds.join(" ")),
+        ])
+    };
+    let outputs: Vec<_> = vars.iter().enumerate().filter(|(_, v)| v.causality() == Causality::Output).collect();
+    let initial_unknowns: Vec<_> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| match v.causality() {
+            Causality::Output => matches!(v.get_initial(), Some(Initial::Approx | Initial::Calculated)),
+            Causality::CalculatedParameter => true,
+            _ => false,
+        })
+        .collect();
+    element(w, "ModelStructure", vec![], |w| {
+        if !outputs.is_empty() {
+            element(w, "Outputs", vec![], |w| outputs.iter().try_for_each(|&(i, v)| unknown(w, i, v)))?;
+        }
+        if !initial_unknowns.is_empty() {
+            element(w, "InitialUnknowns", vec![], |w| initial_unknowns.iter().try_for_each(|&(i, v)| unknown(w, i, v)))?;
+        }
+        Ok(())
+    })
+}
+
+fn element(w: &mut Xml, name: &str, attrs: Attrs, inner: impl FnOnce(&mut Xml) -> io::Result<()>) -> io::Result<()> {
+    let attrs = attrs.iter().map(|(k, v)| (*k, v.as_str()));
+    w.create_element(name).with_attributes(attrs).write_inner_content(inner)?;
+    Ok(())
+}
+
+fn empty(w: &mut Xml, name: &str, attrs: Attrs) -> io::Result<()> {
+    let attrs = attrs.iter().map(|(k, v)| (*k, v.as_str()));
+    w.create_element(name).with_attributes(attrs).write_empty()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::instance::tests::Toy;
+
+    #[test]
+    fn toy_description_has_the_fmi_shape() {
+        let xml = model_description::<Toy>("test");
+        assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"Toy\""));
+        assert!(xml.contains(&format!("guid=\"{}\"", guid::<Toy>())));
+        assert!(xml.contains("<ScalarVariable name=\"u\" valueReference=\"0\" causality=\"input\" variability=\"continuous\">\n      <Real unit=\"m\" start=\"0\"/>"));
+        assert!(xml.contains("<ScalarVariable name=\"y\" valueReference=\"1\" causality=\"output\" variability=\"continuous\">\n      <Real unit=\"m\"/>"));
+        assert!(xml.contains("<Real unit=\"1\" start=\"2\"/>"));
+        assert!(xml.contains("<Boolean start=\"true\"/>"));
+        assert!(xml.contains("<Unit name=\"1\">\n      <BaseUnit/>"));
+        assert!(xml.contains("<Unknown index=\"2\" dependencies=\"\" dependenciesKind=\"\"/>"));
+        assert_eq!(xml, model_description::<Toy>("test"), "byte-stable");
+    }
+
+    #[test]
+    fn base_units_are_consistent() {
+        // V·A = W and N·m = J: the exponent table must agree with itself.
+        let add = |a: [i8; 8], b: [i8; 8]| std::array::from_fn::<i8, 8, _>(|i| a[i] + b[i]);
+        let u = |s| base_unit(s).unwrap();
+        assert_eq!(add(u("V"), u("A")), u("W"));
+        assert_eq!(add(u("N"), u("m")), u("J"));
+        assert_eq!(add(u("Ohm"), u("A")), u("V"));
+        assert_eq!(add(u("N/A"), u("A")), u("N"));
+    }
+}

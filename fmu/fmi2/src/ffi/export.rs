@@ -1,0 +1,463 @@
+//! Every FMI 2.0 common and co-simulation function, written once with its exact C signature
+//! (checked against `fmi2FunctionTypes.h` by `tests/c/check_signatures.c`). Each body only
+//! converts arguments and delegates to the safe core through `boundary`.
+//!
+//! # Safety (shared by every function)
+//! The caller is an FMI 2.0 importer: `c` is NULL or a live instance from `fmi2Instantiate`,
+//! not called concurrently; arrays are NULL or hold the stated number of elements; strings are
+//! NULL or NUL-terminated. Everything that can be checked (NULL, lengths, enum values, value
+//! references) is checked; the rest is the importer's side of the contract.
+#![allow(clippy::missing_safety_doc)] // stated once above, not per function
+
+use std::ffi::c_char;
+use std::ptr;
+
+use super::boundary::{Callbacks, NULL_ARRAY, catch, factory, slice, slice_mut, status_kind, string, with_instance};
+use super::types::*;
+use crate::instance::{Category, Function, Logger, Status};
+use crate::var::CBool;
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    let f = Function::SetDebugLogging;
+    // SAFETY: `categories` holds `nCategories` strings (FMI 2.0 §2.1.5); each is checked for NULL.
+    unsafe {
+        with_instance(c, f, |instance| {
+            let names: Option<Vec<String>> = slice(categories, nCategories)
+                .and_then(|all| all.iter().map(|&name| string(name)).collect());
+            match names {
+                Some(names) => instance.set_debug_logging(loggingOn != 0, &names.iter().map(String::as_str).collect::<Vec<_>>()),
+                None => instance.reject(f, "categories (or one of its strings) is NULL"),
+            }
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instanceName: fmi2String,
+    fmuType: fmi2Type,
+    fmuGUID: fmi2String,
+    fmuResourceLocation: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    visible: fmi2Boolean,
+    loggingOn: fmi2Boolean,
+) -> fmi2Component {
+    let _ = (fmuResourceLocation, visible); // no resources, no UI
+    // SAFETY: the strings are NULL or NUL-terminated and `functions` is NULL or valid (FMI 2.0 §2.1.5).
+    catch(ptr::null_mut(), || unsafe {
+        let name = string(instanceName);
+        let Some(callbacks) = Callbacks::copy(functions, name.as_deref().unwrap_or("")) else {
+            return ptr::null_mut(); // nobody to tell
+        };
+        let fail = |message: &str| {
+            callbacks.log(Status::Error, Category::StatusError.name(), &format!("fmi2Instantiate: {message}"));
+            ptr::null_mut()
+        };
+        if name.is_none() {
+            return fail("instanceName is NULL");
+        }
+        if fmuType != fmi2CoSimulation {
+            return fail(&format!("fmuType {fmuType} is not supported: this FMU is co-simulation only"));
+        }
+        let Some(guid) = string(fmuGUID) else { return fail("fmuGUID is NULL") };
+        let logger = Logger::new(Box::new(move |s, c, m| callbacks.log(s, c, m)), loggingOn != 0);
+        match factory().instantiate(&guid, logger) {
+            Ok(instance) => Box::into_raw(Box::new(instance)).cast(),
+            Err((logger, message)) => {
+                logger.log(Status::Error, Category::StatusError, &format!("fmi2Instantiate: {message}"));
+                ptr::null_mut()
+            }
+        }
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    // SAFETY: a non-NULL `c` came from `Box::into_raw` in `fmi2Instantiate` and is freed once
+    // (the importer must not use it afterwards).
+    catch((), || drop(unsafe { Box::from_raw(c.cast::<super::boundary::Handle>()) }));
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    toleranceDefined: fmi2Boolean,
+    tolerance: fmi2Real,
+    startTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
+) -> fmi2Status {
+    let tolerance = (toleranceDefined != 0).then_some(tolerance);
+    let stop = (stopTimeDefined != 0).then_some(stopTime);
+    // SAFETY: `c` is NULL or from `fmi2Instantiate` (FMI 2.0 §2.1.5).
+    unsafe { with_instance(c, Function::SetupExperiment, |i| i.setup_experiment(tolerance, startTime, stop)) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { with_instance(c, Function::EnterInitializationMode, |i| i.enter_initialization_mode()) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { with_instance(c, Function::ExitInitializationMode, |i| i.exit_initialization_mode()) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { with_instance(c, Function::Terminate, |i| i.terminate()) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { with_instance(c, Function::Reset, |i| i.reset()) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    let f = Function::GetReal;
+    // SAFETY: `vr` and `value` are NULL or hold `nvr` elements (FMI 2.0 §2.1.7).
+    unsafe {
+        with_instance(c, f, |i| match (slice(vr, nvr), slice_mut(value, nvr)) {
+            (Some(vr), Some(value)) => i.get_real(vr, value),
+            _ => i.reject(f, NULL_ARRAY),
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    let f = Function::GetInteger;
+    // SAFETY: `vr` and `value` are NULL or hold `nvr` elements.
+    unsafe {
+        with_instance(c, f, |i| match (slice(vr, nvr), slice_mut(value, nvr)) {
+            (Some(vr), Some(value)) => i.get_integer(vr, value),
+            _ => i.reject(f, NULL_ARRAY),
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    let f = Function::GetBoolean;
+    // SAFETY: `vr` and `value` are NULL or hold `nvr` elements; `CBool` is a transparent `c_int`.
+    unsafe {
+        with_instance(c, f, |i| match (slice(vr, nvr), slice_mut(value.cast::<CBool>(), nvr)) {
+            (Some(vr), Some(value)) => i.get_boolean(vr, value),
+            _ => i.reject(f, NULL_ARRAY),
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    let f = Function::GetString;
+    // SAFETY: `vr` and `value` are NULL or hold `nvr` elements.
+    unsafe {
+        with_instance(c, f, |i| match (slice(vr, nvr), slice_mut(value, nvr)) {
+            (Some(vr), Some(_)) => i.get_string(vr),
+            _ => i.reject(f, NULL_ARRAY),
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    let f = Function::SetReal;
+    // SAFETY: `vr` and `value` are NULL or hold `nvr` elements.
+    unsafe {
+        with_instance(c, f, |i| match (slice(vr, nvr), slice(value, nvr)) {
+            (Some(vr), Some(value)) => i.set_real(vr, value),
+            _ => i.reject(f, NULL_ARRAY),
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    let f = Function::SetInteger;
+    // SAFETY: `vr` and `value` are NULL or hold `nvr` elements.
+    unsafe {
+        with_instance(c, f, |i| match (slice(vr, nvr), slice(value, nvr)) {
+            (Some(vr), Some(value)) => i.set_integer(vr, value),
+            _ => i.reject(f, NULL_ARRAY),
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    let f = Function::SetBoolean;
+    // SAFETY: `vr` and `value` are NULL or hold `nvr` elements; `CBool` is a transparent `c_int`.
+    unsafe {
+        with_instance(c, f, |i| match (slice(vr, nvr), slice(value.cast::<CBool>(), nvr)) {
+            (Some(vr), Some(value)) => i.set_boolean(vr, value),
+            _ => i.reject(f, NULL_ARRAY),
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    let f = Function::SetString;
+    // SAFETY: `vr` and `value` are NULL or hold `nvr` elements.
+    unsafe {
+        with_instance(c, f, |i| match (slice(vr, nvr), slice(value, nvr)) {
+            (Some(vr), Some(_)) => i.set_string(vr),
+            _ => i.reject(f, NULL_ARRAY),
+        })
+    }
+}
+
+/// The optional functions this layer does not implement: they check `c` and the calling
+/// sequence, then log why they are unsupported and return `fmi2Error`.
+///
+/// # Safety
+/// `c` is NULL or from `fmi2Instantiate`.
+unsafe fn unsupported(c: fmi2Component, f: Function) -> fmi2Status {
+    // SAFETY: forwarded from the caller.
+    unsafe { with_instance(c, f, |i| i.unsupported(f)) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+    let _ = FMUstate;
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { unsupported(c, Function::GetFmuState) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    let _ = FMUstate;
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { unsupported(c, Function::SetFmuState) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+    let _ = FMUstate;
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { unsupported(c, Function::FreeFmuState) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    let _ = (FMUstate, size);
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { unsupported(c, Function::SerializedFmuStateSize) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    let _ = (FMUstate, serializedState, size);
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { unsupported(c, Function::SerializeFmuState) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    let _ = (serializedState, size, FMUstate);
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { unsupported(c, Function::DeSerializeFmuState) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    vUnknown_ref: *const fmi2ValueReference,
+    nUnknown: usize,
+    vKnown_ref: *const fmi2ValueReference,
+    nKnown: usize,
+    dvKnown: *const fmi2Real,
+    dvUnknown: *mut fmi2Real,
+) -> fmi2Status {
+    let _ = (vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown);
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { unsupported(c, Function::GetDirectionalDerivative) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    let _ = (vr, nvr, order, value);
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { unsupported(c, Function::SetRealInputDerivatives) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    let _ = (vr, nvr, order, value);
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { unsupported(c, Function::GetRealOutputDerivatives) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
+    let _ = noSetFMUStatePriorToCurrentPoint; // no FMU states to discard
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { with_instance(c, Function::DoStep, |i| i.do_step(currentCommunicationPoint, communicationStepSize)) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
+    unsafe { unsupported(c, Function::CancelStep) }
+}
+
+/// Shared shape of the `fmi2Get*Status` functions: check `c`, `s` and `value`, then write.
+///
+/// # Safety
+/// `c` is NULL or from `fmi2Instantiate`; `value` is NULL or writable.
+unsafe fn get_status<T>(
+    c: fmi2Component,
+    f: Function,
+    s: fmi2StatusKind,
+    value: *mut T,
+    query: impl FnOnce(&mut dyn crate::instance::Component, crate::instance::StatusKind) -> Result<T, Status>,
+) -> fmi2Status {
+    // SAFETY: `c` forwarded from the caller; `value` is checked for NULL before the write.
+    unsafe {
+        with_instance(c, f, |i| match (status_kind(s), value.as_mut()) {
+            (Some(kind), Some(out)) => query(&mut *i, kind).map_or_else(|status| status, |v| {
+                *out = v;
+                Status::Ok
+            }),
+            (None, _) => i.reject(f, &format!("{s} is not an fmi2StatusKind")),
+            (_, None) => i.reject(f, "value is NULL"),
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+    let f = Function::GetStatus;
+    // SAFETY: forwarded from the caller (FMI 2.0 §4.2.3).
+    unsafe { get_status(c, f, s, value, |i, kind| Err(i.no_status(f, kind))) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+    // SAFETY: forwarded from the caller.
+    unsafe { get_status(c, Function::GetRealStatus, s, value, |i, kind| i.real_status(kind)) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    let f = Function::GetIntegerStatus;
+    // SAFETY: forwarded from the caller.
+    unsafe { get_status(c, f, s, value, |i, kind| Err(i.no_status(f, kind))) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: forwarded from the caller.
+    unsafe { get_status(c, Function::GetBooleanStatus, s, value, |i, kind| i.boolean_status(kind).map(fmi2Boolean::from)) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+    let f = Function::GetStringStatus;
+    // SAFETY: forwarded from the caller.
+    unsafe { get_status(c, f, s, value, |i, kind| Err(i.no_status(f, kind))) }
+}

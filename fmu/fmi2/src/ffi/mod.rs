@@ -1,0 +1,19 @@
+//! The C ABI: the only module of the crate with `unsafe` code.
+//!
+//! Names follow the FMI C API, hence the style allowances.
+//!
+//! `types` mirrors `fmi2TypesPlatform.h`/`fmi2FunctionTypes.h`, `boundary` turns raw pointers
+//! into references and panics into statuses, `export` holds the exported functions.
+
+#![allow(non_snake_case, non_camel_case_types, non_upper_case_globals)]
+
+pub mod boundary;
+pub mod export;
+pub mod types;
+
+pub use export::*;
+pub use types::*;
+
+// The crate's own unit tests link the exports, so they need the hook too.
+#[cfg(test)]
+crate::export_slave!(crate::instance::tests::Toy);

@@ -1,0 +1,843 @@
+//! The safe core of one FMU instance: the FMI 2.0.4 co-simulation state machine as data,
+//! argument checks, and logging policy. No FFI here; `ffi` converts pointers to slices.
+
+use std::fmt;
+
+use crate::slave::{Slave, guid};
+use crate::var::{CBool, Scalar, Var, VarType, Variability};
+
+/// `fmi2Status` as Rust sees it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+    Pending = 5,
+}
+
+/// Instance states of FMI 2.0.4 §4.5 that this slave can reach (no async stepping, no fatal).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum State {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+}
+
+impl State {
+    const fn bit(self) -> u8 {
+        1 << self as u8
+    }
+}
+
+const INSTANTIATED: u8 = State::Instantiated.bit();
+const INIT_MODE: u8 = State::InitializationMode.bit();
+const STEP_COMPLETE: u8 = State::StepComplete.bit();
+const STEP_FAILED: u8 = State::StepFailed.bit();
+const TERMINATED: u8 = State::Terminated.bit();
+const ERROR: u8 = State::Error.bit();
+const ANY: u8 = INSTANTIATED | INIT_MODE | STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR;
+
+/// Every FMI 2.0 co-simulation entry point that takes an instance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Function {
+    SetDebugLogging,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    GetReal,
+    GetInteger,
+    GetBoolean,
+    GetString,
+    SetReal,
+    SetInteger,
+    SetBoolean,
+    SetString,
+    GetFmuState,
+    SetFmuState,
+    FreeFmuState,
+    SerializedFmuStateSize,
+    SerializeFmuState,
+    DeSerializeFmuState,
+    GetDirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+    GetRealStatus,
+    GetIntegerStatus,
+    GetBooleanStatus,
+    GetStringStatus,
+}
+
+impl Function {
+    /// The allowed-state mask of each function: the FMI 2.0.4 co-simulation calling-sequence
+    /// table (docs/4_2_co-simulation_api.adoc), restricted to the states this slave reaches.
+    pub const fn allowed_states(self) -> u8 {
+        use Function::*;
+        match self {
+            SetDebugLogging | Reset => ANY,
+            SetupExperiment | EnterInitializationMode => INSTANTIATED,
+            ExitInitializationMode => INIT_MODE,
+            Terminate => STEP_COMPLETE | STEP_FAILED,
+            GetReal | GetInteger | GetBoolean | GetString | GetDirectionalDerivative => {
+                INIT_MODE | STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR
+            }
+            SetReal | SetInteger | SetBoolean | SetString | SetRealInputDerivatives => {
+                INSTANTIATED | INIT_MODE | STEP_COMPLETE
+            }
+            GetFmuState | SetFmuState | FreeFmuState | SerializedFmuStateSize | SerializeFmuState
+            | DeSerializeFmuState => ANY,
+            GetRealOutputDerivatives => STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR,
+            DoStep => STEP_COMPLETE,
+            CancelStep => 0, // only in stepInProgress, which a synchronous slave never enters
+            GetStatus | GetRealStatus | GetIntegerStatus | GetBooleanStatus | GetStringStatus => {
+                STEP_COMPLETE | STEP_FAILED | TERMINATED
+            }
+        }
+    }
+
+    pub const fn c_name(self) -> &'static str {
+        use Function::*;
+        match self {
+            SetDebugLogging => "fmi2SetDebugLogging",
+            SetupExperiment => "fmi2SetupExperiment",
+            EnterInitializationMode => "fmi2EnterInitializationMode",
+            ExitInitializationMode => "fmi2ExitInitializationMode",
+            Terminate => "fmi2Terminate",
+            Reset => "fmi2Reset",
+            GetReal => "fmi2GetReal",
+            GetInteger => "fmi2GetInteger",
+            GetBoolean => "fmi2GetBoolean",
+            GetString => "fmi2GetString",
+            SetReal => "fmi2SetReal",
+            SetInteger => "fmi2SetInteger",
+            SetBoolean => "fmi2SetBoolean",
+            SetString => "fmi2SetString",
+            GetFmuState => "fmi2GetFMUstate",
+            SetFmuState => "fmi2SetFMUstate",
+            FreeFmuState => "fmi2FreeFMUstate",
+            SerializedFmuStateSize => "fmi2SerializedFMUstateSize",
+            SerializeFmuState => "fmi2SerializeFMUstate",
+            DeSerializeFmuState => "fmi2DeSerializeFMUstate",
+            GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
+            SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
+            GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
+            DoStep => "fmi2DoStep",
+            CancelStep => "fmi2CancelStep",
+            GetStatus => "fmi2GetStatus",
+            GetRealStatus => "fmi2GetRealStatus",
+            GetIntegerStatus => "fmi2GetIntegerStatus",
+            GetBooleanStatus => "fmi2GetBooleanStatus",
+            GetStringStatus => "fmi2GetStringStatus",
+        }
+    }
+
+    pub const fn is_allowed_in(self, state: State) -> bool {
+        self.allowed_states() & state.bit() != 0
+    }
+
+    /// The capability flag that would make an unsupported function usable.
+    const fn missing_capability(self) -> &'static str {
+        use Function::*;
+        match self {
+            GetFmuState | SetFmuState | FreeFmuState => "canGetAndSetFMUstate=false",
+            SerializedFmuStateSize | SerializeFmuState | DeSerializeFmuState => "canSerializeFMUstate=false",
+            GetDirectionalDerivative => "providesDirectionalDerivative=false",
+            SetRealInputDerivatives => "canInterpolateInputs=false",
+            GetRealOutputDerivatives => "maxOutputDerivativeOrder=0",
+            CancelStep | GetStatus => "canRunAsynchronuously=false",
+            _ => "not declared",
+        }
+    }
+}
+
+/// Log categories declared in `<LogCategories>` and accepted by `fmi2SetDebugLogging`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Category {
+    StatusError,
+    StatusWarning,
+    Calls,
+}
+
+impl Category {
+    pub const ALL: [Category; 3] = [Self::StatusError, Self::StatusWarning, Self::Calls];
+    /// Selects every category in `fmi2SetDebugLogging`.
+    pub const LOG_ALL: &str = "logAll";
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::StatusError => "logStatusError",
+            Self::StatusWarning => "logStatusWarning",
+            Self::Calls => "logCalls",
+        }
+    }
+
+    pub const fn description(self) -> &'static str {
+        match self {
+            Self::StatusError => "Messages of calls that return fmi2Error (always sent)",
+            Self::StatusWarning => "Messages of calls that return fmi2Warning or fmi2Discard",
+            Self::Calls => "Every FMI function call with its arguments",
+        }
+    }
+
+    const fn bit(self) -> u8 {
+        1 << self as u8
+    }
+}
+
+/// Where messages go: the importer's logger, already bound to its instance name and environment.
+pub type Sink = Box<dyn Fn(Status, &str, &str) + Send>;
+
+/// The importer's logger plus the filter set by `loggingOn` and `fmi2SetDebugLogging`.
+pub struct Logger {
+    sink: Sink,
+    enabled: u8,
+}
+
+impl Logger {
+    pub fn new(sink: Sink, logging_on: bool) -> Self {
+        let mut logger = Self { sink, enabled: 0 };
+        logger.set_all(logging_on);
+        logger
+    }
+
+    fn set_all(&mut self, on: bool) {
+        self.enabled = if on { Category::ALL.iter().fold(0, |m, c| m | c.bit()) } else { 0 };
+    }
+
+    /// Errors always reach the importer, which does its own filtering; the rest only if enabled.
+    pub fn log(&self, status: Status, category: Category, message: &str) {
+        if category == Category::StatusError || self.enabled & category.bit() != 0 {
+            (self.sink)(status, category.name(), message);
+        }
+    }
+
+    fn is_enabled(&self, category: Category) -> bool {
+        self.enabled & category.bit() != 0
+    }
+
+    fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), String> {
+        if categories.is_empty() {
+            self.set_all(on);
+            return Ok(());
+        }
+        let mut mask = 0;
+        for &name in categories {
+            mask |= match Category::ALL.iter().find(|c| c.name() == name) {
+                Some(c) => c.bit(),
+                None if name == Category::LOG_ALL => u8::MAX,
+                None => {
+                    let known: Vec<_> = Category::ALL.iter().map(|c| c.name()).collect();
+                    return Err(format!("unknown log category \"{name}\" (known: {}, {})", known.join(", "), Category::LOG_ALL));
+                }
+            };
+        }
+        if on { self.enabled |= mask } else { self.enabled &= !mask }
+        Ok(())
+    }
+}
+
+impl fmt::Debug for Logger {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Logger").field("enabled", &self.enabled).finish_non_exhaustive()
+    }
+}
+
+/// `fmi2StatusKind`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StatusKind {
+    DoStepStatus,
+    PendingStatus,
+    LastSuccessfulTime,
+    Terminated,
+}
+
+/// A failed call: the message to log and whether the instance is left unusable.
+#[derive(Debug)]
+struct Failure {
+    status: Status,
+    message: String,
+    poisons: bool,
+}
+
+impl Failure {
+    /// An argument or sequence error: nothing changed, the importer may correct and retry.
+    fn rejected(message: impl Into<String>) -> Self {
+        Self { status: Status::Error, message: message.into(), poisons: false }
+    }
+
+    /// The model failed: the instance's state is unknown, so only reset or free remain.
+    fn model(message: impl Into<String>) -> Self {
+        Self { status: Status::Error, message: message.into(), poisons: true }
+    }
+
+    fn discard(message: impl Into<String>) -> Self {
+        Self { status: Status::Discard, message: message.into(), poisons: false }
+    }
+}
+
+type Outcome<T = ()> = Result<T, Failure>;
+
+/// One instance of slave `S`.
+#[derive(Debug)]
+pub struct Instance<S: Slave> {
+    slave: S,
+    state: State,
+    logger: Logger,
+    start_time: f64,
+    stop_time: Option<f64>,
+    /// The next expected communication point (= last successful time).
+    time: f64,
+}
+
+impl<S: Slave> Instance<S> {
+    pub fn new(logger: Logger) -> Self {
+        Self { slave: S::new(), state: State::Instantiated, logger, start_time: 0.0, stop_time: None, time: 0.0 }
+    }
+
+    #[cfg(test)]
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    #[cfg(test)]
+    pub fn slave(&self) -> &S {
+        &self.slave
+    }
+
+    /// The one entry guard: checks the calling sequence, logs the call, runs `body`,
+    /// and turns a failure into a logged status (and state Error if it poisons).
+    fn call<T>(&mut self, f: Function, args: fmt::Arguments<'_>, body: impl FnOnce(&mut Self) -> Outcome<T>) -> Result<T, Status> {
+        if self.logger.is_enabled(Category::Calls) {
+            self.logger.log(Status::Ok, Category::Calls, &format!("{}({args})", f.c_name()));
+        }
+        let result = if f.is_allowed_in(self.state) {
+            body(self)
+        } else {
+            Err(Failure::rejected(format!("Illegal call sequence (state {:?}).", self.state)))
+        };
+        result.map_err(|failure| {
+            if failure.poisons {
+                self.state = State::Error;
+            }
+            let category = if failure.status >= Status::Error { Category::StatusError } else { Category::StatusWarning };
+            self.logger.log(failure.status, category, &format!("{}: {}", f.c_name(), failure.message));
+            failure.status
+        })
+    }
+
+    fn status(result: Result<(), Status>) -> Status {
+        result.err().unwrap_or(Status::Ok)
+    }
+
+    fn var(&self, vr: u32, expected: VarType) -> Outcome<&'static Var<S>> {
+        let var = S::variables()
+            .get(vr as usize)
+            .ok_or_else(|| Failure::rejected(format!("value reference {vr} does not exist")))?;
+        if var.var_type() != expected {
+            return Err(Failure::rejected(format!(
+                "variable {} (vr {vr}) is {}, not {}",
+                var.name(),
+                var.var_type().as_str(),
+                expected.as_str()
+            )));
+        }
+        Ok(var)
+    }
+
+    fn get<T: Scalar>(&mut self, f: Function, vrs: &[u32], out: &mut [T]) -> Status {
+        Self::status(self.call(f, format_args!("nvr={}", vrs.len()), |this| {
+            check_lengths(vrs.len(), out.len())?;
+            for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
+                let var = this.var(vr, T::TYPE)?;
+                // The type was checked just above, so `read` cannot miss.
+                *slot = T::read(&var.access, &this.slave)
+                    .ok_or_else(|| Failure::rejected(format!("variable {} (vr {vr}) cannot be read", var.name())))?;
+            }
+            Ok(())
+        }))
+    }
+
+    /// Validates every value reference and value before writing any of them.
+    fn set<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
+        Self::status(self.call(f, format_args!("nvr={}", vrs.len()), |this| {
+            check_lengths(vrs.len(), values.len())?;
+            let mut targets = Vec::with_capacity(vrs.len());
+            for (&vr, &value) in vrs.iter().zip(values) {
+                let var = this.var(vr, T::TYPE)?;
+                this.check_settable(var, vr)?;
+                if let Some(why) = value.reject() {
+                    return Err(Failure::rejected(format!("variable {} (vr {vr}): {why}, got {value:?}", var.name())));
+                }
+                targets.push((var, value));
+            }
+            for (var, value) in targets {
+                T::write(&var.access, &mut this.slave, value);
+            }
+            Ok(())
+        }))
+    }
+
+    fn check_settable(&self, var: &Var<S>, vr: u32) -> Outcome {
+        if !var.is_settable() {
+            return Err(Failure::rejected(format!("variable {} (vr {vr}) cannot be set", var.name())));
+        }
+        // In step mode only inputs and tunable parameters may change (FMI 2.0.4 §4.5).
+        let step_mode = matches!(self.state, State::StepComplete);
+        let changes_in_steps = var.causality() == crate::Causality::Input || var.get_variability() == Variability::Tunable;
+        if step_mode && !changes_in_steps {
+            return Err(Failure::rejected(format!(
+                "variable {} (vr {vr}) is {} and cannot be set in state {:?}",
+                var.name(),
+                var.get_variability().as_str(),
+                self.state
+            )));
+        }
+        Ok(())
+    }
+}
+
+fn check_lengths(nvr: usize, nvalues: usize) -> Outcome {
+    if nvr == nvalues {
+        Ok(())
+    } else {
+        Err(Failure::rejected(format!("{nvr} value references but {nvalues} values")))
+    }
+}
+
+/// Whether the master's communication point matches ours. Masters accumulate `t += h`,
+/// which drifts by a few ulps, so compare relative to the magnitudes involved.
+fn is_close(a: f64, b: f64, h: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(h)
+}
+
+/// An instance behind the C ABI, with the slave type erased.
+pub trait Component: Send {
+    fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status;
+    fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Status;
+    fn enter_initialization_mode(&mut self) -> Status;
+    fn exit_initialization_mode(&mut self) -> Status;
+    fn terminate(&mut self) -> Status;
+    fn reset(&mut self) -> Status;
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status;
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Status;
+    fn get_boolean(&mut self, vrs: &[u32], values: &mut [CBool]) -> Status;
+    /// No strings are declared: succeeds only for an empty list.
+    fn get_string(&mut self, vrs: &[u32]) -> Status;
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status;
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status;
+    fn set_boolean(&mut self, vrs: &[u32], values: &[CBool]) -> Status;
+    fn set_string(&mut self, vrs: &[u32]) -> Status;
+    fn do_step(&mut self, current_time: f64, step: f64) -> Status;
+    fn real_status(&mut self, kind: StatusKind) -> Result<f64, Status>;
+    fn boolean_status(&mut self, kind: StatusKind) -> Result<bool, Status>;
+    /// `fmi2GetStatus`, `fmi2GetIntegerStatus`, `fmi2GetStringStatus`: nothing to report.
+    fn no_status(&mut self, f: Function, kind: StatusKind) -> Status;
+    /// An optional function this slave does not implement.
+    fn unsupported(&mut self, f: Function) -> Status;
+    /// Rejects a call whose arguments the boundary found invalid (NULL pointer, bad enum).
+    fn reject(&mut self, f: Function, message: &str) -> Status;
+    /// The call panicked: log and poison.
+    fn poison(&mut self, f: Function, message: &str);
+}
+
+impl<S: Slave> Component for Instance<S> {
+    fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
+        let args = format_args!("loggingOn={on}, categories={categories:?}");
+        Self::status(self.call(Function::SetDebugLogging, args, |this| {
+            this.logger.set_debug_logging(on, categories).map_err(Failure::rejected)
+        }))
+    }
+
+    fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Status {
+        let args = format_args!("tolerance={tolerance:?}, startTime={start_time}, stopTime={stop_time:?}");
+        Self::status(self.call(Function::SetupExperiment, args, |this| {
+            if !start_time.is_finite() {
+                return Err(Failure::rejected(format!("startTime must be finite, got {start_time}")));
+            }
+            if let Some(stop) = stop_time.filter(|&stop| stop.is_nan() || stop < start_time) {
+                return Err(Failure::rejected(format!("stopTime {stop} is before startTime {start_time}")));
+            }
+            (this.start_time, this.stop_time, this.time) = (start_time, stop_time, start_time);
+            Ok(())
+        }))
+    }
+
+    fn enter_initialization_mode(&mut self) -> Status {
+        Self::status(self.call(Function::EnterInitializationMode, format_args!(""), |this| {
+            this.state = State::InitializationMode;
+            Ok(())
+        }))
+    }
+
+    fn exit_initialization_mode(&mut self) -> Status {
+        Self::status(self.call(Function::ExitInitializationMode, format_args!(""), |this| {
+            this.slave.exit_initialization(this.start_time).map_err(|e| Failure::model(e.0))?;
+            this.state = State::StepComplete;
+            this.time = this.start_time;
+            Ok(())
+        }))
+    }
+
+    fn terminate(&mut self) -> Status {
+        Self::status(self.call(Function::Terminate, format_args!(""), |this| {
+            this.state = State::Terminated;
+            Ok(())
+        }))
+    }
+
+    fn reset(&mut self) -> Status {
+        Self::status(self.call(Function::Reset, format_args!(""), |this| {
+            (this.slave, this.state) = (S::new(), State::Instantiated);
+            (this.start_time, this.stop_time, this.time) = (0.0, None, 0.0);
+            Ok(())
+        }))
+    }
+
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
+        self.get(Function::GetReal, vrs, values)
+    }
+
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Status {
+        self.get(Function::GetInteger, vrs, values)
+    }
+
+    fn get_boolean(&mut self, vrs: &[u32], values: &mut [CBool]) -> Status {
+        self.get(Function::GetBoolean, vrs, values)
+    }
+
+    fn get_string(&mut self, vrs: &[u32]) -> Status {
+        no_strings(self, Function::GetString, vrs)
+    }
+
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
+        self.set(Function::SetReal, vrs, values)
+    }
+
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
+        self.set(Function::SetInteger, vrs, values)
+    }
+
+    fn set_boolean(&mut self, vrs: &[u32], values: &[CBool]) -> Status {
+        self.set(Function::SetBoolean, vrs, values)
+    }
+
+    fn set_string(&mut self, vrs: &[u32]) -> Status {
+        no_strings(self, Function::SetString, vrs)
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Status {
+        Self::status(self.call(Function::DoStep, format_args!("currentCommunicationPoint={t}, communicationStepSize={h}"), |this| {
+            if !(h.is_finite() && h > 0.0) {
+                return Err(Failure::rejected(format!("communicationStepSize must be finite and > 0, got {h}")));
+            }
+            if !is_close(t, this.time, h) {
+                return Err(Failure::rejected(format!(
+                    "currentCommunicationPoint {t} does not match the end of the previous step ({})",
+                    this.time
+                )));
+            }
+            if let Some(stop) = this.stop_time.filter(|&stop| t + h > stop && !is_close(t + h, stop, h)) {
+                return Err(Failure::rejected(format!("a step to {} would pass stopTime {stop}", t + h)));
+            }
+            this.slave.do_step(t, h).map_err(|e| Failure::model(e.0))?;
+            this.time = t + h;
+            Ok(())
+        }))
+    }
+
+    fn real_status(&mut self, kind: StatusKind) -> Result<f64, Status> {
+        self.call(Function::GetRealStatus, format_args!("{kind:?}"), |this| match kind {
+            StatusKind::LastSuccessfulTime => Ok(this.time),
+            _ => Err(Failure::discard(format!("{kind:?} is not a Real status"))),
+        })
+    }
+
+    fn boolean_status(&mut self, kind: StatusKind) -> Result<bool, Status> {
+        self.call(Function::GetBooleanStatus, format_args!("{kind:?}"), |_| match kind {
+            // The slave never asks the master to stop early.
+            StatusKind::Terminated => Ok(false),
+            _ => Err(Failure::discard(format!("{kind:?} is not a Boolean status"))),
+        })
+    }
+
+    fn no_status(&mut self, f: Function, kind: StatusKind) -> Status {
+        Self::status(self.call(f, format_args!("{kind:?}"), |_| {
+            Err(Failure::discard(format!("{kind:?} is not available (canRunAsynchronuously=false)")))
+        }))
+    }
+
+    fn unsupported(&mut self, f: Function) -> Status {
+        Self::status(self.call(f, format_args!(""), |_| {
+            Err(Failure::rejected(format!("not supported ({})", f.missing_capability())))
+        }))
+    }
+
+    fn reject(&mut self, f: Function, message: &str) -> Status {
+        Self::status(self.call(f, format_args!(""), |_| Err(Failure::rejected(message))))
+    }
+
+    fn poison(&mut self, f: Function, message: &str) {
+        self.state = State::Error;
+        self.logger.log(Status::Error, Category::StatusError, &format!("{}: panic: {message}", f.c_name()));
+    }
+}
+
+fn no_strings<S: Slave>(this: &mut Instance<S>, f: Function, vrs: &[u32]) -> Status {
+    Instance::<S>::status(this.call(f, format_args!("nvr={}", vrs.len()), |_| match vrs.first() {
+        None => Ok(()),
+        Some(vr) => Err(Failure::rejected(format!("value reference {vr} is not a String (this model declares none)"))),
+    }))
+}
+
+/// Creates instances of one slave type; `export_slave!` provides the one for the FMU.
+pub trait Factory: Sync {
+    fn guid(&self) -> String;
+    /// Checks the GUID and creates a fresh instance in state Instantiated.
+    fn instantiate(&self, guid: &str, logger: Logger) -> Result<Box<dyn Component>, (Logger, String)>;
+}
+
+/// The [`Factory`] of slave type `S`.
+pub struct FactoryOf<S>(std::marker::PhantomData<fn() -> S>);
+
+impl<S> FactoryOf<S> {
+    pub const NEW: Self = Self(std::marker::PhantomData);
+}
+
+impl<S> fmt::Debug for FactoryOf<S> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("FactoryOf")
+    }
+}
+
+impl<S: Slave> Factory for FactoryOf<S> {
+    fn guid(&self) -> String {
+        guid::<S>()
+    }
+
+    fn instantiate(&self, guid: &str, logger: Logger) -> Result<Box<dyn Component>, (Logger, String)> {
+        let expected = self.guid();
+        if guid != expected {
+            return Err((logger, format!("Wrong GUID {guid}. Expected {expected}.")));
+        }
+        Ok(Box::new(Instance::<S>::new(logger)))
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use std::sync::{Arc, Mutex};
+
+    use super::*;
+    use crate::{Causality::*, DefaultExperiment, ModelError};
+
+    /// y = k * u, sampled at `do_step`; fails if u is negative at a step.
+    #[derive(Debug)]
+    pub(crate) struct Toy {
+        u: f64,
+        y: f64,
+        k: f64,
+        g: f64,
+        n: i32,
+        on: bool,
+    }
+
+    /// Written `V::real`, not `Var::real`: the element type cannot reach a closure inside a method chain.
+    type V = Var<Toy>;
+
+    static VARS: [V; 6] = [
+        V::real("u", Input, |s| s.u).set_real(|s, v| s.u = v).unit("m"),
+        V::real("y", Output, |s| s.y).unit("m"),
+        V::real("k", Parameter, |s| s.k).set_real(|s, v| s.k = v).unit("1"),
+        V::real("g", Parameter, |s| s.g).set_real(|s, v| s.g = v).variability(Variability::Tunable),
+        V::integer("n", Output, |s| s.n),
+        V::boolean("on", Input, |s| s.on).set_boolean(|s, v| s.on = v),
+    ];
+
+    impl Slave for Toy {
+        const MODEL_NAME: &'static str = "Toy";
+        const DESCRIPTION: &'static str = "gain";
+        const DEFAULT_EXPERIMENT: DefaultExperiment =
+            DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1, tolerance: None };
+        fn variables() -> &'static [Var<Self>] {
+            &VARS
+        }
+        fn new() -> Self {
+            Self { u: 0.0, y: 0.0, k: 2.0, g: 1.0, n: 0, on: true }
+        }
+        fn exit_initialization(&mut self, _: f64) -> Result<(), ModelError> {
+            if self.k > 100.0 { Err("k too large".into()) } else { Ok(()) }
+        }
+        fn do_step(&mut self, _: f64, _: f64) -> Result<(), ModelError> {
+            if self.u < 0.0 {
+                return Err("u < 0".into());
+            }
+            self.y = self.k * self.g * self.u;
+            self.n += 1;
+            Ok(())
+        }
+    }
+
+    type Messages = Arc<Mutex<Vec<(Status, String, String)>>>;
+
+    fn instance() -> (Instance<Toy>, Messages) {
+        let messages = Messages::default();
+        let sink = messages.clone();
+        let logger = Logger::new(Box::new(move |s, c, m| sink.lock().unwrap().push((s, c.into(), m.into()))), false);
+        (Instance::new(logger), messages)
+    }
+
+    fn initialized() -> (Instance<Toy>, Messages) {
+        let (mut i, m) = instance();
+        assert_eq!(i.setup_experiment(None, 0.0, Some(1.0)), Status::Ok);
+        assert_eq!(i.enter_initialization_mode(), Status::Ok);
+        assert_eq!(i.exit_initialization_mode(), Status::Ok);
+        (i, m)
+    }
+
+    fn last(m: &Messages) -> String {
+        m.lock().unwrap().last().map(|(_, c, msg)| format!("{c}: {msg}")).unwrap_or_default()
+    }
+
+    #[test]
+    fn state_table_matches_fmi_2_0_4() {
+        use Function::*;
+        assert!(DoStep.is_allowed_in(State::StepComplete));
+        for s in [State::Instantiated, State::InitializationMode, State::StepFailed, State::Terminated, State::Error] {
+            assert!(!DoStep.is_allowed_in(s), "{s:?}");
+        }
+        assert!(Reset.is_allowed_in(State::Error) && SetDebugLogging.is_allowed_in(State::Error));
+        assert!(!GetReal.is_allowed_in(State::Instantiated) && GetReal.is_allowed_in(State::Error));
+        assert!(SetReal.is_allowed_in(State::Instantiated) && !SetReal.is_allowed_in(State::Terminated));
+        assert!(Terminate.is_allowed_in(State::StepFailed) && !Terminate.is_allowed_in(State::Instantiated));
+        assert_eq!(CancelStep.allowed_states(), 0);
+    }
+
+    #[test]
+    fn normal_sequence_steps_and_terminates() {
+        let (mut i, _) = initialized();
+        assert_eq!(i.set_real(&[0], &[1.5]), Status::Ok);
+        assert_eq!(i.do_step(0.0, 0.5), Status::Ok);
+        let mut out = [0.0];
+        assert_eq!(i.get_real(&[1], &mut out), Status::Ok);
+        assert_eq!(out, [3.0]);
+        assert_eq!(i.real_status(StatusKind::LastSuccessfulTime), Ok(0.5));
+        assert_eq!(i.boolean_status(StatusKind::Terminated), Ok(false));
+        assert_eq!(i.terminate(), Status::Ok);
+        assert_eq!(i.state(), State::Terminated);
+    }
+
+    #[test]
+    fn illegal_call_is_logged_and_changes_nothing() {
+        let (mut i, m) = instance();
+        assert_eq!(i.do_step(0.0, 0.1), Status::Error);
+        assert_eq!(last(&m), "logStatusError: fmi2DoStep: Illegal call sequence (state Instantiated).");
+        assert_eq!(i.state(), State::Instantiated);
+    }
+
+    #[test]
+    fn set_validates_everything_before_writing() {
+        let (mut i, m) = instance();
+        assert_eq!(i.set_real(&[0, 2], &[1.0, f64::NAN]), Status::Error);
+        assert!(last(&m).contains("variable k (vr 2)"), "{}", last(&m));
+        assert_eq!(i.slave().u, 0.0);
+        assert_eq!(i.set_real(&[0, 1], &[1.0, 1.0]), Status::Error);
+        assert!(last(&m).ends_with("variable y (vr 1) cannot be set"));
+        assert_eq!(i.set_real(&[0, 4], &[1.0, 1.0]), Status::Error);
+        assert!(last(&m).contains("is Integer, not Real"));
+        assert_eq!(i.set_real(&[99], &[1.0]), Status::Error);
+        assert_eq!(i.set_real(&[], &[]), Status::Ok);
+        assert_eq!(i.set_boolean(&[5], &[CBool(0)]), Status::Ok);
+        assert!(!i.slave().on);
+        assert_eq!(i.slave().u, 0.0);
+    }
+
+    #[test]
+    fn fixed_parameters_are_frozen_in_step_mode() {
+        let (mut i, m) = initialized();
+        assert_eq!(i.set_real(&[2], &[3.0]), Status::Error);
+        assert!(last(&m).contains("is fixed and cannot be set in state StepComplete"));
+        assert_eq!(i.set_real(&[3, 0], &[2.0, 1.0]), Status::Ok);
+    }
+
+    #[test]
+    fn model_error_poisons_until_reset() {
+        let (mut i, m) = initialized();
+        i.set_real(&[0], &[-1.0]);
+        assert_eq!(i.do_step(0.0, 0.1), Status::Error);
+        assert_eq!(last(&m), "logStatusError: fmi2DoStep: u < 0");
+        assert_eq!(i.state(), State::Error);
+        assert_eq!(i.do_step(0.0, 0.1), Status::Error);
+        assert_eq!(i.reset(), Status::Ok);
+        assert_eq!((i.state(), i.slave().u), (State::Instantiated, 0.0));
+    }
+
+    #[test]
+    fn exit_initialization_reports_model_errors() {
+        let (mut i, _) = instance();
+        i.set_real(&[2], &[1000.0]);
+        i.enter_initialization_mode();
+        assert_eq!(i.exit_initialization_mode(), Status::Error);
+        assert_eq!(i.state(), State::Error);
+    }
+
+    #[test]
+    fn do_step_checks_time_arguments() {
+        let (mut i, m) = initialized();
+        assert_eq!(i.do_step(0.0, 0.0), Status::Error);
+        assert_eq!(i.do_step(0.0, f64::NAN), Status::Error);
+        assert_eq!(i.do_step(0.1, 0.1), Status::Error);
+        assert!(last(&m).contains("does not match"));
+        assert_eq!(i.do_step(0.0, 1.5), Status::Error);
+        assert!(last(&m).contains("stopTime"));
+        assert_eq!(i.state(), State::StepComplete, "argument errors do not poison");
+        // A master that accumulates t += 0.1 drifts off 0.1 * k; that must still be accepted.
+        let mut t = 0.0;
+        for _ in 0..10 {
+            assert_eq!(i.do_step(t, 0.1), Status::Ok, "t = {t:e}");
+            t += 0.1;
+        }
+        assert_ne!(t, 1.0);
+    }
+
+    #[test]
+    fn debug_logging_filters_calls_but_never_errors() {
+        let (mut i, m) = instance();
+        i.enter_initialization_mode();
+        assert!(m.lock().unwrap().is_empty());
+        assert_eq!(i.set_debug_logging(true, &["logCalls"]), Status::Ok);
+        i.exit_initialization_mode();
+        assert_eq!(last(&m), "logCalls: fmi2ExitInitializationMode()");
+        assert_eq!(i.set_debug_logging(true, &["logNonsense"]), Status::Error);
+        assert!(last(&m).contains("unknown log category \"logNonsense\""));
+        assert_eq!(i.set_debug_logging(false, &[]), Status::Ok);
+        assert_eq!(i.set_debug_logging(true, &["logAll"]), Status::Ok);
+    }
+
+    #[test]
+    fn strings_and_unsupported_functions_fail_cleanly() {
+        let (mut i, m) = initialized();
+        assert_eq!(i.get_string(&[]), Status::Ok);
+        assert_eq!(i.get_string(&[0]), Status::Error);
+        assert_eq!(i.unsupported(Function::GetFmuState), Status::Error);
+        assert_eq!(last(&m), "logStatusError: fmi2GetFMUstate: not supported (canGetAndSetFMUstate=false)");
+        assert_eq!(i.no_status(Function::GetStatus, StatusKind::DoStepStatus), Status::Discard);
+    }
+
+    #[test]
+    fn factory_checks_the_guid() {
+        let logger = Logger::new(Box::new(|_, _, _| {}), false);
+        let Err((_, message)) = FactoryOf::<Toy>::NEW.instantiate("{nope}", logger) else { panic!() };
+        assert!(message.starts_with("Wrong GUID {nope}"));
+        let logger = Logger::new(Box::new(|_, _, _| {}), false);
+        assert!(FactoryOf::<Toy>::NEW.instantiate(&guid::<Toy>(), logger).is_ok());
+    }
+}

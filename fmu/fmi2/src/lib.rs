@@ -1,0 +1,100 @@
+//! # fmi2_slave: the FMI 2.0 co-simulation layer, written once
+//!
+//! An FMU crate declares a variable table and implements [`Slave`]; one line,
+//! `fmi2_slave::export_slave!(MyModel);`, turns it into an FMU binary exporting every FMI 2.0
+//! common and co-simulation function. [`model_description`] writes the matching
+//! `modelDescription.xml`; [`guid`] ties both together.
+//!
+//! ```
+//! #![forbid(unsafe_code)]
+//! use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, Var};
+//!
+//! pub struct Gain { k: f64, u: f64, y: f64 }
+//!
+//! type V = Var<Gain>; // `V::real`: a closure inside a method chain cannot see the element type
+//!
+//! static VARS: [V; 3] = [
+//!     V::real("u", Input, |s| s.u).set_real(|s, v| s.u = v).unit("m").describe("input"),
+//!     V::real("y", Output, |s| s.y).unit("m").describe("output"),
+//!     V::real("k", Parameter, |s| s.k).set_real(|s, v| s.k = v).unit("1"),
+//! ];
+//!
+//! impl Slave for Gain {
+//!     const MODEL_NAME: &'static str = "Gain";
+//!     const DESCRIPTION: &'static str = "y = k u, sampled";
+//!     const DEFAULT_EXPERIMENT: DefaultExperiment =
+//!         DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.01, tolerance: None };
+//!     fn variables() -> &'static [Var<Self>] { &VARS }
+//!     fn new() -> Self { Gain { k: 2.0, u: 0.0, y: 0.0 } }
+//!     fn exit_initialization(&mut self, _start: f64) -> Result<(), ModelError> { Ok(()) }
+//!     fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), ModelError> {
+//!         self.y = self.k * self.u;
+//!         Ok(())
+//!     }
+//! }
+//!
+//! fmi2_slave::export_slave!(Gain);
+//! # fn main() { assert!(fmi2_slave::model_description::<Gain>("doc").contains("modelName=\"Gain\"")); }
+//! ```
+//!
+//! ## Boundary conventions (what an importer can rely on)
+//! - **NULL**: a NULL `fmi2Component` returns `fmi2Error` (void functions do nothing). NULL
+//!   `vr`/`value` arrays are accepted only when `nvr == 0`. `fmi2Instantiate` returns NULL if
+//!   `functions` or `functions->logger` is NULL (silently: there is no one to tell), or, with a
+//!   logged message, if `instanceName`/`fmuGUID` is NULL, `fmuType` is not `fmi2CoSimulation`,
+//!   or the GUID differs from the one in modelDescription.xml.
+//! - **Panics** never cross the C boundary: every exported body runs under `catch_unwind`. A
+//!   panic is logged (category `logStatusError`), the instance enters state Error, and the call
+//!   returns `fmi2Error` (NULL for `fmi2Instantiate`). Requires `panic = "unwind"`.
+//! - **Statuses**: `fmi2OK` on success; `fmi2Error` for an illegal call sequence
+//!   ("fmi2DoStep: Illegal call sequence (state Instantiated)."), a bad value reference, a
+//!   non-finite Real, setting a variable that may not be set, a bad `doStep` time argument or an
+//!   unsupported optional function: these change nothing, the importer may correct and retry.
+//!   A [`ModelError`] from the model (or a panic) also returns `fmi2Error` but leaves the
+//!   instance in state Error, where only `fmi2Reset`, `fmi2FreeInstance`, `fmi2SetDebugLogging`
+//!   and the getters are allowed. `fmi2Discard` only from the status queries that have nothing
+//!   to report. Never `fmi2Fatal` or `fmi2Pending`.
+//! - **Logging**: the callbacks struct is copied at instantiate; `componentEnvironment` and the
+//!   copied `instanceName` are passed back on every call; messages are formatted in Rust and
+//!   passed as the argument of a `"%s"` format, so `%` in a message is harmless. Categories:
+//!   `logStatusError` (always sent; the importer filters), `logStatusWarning`, `logCalls`, and
+//!   `logAll` as a shorthand in `fmi2SetDebugLogging`; unknown categories → `fmi2Error`.
+//! - **Threads**: instances are independent (`canBeInstantiatedOnlyOncePerProcess="false"`);
+//!   one instance must not be called concurrently, as FMI 2.0 requires.
+//!
+//! All `unsafe` code is in the `ffi` module.
+#![deny(unsafe_code, clippy::undocumented_unsafe_blocks)]
+
+mod describe;
+#[allow(unsafe_code)]
+pub mod ffi;
+mod instance;
+mod slave;
+mod var;
+
+pub use describe::model_description;
+pub use slave::{DefaultExperiment, ModelError, Slave, guid};
+pub use var::{Causality, Initial, Var, VarType, Variability};
+
+/// Items `export_slave!` expands to; not a stable API.
+#[doc(hidden)]
+pub mod __private {
+    pub use crate::instance::{Factory, FactoryOf};
+}
+
+/// Makes slave type `$t` the model behind this binary's FMI functions.
+///
+/// Defines the link-time hook `__fmi2_slave_factory_v1` that the exported C functions of
+/// this crate call; use it exactly once per FMU (cdylib) crate. Works under
+/// `#![forbid(unsafe_code)]` because the `#[unsafe(no_mangle)]` comes from this macro.
+#[macro_export]
+macro_rules! export_slave {
+    ($t:ty) => {
+        #[doc(hidden)]
+        #[unsafe(no_mangle)]
+        pub fn __fmi2_slave_factory_v1() -> &'static dyn $crate::__private::Factory {
+            static FACTORY: $crate::__private::FactoryOf<$t> = $crate::__private::FactoryOf::NEW;
+            &FACTORY
+        }
+    };
+}

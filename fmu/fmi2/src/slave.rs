@@ -1,0 +1,96 @@
+//! What an FMU crate implements: the [`Slave`] trait.
+
+use std::fmt;
+
+use crate::var::Var;
+
+/// `<DefaultExperiment>` of the model description.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub step_size: f64,
+    pub tolerance: Option<f64>,
+}
+
+/// An error reported by the model; the instance logs it, returns `fmi2Error` and enters state Error.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ModelError(pub String);
+
+impl fmt::Display for ModelError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+impl From<String> for ModelError {
+    fn from(s: String) -> Self {
+        Self(s)
+    }
+}
+
+impl From<&str> for ModelError {
+    fn from(s: &str) -> Self {
+        Self(s.to_owned())
+    }
+}
+
+/// A co-simulation model. Its variable table and `new()` define the whole FMI interface.
+pub trait Slave: Sized + Send + 'static {
+    /// `modelName` and `modelIdentifier` (= FMU file stem and shared-library name).
+    const MODEL_NAME: &'static str;
+    const DESCRIPTION: &'static str;
+    const DEFAULT_EXPERIMENT: DefaultExperiment;
+    const CAN_HANDLE_VARIABLE_COMMUNICATION_STEP_SIZE: bool = true;
+
+    /// The variables; a variable's value reference is its index here.
+    fn variables() -> &'static [Var<Self>];
+
+    /// A fresh instance; its field values are the start values written to the XML.
+    fn new() -> Self;
+
+    /// Called by `fmi2ExitInitializationMode` after parameters and inputs were set:
+    /// validate parameters, build the model.
+    fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError>;
+
+    /// Advances from `current_time` by `step` (> 0); inputs were set before the call.
+    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError>;
+}
+
+/// The GUID: an FNV-1a 128-bit hash of the model name and every variable's interface
+/// attributes, so binary and XML agree by construction and any interface change changes it.
+pub fn guid<S: Slave>() -> String {
+    let mut text = String::from(S::MODEL_NAME);
+    for (vr, v) in S::variables().iter().enumerate() {
+        text.push_str(&format!(
+            "\n{vr}:{}:{}:{}:{}:{}",
+            v.name(),
+            v.var_type().as_str(),
+            v.causality().as_str(),
+            v.get_variability().as_str(),
+            v.get_unit().unwrap_or(""),
+        ));
+    }
+    let h = fnv1a_128(text.as_bytes()).to_be_bytes();
+    let hex = |r: std::ops::Range<usize>| h[r].iter().map(|b| format!("{b:02x}")).collect::<String>();
+    format!("{{{}-{}-{}-{}-{}}}", hex(0..4), hex(4..6), hex(6..8), hex(8..10), hex(10..16))
+}
+
+fn fnv1a_128(bytes: &[u8]) -> u128 {
+    const OFFSET: u128 = 0x6c62272e07bb014262b821756295c58d;
+    const PRIME: u128 = 0x0000000001000000000000000000013b;
+    bytes.iter().fold(OFFSET, |h, &b| (h ^ u128::from(b)).wrapping_mul(PRIME))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fnv1a_128_matches_reference_vectors() {
+        assert_eq!(fnv1a_128(b""), 0x6c62272e07bb014262b821756295c58d);
+        assert_eq!(fnv1a_128(b"a"), 0xd228cb696f1a8caf78912b704e4a8964);
+    }
+}

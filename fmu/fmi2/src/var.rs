@@ -1,0 +1,476 @@
+//! One declared variable: its FMI attributes and how to read/write it on the slave.
+//!
+//! The value reference of a variable is its index in the slave's table, so the table
+//! is the single source of truth for the C functions, the GUID and the XML.
+
+use std::fmt;
+
+/// FMI 2.0 `causality` (no `independent`: co-simulation slaves do not declare time).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+}
+
+/// FMI 2.0 `variability`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// FMI 2.0 `initial`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+/// The three scalar types a slave can declare (no strings).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+impl Causality {
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Self::Parameter => "parameter",
+            Self::CalculatedParameter => "calculatedParameter",
+            Self::Input => "input",
+            Self::Output => "output",
+            Self::Local => "local",
+        }
+    }
+}
+
+impl Variability {
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Self::Constant => "constant",
+            Self::Fixed => "fixed",
+            Self::Tunable => "tunable",
+            Self::Discrete => "discrete",
+            Self::Continuous => "continuous",
+        }
+    }
+}
+
+impl Initial {
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Self::Exact => "exact",
+            Self::Approx => "approx",
+            Self::Calculated => "calculated",
+        }
+    }
+}
+
+impl VarType {
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Self::Real => "Real",
+            Self::Integer => "Integer",
+            Self::Boolean => "Boolean",
+        }
+    }
+}
+
+#[derive(Debug)]
+pub(crate) enum Access<S> {
+    Real { get: fn(&S) -> f64, set: Option<fn(&mut S, f64)> },
+    Integer { get: fn(&S) -> i32, set: Option<fn(&mut S, i32)> },
+    Boolean { get: fn(&S) -> bool, set: Option<fn(&mut S, bool)> },
+}
+
+/// One declared variable, built with const builder methods so a table can be a `static`.
+pub struct Var<S> {
+    name: &'static str,
+    causality: Causality,
+    variability: Option<Variability>,
+    initial: Option<Initial>,
+    unit: Option<&'static str>,
+    description: Option<&'static str>,
+    depends_on: &'static [&'static str],
+    min: Option<f64>,
+    max: Option<f64>,
+    pub(crate) access: Access<S>,
+}
+
+impl<S> Var<S> {
+    const fn new(name: &'static str, causality: Causality, access: Access<S>) -> Self {
+        Self {
+            name,
+            causality,
+            variability: None,
+            initial: None,
+            unit: None,
+            description: None,
+            depends_on: &[],
+            min: None,
+            max: None,
+            access,
+        }
+    }
+
+    pub const fn real(name: &'static str, causality: Causality, get: fn(&S) -> f64) -> Self {
+        Self::new(name, causality, Access::Real { get, set: None })
+    }
+
+    pub const fn integer(name: &'static str, causality: Causality, get: fn(&S) -> i32) -> Self {
+        Self::new(name, causality, Access::Integer { get, set: None })
+    }
+
+    pub const fn boolean(name: &'static str, causality: Causality, get: fn(&S) -> bool) -> Self {
+        Self::new(name, causality, Access::Boolean { get, set: None })
+    }
+
+    /// Makes a Real variable settable. Panics (at compile time in a `static`) on another type.
+    pub const fn set_real(self, f: fn(&mut S, f64)) -> Self {
+        match self.access {
+            Access::Real { get, .. } => Self { access: Access::Real { get, set: Some(f) }, ..self },
+            _ => panic!("set_real on a variable that is not Real"),
+        }
+    }
+
+    pub const fn set_integer(self, f: fn(&mut S, i32)) -> Self {
+        match self.access {
+            Access::Integer { get, .. } => Self { access: Access::Integer { get, set: Some(f) }, ..self },
+            _ => panic!("set_integer on a variable that is not Integer"),
+        }
+    }
+
+    pub const fn set_boolean(self, f: fn(&mut S, bool)) -> Self {
+        match self.access {
+            Access::Boolean { get, .. } => Self { access: Access::Boolean { get, set: Some(f) }, ..self },
+            _ => panic!("set_boolean on a variable that is not Boolean"),
+        }
+    }
+
+    pub const fn unit(self, unit: &'static str) -> Self {
+        Self { unit: Some(unit), ..self }
+    }
+
+    pub const fn describe(self, text: &'static str) -> Self {
+        Self { description: Some(text), ..self }
+    }
+
+    pub const fn variability(self, v: Variability) -> Self {
+        Self { variability: Some(v), ..self }
+    }
+
+    pub const fn initial(self, i: Initial) -> Self {
+        Self { initial: Some(i), ..self }
+    }
+
+    /// Inputs (by name) this output depends on directly at the same communication point.
+    pub const fn depends_on(self, inputs: &'static [&'static str]) -> Self {
+        Self { depends_on: inputs, ..self }
+    }
+
+    pub const fn min(self, v: f64) -> Self {
+        Self { min: Some(v), ..self }
+    }
+
+    pub const fn max(self, v: f64) -> Self {
+        Self { max: Some(v), ..self }
+    }
+
+    pub const fn name(&self) -> &'static str {
+        self.name
+    }
+
+    pub const fn causality(&self) -> Causality {
+        self.causality
+    }
+
+    pub const fn var_type(&self) -> VarType {
+        match self.access {
+            Access::Real { .. } => VarType::Real,
+            Access::Integer { .. } => VarType::Integer,
+            Access::Boolean { .. } => VarType::Boolean,
+        }
+    }
+
+    /// The declared variability, or the FMI default for this causality and type.
+    pub const fn get_variability(&self) -> Variability {
+        match (self.variability, self.causality) {
+            (Some(v), _) => v,
+            (None, Causality::Parameter | Causality::CalculatedParameter) => Variability::Fixed,
+            (None, _) => match self.var_type() {
+                VarType::Real => Variability::Continuous,
+                _ => Variability::Discrete,
+            },
+        }
+    }
+
+    /// The declared `initial`, or the FMI 2.0 default (table in §2.2.7); `None` for inputs,
+    /// which have no `initial` attribute.
+    pub const fn get_initial(&self) -> Option<Initial> {
+        if let Some(i) = self.initial {
+            return Some(i);
+        }
+        Self::default_initial(self.causality, self.get_variability())
+    }
+
+    const fn default_initial(causality: Causality, variability: Variability) -> Option<Initial> {
+        use Causality as C;
+        match (causality, variability) {
+            (C::Input, _) => None,
+            (_, Variability::Constant) | (C::Parameter, _) => Some(Initial::Exact),
+            _ => Some(Initial::Calculated),
+        }
+    }
+
+    /// Whether `initial` differs from the default and therefore must be written.
+    pub(crate) fn initial_is_explicit(&self) -> bool {
+        self.initial.is_some()
+            && self.initial != Self::default_initial(self.causality, self.get_variability())
+    }
+
+    pub const fn get_unit(&self) -> Option<&'static str> {
+        self.unit
+    }
+
+    pub const fn description(&self) -> Option<&'static str> {
+        self.description
+    }
+
+    pub const fn dependencies(&self) -> &'static [&'static str] {
+        self.depends_on
+    }
+
+    pub const fn get_min(&self) -> Option<f64> {
+        self.min
+    }
+
+    pub const fn get_max(&self) -> Option<f64> {
+        self.max
+    }
+
+    /// FMI rule: a start value is written for inputs and for `initial` exact/approx.
+    pub fn has_start(&self) -> bool {
+        self.causality == Causality::Input
+            || matches!(self.get_initial(), Some(Initial::Exact | Initial::Approx))
+    }
+
+    /// Whether the importer may ever set this variable (causality and a setter).
+    pub fn is_settable(&self) -> bool {
+        let has_setter = match self.access {
+            Access::Real { set, .. } => set.is_some(),
+            Access::Integer { set, .. } => set.is_some(),
+            Access::Boolean { set, .. } => set.is_some(),
+        };
+        has_setter
+            && matches!(self.causality, Causality::Parameter | Causality::Input)
+            && self.get_variability() != Variability::Constant
+    }
+
+    /// The start value as it is written in XML, read from a fresh slave.
+    pub(crate) fn start_text(&self, slave: &S) -> String {
+        match self.access {
+            Access::Real { get, .. } => format_real(get(slave)),
+            Access::Integer { get, .. } => get(slave).to_string(),
+            Access::Boolean { get, .. } => get(slave).to_string(),
+        }
+    }
+
+    /// Checks the causality × variability × initial combination and the type rules of FMI 2.0.
+    pub(crate) fn check(&self) -> Result<(), String> {
+        use Causality as C;
+        use Variability as V;
+        let (c, v) = (self.causality, self.get_variability());
+        let legal_pair = match v {
+            V::Constant => matches!(c, C::Output | C::Local),
+            V::Fixed | V::Tunable => matches!(c, C::Parameter | C::CalculatedParameter | C::Local),
+            V::Discrete | V::Continuous => matches!(c, C::Input | C::Output | C::Local),
+        };
+        if !legal_pair {
+            return Err(format!("causality {} with variability {} is not allowed", c.as_str(), v.as_str()));
+        }
+        if v == V::Continuous && self.var_type() != VarType::Real {
+            return Err("only Real variables can be continuous".into());
+        }
+        let legal_initial = match (c, self.initial) {
+            (_, None) => true,
+            (C::Input, Some(_)) => false,
+            (C::Parameter, Some(i)) => i == Initial::Exact,
+            (_, Some(i)) if v == V::Constant => i == Initial::Exact,
+            (C::CalculatedParameter, Some(i)) => i != Initial::Exact,
+            (C::Local, Some(i)) if v != V::Continuous && v != V::Discrete => i != Initial::Exact,
+            _ => true,
+        };
+        if !legal_initial {
+            let i = self.initial.map_or("", Initial::as_str);
+            return Err(format!("initial {i} is not allowed for causality {} and variability {}", c.as_str(), v.as_str()));
+        }
+        if !self.depends_on.is_empty() && c != C::Output {
+            return Err("depends_on is only meaningful for outputs".into());
+        }
+        Ok(())
+    }
+}
+
+impl<S> fmt::Debug for Var<S> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Var")
+            .field("name", &self.name)
+            .field("type", &self.var_type())
+            .field("causality", &self.causality)
+            .field("variability", &self.get_variability())
+            .field("unit", &self.unit)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Shortest round-trip text of an `xs:double`: `0.001`, `420`, `8.2`, `1e-9`, `INF`.
+pub(crate) fn format_real(x: f64) -> String {
+    match x {
+        f64::INFINITY => "INF".into(),
+        f64::NEG_INFINITY => "-INF".into(),
+        _ if x.is_nan() => "NaN".into(),
+        _ if x != 0.0 && !(1e-5..1e16).contains(&x.abs()) => format!("{x:e}"),
+        _ => format!("{x}"),
+    }
+}
+
+/// Type-directed access used by the generic get/set code of the instance.
+pub(crate) trait Scalar: Copy {
+    const TYPE: VarType;
+    fn read<S>(access: &Access<S>, slave: &S) -> Option<Self>;
+    /// Writes if the variable has this type and a setter; returns whether it did.
+    fn write<S>(access: &Access<S>, slave: &mut S, value: Self) -> bool;
+    /// Why this value cannot be written at all (e.g. NaN), if so.
+    fn reject(self) -> Option<&'static str> {
+        None
+    }
+}
+
+impl Scalar for f64 {
+    const TYPE: VarType = VarType::Real;
+    fn read<S>(access: &Access<S>, slave: &S) -> Option<Self> {
+        match access {
+            Access::Real { get, .. } => Some(get(slave)),
+            _ => None,
+        }
+    }
+    fn write<S>(access: &Access<S>, slave: &mut S, value: Self) -> bool {
+        match access {
+            Access::Real { set: Some(set), .. } => {
+                set(slave, value);
+                true
+            }
+            _ => false,
+        }
+    }
+    fn reject(self) -> Option<&'static str> {
+        (!self.is_finite()).then_some("a Real value must be finite")
+    }
+}
+
+impl Scalar for i32 {
+    const TYPE: VarType = VarType::Integer;
+    fn read<S>(access: &Access<S>, slave: &S) -> Option<Self> {
+        match access {
+            Access::Integer { get, .. } => Some(get(slave)),
+            _ => None,
+        }
+    }
+    fn write<S>(access: &Access<S>, slave: &mut S, value: Self) -> bool {
+        match access {
+            Access::Integer { set: Some(set), .. } => {
+                set(slave, value);
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+/// An `fmi2Boolean` as it crosses the C ABI (`int`, nonzero = true).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(transparent)]
+pub struct CBool(pub std::ffi::c_int);
+
+impl Scalar for CBool {
+    const TYPE: VarType = VarType::Boolean;
+    fn read<S>(access: &Access<S>, slave: &S) -> Option<Self> {
+        match access {
+            Access::Boolean { get, .. } => Some(CBool(get(slave).into())),
+            _ => None,
+        }
+    }
+    fn write<S>(access: &Access<S>, slave: &mut S, value: Self) -> bool {
+        match access {
+            Access::Boolean { set: Some(set), .. } => {
+                set(slave, value.0 != 0);
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use Causality::*;
+
+    struct M {
+        x: f64,
+        n: i32,
+    }
+
+    /// Written `V::real`, not `Var::real`: the element type cannot reach a closure inside a method chain.
+    type V = Var<M>;
+
+    static VARS: [V; 4] = [
+        V::real("u", Input, |m| m.x).set_real(|m, v| m.x = v),
+        V::real("y", Output, |m| m.x),
+        V::real("k", Parameter, |m| m.x).set_real(|m, v| m.x = v),
+        V::integer("n", Output, |m| m.n),
+    ];
+
+    #[test]
+    fn defaults_follow_fmi2_tables() {
+        let [u, y, k, n] = &VARS;
+        assert_eq!((u.get_variability(), u.get_initial()), (Variability::Continuous, None));
+        assert_eq!((y.get_variability(), y.get_initial()), (Variability::Continuous, Some(Initial::Calculated)));
+        assert_eq!((k.get_variability(), k.get_initial()), (Variability::Fixed, Some(Initial::Exact)));
+        assert_eq!(n.get_variability(), Variability::Discrete);
+        assert!(u.has_start() && k.has_start() && !y.has_start());
+        assert!(u.is_settable() && k.is_settable() && !y.is_settable());
+        assert!(VARS.iter().all(|v| v.check().is_ok()));
+    }
+
+    #[test]
+    fn illegal_combinations_are_reported() {
+        let fixed_input = Var::<M>::real("u", Input, |m| m.x).variability(Variability::Fixed);
+        assert!(fixed_input.check().is_err());
+        let continuous_int = Var::<M>::integer("n", Output, |m| m.n).variability(Variability::Continuous);
+        assert!(continuous_int.check().is_err());
+        let approx_param = Var::<M>::real("k", Parameter, |m| m.x).initial(Initial::Approx);
+        assert!(approx_param.check().is_err());
+        let exact_output = Var::<M>::real("y", Output, |m| m.x).initial(Initial::Exact);
+        assert!(exact_output.check().is_ok() && exact_output.has_start() && exact_output.initial_is_explicit());
+    }
+
+    #[test]
+    fn reals_are_formatted_shortest() {
+        let cases = [(0.001, "0.001"), (420.0, "420"), (8.2, "8.2"), (0.0, "0"), (-1.5, "-1.5"), (1e-9, "1e-9")];
+        for (x, text) in cases {
+            assert_eq!(format_real(x), text);
+            assert_eq!(format_real(x).parse::<f64>().ok(), Some(x));
+        }
+        assert_eq!(format_real(f64::INFINITY), "INF");
+    }
+}
