@@ -458,7 +458,9 @@ impl<S: Slave> Component for Instance<S> {
     }
 
     fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Status {
-        let args = format_args!("tolerance={tolerance:?}, startTime={start_time}, stopTime={stop_time:?}");
+        let defined = |x: Option<f64>| x.map_or_else(|| "undefined".to_owned(), |x| x.to_string());
+        let (tol, stop) = (defined(tolerance), defined(stop_time));
+        let args = format_args!("tolerance={tol}, startTime={start_time}, stopTime={stop}");
         Self::status(self.call(Function::SetupExperiment, args, |this| {
             if !start_time.is_finite() {
                 return Err(Failure::rejected(format!("startTime must be finite, got {start_time}")));
