@@ -104,6 +104,9 @@ pub struct RandomRoad {
     offset: f64,
 }
 
+/// More harmonics than this add nothing but memory.
+pub const MAX_HARMONICS: u32 = 100_000;
+
 /// ISO 8608's spatial-frequency band [cycle/m].
 const ISO_BAND: (f64, f64) = (0.011, 2.83);
 
@@ -111,8 +114,12 @@ impl RandomRoad {
     /// Realises the road; rejects a non-positive speed or zero harmonics.
     pub fn new(p: &Iso8608) -> Result<Self, ParamError> {
         require_positive("speed", p.speed)?;
-        if p.harmonics == 0 {
-            return Err(ParamError { name: "harmonics", value: 0.0, expected: "at least 1" });
+        if !(1..=MAX_HARMONICS).contains(&p.harmonics) {
+            return Err(ParamError {
+                name: "harmonics",
+                value: f64::from(p.harmonics),
+                expected: "1 to 100000 harmonics",
+            });
         }
         let n = p.harmonics as usize;
         let ratio = ISO_BAND.1 / ISO_BAND.0;
@@ -220,6 +227,9 @@ mod tests {
         assert_eq!(a, b);
         assert_ne!(a.height(1.0), c.height(1.0));
         assert_eq!(a.height(0.0), 0.0);
+        for harmonics in [0, MAX_HARMONICS + 1] {
+            assert!(RandomRoad::new(&Iso8608 { harmonics, ..p }).is_err());
+        }
     }
 
     #[test]

@@ -128,9 +128,13 @@ pub type Trace = Vec<Sample>;
 pub enum SimError {
     /// A plant, controller or road parameter is invalid.
     Param(ParamError),
-    /// The sample time or duration is not finite and positive.
+    /// The sample time or duration is not finite and positive, or asks for more than
+    /// [`MAX_SAMPLES`] samples.
     Timing { sample_time: f64, duration: f64 },
 }
+
+/// The longest run [`simulate`] records (about 28 h at 1 ms).
+pub const MAX_SAMPLES: f64 = 1e8;
 
 impl fmt::Display for SimError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -138,7 +142,7 @@ impl fmt::Display for SimError {
             Self::Param(e) => e.fmt(f),
             Self::Timing { sample_time, duration } => write!(
                 f,
-                "sample time {sample_time} s and duration {duration} s must be finite and > 0"
+                "sample time {sample_time} s and duration {duration} s must be finite, > 0 and give at most {MAX_SAMPLES} samples"
             ),
         }
     }
@@ -160,7 +164,11 @@ pub fn simulate(
     scenario: &Scenario,
     h: f64,
 ) -> Result<Trace, SimError> {
-    let timing_ok = h.is_finite() && h > 0.0 && scenario.duration.is_finite() && scenario.duration > 0.0;
+    let timing_ok = h.is_finite()
+        && h > 0.0
+        && scenario.duration.is_finite()
+        && scenario.duration > 0.0
+        && scenario.duration / h <= MAX_SAMPLES;
     if !timing_ok {
         return Err(SimError::Timing { sample_time: h, duration: scenario.duration });
     }

@@ -115,6 +115,15 @@ fn linear_adrc_settles_without_overshoot_and_rejects_the_bump() {
 }
 
 #[test]
+fn runs_that_cannot_be_recorded_are_rejected_not_attempted() {
+    let mut pid = ControllerKind::Pid.build(H, None).unwrap();
+    for (h, duration) in [(0.0, 1.0), (f64::NAN, 1.0), (1e-3, f64::INFINITY), (1e-3, 1e300)] {
+        let scenario = Scenario { duration, ..Scenario::step() };
+        assert!(simulate(&PlantParams::default(), pid.as_mut(), &scenario, h).is_err());
+    }
+}
+
+#[test]
 fn the_bench_scenario_respects_its_24_volt_supply() {
     for kind in ControllerKind::ALL {
         let m = metrics(kind, &Scenario::cam());
