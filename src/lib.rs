@@ -7,4 +7,5 @@ pub mod control;
 pub mod ladrc;
 pub mod metrics;
 pub mod road;
+pub mod sampling;
 pub mod simulate;

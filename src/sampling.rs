@@ -1,0 +1,165 @@
+//! A sampled controller inside a co-simulation step: which sample instants a step
+//! [t, t + H) contains, counted rather than accumulated.
+//!
+//! Sample instants are t_k = start + k*h. Masters accumulate time (OMSimulator drifts by about
+//! 1e-13 s from k*h), so a communication point within `SAMPLE_TOLERANCE*h` of an instant is that
+//! instant: no sample is taken twice or skipped because of drift.
+
+use core::fmt;
+
+use crate::control::Controller;
+use crate::plant::{ParamError, require_positive};
+
+/// Relative tolerance (in sample times) within which a time counts as a sample instant.
+pub const SAMPLE_TOLERANCE: f64 = 1e-9;
+
+/// The most samples one communication step may contain (a guard against absurd steps).
+pub const MAX_SAMPLES_PER_STEP: u64 = 10_000_000;
+
+/// A communication step whose end is not finite or that contains more than
+/// [`MAX_SAMPLES_PER_STEP`] sample instants.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepRejected {
+    /// End of the rejected step, t + H [s].
+    pub end: f64,
+    /// Sample instants the step would contain (NaN if its end is not finite).
+    pub samples: f64,
+}
+
+impl fmt::Display for StepRejected {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "a communication step ending at t = {} s would contain {:e} sample instants; it must end at a finite time and contain at most {MAX_SAMPLES_PER_STEP}",
+            self.end, self.samples
+        )
+    }
+}
+
+impl std::error::Error for StepRejected {}
+
+/// A controller run at t_k = start + k*h whatever communication steps it is advanced by; its
+/// output is the command of the latest sample instant (held until the next one).
+#[derive(Clone, Debug)]
+pub struct SampledController<C> {
+    controller: C,
+    sample_time: f64,
+    start_time: f64,
+    next_sample: u64,
+    output: f64,
+}
+
+impl<C: Controller> SampledController<C> {
+    /// Starts counting samples at `start_time`; rejects a non-positive or non-finite sample time
+    /// or a non-finite start.
+    pub fn new(controller: C, sample_time: f64, start_time: f64) -> Result<Self, ParamError> {
+        require_positive("sample_time", sample_time)?;
+        if !start_time.is_finite() {
+            return Err(ParamError { name: "start_time", value: start_time, expected: "a finite time" });
+        }
+        Ok(Self { controller, sample_time, start_time, next_sample: 0, output: 0.0 })
+    }
+
+    /// The wrapped controller.
+    pub fn controller(&self) -> &C {
+        &self.controller
+    }
+
+    /// Command of the latest sample (0 before the first).
+    pub fn output(&self) -> f64 {
+        self.output
+    }
+
+    /// Number of samples taken so far.
+    pub fn samples_taken(&self) -> u64 {
+        self.next_sample
+    }
+
+    /// Runs every sample instant in [t, t + step) not yet taken, with the given inputs, and
+    /// returns the latest command. Sampling is driven by the count, so only the step's end
+    /// matters: the instants before it are start + k*h for k up to the first at or after it.
+    pub fn advance(&mut self, t: f64, step: f64, setpoint: f64, measurement: f64) -> Result<f64, StepRejected> {
+        let end_time = t + step;
+        let end = ((end_time - self.start_time) / self.sample_time - SAMPLE_TOLERANCE).ceil().max(0.0);
+        let pending = end - self.next_sample as f64;
+        if !(end_time.is_finite() && pending <= MAX_SAMPLES_PER_STEP as f64) {
+            let samples = if end_time.is_finite() { pending } else { f64::NAN };
+            return Err(StepRejected { end: end_time, samples });
+        }
+        // end is a finite whole number below next_sample + MAX_SAMPLES_PER_STEP here.
+        let end = end as u64;
+        while self.next_sample < end {
+            self.output = self.controller.step(setpoint, measurement, self.sample_time);
+            self.next_sample += 1;
+        }
+        Ok(self.output)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Counts its samples and outputs the count.
+    #[derive(Default)]
+    struct Counter(f64);
+
+    impl Controller for Counter {
+        fn step(&mut self, _: f64, _: f64, _: f64) -> f64 {
+            self.0 += 1.0;
+            self.0
+        }
+        fn reset(&mut self) {
+            self.0 = 0.0;
+        }
+    }
+
+    fn run(steps: &[f64]) -> Vec<f64> {
+        let mut sampled = SampledController::new(Counter::default(), 1e-3, 0.0).unwrap();
+        let mut t = 0.0;
+        steps
+            .iter()
+            .map(|&h| {
+                let out = sampled.advance(t, h, 0.0, 0.0).unwrap();
+                t += h;
+                out
+            })
+            .collect()
+    }
+
+    #[test]
+    fn one_sample_per_step_when_the_step_is_the_sample_time() {
+        assert_eq!(run(&[1e-3; 5]), [1.0, 2.0, 3.0, 4.0, 5.0]);
+    }
+
+    #[test]
+    fn short_steps_sample_at_the_first_step_of_each_period() {
+        assert_eq!(run(&[5e-4; 6]), [1.0, 1.0, 2.0, 2.0, 3.0, 3.0]);
+        assert_eq!(run(&[3e-3, 1e-3]), [3.0, 4.0]);
+    }
+
+    #[test]
+    fn accumulated_drift_neither_repeats_nor_skips_a_sample() {
+        // OMSimulator-style: communication points up to 1e-13 s off k*h, the last one 1e-13 s
+        // short of 1 s, then a final step of 1e-13 s.
+        let mut points: Vec<f64> = (0..1000).map(|k| k as f64 * 1e-3 + 1e-13 * (k as f64).sin()).collect();
+        points.extend([1.0 - 1e-13, 1.0]);
+        let steps: Vec<f64> = points.windows(2).map(|w| w[1] - w[0]).collect();
+        let out = run(&steps);
+        assert!(out[..1000].iter().enumerate().all(|(k, &v)| v == (k + 1) as f64), "{out:?}");
+        assert_eq!(out[1000], 1000.0);
+        // Accumulated 0.1 ms steps (t += 1e-4 is inexact) still give one sample per ten steps.
+        let out = run(&[1e-4; 10_000]);
+        assert_eq!(out.last(), Some(&1000.0));
+        assert!(out.chunks(10).enumerate().all(|(k, c)| c.iter().all(|&v| v == (k + 1) as f64)));
+    }
+
+    #[test]
+    fn absurd_steps_are_refused() {
+        let mut sampled = SampledController::new(Counter::default(), 1e-3, 0.0).unwrap();
+        assert!(sampled.advance(0.0, 1e300, 0.0, 0.0).is_err());
+        assert!(sampled.advance(0.0, f64::NAN, 0.0, 0.0).is_err());
+        assert_eq!(sampled.samples_taken(), 0);
+        assert!(SampledController::new(Counter::default(), 0.0, 0.0).is_err());
+    }
+}
