@@ -353,19 +353,7 @@ impl Plant {
 
     /// Outputs at the current state with the given (held) inputs.
     pub fn outputs(&self, inputs: &PlantInputs) -> PlantOutputs {
-        let s = &self.state;
-        let rate = derivatives(&self.params, s, inputs);
-        PlantOutputs {
-            body_displacement: s.body_displacement,
-            body_velocity: s.body_velocity,
-            body_acceleration: rate.body_velocity,
-            wheel_displacement: s.wheel_displacement,
-            wheel_velocity: s.wheel_velocity,
-            suspension_deflection: s.wheel_displacement - s.body_displacement,
-            tire_deflection: inputs.road_height - s.wheel_displacement,
-            coil_current: s.coil_current,
-            actuator_force: self.params.force_constant * s.coil_current,
-        }
+        outputs(&self.params, &self.state, inputs)
     }
 
     /// Advances the state by `step` seconds with `inputs` held constant (exact for the LTI plant).
@@ -405,6 +393,23 @@ impl Plant {
         self.cache[self.next_slot] = Some(d);
         self.next_slot = (self.next_slot + 1) % CACHE_SLOTS;
         d
+    }
+}
+
+/// Everything observable at state `s` with inputs `u`; only the tyre deflection depends on an
+/// input directly (the road height).
+pub fn outputs(p: &PlantParams, s: &PlantState, u: &PlantInputs) -> PlantOutputs {
+    let rate = derivatives(p, s, u);
+    PlantOutputs {
+        body_displacement: s.body_displacement,
+        body_velocity: s.body_velocity,
+        body_acceleration: rate.body_velocity,
+        wheel_displacement: s.wheel_displacement,
+        wheel_velocity: s.wheel_velocity,
+        suspension_deflection: s.wheel_displacement - s.body_displacement,
+        tire_deflection: u.road_height - s.wheel_displacement,
+        coil_current: s.coil_current,
+        actuator_force: p.force_constant * s.coil_current,
     }
 }
 

@@ -66,6 +66,7 @@
 #![deny(unsafe_code, clippy::undocumented_unsafe_blocks)]
 
 mod describe;
+pub mod generated;
 #[allow(unsafe_code)]
 pub mod ffi;
 mod instance;

@@ -15,14 +15,5 @@ fn header_is_current() {
         .write(&mut generated);
     let generated = String::from_utf8(generated).expect("the header is UTF-8");
 
-    let path = crate_dir.join("include/fmi2_slave.h");
-    let current = std::fs::read_to_string(&path).unwrap_or_default().replace("\r\n", "\n");
-    if current == generated {
-        return;
-    }
-    if std::env::var_os("UPDATE_GENERATED").is_some() {
-        std::fs::write(&path, generated).expect("include/fmi2_slave.h is writable");
-    } else {
-        panic!("{} is out of date: run `UPDATE_GENERATED=1 cargo test -p fmi2_slave` and commit", path.display());
-    }
+    fmi2_slave::generated::ensure_file_contents(&crate_dir.join("include/fmi2_slave.h"), &generated);
 }

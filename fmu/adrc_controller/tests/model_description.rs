@@ -1,0 +1,9 @@
+//! Keeps `modelDescription/AdrcController.xml` equal to what the variable table generates.
+
+use std::path::Path;
+
+#[test]
+fn model_description_is_current() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../modelDescription");
+    fmi2_slave::generated::ensure_model_description_current::<adrc_controller::AdrcController>(&dir);
+}

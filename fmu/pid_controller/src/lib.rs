@@ -1,0 +1,105 @@
+//! The `PidController` FMU: the paper's positional PID ([`vcm_adrc::control::Pid`]) sampled every
+//! `sample_time` seconds, with the same sampling semantics as `AdrcController`.
+#![forbid(unsafe_code)]
+
+use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, Var, Variability::Discrete};
+use vcm_adrc::control::{Pid, PidParams};
+use vcm_adrc::sampling::SampledController;
+
+/// Sample time the paper's per-sample gains were tuned at [s].
+const DEFAULT_SAMPLE_TIME: f64 = 0.001;
+
+/// The FMU's variables and the running controller.
+#[derive(Debug)]
+pub struct PidController {
+    reference: f64,
+    measured_displacement: f64,
+    sample_time: f64,
+    params: PidParams,
+    limit_voltage: bool,
+    voltage_limit: f64,
+    running: Option<SampledController<Pid>>,
+}
+
+type V = Var<PidController>;
+
+static VARIABLES: [V; 9] = [
+    V::real("reference", Input, |s| s.reference)
+        .set_real(|s, v| s.reference = v)
+        .unit("m")
+        .describe("body-height setpoint"),
+    V::real("measured_displacement", Input, |s| s.measured_displacement)
+        .set_real(|s, v| s.measured_displacement = v)
+        .unit("m")
+        .describe("measured body displacement y = x"),
+    V::real("voltage", Output, |s| s.running.as_ref().map_or(0.0, SampledController::output))
+        .variability(Discrete)
+        .unit("V")
+        .describe("coil voltage command of the latest sample, held until the next"),
+    V::real("sample_time", Parameter, |s| s.sample_time)
+        .set_real(|s, v| s.sample_time = v)
+        .unit("s")
+        .describe("controller sample time (the gains are per sample, tuned at 0.001)"),
+    V::real("kp", Parameter, |s| s.params.kp)
+        .set_real(|s, v| s.params.kp = v)
+        .unit("V/m")
+        .describe("proportional gain"),
+    V::real("ki", Parameter, |s| s.params.ki)
+        .set_real(|s, v| s.params.ki = v)
+        .unit("V/m")
+        .describe("integral gain per sample (continuous gain ki/h)"),
+    V::real("kd", Parameter, |s| s.params.kd)
+        .set_real(|s, v| s.params.kd = v)
+        .unit("V/m")
+        .describe("derivative gain per sample (continuous gain kd*h)"),
+    V::boolean("limit_voltage", Parameter, |s| s.limit_voltage)
+        .set_boolean(|s, v| s.limit_voltage = v)
+        .describe("saturate the command at +-voltage_limit"),
+    V::real("voltage_limit", Parameter, |s| s.voltage_limit)
+        .set_real(|s, v| s.voltage_limit = v)
+        .unit("V")
+        .describe("saturation voltage when limit_voltage (Table 1: 63.4; bench supply: 24)"),
+];
+
+impl Slave for PidController {
+    const MODEL_NAME: &'static str = "PidController";
+    const DESCRIPTION: &'static str =
+        "Positional discrete PID baseline (Kp 2000, Ki 10, Kd 60000 per sample) of Pan, Luo, Wu, Actuators 2022, 11, 351";
+    const DEFAULT_EXPERIMENT: DefaultExperiment =
+        DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: DEFAULT_SAMPLE_TIME, tolerance: None };
+
+    fn variables() -> &'static [Var<Self>] {
+        &VARIABLES
+    }
+
+    fn new() -> Self {
+        Self {
+            reference: 0.0,
+            measured_displacement: 0.0,
+            sample_time: DEFAULT_SAMPLE_TIME,
+            params: PidParams::default(),
+            limit_voltage: false,
+            voltage_limit: 63.4,
+            running: None,
+        }
+    }
+
+    fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
+        if !(self.voltage_limit.is_finite() && self.voltage_limit > 0.0) {
+            return Err(format!("parameter voltage_limit = {} is invalid: expected a finite value > 0", self.voltage_limit).into());
+        }
+        let params = PidParams { voltage_limit: self.limit_voltage.then_some(self.voltage_limit), ..self.params };
+        let pid = Pid::new(params).map_err(|e| e.to_string())?;
+        self.running = Some(SampledController::new(pid, self.sample_time, start_time).map_err(|e| e.to_string())?);
+        Ok(())
+    }
+
+    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
+        let (reference, measured) = (self.reference, self.measured_displacement);
+        let running = self.running.as_mut().ok_or("the controller was not initialised")?;
+        running.advance(current_time, step, reference, measured).map_err(|e| e.to_string())?;
+        Ok(())
+    }
+}
+
+fmi2_slave::export_slave!(PidController);

@@ -1,0 +1,135 @@
+//! The `RoadProfile` FMU: the road height xr(t) of [`vcm_adrc::road::RoadProfile`] at the
+//! current communication point.
+#![forbid(unsafe_code)]
+
+use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, Var};
+use vcm_adrc::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadClass, RoadProfile as Road};
+
+/// The FMU's variables and the realised road.
+#[derive(Debug)]
+pub struct RoadProfile {
+    profile: i32,
+    bump: HalfSineBump,
+    cam: Cam,
+    road_class: i32,
+    vehicle_speed: f64,
+    seed: i32,
+    harmonics: i32,
+    time: f64,
+    road: Road,
+}
+
+type V = Var<RoadProfile>;
+
+static VARIABLES: [V; 11] = [
+    V::real("road_height", Output, |s| s.road.height(s.time))
+        .unit("m")
+        .describe("road height xr at the current communication point"),
+    V::integer("profile", Parameter, |s| s.profile)
+        .set_integer(|s, v| s.profile = v)
+        .min(0.0)
+        .max(3.0)
+        .describe("0 flat, 1 half-sine bump, 2 bench cam, 3 ISO 8608 random road"),
+    V::real("bump_height", Parameter, |s| s.bump.height)
+        .set_real(|s, v| s.bump.height = v)
+        .unit("m")
+        .describe("bump amplitude"),
+    V::real("bump_frequency", Parameter, |s| s.bump.frequency)
+        .set_real(|s, v| s.bump.frequency = v)
+        .unit("rad/s")
+        .describe("bump angular frequency: xr = bump_height*sin(bump_frequency*(t - bump_start)) for half a period"),
+    V::real("bump_start", Parameter, |s| s.bump.start)
+        .set_real(|s, v| s.bump.start = v)
+        .unit("s")
+        .describe("time the bump starts"),
+    V::real("cam_lift", Parameter, |s| s.cam.lift)
+        .set_real(|s, v| s.cam.lift = v)
+        .unit("m")
+        .describe("peak-to-peak lift of the (assumed eccentric) cam: xr = cam_lift/2*(1 - cos(2*pi*cam_speed/60*t))"),
+    V::real("cam_speed", Parameter, |s| s.cam.speed_rpm)
+        .set_real(|s, v| s.cam.speed_rpm = v)
+        .describe("cam speed [rpm]"),
+    V::integer("road_class", Parameter, |s| s.road_class)
+        .set_integer(|s, v| s.road_class = v)
+        .min(0.0)
+        .max(7.0)
+        .describe("ISO 8608 class: 0 = A (very good) ... 7 = H (very poor)"),
+    V::real("vehicle_speed", Parameter, |s| s.vehicle_speed)
+        .set_real(|s, v| s.vehicle_speed = v)
+        .unit("m/s")
+        .describe("vehicle speed over the random road"),
+    V::integer("seed", Parameter, |s| s.seed)
+        .set_integer(|s, v| s.seed = v)
+        .min(0.0)
+        .describe("seed of the random road's phases (same seed, same road)"),
+    V::integer("harmonics", Parameter, |s| s.harmonics)
+        .set_integer(|s, v| s.harmonics = v)
+        .min(1.0)
+        .max(100000.0)
+        .describe("number of harmonics summed for the random road"),
+];
+
+impl RoadProfile {
+    fn realise(&self) -> Result<Road, ModelError> {
+        let invalid = |name: &str, value: i32, expected: &str| -> ModelError {
+            format!("parameter {name} = {value} is invalid: expected {expected}").into()
+        };
+        let road = match self.profile {
+            0 => Road::Flat,
+            1 => Road::HalfSineBump(self.bump),
+            2 => Road::Cam(self.cam),
+            3 => {
+                let class = RoadClass::from_index(self.road_class)
+                    .ok_or_else(|| invalid("road_class", self.road_class, "0 (A) to 7 (H)"))?;
+                let seed = u64::try_from(self.seed).map_err(|_| invalid("seed", self.seed, "a value >= 0"))?;
+                let harmonics =
+                    u32::try_from(self.harmonics).map_err(|_| invalid("harmonics", self.harmonics, "1 to 100000"))?;
+                let iso = Iso8608 { class, speed: self.vehicle_speed, seed, harmonics };
+                Road::Random(RandomRoad::new(&iso).map_err(|e| e.to_string())?)
+            }
+            other => return Err(invalid("profile", other, "0 flat, 1 bump, 2 cam or 3 random")),
+        };
+        road.validate().map_err(|e| e.to_string())?;
+        Ok(road)
+    }
+}
+
+impl Slave for RoadProfile {
+    const MODEL_NAME: &'static str = "RoadProfile";
+    const DESCRIPTION: &'static str =
+        "Road height under the tyre: flat, the 20 mm / 10 rad/s half-sine bump, the bench cam (assumed eccentric) or an ISO 8608 random road";
+    const DEFAULT_EXPERIMENT: DefaultExperiment =
+        DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.001, tolerance: None };
+
+    fn variables() -> &'static [Var<Self>] {
+        &VARIABLES
+    }
+
+    fn new() -> Self {
+        let iso = Iso8608::default();
+        Self {
+            profile: 1,
+            bump: HalfSineBump::default(),
+            cam: Cam::default(),
+            road_class: iso.class as i32,
+            vehicle_speed: iso.speed,
+            seed: iso.seed as i32,
+            harmonics: iso.harmonics as i32,
+            time: 0.0,
+            road: Road::Flat,
+        }
+    }
+
+    fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
+        self.road = self.realise()?;
+        self.time = start_time;
+        Ok(())
+    }
+
+    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
+        self.time = current_time + step;
+        Ok(())
+    }
+}
+
+fmi2_slave::export_slave!(RoadProfile);

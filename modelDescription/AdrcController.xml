@@ -1,0 +1,111 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="AdrcController" guid="{3bf5ca31-cca2-e37a-7450-9ee59753af7d}" description="Han&apos;s nonlinear ADRC (tracking differentiator, extended state observer, nonlinear state-error feedback) for a voice-coil-motor active suspension, Pan, Luo, Wu, Actuators 2022, 11, 351" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="AdrcController" canHandleVariableCommunicationStepSize="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="V">
+      <BaseUnit kg="1" m="2" s="-3" A="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusError" description="Messages of calls that return fmi2Error (always sent)"/>
+    <Category name="logStatusWarning" description="Messages of calls that return fmi2Warning or fmi2Discard"/>
+    <Category name="logCalls" description="Every FMI function call with its arguments"/>
+    <Category name="logAll" description="All categories above"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="reference" valueReference="0" description="body-height setpoint v0" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="measured_displacement" valueReference="1" description="measured body displacement y = x" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="voltage" valueReference="2" description="coil voltage command u of the latest sample, held until the next" causality="output" variability="discrete">
+      <Real unit="V"/>
+    </ScalarVariable>
+    <ScalarVariable name="disturbance_estimate" valueReference="3" description="ESO estimate z3 of the total disturbance" causality="output" variability="discrete">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="tracked_reference" valueReference="4" description="tracking-differentiator output v1" causality="output" variability="discrete">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="sample_time" valueReference="5" description="controller sample time h (the ESO gain defaults assume 0.001)" causality="parameter" variability="fixed">
+      <Real unit="s" start="0.001"/>
+    </ScalarVariable>
+    <ScalarVariable name="r0" valueReference="6" description="TD speed factor (acceleration bound of the transient)" causality="parameter" variability="fixed">
+      <Real unit="m/s2" start="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="h0" valueReference="7" description="TD filter factor" causality="parameter" variability="fixed">
+      <Real unit="s" start="0.005"/>
+    </ScalarVariable>
+    <ScalarVariable name="delta" valueReference="8" description="ESO linear-zone width of fal" causality="parameter" variability="fixed">
+      <Real unit="m" start="0.005"/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha1" valueReference="9" description="ESO fal exponent in the z2 correction" causality="parameter" variability="fixed">
+      <Real unit="1" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha2" valueReference="10" description="ESO fal exponent in the z3 correction" causality="parameter" variability="fixed">
+      <Real unit="1" start="0.25"/>
+    </ScalarVariable>
+    <ScalarVariable name="b" valueReference="11" description="input gain assumed by the ESO [m/(s2 V)]" causality="parameter" variability="fixed">
+      <Real start="0.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="beta01" valueReference="12" description="ESO gain on z1 (default 1/h)" causality="parameter" variability="fixed">
+      <Real start="1000"/>
+    </ScalarVariable>
+    <ScalarVariable name="beta02" valueReference="13" description="ESO gain on z2 (default 1/(1.6 h^1.5))" causality="parameter" variability="fixed">
+      <Real start="19764.23537605237"/>
+    </ScalarVariable>
+    <ScalarVariable name="beta03" valueReference="14" description="ESO gain on z3 (default 1/(8.6 h^2.2))" causality="parameter" variability="fixed">
+      <Real start="462915.3145970904"/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha11" valueReference="15" description="NLSEF fal exponent on the position error (0 &lt; alpha11 &lt; 1)" causality="parameter" variability="fixed">
+      <Real unit="1" start="0.75"/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha12" valueReference="16" description="NLSEF fal exponent on the velocity error (&gt; 1)" causality="parameter" variability="fixed">
+      <Real unit="1" start="1.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="delta1" valueReference="17" description="NLSEF linear-zone width of fal" causality="parameter" variability="fixed">
+      <Real unit="m" start="0.005"/>
+    </ScalarVariable>
+    <ScalarVariable name="beta11" valueReference="18" description="NLSEF gain on the position error (Table 3: 500; 1500 is the other reading)" causality="parameter" variability="fixed">
+      <Real start="500"/>
+    </ScalarVariable>
+    <ScalarVariable name="beta12" valueReference="19" description="NLSEF gain on the velocity error" causality="parameter" variability="fixed">
+      <Real start="1500"/>
+    </ScalarVariable>
+    <ScalarVariable name="b0" valueReference="20" description="compensation gain: u = (u0 - z3)/b0 [m/(s2 V)]" causality="parameter" variability="fixed">
+      <Real start="0.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="limit_voltage" valueReference="21" description="saturate the command at +-voltage_limit (the ESO is fed the applied voltage)" causality="parameter" variability="fixed">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="voltage_limit" valueReference="22" description="saturation voltage when limit_voltage (Table 1: 63.4; bench supply: 24)" causality="parameter" variability="fixed">
+      <Real unit="V" start="63.4"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="3" dependencies="" dependenciesKind=""/>
+      <Unknown index="4" dependencies="" dependenciesKind=""/>
+      <Unknown index="5" dependencies="" dependenciesKind=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="3" dependencies="" dependenciesKind=""/>
+      <Unknown index="4" dependencies="" dependenciesKind=""/>
+      <Unknown index="5" dependencies="" dependenciesKind=""/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

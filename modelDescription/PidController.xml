@@ -1,0 +1,60 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="PidController" guid="{1de4d472-f40a-e7ea-e94a-286072da6a74}" description="Positional discrete PID baseline (Kp 2000, Ki 10, Kd 60000 per sample) of Pan, Luo, Wu, Actuators 2022, 11, 351" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="PidController" canHandleVariableCommunicationStepSize="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="V">
+      <BaseUnit kg="1" m="2" s="-3" A="-1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="V/m"/>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusError" description="Messages of calls that return fmi2Error (always sent)"/>
+    <Category name="logStatusWarning" description="Messages of calls that return fmi2Warning or fmi2Discard"/>
+    <Category name="logCalls" description="Every FMI function call with its arguments"/>
+    <Category name="logAll" description="All categories above"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="reference" valueReference="0" description="body-height setpoint" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="measured_displacement" valueReference="1" description="measured body displacement y = x" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="voltage" valueReference="2" description="coil voltage command of the latest sample, held until the next" causality="output" variability="discrete">
+      <Real unit="V"/>
+    </ScalarVariable>
+    <ScalarVariable name="sample_time" valueReference="3" description="controller sample time (the gains are per sample, tuned at 0.001)" causality="parameter" variability="fixed">
+      <Real unit="s" start="0.001"/>
+    </ScalarVariable>
+    <ScalarVariable name="kp" valueReference="4" description="proportional gain" causality="parameter" variability="fixed">
+      <Real unit="V/m" start="2000"/>
+    </ScalarVariable>
+    <ScalarVariable name="ki" valueReference="5" description="integral gain per sample (continuous gain ki/h)" causality="parameter" variability="fixed">
+      <Real unit="V/m" start="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="kd" valueReference="6" description="derivative gain per sample (continuous gain kd*h)" causality="parameter" variability="fixed">
+      <Real unit="V/m" start="60000"/>
+    </ScalarVariable>
+    <ScalarVariable name="limit_voltage" valueReference="7" description="saturate the command at +-voltage_limit" causality="parameter" variability="fixed">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="voltage_limit" valueReference="8" description="saturation voltage when limit_voltage (Table 1: 63.4; bench supply: 24)" causality="parameter" variability="fixed">
+      <Real unit="V" start="63.4"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="3" dependencies="" dependenciesKind=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="3" dependencies="" dependenciesKind=""/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,141 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="VcmQuarterCar" guid="{0e139867-acda-6a40-cb82-a67b2ca1e825}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="VcmQuarterCar" canHandleVariableCommunicationStepSize="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="V">
+      <BaseUnit kg="1" m="2" s="-3" A="-1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="A">
+      <BaseUnit A="1"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="H">
+      <BaseUnit kg="1" m="2" s="-2" A="-2"/>
+    </Unit>
+    <Unit name="Ohm">
+      <BaseUnit kg="1" m="2" s="-3" A="-2"/>
+    </Unit>
+    <Unit name="N/A">
+      <BaseUnit kg="1" m="1" s="-2" A="-1"/>
+    </Unit>
+    <Unit name="V.s/m">
+      <BaseUnit kg="1" m="1" s="-2" A="-1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusError" description="Messages of calls that return fmi2Error (always sent)"/>
+    <Category name="logStatusWarning" description="Messages of calls that return fmi2Warning or fmi2Discard"/>
+    <Category name="logCalls" description="Every FMI function call with its arguments"/>
+    <Category name="logAll" description="All categories above"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="voltage" valueReference="0" description="coil voltage va, held over the communication step" causality="input" variability="continuous">
+      <Real unit="V" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="road_height" valueReference="1" description="road height under the tyre xr, held over the communication step" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_displacement" valueReference="2" description="body displacement x from static equilibrium" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_velocity" valueReference="3" description="body velocity x&apos;" causality="output" variability="continuous">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_acceleration" valueReference="4" description="body acceleration x&apos;&apos;" causality="output" variability="continuous">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_displacement" valueReference="5" description="wheel displacement xw from static equilibrium" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_velocity" valueReference="6" description="wheel velocity xw&apos;" causality="output" variability="continuous">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="suspension_deflection" valueReference="7" description="suspension deflection xw - x" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tire_deflection" valueReference="8" description="tyre deflection xr - xw (direct feedthrough of road_height)" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="coil_current" valueReference="9" description="coil current ia" causality="output" variability="continuous">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <ScalarVariable name="actuator_force" valueReference="10" description="motor force kF*ia on the body, upward positive (its reaction acts on the wheel)" causality="output" variability="continuous">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_mass" valueReference="11" description="sprung mass mb" causality="parameter" variability="fixed">
+      <Real unit="kg" start="5.6"/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_mass" valueReference="12" description="unsprung mass mw" causality="parameter" variability="fixed">
+      <Real unit="kg" start="1.6"/>
+    </ScalarVariable>
+    <ScalarVariable name="spring_stiffness" valueReference="13" description="suspension spring stiffness Ks" causality="parameter" variability="fixed">
+      <Real unit="N/m" start="420"/>
+    </ScalarVariable>
+    <ScalarVariable name="damping" valueReference="14" description="suspension damping Cs" causality="parameter" variability="fixed">
+      <Real unit="N.s/m" start="40"/>
+    </ScalarVariable>
+    <ScalarVariable name="tire_stiffness" valueReference="15" description="tyre stiffness Kt" causality="parameter" variability="fixed">
+      <Real unit="N/m" start="48000"/>
+    </ScalarVariable>
+    <ScalarVariable name="coil_inductance" valueReference="16" description="coil inductance La" causality="parameter" variability="fixed">
+      <Real unit="H" start="0.0042"/>
+    </ScalarVariable>
+    <ScalarVariable name="coil_resistance" valueReference="17" description="coil resistance Ra" causality="parameter" variability="fixed">
+      <Real unit="Ohm" start="5.9"/>
+    </ScalarVariable>
+    <ScalarVariable name="force_constant" valueReference="18" description="motor force constant kF" causality="parameter" variability="fixed">
+      <Real unit="N/A" start="8.2"/>
+    </ScalarVariable>
+    <ScalarVariable name="back_emf_constant" valueReference="19" description="back-EMF constant kb" causality="parameter" variability="fixed">
+      <Real unit="V.s/m" start="8.2"/>
+    </ScalarVariable>
+    <ScalarVariable name="paper_back_emf_sign" valueReference="20" description="use the paper&apos;s ve = kb*(xw&apos; - x&apos;), which creates energy, instead of ve = kb*(x&apos; - xw&apos;)" causality="parameter" variability="fixed">
+      <Boolean start="false"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="3" dependencies="" dependenciesKind=""/>
+      <Unknown index="4" dependencies="" dependenciesKind=""/>
+      <Unknown index="5" dependencies="" dependenciesKind=""/>
+      <Unknown index="6" dependencies="" dependenciesKind=""/>
+      <Unknown index="7" dependencies="" dependenciesKind=""/>
+      <Unknown index="8" dependencies="" dependenciesKind=""/>
+      <Unknown index="9" dependencies="2" dependenciesKind="dependent"/>
+      <Unknown index="10" dependencies="" dependenciesKind=""/>
+      <Unknown index="11" dependencies="" dependenciesKind=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="3" dependencies="" dependenciesKind=""/>
+      <Unknown index="4" dependencies="" dependenciesKind=""/>
+      <Unknown index="5" dependencies="" dependenciesKind=""/>
+      <Unknown index="6" dependencies="" dependenciesKind=""/>
+      <Unknown index="7" dependencies="" dependenciesKind=""/>
+      <Unknown index="8" dependencies="" dependenciesKind=""/>
+      <Unknown index="9" dependencies="2" dependenciesKind="dependent"/>
+      <Unknown index="10" dependencies="" dependenciesKind=""/>
+      <Unknown index="11" dependencies="" dependenciesKind=""/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
