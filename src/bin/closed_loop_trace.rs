@@ -1,0 +1,69 @@
+//! Writes one native closed-loop run as CSV on stdout, every value in shortest round-trip form:
+//! `cargo run --release --bin closed_loop_trace -- <adrc|pid|ladrc|passive> <step|bump|cam>`.
+//! The FMU co-simulation tests compare against it sample by sample.
+
+use std::process::ExitCode;
+
+use vcm_adrc::plant::PlantParams;
+use vcm_adrc::simulate::{ControllerKind, Scenario, simulate};
+
+const SAMPLE_TIME: f64 = 0.001;
+
+fn parse(args: &[String]) -> Option<(ControllerKind, Scenario)> {
+    let kind = match args.first()?.as_str() {
+        "adrc" => ControllerKind::Adrc,
+        "pid" => ControllerKind::Pid,
+        "ladrc" => ControllerKind::Ladrc,
+        "passive" => ControllerKind::Passive,
+        _ => return None,
+    };
+    let scenario = match args.get(1)?.as_str() {
+        "step" => Scenario::step(),
+        "bump" => Scenario::bump(),
+        "cam" => Scenario::cam(),
+        _ => return None,
+    };
+    Some((kind, scenario))
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let Some((kind, scenario)) = parse(&args) else {
+        eprintln!("usage: closed_loop_trace <adrc|pid|ladrc|passive> <step|bump|cam>");
+        return ExitCode::from(2);
+    };
+    let run = kind
+        .build(SAMPLE_TIME, scenario.voltage_limit)
+        .map_err(Into::into)
+        .and_then(|mut c| simulate(&PlantParams::default(), c.as_mut(), &scenario, SAMPLE_TIME));
+    let trace = match run {
+        Ok(trace) => trace,
+        Err(e) => {
+            eprintln!("closed_loop_trace: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    println!(
+        "time,setpoint,road_height,voltage,body_displacement,body_velocity,body_acceleration,wheel_displacement,wheel_velocity,suspension_deflection,tire_deflection,coil_current,actuator_force"
+    );
+    for s in &trace {
+        let p = &s.plant;
+        println!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            s.time,
+            s.setpoint,
+            s.road_height,
+            s.voltage,
+            p.body_displacement,
+            p.body_velocity,
+            p.body_acceleration,
+            p.wheel_displacement,
+            p.wheel_velocity,
+            p.suspension_deflection,
+            p.tire_deflection,
+            p.coil_current,
+            p.actuator_force
+        );
+    }
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,187 @@
+"""Closed-loop co-simulation of the project's FMUs with fmpy: a scripted master and the
+paper's figures of merit.
+
+The master advances RoadProfile, a controller FMU (AdrcController or PidController) and
+VcmQuarterCar by the controller's sample time h. At t_k it reads the road height and the body
+displacement, then either
+
+- "gauss-seidel" (the paper's loop): steps the controller first and feeds its fresh command u_k
+  to the plant, so the plant sees u_k over [t_k, t_k+1) with no delay; or
+- "jacobi" (a parallel master): steps everything from the outputs at t_k, so the plant sees the
+  previous command u_k-1: one sample of delay.
+
+The road height at t_k is set before the plant's outputs are read (its tyre deflection feeds
+the road through) and held over the step, in both, as in the native simulator
+(`src/simulate.rs`), which the Gauss-Seidel run reproduces sample by sample.
+"""
+from __future__ import annotations
+
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+SAMPLE_TIME = 0.001
+PLANT_OUTPUTS = (
+    "body_displacement",
+    "body_velocity",
+    "body_acceleration",
+    "wheel_displacement",
+    "wheel_velocity",
+    "suspension_deflection",
+    "tire_deflection",
+    "coil_current",
+    "actuator_force",
+)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """What the loop drives: the same scenarios as `vcm_adrc::simulate::Scenario`."""
+
+    name: str
+    setpoint: float
+    road_profile: int  # RoadProfile's `profile` parameter
+    duration: float
+    voltage_limit: float | None = None
+
+
+SCENARIOS = {
+    "step": Scenario("step", setpoint=0.02, road_profile=0, duration=1.0),
+    "bump": Scenario("bump", setpoint=0.0, road_profile=1, duration=1.0),
+    "cam": Scenario("cam", setpoint=0.0, road_profile=2, duration=3.6, voltage_limit=24.0),
+}
+
+CONTROLLERS = {"ADRC": "AdrcController", "PID": "PidController"}
+
+
+class Fmu:
+    """One instantiated, initialised co-simulation FMU, addressed by variable names."""
+
+    def __init__(self, path: Path, instance_name: str, start_values: dict | None = None):
+        self.model_description = read_model_description(str(path))
+        self.unzip_dir = extract(str(path))
+        self.variables = {v.name: v for v in self.model_description.modelVariables}
+        self.slave = FMU2Slave(
+            guid=self.model_description.guid,
+            unzipDirectory=self.unzip_dir,
+            modelIdentifier=self.model_description.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+        )
+        self.slave.instantiate()
+        self.slave.setupExperiment(startTime=0.0)
+        self.slave.enterInitializationMode()
+        for name, value in (start_values or {}).items():
+            self.set(**{name: value})
+        self.slave.exitInitializationMode()
+
+    def vr(self, name: str) -> int:
+        return self.variables[name].valueReference
+
+    def get(self, *names: str) -> list[float]:
+        return self.slave.getReal([self.vr(n) for n in names])
+
+    def set(self, **values) -> None:
+        for name, value in values.items():
+            kind = self.variables[name].type
+            if kind == "Boolean":
+                self.slave.setBoolean([self.vr(name)], [bool(value)])
+            elif kind == "Integer":
+                self.slave.setInteger([self.vr(name)], [int(value)])
+            else:
+                self.slave.setReal([self.vr(name)], [float(value)])
+
+    def step(self, t: float, h: float) -> None:
+        self.slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+
+    def close(self) -> None:
+        self.slave.terminate()
+        self.slave.freeInstance()
+        shutil.rmtree(self.unzip_dir, ignore_errors=True)
+
+
+@dataclass
+class Trace:
+    """Samples at t_k = k*h, k = 0..N: plant outputs at t_k and the command u_k."""
+
+    time: np.ndarray
+    setpoint: float
+    road_height: np.ndarray
+    voltage: np.ndarray
+    plant: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def run_closed_loop(
+    fmu_dir: Path, controller: str, scenario: Scenario, master: str = "gauss-seidel", h: float = SAMPLE_TIME
+) -> Trace:
+    """Co-simulates `controller` ("ADRC" or "PID") with the plant and the road."""
+    if master not in ("gauss-seidel", "jacobi"):
+        raise ValueError(f"unknown master {master!r}")
+    limit = {} if scenario.voltage_limit is None else {"limit_voltage": True, "voltage_limit": scenario.voltage_limit}
+    road = Fmu(fmu_dir / "RoadProfile.fmu", "road", {"profile": scenario.road_profile})
+    ctrl = Fmu(fmu_dir / f"{CONTROLLERS[controller]}.fmu", "controller", {"sample_time": h, **limit})
+    plant = Fmu(fmu_dir / "VcmQuarterCar.fmu", "plant")
+    samples = round(scenario.duration / h)
+    rows, roads, voltages = [], [], []
+    try:
+        for k in range(samples + 1):
+            t = k * h
+            (xr,) = road.get("road_height")
+            # Set the road first: tire_deflection feeds it through, so it reads xr(t_k) - xw(t_k).
+            plant.set(road_height=xr)
+            outputs = plant.get(*PLANT_OUTPUTS)
+            (previous_command,) = ctrl.get("voltage")
+            ctrl.set(reference=scenario.setpoint, measured_displacement=outputs[0])
+            ctrl.step(t, h)
+            (command,) = ctrl.get("voltage")
+            rows.append(outputs)
+            roads.append(xr)
+            voltages.append(command)
+            if k < samples:
+                applied = command if master == "gauss-seidel" else previous_command
+                plant.set(voltage=applied)
+                plant.step(t, h)
+                road.step(t, h)
+    finally:
+        for fmu in (road, ctrl, plant):
+            fmu.close()
+    table = np.array(rows)
+    return Trace(
+        time=np.arange(samples + 1) * h,
+        setpoint=scenario.setpoint,
+        road_height=np.array(roads),
+        voltage=np.array(voltages),
+        plant={name: table[:, i] for i, name in enumerate(PLANT_OUTPUTS)},
+    )
+
+
+def _settling_time(time, x, target, band):
+    outside = np.nonzero(np.abs(x - target) > band * abs(target))[0]
+    if outside.size == 0:
+        return float(time[0])
+    last = outside[-1]
+    return float(time[last + 1]) if last + 1 < len(time) else None
+
+
+def metrics(trace: Trace) -> dict[str, float | None]:
+    """The figures of `vcm_adrc::metrics::Metrics`, with the same definitions."""
+    x = trace.plant["body_displacement"]
+    target = trace.setpoint
+    step = target != 0.0
+    direction = np.sign(target)
+    reached = np.nonzero(direction * x >= 0.5 * abs(target))[0] if step else np.array([], dtype=int)
+    return {
+        "overshoot": float(max(0.0, np.max(direction * (x - target)))) if step else 0.0,
+        "rise_time_50": float(trace.time[reached[0]]) if reached.size else None,
+        "settling_time_5": _settling_time(trace.time, x, target, 0.05) if step else None,
+        "settling_time_2": _settling_time(trace.time, x, target, 0.02) if step else None,
+        "peak_body_displacement": float(np.max(np.abs(x))),
+        "peak_suspension_deflection": float(np.max(np.abs(trace.plant["suspension_deflection"]))),
+        "peak_tire_deflection": float(np.max(np.abs(trace.plant["tire_deflection"]))),
+        "rms_body_acceleration": float(np.sqrt(np.mean(trace.plant["body_acceleration"] ** 2))),
+        "peak_voltage": float(np.max(np.abs(trace.voltage))),
+        "peak_current": float(np.max(np.abs(trace.plant["coil_current"]))),
+    }

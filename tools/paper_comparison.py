@@ -1,0 +1,94 @@
+"""The main job's co-simulation half: ADRC and PID, each with the plant and the road, through
+fmpy on the paper's step and bump scenarios (and the bench cam), printed and written as the
+paper-comparison table.
+
+    python tools/paper_comparison.py --fmu-dir target/fmu --out results/
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+from pathlib import Path
+
+from cosim import PLANT_OUTPUTS, SCENARIOS, metrics, run_closed_loop
+
+COLUMNS = (
+    ("overshoot", "overshoot [mm]", 1e3),
+    ("rise_time_50", "rise 50 % [s]", 1.0),
+    ("settling_time_5", "settling 5 % [s]", 1.0),
+    ("settling_time_2", "settling 2 % [s]", 1.0),
+    ("peak_body_displacement", "peak body [mm]", 1e3),
+    ("peak_suspension_deflection", "peak susp. defl. [mm]", 1e3),
+    ("peak_tire_deflection", "peak tyre defl. [mm]", 1e3),
+    ("rms_body_acceleration", "RMS body acc. [m/s2]", 1.0),
+    ("peak_voltage", "peak voltage [V]", 1.0),
+    ("peak_current", "peak current [A]", 1.0),
+)
+
+
+def fmt(value, scale):
+    return "-" if value is None else f"{value * scale:.3f}"
+
+
+def ratio(a, b):
+    return "-" if a is None or b in (None, 0.0) else f"{a / b:.3f}"
+
+
+def write_trace(path: Path, trace) -> None:
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["time", "setpoint", "road_height", "voltage", *PLANT_OUTPUTS])
+        for k, t in enumerate(trace.time):
+            w.writerow([repr(float(t)), trace.setpoint, repr(float(trace.road_height[k])), repr(float(trace.voltage[k])),
+                        *(repr(float(trace.plant[n][k])) for n in PLANT_OUTPUTS)])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--fmu-dir", type=Path, default=Path("target/fmu"))
+    parser.add_argument("--out", type=Path, default=Path("results"))
+    args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+
+    results = {}
+    for scenario in SCENARIOS.values():
+        for master in ("gauss-seidel", "jacobi"):
+            for controller in ("ADRC", "PID"):
+                trace = run_closed_loop(args.fmu_dir, controller, scenario, master)
+                write_trace(args.out / f"{scenario.name}_{controller.lower()}_{master}.csv", trace)
+                results[scenario.name, master, controller] = metrics(trace)
+
+    lines = [
+        "# The paper's comparison, co-simulated with fmpy",
+        "",
+        "RoadProfile + controller FMU + VcmQuarterCar, communication step = sample time = 1 ms.",
+        "Gauss-Seidel: controller stepped before the plant (the paper's zero-delay loop, identical to",
+        "the native simulator). Jacobi: all FMUs stepped in parallel (one sample of delay).",
+        "",
+        "| scenario | master | controller | " + " | ".join(c[1] for c in COLUMNS) + " |",
+        "|---|---|---|" + "---|" * len(COLUMNS),
+    ]
+    for (scenario, master, controller), m in results.items():
+        cells = " | ".join(fmt(m[key], scale) for key, _, scale in COLUMNS)
+        lines.append(f"| {scenario} | {master} | {controller} | {cells} |")
+
+    gs = {(s, c): results[s, "gauss-seidel", c] for s in SCENARIOS for c in ("ADRC", "PID")}
+    step_a, step_p, bump_a, bump_p = gs["step", "ADRC"], gs["step", "PID"], gs["bump", "ADRC"], gs["bump", "PID"]
+    lines += [
+        "",
+        "| claim (Gauss-Seidel) | paper | co-simulation |",
+        "|---|---|---|",
+        f"| step overshoot ADRC/PID | 0.2 | {ratio(step_a['overshoot'], step_p['overshoot'])} |",
+        f"| step settling (2 %) ADRC/PID | 0.5 | {ratio(step_a['settling_time_2'], step_p['settling_time_2'])} |",
+        f"| rise to 50 %, ADRC vs PID [s] | ADRC slower | {fmt(step_a['rise_time_50'], 1)} vs {fmt(step_p['rise_time_50'], 1)} |",
+        f"| bump body peak ADRC/PID | 0.17 | {ratio(bump_a['peak_body_displacement'], bump_p['peak_body_displacement'])} |",
+        f"| bump suspension deflection ADRC/PID | 1.1715 | {ratio(bump_a['peak_suspension_deflection'], bump_p['peak_suspension_deflection'])} |",
+    ]
+    table = "\n".join(lines) + "\n"
+    (args.out / "paper_comparison.md").write_text(table)
+    print(table)
+    print(f"wrote {args.out / 'paper_comparison.md'} and the traces beside it")
+
+
+if __name__ == "__main__":
+    main()
