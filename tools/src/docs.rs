@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-use quick_xml::escape::escape;
+use quick_xml::escape::partial_escape as escape;
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::{Reader, XmlVersion};
 
@@ -79,7 +79,8 @@ fn parse(xml: &str) -> Result<ModelDescription, DynError> {
     Ok(md)
 }
 
-/// The complete page for FMU `id`; fails if the XML does not parse or describes another FMU.
+/// The complete page for FMU `id` (values escaped for element content only: none goes into an
+/// attribute); fails if the XML does not parse or describes another FMU.
 pub fn index_html(id: &str, model_description: &str, fragment: &str) -> Result<String, DynError> {
     let md = parse(model_description)?;
     if md.model_identifier.as_deref() != Some(id) {

@@ -5,6 +5,7 @@
 //! - `test`: every test, Rust and Python, with all the set-up they need.
 //! - `package`: builds the FMUs into `target/fmu/<Id>.fmu`.
 //! - `codegen`: regenerates every checked-in generated file (C header, model descriptions).
+//! - `venv`: creates or updates `.venv` only.
 //!
 //! Python tools run in a project virtual environment, `.venv`, created on first use from the
 //! pinned `tools/requirements.txt` (see [`venv`]).
@@ -34,7 +35,7 @@ const FMUS: [Fmu; 4] = [
     Fmu { id: "RoadProfile", dir: "fmu/road_profile", package: "road_profile" },
 ];
 
-const USAGE: &str = "usage: cargo xtask <reproduce | test | package | codegen>";
+const USAGE: &str = "usage: cargo xtask <reproduce | test | package | codegen | venv>";
 
 fn main() -> ExitCode {
     match try_main() {
@@ -53,6 +54,7 @@ fn try_main() -> Result<(), DynError> {
         Some("test") => test(),
         Some("package") => package::package().map(drop),
         Some("codegen") => codegen(),
+        Some("venv") => venv::ensure().map(drop),
         Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
             Ok(())
@@ -125,7 +127,10 @@ fn test() -> Result<(), DynError> {
         .status()
         .map_err(|e| format!("{}: {e}", python.display()))?;
     // pytest exits 5 when it collected nothing: fine while tests/python has no test files.
-    if status.success() || (status.code() == Some(5) && !has_python_tests(&tests)?) {
+    if status.success() {
+        Ok(())
+    } else if status.code() == Some(5) && !has_python_tests(&tests)? {
+        println!("xtask: {} has no test files yet", tests.display());
         Ok(())
     } else {
         Err(format!("pytest tests/python failed ({status})").into())
