@@ -545,6 +545,19 @@ def test_step_past_defined_stop_time(unzipped, name):
         ("PidController", "voltage_limit", -1.0, "setReal"),
         ("VcmQuarterCar", "body_mass", -1.0, "setReal"),
         ("VcmQuarterCar", "coil_inductance", 0.0, "setReal"),
+        ("RoadProfile", "road_class", 8, "setInteger"),
+        ("RoadProfile", "harmonics", 0, "setInteger"),
+        pytest.param(
+            "RoadProfile",
+            "vehicle_speed",
+            -1.0,
+            "setReal",
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="BUG (src/road.rs RandomRoad::new): the message names the library field "
+                "'speed', not the FMU parameter 'vehicle_speed'",
+            ),
+        ),
     ],
 )
 def test_invalid_parameter_is_rejected_at_exit_initialisation(unzipped, name, parameter, value, setter):
@@ -553,8 +566,10 @@ def test_invalid_parameter_is_rejected_at_exit_initialisation(unzipped, name, pa
     fmu.instantiate(callbacks=CALLBACKS)
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
+    if parameter in ("road_class", "harmonics", "vehicle_speed"):
+        fmu.setInteger([u.vr["profile"]], [3])  # validated only when the random road is selected
     getattr(fmu, setter)([u.vr[parameter]], [value])
-    expect_error(fmu.exitInitializationMode, text=parameter, instance=name)
+    expect_error(fmu.exitInitializationMode, text=f"parameter {parameter} = ", instance=name)
     assert "fmi2ExitInitializationMode" in errors(name)[-1].text
     # The model failed: the instance is in state Error until reset.
     expect_error(fmu.doStep, 0.0, H, text="Illegal call sequence", instance=name)

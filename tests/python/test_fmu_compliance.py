@@ -116,6 +116,30 @@ def test_archive_layout(fmu_dir, name):
         assert "\\" not in entry and not entry.startswith(("/", ".")), entry
 
 
+CRATE_DIRS = {
+    "AdrcController": "adrc_controller",
+    "PidController": "pid_controller",
+    "VcmQuarterCar": "vcm_quarter_car",
+    "RoadProfile": "road_profile",
+}
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_documentation_and_licence_are_packaged(fmu_dir, project_root, name):
+    with zipfile.ZipFile(fmu_path(fmu_dir, name)) as z:
+        index = z.read("documentation/index.html").decode("utf-8")
+        licence = z.read("documentation/licenses/LICENSE").decode("utf-8")
+    fragment = (project_root / "fmu" / CRATE_DIRS[name] / "documentation.html").read_text(encoding="utf-8")
+    assert fragment.strip() and fragment.strip() in index
+    assert index.lstrip().lower().startswith("<!doctype html")
+    assert "Actuators" in fragment and "2022, 11, 351" in fragment
+    # The generated variables table lists every variable.
+    md = read_model_description(str(fmu_path(fmu_dir, name)))
+    for v in md.modelVariables:
+        assert v.name in index, v.name
+    assert licence == (project_root / "LICENSE").read_text(encoding="utf-8")
+
+
 @pytest.mark.parametrize("name", FMUS)
 def test_model_description_in_fmu_is_the_checked_in_one(fmu_dir, project_root, name):
     with zipfile.ZipFile(fmu_path(fmu_dir, name)) as z:
