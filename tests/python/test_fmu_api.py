@@ -595,6 +595,17 @@ def test_wrong_guid_fails_instantiate_with_a_message(unzipped, name):
 
 
 @pytest.mark.parametrize("name", FMUS)
+def test_model_exchange_instantiation_is_refused_with_a_message(unzipped, name):
+    u = unzipped[name]
+    fmu = u.slave()
+    uri = Path(u.directory, "resources").as_uri().encode()
+    component = fmu.fmi2Instantiate(name.encode(), 0, u.md.guid.encode(), uri, ctypes.byref(CALLBACKS), 0, 0)
+    assert component is None
+    assert errors(name) and "co-simulation only" in errors(name)[-1].text, MESSAGES
+    fmu.freeLibrary()
+
+
+@pytest.mark.parametrize("name", FMUS)
 def test_fmu_state_functions_are_unsupported(unzipped, name):
     u = unzipped[name]
     fmu = start(u)
