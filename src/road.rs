@@ -113,7 +113,7 @@ const ISO_BAND: (f64, f64) = (0.011, 2.83);
 impl RandomRoad {
     /// Realises the road; rejects a non-positive speed or zero harmonics.
     pub fn new(p: &Iso8608) -> Result<Self, ParamError> {
-        require_positive("speed", p.speed)?;
+        require_positive("vehicle_speed", p.speed)?;
         if !(1..=MAX_HARMONICS).contains(&p.harmonics) {
             return Err(ParamError {
                 name: "harmonics",

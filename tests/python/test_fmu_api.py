@@ -384,11 +384,6 @@ def test_paper_back_emf_sign_changes_the_response(unzipped):
     assert math.copysign(1, runs[False]) != math.copysign(1, runs[True])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG (fmu/road_profile): road_height reads 0 in Initialization Mode whatever the profile "
-    "and startTime; the road is realised only in fmi2ExitInitializationMode",
-)
 def test_road_height_in_initialization_mode_is_the_start_value(unzipped):
     """road_height is an InitialUnknown (initial="calculated"): in Initialization Mode fmi2GetReal
     must return xr(startTime) for the parameters set (FMI 2.0.4 §4.2.4, §2.2.8 InitialUnknowns)."""
@@ -547,17 +542,7 @@ def test_step_past_defined_stop_time(unzipped, name):
         ("VcmQuarterCar", "coil_inductance", 0.0, "setReal"),
         ("RoadProfile", "road_class", 8, "setInteger"),
         ("RoadProfile", "harmonics", 0, "setInteger"),
-        pytest.param(
-            "RoadProfile",
-            "vehicle_speed",
-            -1.0,
-            "setReal",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="BUG (src/road.rs RandomRoad::new): the message names the library field "
-                "'speed', not the FMU parameter 'vehicle_speed'",
-            ),
-        ),
+        ("RoadProfile", "vehicle_speed", -1.0, "setReal"),
     ],
 )
 def test_invalid_parameter_is_rejected_at_exit_initialisation(unzipped, name, parameter, value, setter):

@@ -475,6 +475,7 @@ impl<S: Slave> Component for Instance<S> {
 
     fn enter_initialization_mode(&mut self) -> Status {
         Self::status(self.call(Function::EnterInitializationMode, format_args!(""), |this| {
+            this.slave.enter_initialization(this.start_time);
             this.state = State::InitializationMode;
             Ok(())
         }))

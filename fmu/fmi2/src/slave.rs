@@ -51,6 +51,10 @@ pub trait Slave: Sized + Send + 'static {
     /// A fresh instance; its field values are the start values written to the XML.
     fn new() -> Self;
 
+    /// Called by `fmi2EnterInitializationMode` with the experiment's start time, before the
+    /// importer sets initial values; outputs read in Initialization Mode may depend on it.
+    fn enter_initialization(&mut self, _start_time: f64) {}
+
     /// Called by `fmi2ExitInitializationMode` after parameters and inputs were set:
     /// validate parameters, build the model.
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError>;

@@ -16,13 +16,14 @@ pub struct RoadProfile {
     seed: i32,
     harmonics: i32,
     time: f64,
-    road: Road,
+    /// The realised road, from fmi2ExitInitializationMode on.
+    road: Option<Road>,
 }
 
 type V = Var<RoadProfile>;
 
 static VARIABLES: [V; 11] = [
-    V::real("road_height", Output, |s| s.road.height(s.time))
+    V::real("road_height", Output, |s| s.road_height())
         .unit("m")
         .describe("road height xr at the current communication point"),
     V::integer("profile", Parameter, |s| s.profile)
@@ -70,6 +71,16 @@ static VARIABLES: [V; 11] = [
 ];
 
 impl RoadProfile {
+    /// xr at the current time. In Initialization Mode the road is realised from the parameters
+    /// as they stand, so the initial value is right; invalid ones read 0 until
+    /// fmi2ExitInitializationMode reports them.
+    fn road_height(&self) -> f64 {
+        match &self.road {
+            Some(road) => road.height(self.time),
+            None => self.realise().map_or(0.0, |road| road.height(self.time)),
+        }
+    }
+
     fn realise(&self) -> Result<Road, ModelError> {
         let invalid = |name: &str, value: i32, expected: &str| -> ModelError {
             format!("parameter {name} = {value} is invalid: expected {expected}").into()
@@ -116,12 +127,16 @@ impl Slave for RoadProfile {
             seed: iso.seed as i32,
             harmonics: iso.harmonics as i32,
             time: 0.0,
-            road: Road::Flat,
+            road: None,
         }
     }
 
+    fn enter_initialization(&mut self, start_time: f64) {
+        self.time = start_time;
+    }
+
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
-        self.road = self.realise()?;
+        self.road = Some(self.realise()?);
         self.time = start_time;
         Ok(())
     }
