@@ -20,6 +20,14 @@ pub fn saturate(u: f64, limit: Option<f64>) -> f64 {
     }
 }
 
+/// The saturation an `enabled` flag and a `limit` value describe (how the FMUs expose it):
+/// `None` when disabled; the limit must be finite and > 0 either way, so a bad value is caught
+/// before someone switches it on.
+pub fn voltage_limit(enabled: bool, limit: f64) -> Result<Option<f64>, ParamError> {
+    require_positive("voltage_limit", limit)?;
+    Ok(enabled.then_some(limit))
+}
+
 /// Positional PID with per-sample gains (MODEL.md, "PID baseline"), derivative on the error.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PidParams {
@@ -118,6 +126,14 @@ mod tests {
         assert!((pid.step(0.02, 0.01, 1e-3) - (20.0 + 0.3 - 600.0)).abs() < 1e-9);
         pid.reset();
         assert!((pid.step(0.02, 0.0, 1e-3) - 1240.2).abs() < 1e-9);
+    }
+
+    #[test]
+    fn voltage_limit_is_checked_even_when_disabled() {
+        assert_eq!(voltage_limit(false, 24.0), Ok(None));
+        assert_eq!(voltage_limit(true, 24.0), Ok(Some(24.0)));
+        assert_eq!(voltage_limit(false, -1.0).unwrap_err().name, "voltage_limit");
+        assert!(voltage_limit(true, f64::NAN).is_err());
     }
 
     #[test]

@@ -7,6 +7,7 @@
 
 use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, Var, Variability::Discrete};
 use vcm_adrc::adrc::{Adrc, AdrcParams, AdrcState};
+use vcm_adrc::control;
 use vcm_adrc::sampling::SampledController;
 
 /// Sample time the defaults (and the ESO gains derived from it) are for [s].
@@ -65,10 +66,7 @@ static VARIABLES: [V; 23] = [
         .set_real(|s, v| s.params.r0 = v)
         .unit("m/s2")
         .describe("TD speed factor (acceleration bound of the transient)"),
-    V::real("h0", Parameter, |s| s.params.h0)
-        .set_real(|s, v| s.params.h0 = v)
-        .unit("s")
-        .describe("TD filter factor"),
+    V::real("h0", Parameter, |s| s.params.h0).set_real(|s, v| s.params.h0 = v).unit("s").describe("TD filter factor"),
     V::real("delta", Parameter, |s| s.params.delta)
         .set_real(|s, v| s.params.delta = v)
         .unit("m")
@@ -125,8 +123,7 @@ static VARIABLES: [V; 23] = [
 
 impl Slave for AdrcController {
     const MODEL_NAME: &'static str = "AdrcController";
-    const DESCRIPTION: &'static str =
-        "Han's nonlinear ADRC (tracking differentiator, extended state observer, nonlinear state-error feedback) for a voice-coil-motor active suspension, Pan, Luo, Wu, Actuators 2022, 11, 351";
+    const DESCRIPTION: &'static str = "Han's nonlinear ADRC (tracking differentiator, extended state observer, nonlinear state-error feedback) for a voice-coil-motor active suspension, Pan, Luo, Wu, Actuators 2022, 11, 351";
     const DEFAULT_EXPERIMENT: DefaultExperiment =
         DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: DEFAULT_SAMPLE_TIME, tolerance: None };
 
@@ -147,11 +144,9 @@ impl Slave for AdrcController {
     }
 
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
-        if !(self.voltage_limit.is_finite() && self.voltage_limit > 0.0) {
-            return Err(format!("parameter voltage_limit = {} is invalid: expected a finite value > 0", self.voltage_limit).into());
-        }
-        let params = AdrcParams { voltage_limit: self.limit_voltage.then_some(self.voltage_limit), ..self.params };
-        let adrc = Adrc::new(params).map_err(|e| e.to_string())?;
+        let voltage_limit =
+            control::voltage_limit(self.limit_voltage, self.voltage_limit).map_err(|e| e.to_string())?;
+        let adrc = Adrc::new(AdrcParams { voltage_limit, ..self.params }).map_err(|e| e.to_string())?;
         self.running = Some(SampledController::new(adrc, self.sample_time, start_time).map_err(|e| e.to_string())?);
         Ok(())
     }

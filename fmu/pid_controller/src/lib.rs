@@ -3,7 +3,7 @@
 #![forbid(unsafe_code)]
 
 use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, Var, Variability::Discrete};
-use vcm_adrc::control::{Pid, PidParams};
+use vcm_adrc::control::{self, Pid, PidParams};
 use vcm_adrc::sampling::SampledController;
 
 /// Sample time the paper's per-sample gains were tuned at [s].
@@ -63,8 +63,7 @@ static VARIABLES: [V; 9] = [
 
 impl Slave for PidController {
     const MODEL_NAME: &'static str = "PidController";
-    const DESCRIPTION: &'static str =
-        "Positional discrete PID baseline (Kp 2000, Ki 10, Kd 60000 per sample) of Pan, Luo, Wu, Actuators 2022, 11, 351";
+    const DESCRIPTION: &'static str = "Positional discrete PID baseline (Kp 2000, Ki 10, Kd 60000 per sample) of Pan, Luo, Wu, Actuators 2022, 11, 351";
     const DEFAULT_EXPERIMENT: DefaultExperiment =
         DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: DEFAULT_SAMPLE_TIME, tolerance: None };
 
@@ -85,11 +84,9 @@ impl Slave for PidController {
     }
 
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
-        if !(self.voltage_limit.is_finite() && self.voltage_limit > 0.0) {
-            return Err(format!("parameter voltage_limit = {} is invalid: expected a finite value > 0", self.voltage_limit).into());
-        }
-        let params = PidParams { voltage_limit: self.limit_voltage.then_some(self.voltage_limit), ..self.params };
-        let pid = Pid::new(params).map_err(|e| e.to_string())?;
+        let voltage_limit =
+            control::voltage_limit(self.limit_voltage, self.voltage_limit).map_err(|e| e.to_string())?;
+        let pid = Pid::new(PidParams { voltage_limit, ..self.params }).map_err(|e| e.to_string())?;
         self.running = Some(SampledController::new(pid, self.sample_time, start_time).map_err(|e| e.to_string())?);
         Ok(())
     }
