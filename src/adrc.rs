@@ -14,11 +14,7 @@ use crate::plant::{ParamError, require_non_negative, require_positive};
 ///
 /// `d > 0` is required for the linear zone; `d <= 0` degenerates to the pure power law.
 pub fn fal(e: f64, alpha: f64, delta: f64) -> f64 {
-    if e.abs() <= delta {
-        e / delta.powf(1.0 - alpha)
-    } else {
-        e.abs().powf(alpha) * e.signum()
-    }
+    if e.abs() <= delta { e / delta.powf(1.0 - alpha) } else { e.abs().powf(alpha) * e.signum() }
 }
 
 /// Han's time-optimal synthesis function (the discrete "fastest" control of a double integrator
@@ -134,12 +130,9 @@ impl AdrcParams {
         ] {
             require_non_negative(name, value)?;
         }
-        for (name, value) in [
-            ("alpha1", self.alpha1),
-            ("alpha2", self.alpha2),
-            ("alpha11", self.alpha11),
-            ("alpha12", self.alpha12),
-        ] {
+        for (name, value) in
+            [("alpha1", self.alpha1), ("alpha2", self.alpha2), ("alpha11", self.alpha11), ("alpha12", self.alpha12)]
+        {
             if !(value.is_finite() && value > 0.0 && value <= 2.0) {
                 return Err(ParamError { name, value, expected: "an exponent in (0, 2]" });
             }

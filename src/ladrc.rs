@@ -84,17 +84,9 @@ impl Controller for Ladrc {
         let p = &self.params;
         let [z1, z2, z3] = self.z;
         let bu = p.b0 * self.u_prev;
-        let predicted = [
-            z1 + h * z2 + 0.5 * h * h * (z3 + bu),
-            z2 + h * (z3 + bu),
-            z3,
-        ];
+        let predicted = [z1 + h * z2 + 0.5 * h * h * (z3 + bu), z2 + h * (z3 + bu), z3];
         let beta = (-p.omega_o * h).exp();
-        let gains = [
-            1.0 - beta.powi(3),
-            1.5 / h * (1.0 - beta).powi(2) * (1.0 + beta),
-            (1.0 - beta).powi(3) / (h * h),
-        ];
+        let gains = [1.0 - beta.powi(3), 1.5 / h * (1.0 - beta).powi(2) * (1.0 + beta), (1.0 - beta).powi(3) / (h * h)];
         let innovation = measurement - predicted[0];
         for i in 0..3 {
             self.z[i] = predicted[i] + gains[i] * innovation;

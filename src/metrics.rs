@@ -52,8 +52,8 @@ impl Metrics {
         } else {
             0.0
         };
-        let mean_square = trace.iter().map(|s| s.plant.body_acceleration.powi(2)).sum::<f64>()
-            / trace.len().max(1) as f64;
+        let mean_square =
+            trace.iter().map(|s| s.plant.body_acceleration.powi(2)).sum::<f64>() / trace.len().max(1) as f64;
         Self {
             overshoot,
             settling_time_2: step.then(|| settling_time(trace, target, 0.02)).flatten(),

@@ -19,13 +19,8 @@ use core::fmt;
 use nalgebra::{SMatrix, SVector};
 
 /// Index of each state in [`PlantState`]'s vector form.
-pub const STATE_NAMES: [&str; 5] = [
-    "body_displacement",
-    "body_velocity",
-    "wheel_displacement",
-    "wheel_velocity",
-    "coil_current",
-];
+pub const STATE_NAMES: [&str; 5] =
+    ["body_displacement", "body_velocity", "wheel_displacement", "wheel_velocity", "coil_current"];
 
 type Mat5 = SMatrix<f64, 5, 5>;
 type Mat5x2 = SMatrix<f64, 5, 2>;
@@ -193,13 +188,7 @@ pub struct PlantState {
 impl PlantState {
     /// The state as `[x, x', xw, xw', ia]`.
     pub fn to_array(&self) -> [f64; 5] {
-        [
-            self.body_displacement,
-            self.body_velocity,
-            self.wheel_displacement,
-            self.wheel_velocity,
-            self.coil_current,
-        ]
+        [self.body_displacement, self.body_velocity, self.wheel_displacement, self.wheel_velocity, self.coil_current]
     }
 
     /// Inverse of [`PlantState::to_array`].
@@ -265,8 +254,7 @@ pub fn derivatives(p: &PlantParams, s: &PlantState, u: &PlantInputs) -> PlantSta
 
 /// Continuous-time `(A, B)` with `s' = A s + B [va, xr]`.
 pub fn system_matrices(p: &PlantParams) -> (SMatrix<f64, 5, 5>, SMatrix<f64, 5, 2>) {
-    let (mb, mw, ks, cs, kt) =
-        (p.body_mass, p.wheel_mass, p.spring_stiffness, p.damping, p.tire_stiffness);
+    let (mb, mw, ks, cs, kt) = (p.body_mass, p.wheel_mass, p.spring_stiffness, p.damping, p.tire_stiffness);
     let (la, ra, kf) = (p.coil_inductance, p.coil_resistance, p.force_constant);
     let kb = p.back_emf_factor() * p.back_emf_constant;
     #[rustfmt::skip]
@@ -426,8 +414,7 @@ pub fn stored_energy(p: &PlantParams, s: &PlantState, road_height: f64) -> f64 {
 
 /// Power dissipated in the damper and the coil resistance [W].
 pub fn dissipated_power(p: &PlantParams, s: &PlantState) -> f64 {
-    p.damping * (s.wheel_velocity - s.body_velocity).powi(2)
-        + p.coil_resistance * s.coil_current.powi(2)
+    p.damping * (s.wheel_velocity - s.body_velocity).powi(2) + p.coil_resistance * s.coil_current.powi(2)
 }
 
 /// Steady state under constant inputs: ia = va/Ra, xw = xr, x = xr + kF*ia/Ks.

@@ -245,10 +245,8 @@ mod tests {
             // ... and the signal realises it: its mean square over a long drive (the cross terms
             // of distinct harmonics average out).
             let samples = 50_000;
-            let mean_square: f64 = (0..samples)
-                .map(|k| (road.raw(k as f64 * 0.01)).powi(2))
-                .sum::<f64>()
-                / samples as f64;
+            let mean_square: f64 =
+                (0..samples).map(|k| (road.raw(k as f64 * 0.01)).powi(2)).sum::<f64>() / samples as f64;
             assert!((mean_square / expected - 1.0).abs() < 0.1, "{mean_square} vs {expected}");
         }
     }

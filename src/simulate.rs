@@ -191,7 +191,9 @@ pub fn simulate(
         });
         if k < samples {
             // h was checked to be finite and > 0.
-            plant.step(&inputs, h).map_err(|e| SimError::Timing { sample_time: e.step, duration: scenario.duration })?;
+            plant
+                .step(&inputs, h)
+                .map_err(|e| SimError::Timing { sample_time: e.step, duration: scenario.duration })?;
         }
     }
     Ok(trace)

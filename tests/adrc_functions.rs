@@ -38,7 +38,15 @@ fn fal_is_linear_with_slope_delta_to_alpha_minus_one_inside_the_zone() {
 /// Han's closed form of fhan (Han 2009, "From PID to active disturbance rejection control",
 /// IEEE TIE 56(3), eq. (20)), written with sign tests instead of branches.
 fn fhan_han_2009(x1: f64, x2: f64, r: f64, h: f64) -> f64 {
-    let sign = |v: f64| if v > 0.0 { 1.0 } else if v < 0.0 { -1.0 } else { 0.0 };
+    let sign = |v: f64| {
+        if v > 0.0 {
+            1.0
+        } else if v < 0.0 {
+            -1.0
+        } else {
+            0.0
+        }
+    };
     let d = r * h * h;
     let a0 = h * x2;
     let y = x1 + a0;

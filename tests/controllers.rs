@@ -1,8 +1,8 @@
 //! Controller behaviour: the ESO in open loop, and the paper's relative claims in closed loop.
 
 use vcm_adrc::adrc::{AdrcParams, ExtendedStateObserver};
-use vcm_adrc::ladrc::{Ladrc, LadrcParams};
 use vcm_adrc::control::Controller;
+use vcm_adrc::ladrc::{Ladrc, LadrcParams};
 use vcm_adrc::metrics::Metrics;
 use vcm_adrc::plant::PlantParams;
 use vcm_adrc::simulate::{ControllerKind, Scenario, simulate};
@@ -16,7 +16,12 @@ fn metrics(kind: ControllerKind, scenario: &Scenario) -> Metrics {
 
 /// A double integrator y'' = f(t) + b*u with a known disturbance f, the command u(t_k) held over
 /// each sample and the disturbance integrated finely; returns samples (t, y, f(t), u(t)).
-fn disturbed_double_integrator(b: f64, f: fn(f64) -> f64, u: fn(f64) -> f64, seconds: f64) -> Vec<(f64, f64, f64, f64)> {
+fn disturbed_double_integrator(
+    b: f64,
+    f: fn(f64) -> f64,
+    u: fn(f64) -> f64,
+    seconds: f64,
+) -> Vec<(f64, f64, f64, f64)> {
     let (mut y, mut v) = (0.0, 0.0);
     let fine = 100;
     let dt = H / fine as f64;

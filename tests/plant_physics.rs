@@ -3,9 +3,7 @@
 mod common;
 
 use common::rk4_step;
-use vcm_adrc::plant::{
-    BackEmfSign, Plant, PlantInputs, PlantParams, PlantState, dissipated_power, stored_energy,
-};
+use vcm_adrc::plant::{BackEmfSign, Plant, PlantInputs, PlantParams, PlantState, dissipated_power, stored_energy};
 use vcm_adrc::road::{HalfSineBump, RoadProfile};
 
 #[test]

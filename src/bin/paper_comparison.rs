@@ -19,7 +19,9 @@ fn seconds(v: Option<f64>) -> String {
 
 fn main() -> ExitCode {
     let plant = PlantParams::default();
-    println!("| scenario | controller | overshoot [mm] | rise 50 % [s] | settling 5 % [s] | settling 2 % [s] | peak body [mm] | peak susp. defl. [mm] | peak tyre defl. [mm] | RMS body acc. [m/s2] | peak voltage [V] | peak current [A] |");
+    println!(
+        "| scenario | controller | overshoot [mm] | rise 50 % [s] | settling 5 % [s] | settling 2 % [s] | peak body [mm] | peak susp. defl. [mm] | peak tyre defl. [mm] | RMS body acc. [m/s2] | peak voltage [V] | peak current [A] |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for scenario in [Scenario::step(), Scenario::bump(), Scenario::cam()] {
         for kind in ControllerKind::ALL {

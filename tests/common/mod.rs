@@ -10,13 +10,7 @@ fn axpy(y: [f64; 5], a: f64, k: [f64; 5]) -> [f64; 5] {
 }
 
 /// One RK4 step of length `dt` with inputs given as functions of time.
-pub fn rk4_step(
-    p: &PlantParams,
-    s: [f64; 5],
-    t: f64,
-    dt: f64,
-    inputs: &dyn Fn(f64) -> PlantInputs,
-) -> [f64; 5] {
+pub fn rk4_step(p: &PlantParams, s: [f64; 5], t: f64, dt: f64, inputs: &dyn Fn(f64) -> PlantInputs) -> [f64; 5] {
     let f = |t: f64, s: [f64; 5]| derivatives(p, &PlantState::from_array(s), &inputs(t)).to_array();
     let k1 = f(t, s);
     let k2 = f(t + dt / 2.0, axpy(s, dt / 2.0, k1));

@@ -127,7 +127,9 @@ pub fn index_html(id: &str, model_description: &str, fragment: &str) -> Result<S
     );
     for v in &md.variables {
         // FMI 2.0 defaults when the attribute is left out.
-        let or = |attrs: &Attrs, key: &str, default: &str| escape(attrs.get(key).map_or(default, String::as_str)).into_owned();
+        let or = |attrs: &Attrs, key: &str, default: &str| {
+            escape(attrs.get(key).map_or(default, String::as_str)).into_owned()
+        };
         let _ = writeln!(
             page,
             "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
@@ -140,7 +142,9 @@ pub fn index_html(id: &str, model_description: &str, fragment: &str) -> Result<S
             get(&v.attrs, "description"),
         );
     }
-    page.push_str("</table>\n<p>Licence: see <a href=\"licenses/LICENSE\">licenses/LICENSE</a> (MIT).</p>\n</body>\n</html>\n");
+    page.push_str(
+        "</table>\n<p>Licence: see <a href=\"licenses/LICENSE\">licenses/LICENSE</a> (MIT).</p>\n</body>\n</html>\n",
+    );
     Ok(page)
 }
 

@@ -58,9 +58,8 @@ fn inputs(fmu: &Fmu) -> Result<Inputs, DynError> {
     let root = project_root();
     let model_description_path = root.join("modelDescription").join(format!("{}.xml", fmu.id));
     let fragment_path = root.join(fmu.dir).join("documentation.html");
-    let missing = |path: &Path, what: &str| -> DynError {
-        format!("{}: {what} of {} is missing", path.display(), fmu.id).into()
-    };
+    let missing =
+        |path: &Path, what: &str| -> DynError { format!("{}: {what} of {} is missing", path.display(), fmu.id).into() };
     if !model_description_path.is_file() {
         let hint = "the model description; run `cargo xtask codegen` to generate it";
         return Err(missing(&model_description_path, hint));

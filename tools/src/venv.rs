@@ -28,8 +28,9 @@ pub fn ensure() -> Result<PathBuf, DynError> {
 
     println!("xtask: creating {} from {}", venv.display(), requirements.display());
     let python3 = std::env::var_os("PYTHON").unwrap_or_else(|| "python3".into());
-    run(Command::new(&python3).current_dir(&root).args(["-m", "venv", "--clear"]).arg(&venv))
-        .map_err(|e| format!("{e}\n(creating a venv needs Python 3 with venv and ensurepip, e.g. Debian's python3-venv)"))?;
+    run(Command::new(&python3).current_dir(&root).args(["-m", "venv", "--clear"]).arg(&venv)).map_err(|e| {
+        format!("{e}\n(creating a venv needs Python 3 with venv and ensurepip, e.g. Debian's python3-venv)")
+    })?;
     run(Command::new(&python)
         .current_dir(&root)
         .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-input", "-r"])

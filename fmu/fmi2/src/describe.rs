@@ -67,7 +67,8 @@ fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()
             empty(w, "Category", vec![("name", Category::LOG_ALL.into()), ("description", all.into())])
         })?;
         let e = S::DEFAULT_EXPERIMENT;
-        let mut experiment: Attrs = vec![("startTime", format_real(e.start_time)), ("stopTime", format_real(e.stop_time))];
+        let mut experiment: Attrs =
+            vec![("startTime", format_real(e.start_time)), ("stopTime", format_real(e.stop_time))];
         experiment.extend(e.tolerance.map(|t| ("tolerance", format_real(t))));
         experiment.push(("stepSize", format_real(e.step_size)));
         empty(w, "DefaultExperiment", experiment)?;
@@ -78,15 +79,19 @@ fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()
 
 fn write_co_simulation<S: Slave>(w: &mut Xml) -> io::Result<()> {
     let flag = |b: bool| b.to_string();
-    empty(w, "CoSimulation", vec![
-        ("modelIdentifier", S::MODEL_NAME.into()),
-        ("canHandleVariableCommunicationStepSize", flag(S::CAN_HANDLE_VARIABLE_COMMUNICATION_STEP_SIZE)),
-        ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
-        ("canNotUseMemoryManagementFunctions", flag(true)),
-        ("canGetAndSetFMUstate", flag(false)),
-        ("canSerializeFMUstate", flag(false)),
-        ("providesDirectionalDerivative", flag(false)),
-    ])
+    empty(
+        w,
+        "CoSimulation",
+        vec![
+            ("modelIdentifier", S::MODEL_NAME.into()),
+            ("canHandleVariableCommunicationStepSize", flag(S::CAN_HANDLE_VARIABLE_COMMUNICATION_STEP_SIZE)),
+            ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
+            ("canNotUseMemoryManagementFunctions", flag(true)),
+            ("canGetAndSetFMUstate", flag(false)),
+            ("canSerializeFMUstate", flag(false)),
+            ("providesDirectionalDerivative", flag(false)),
+        ],
+    )
 }
 
 /// SI base-unit exponents in the order kg, m, s, A, K, mol, cd, rad.
@@ -187,18 +192,24 @@ fn write_structure<S>(w: &mut Xml, vars: &[Var<S>]) -> io::Result<()> {
             .map(|(j, _)| (j + 1).to_string())
             .collect();
         let kinds = vec!["dependent"; deps.len()];
-        empty(w, "Unknown", vec![
-            ("index", (index + 1).to_string()),
-            ("dependencies", deps.join(" ")),
-            ("dependenciesKind", kinds.join(" ")),
-        ])
+        empty(
+            w,
+            "Unknown",
+            vec![
+                ("index", (index + 1).to_string()),
+                ("dependencies", deps.join(" ")),
+                ("dependenciesKind", kinds.join(" ")),
+            ],
+        )
     };
     let outputs: Vec<_> = vars.iter().enumerate().filter(|(_, v)| v.causality() == Causality::Output).collect();
     let initial_unknowns: Vec<_> = vars
         .iter()
         .enumerate()
         .filter(|(_, v)| match v.causality() {
-            Causality::Output => matches!(v.get_initial(), Some(Initial::Approx | Initial::Calculated)),
+            Causality::Output => {
+                matches!(v.get_initial(), Some(Initial::Approx | Initial::Calculated))
+            }
             Causality::CalculatedParameter => true,
             _ => false,
         })
@@ -208,7 +219,9 @@ fn write_structure<S>(w: &mut Xml, vars: &[Var<S>]) -> io::Result<()> {
             element(w, "Outputs", vec![], |w| outputs.iter().try_for_each(|&(i, v)| unknown(w, i, v)))?;
         }
         if !initial_unknowns.is_empty() {
-            element(w, "InitialUnknowns", vec![], |w| initial_unknowns.iter().try_for_each(|&(i, v)| unknown(w, i, v)))?;
+            element(w, "InitialUnknowns", vec![], |w| {
+                initial_unknowns.iter().try_for_each(|&(i, v)| unknown(w, i, v))
+            })?;
         }
         Ok(())
     })
@@ -234,7 +247,9 @@ mod tests {
     #[test]
     fn toy_description_has_the_fmi_shape() {
         let xml = model_description::<Toy>("test");
-        assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"Toy\""));
+        assert!(xml.starts_with(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"Toy\""
+        ));
         assert!(xml.contains(&format!("guid=\"{}\"", guid::<Toy>())));
         assert!(xml.contains("<ScalarVariable name=\"u\" valueReference=\"0\" causality=\"input\" variability=\"continuous\">\n      <Real unit=\"m\" start=\"0\"/>"));
         assert!(xml.contains("<ScalarVariable name=\"y\" valueReference=\"1\" causality=\"output\" variability=\"continuous\">\n      <Real unit=\"m\"/>"));

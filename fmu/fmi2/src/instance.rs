@@ -93,7 +93,11 @@ impl Function {
             SetReal | SetInteger | SetBoolean | SetString | SetRealInputDerivatives => {
                 INSTANTIATED | INIT_MODE | STEP_COMPLETE
             }
-            GetFmuState | SetFmuState | FreeFmuState | SerializedFmuStateSize | SerializeFmuState
+            GetFmuState
+            | SetFmuState
+            | FreeFmuState
+            | SerializedFmuStateSize
+            | SerializeFmuState
             | DeSerializeFmuState => ANY,
             GetRealOutputDerivatives => STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR,
             DoStep => STEP_COMPLETE,
@@ -236,11 +240,19 @@ impl Logger {
                 None if name == Category::LOG_ALL => u8::MAX,
                 None => {
                     let known: Vec<_> = Category::ALL.iter().map(|c| c.name()).collect();
-                    return Err(format!("unknown log category \"{name}\" (known: {}, {})", known.join(", "), Category::LOG_ALL));
+                    return Err(format!(
+                        "unknown log category \"{name}\" (known: {}, {})",
+                        known.join(", "),
+                        Category::LOG_ALL
+                    ));
                 }
             };
         }
-        if on { self.enabled |= mask } else { self.enabled &= !mask }
+        if on {
+            self.enabled |= mask
+        } else {
+            self.enabled &= !mask
+        }
         Ok(())
     }
 }
@@ -315,7 +327,12 @@ impl<S: Slave> Instance<S> {
 
     /// The one entry guard: checks the calling sequence, logs the call, runs `body`,
     /// and turns a failure into a logged status (and state Error if it poisons).
-    fn call<T>(&mut self, f: Function, args: fmt::Arguments<'_>, body: impl FnOnce(&mut Self) -> Outcome<T>) -> Result<T, Status> {
+    fn call<T>(
+        &mut self,
+        f: Function,
+        args: fmt::Arguments<'_>,
+        body: impl FnOnce(&mut Self) -> Outcome<T>,
+    ) -> Result<T, Status> {
         if self.logger.is_enabled(Category::Calls) {
             self.logger.log(Status::Ok, Category::Calls, &format!("{}({args})", f.c_name()));
         }
@@ -328,7 +345,8 @@ impl<S: Slave> Instance<S> {
             if failure.poisons {
                 self.state = State::Error;
             }
-            let category = if failure.status >= Status::Error { Category::StatusError } else { Category::StatusWarning };
+            let category =
+                if failure.status >= Status::Error { Category::StatusError } else { Category::StatusWarning };
             self.logger.log(failure.status, category, &format!("{}: {}", f.c_name(), failure.message));
             failure.status
         })
@@ -392,7 +410,8 @@ impl<S: Slave> Instance<S> {
         }
         // In step mode only inputs and tunable parameters may change (FMI 2.0.4 §4.5).
         let step_mode = matches!(self.state, State::StepComplete);
-        let changes_in_steps = var.causality() == crate::Causality::Input || var.get_variability() == Variability::Tunable;
+        let changes_in_steps =
+            var.causality() == crate::Causality::Input || var.get_variability() == Variability::Tunable;
         if step_mode && !changes_in_steps {
             return Err(Failure::rejected(format!(
                 "variable {} (vr {vr}) is {} and cannot be set in state {:?}",
@@ -406,11 +425,7 @@ impl<S: Slave> Instance<S> {
 }
 
 fn check_lengths(nvr: usize, nvalues: usize) -> Outcome {
-    if nvr == nvalues {
-        Ok(())
-    } else {
-        Err(Failure::rejected(format!("{nvr} value references but {nvalues} values")))
-    }
+    if nvr == nvalues { Ok(()) } else { Err(Failure::rejected(format!("{nvr} value references but {nvalues} values"))) }
 }
 
 /// Whether the master's communication point matches ours. Masters accumulate `t += h`,
@@ -538,23 +553,27 @@ impl<S: Slave> Component for Instance<S> {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Status {
-        Self::status(self.call(Function::DoStep, format_args!("currentCommunicationPoint={t}, communicationStepSize={h}"), |this| {
-            if !(h.is_finite() && h > 0.0) {
-                return Err(Failure::rejected(format!("communicationStepSize must be finite and > 0, got {h}")));
-            }
-            if !is_close(t, this.time, h) {
-                return Err(Failure::rejected(format!(
-                    "currentCommunicationPoint {t} does not match the end of the previous step ({})",
-                    this.time
-                )));
-            }
-            if let Some(stop) = this.stop_time.filter(|&stop| t + h > stop && !is_close(t + h, stop, h)) {
-                return Err(Failure::rejected(format!("a step to {} would pass stopTime {stop}", t + h)));
-            }
-            this.slave.do_step(t, h).map_err(|e| Failure::model(e.0))?;
-            this.time = t + h;
-            Ok(())
-        }))
+        Self::status(self.call(
+            Function::DoStep,
+            format_args!("currentCommunicationPoint={t}, communicationStepSize={h}"),
+            |this| {
+                if !(h.is_finite() && h > 0.0) {
+                    return Err(Failure::rejected(format!("communicationStepSize must be finite and > 0, got {h}")));
+                }
+                if !is_close(t, this.time, h) {
+                    return Err(Failure::rejected(format!(
+                        "currentCommunicationPoint {t} does not match the end of the previous step ({})",
+                        this.time
+                    )));
+                }
+                if let Some(stop) = this.stop_time.filter(|&stop| t + h > stop && !is_close(t + h, stop, h)) {
+                    return Err(Failure::rejected(format!("a step to {} would pass stopTime {stop}", t + h)));
+                }
+                this.slave.do_step(t, h).map_err(|e| Failure::model(e.0))?;
+                this.time = t + h;
+                Ok(())
+            },
+        ))
     }
 
     fn real_status(&mut self, kind: StatusKind) -> Result<f64, Status> {

@@ -66,9 +66,9 @@
 #![deny(unsafe_code, clippy::undocumented_unsafe_blocks)]
 
 mod describe;
-pub mod generated;
 #[allow(unsafe_code)]
 pub mod ffi;
+pub mod generated;
 mod instance;
 mod slave;
 mod var;

@@ -233,8 +233,7 @@ impl<S> Var<S> {
 
     /// Whether `initial` differs from the default and therefore must be written.
     pub(crate) fn initial_is_explicit(&self) -> bool {
-        self.initial.is_some()
-            && self.initial != Self::default_initial(self.causality, self.get_variability())
+        self.initial.is_some() && self.initial != Self::default_initial(self.causality, self.get_variability())
     }
 
     pub const fn get_unit(&self) -> Option<&'static str> {
@@ -259,8 +258,7 @@ impl<S> Var<S> {
 
     /// FMI rule: a start value is written for inputs and for `initial` exact/approx.
     pub fn has_start(&self) -> bool {
-        self.causality == Causality::Input
-            || matches!(self.get_initial(), Some(Initial::Exact | Initial::Approx))
+        self.causality == Causality::Input || matches!(self.get_initial(), Some(Initial::Exact | Initial::Approx))
     }
 
     /// Whether the importer may ever set this variable (causality and a setter).
@@ -311,7 +309,11 @@ impl<S> Var<S> {
         };
         if !legal_initial {
             let i = self.initial.map_or("", Initial::as_str);
-            return Err(format!("initial {i} is not allowed for causality {} and variability {}", c.as_str(), v.as_str()));
+            return Err(format!(
+                "initial {i} is not allowed for causality {} and variability {}",
+                c.as_str(),
+                v.as_str()
+            ));
         }
         if !self.depends_on.is_empty() && c != C::Output {
             return Err("depends_on is only meaningful for outputs".into());

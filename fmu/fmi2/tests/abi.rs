@@ -103,9 +103,15 @@ unsafe extern "C" fn record(
 }
 
 fn callbacks(recorder: &Recorder) -> fmi2CallbackFunctions {
-    type Fixed = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
+    type Fixed =
+        unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
     // SAFETY: see `record`: same ABI for the fixed arguments and the first variadic pointer.
-    let logger = unsafe { std::mem::transmute::<Fixed, unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...)>(record) };
+    let logger = unsafe {
+        std::mem::transmute::<
+            Fixed,
+            unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
+        >(record)
+    };
     fmi2CallbackFunctions {
         logger: Some(logger),
         allocateMemory: None,
@@ -186,7 +192,8 @@ fn wrong_guid_returns_null_and_says_why() {
     let recorder = Recorder::default();
     let functions = callbacks(&recorder);
     // SAFETY: valid arguments.
-    let c = unsafe { fmi2Instantiate(c"toy".as_ptr(), fmi2CoSimulation, c"{0}".as_ptr(), ptr::null(), &functions, 0, 0) };
+    let c =
+        unsafe { fmi2Instantiate(c"toy".as_ptr(), fmi2CoSimulation, c"{0}".as_ptr(), ptr::null(), &functions, 0, 0) };
     assert!(c.is_null());
     let m = recorder.last();
     assert!(m.text.starts_with("fmi2Instantiate: Wrong GUID {0}. Expected {"), "{}", m.text);
@@ -203,11 +210,21 @@ fn instantiate_rejects_model_exchange_and_nulls() {
         let me = fmi2Instantiate(c"toy".as_ptr(), fmi2ModelExchange, guid().as_ptr(), ptr::null(), &functions, 0, 0);
         assert!(me.is_null());
         assert!(recorder.last().text.contains("co-simulation only"));
-        assert!(fmi2Instantiate(c"toy".as_ptr(), fmi2CoSimulation, guid().as_ptr(), ptr::null(), ptr::null(), 0, 0).is_null());
-        assert!(fmi2Instantiate(c"toy".as_ptr(), fmi2CoSimulation, guid().as_ptr(), ptr::null(), &no_logger, 0, 0).is_null());
-        assert!(fmi2Instantiate(ptr::null(), fmi2CoSimulation, guid().as_ptr(), ptr::null(), &functions, 0, 0).is_null());
+        assert!(
+            fmi2Instantiate(c"toy".as_ptr(), fmi2CoSimulation, guid().as_ptr(), ptr::null(), ptr::null(), 0, 0)
+                .is_null()
+        );
+        assert!(
+            fmi2Instantiate(c"toy".as_ptr(), fmi2CoSimulation, guid().as_ptr(), ptr::null(), &no_logger, 0, 0)
+                .is_null()
+        );
+        assert!(
+            fmi2Instantiate(ptr::null(), fmi2CoSimulation, guid().as_ptr(), ptr::null(), &functions, 0, 0).is_null()
+        );
         assert!(recorder.last().text.contains("instanceName is NULL"));
-        assert!(fmi2Instantiate(c"toy".as_ptr(), fmi2CoSimulation, ptr::null(), ptr::null(), &functions, 0, 0).is_null());
+        assert!(
+            fmi2Instantiate(c"toy".as_ptr(), fmi2CoSimulation, ptr::null(), ptr::null(), &functions, 0, 0).is_null()
+        );
         assert!(recorder.last().text.contains("fmuGUID is NULL"));
     }
 }
@@ -406,7 +423,10 @@ fn debug_logging_controls_call_messages() {
         assert_eq!(fmi2SetDebugLogging(fmu.0, 1, 1, categories.as_ptr()), fmi2OK);
         assert_eq!(fmi2EnterInitializationMode(fmu.0), fmi2OK);
         let m = recorder.last();
-        assert_eq!((m.text.as_str(), m.category.as_str(), m.status), ("fmi2EnterInitializationMode()", "logCalls", fmi2OK));
+        assert_eq!(
+            (m.text.as_str(), m.category.as_str(), m.status),
+            ("fmi2EnterInitializationMode()", "logCalls", fmi2OK)
+        );
         assert_eq!(fmi2SetDebugLogging(fmu.0, 1, 1, unknown.as_ptr()), fmi2Error);
         assert!(recorder.last().text.contains("unknown log category \"logEverythingPlease\""));
         assert_eq!(fmi2SetDebugLogging(fmu.0, 1, 1, ptr::null()), fmi2Error);
@@ -428,7 +448,10 @@ fn unsupported_functions_explain_themselves() {
         assert_eq!(fmi2GetFMUstate(fmu.0, &mut state), fmi2Error);
         assert_eq!(recorder.last().text, "fmi2GetFMUstate: not supported (canGetAndSetFMUstate=false)");
         assert_eq!(fmi2SerializeFMUstate(fmu.0, state, ptr::null_mut(), 0), fmi2Error);
-        assert_eq!(fmi2GetDirectionalDerivative(fmu.0, ptr::null(), 0, ptr::null(), 0, ptr::null(), ptr::null_mut()), fmi2Error);
+        assert_eq!(
+            fmi2GetDirectionalDerivative(fmu.0, ptr::null(), 0, ptr::null(), 0, ptr::null(), ptr::null_mut()),
+            fmi2Error
+        );
         assert_eq!(fmi2SetRealInputDerivatives(fmu.0, &U, 1, &1, &0.0), fmi2Error);
         assert!(recorder.last().text.contains("canInterpolateInputs=false"));
         assert_eq!(fmi2CancelStep(fmu.0), fmi2Error);
@@ -444,7 +467,9 @@ fn model_description_matches_the_table() {
     let mut reader = quick_xml::Reader::from_str(&xml);
     let (mut variables, mut outputs, mut guid) = (Vec::new(), Vec::new(), String::new());
     let attr = |e: &quick_xml::events::BytesStart, key: &str| {
-        e.try_get_attribute(key).unwrap().map(|a| a.normalized_value(quick_xml::XmlVersion::Implicit1_0).unwrap().into_owned())
+        e.try_get_attribute(key)
+            .unwrap()
+            .map(|a| a.normalized_value(quick_xml::XmlVersion::Implicit1_0).unwrap().into_owned())
     };
     let mut section = String::new();
     loop {

@@ -98,7 +98,9 @@ impl RoadProfile {
                 let iso = Iso8608 { class, speed: self.vehicle_speed, seed, harmonics };
                 Road::Random(RandomRoad::new(&iso).map_err(|e| e.to_string())?)
             }
-            other => return Err(invalid("profile", other, "0 flat, 1 bump, 2 cam or 3 random")),
+            other => {
+                return Err(invalid("profile", other, "0 flat, 1 bump, 2 cam or 3 random"));
+            }
         };
         road.validate().map_err(|e| e.to_string())?;
         Ok(road)
@@ -107,8 +109,7 @@ impl RoadProfile {
 
 impl Slave for RoadProfile {
     const MODEL_NAME: &'static str = "RoadProfile";
-    const DESCRIPTION: &'static str =
-        "Road height under the tyre: flat, the 20 mm / 10 rad/s half-sine bump, the bench cam (assumed eccentric) or an ISO 8608 random road";
+    const DESCRIPTION: &'static str = "Road height under the tyre: flat, the 20 mm / 10 rad/s half-sine bump, the bench cam (assumed eccentric) or an ISO 8608 random road";
     const DEFAULT_EXPERIMENT: DefaultExperiment =
         DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.001, tolerance: None };
 

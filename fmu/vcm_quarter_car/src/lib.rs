@@ -100,8 +100,7 @@ static VARIABLES: [V; 21] = [
 
 impl Slave for VcmQuarterCar {
     const MODEL_NAME: &'static str = "VcmQuarterCar";
-    const DESCRIPTION: &'static str =
-        "Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential";
+    const DESCRIPTION: &'static str = "Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential";
     const DEFAULT_EXPERIMENT: DefaultExperiment =
         DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.001, tolerance: None };
 
@@ -114,8 +113,7 @@ impl Slave for VcmQuarterCar {
     }
 
     fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
-        let back_emf_sign =
-            if self.paper_back_emf_sign { BackEmfSign::Paper } else { BackEmfSign::EnergyConsistent };
+        let back_emf_sign = if self.paper_back_emf_sign { BackEmfSign::Paper } else { BackEmfSign::EnergyConsistent };
         self.params.back_emf_sign = back_emf_sign;
         self.plant = Some(Plant::new(self.params).map_err(|e| e.to_string())?);
         Ok(())

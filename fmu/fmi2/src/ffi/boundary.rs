@@ -122,7 +122,9 @@ impl Callbacks {
 
     /// Passes a pre-formatted message as the `%s` argument, so a `%` in it is never re-read.
     pub(crate) fn log(&self, status: Status, category: &str, message: &str) {
-        let Some(logger) = self.functions.logger else { return };
+        let Some(logger) = self.functions.logger else {
+            return;
+        };
         let (category, message) = (c_string(category), c_string(message));
         // SAFETY: the logger is the importer's non-NULL callback with the FMI signature; every
         // string is NUL-terminated and outlives the call; the format "%s" takes one string.

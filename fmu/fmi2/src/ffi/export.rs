@@ -38,10 +38,12 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     // SAFETY: `categories` holds `nCategories` strings (FMI 2.0 §2.1.5); each is checked for NULL.
     unsafe {
         with_instance(c, f, |instance| {
-            let names: Option<Vec<String>> = slice(categories, nCategories)
-                .and_then(|all| all.iter().map(|&name| string(name)).collect());
+            let names: Option<Vec<String>> =
+                slice(categories, nCategories).and_then(|all| all.iter().map(|&name| string(name)).collect());
             match names {
-                Some(names) => instance.set_debug_logging(loggingOn != 0, &names.iter().map(String::as_str).collect::<Vec<_>>()),
+                Some(names) => {
+                    instance.set_debug_logging(loggingOn != 0, &names.iter().map(String::as_str).collect::<Vec<_>>())
+                }
                 None => instance.reject(f, "categories (or one of its strings) is NULL"),
             }
         })
@@ -75,7 +77,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
         if fmuType != fmi2CoSimulation {
             return fail(&format!("fmuType {fmuType} is not supported: this FMU is co-simulation only"));
         }
-        let Some(guid) = string(fmuGUID) else { return fail("fmuGUID is NULL") };
+        let Some(guid) = string(fmuGUID) else {
+            return fail("fmuGUID is NULL");
+        };
         let logger = Logger::new(Box::new(move |s, c, m| callbacks.log(s, c, m)), loggingOn != 0);
         match factory().instantiate(&guid, logger) {
             Ok(instance) => Box::into_raw(Box::new(instance)).cast(),
@@ -411,10 +415,13 @@ unsafe fn get_status<T>(
     // SAFETY: `c` forwarded from the caller; `value` is checked for NULL before the write.
     unsafe {
         with_instance(c, f, |i| match (status_kind(s), value.as_mut()) {
-            (Some(kind), Some(out)) => query(&mut *i, kind).map_or_else(|status| status, |v| {
-                *out = v;
-                Status::Ok
-            }),
+            (Some(kind), Some(out)) => query(&mut *i, kind).map_or_else(
+                |status| status,
+                |v| {
+                    *out = v;
+                    Status::Ok
+                },
+            ),
             (None, _) => i.reject(f, &format!("{s} is not an fmi2StatusKind")),
             (_, None) => i.reject(f, "value is NULL"),
         })
@@ -452,11 +459,17 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
     // SAFETY: forwarded from the caller.
-    unsafe { get_status(c, Function::GetBooleanStatus, s, value, |i, kind| i.boolean_status(kind).map(fmi2Boolean::from)) }
+    unsafe {
+        get_status(c, Function::GetBooleanStatus, s, value, |i, kind| i.boolean_status(kind).map(fmi2Boolean::from))
+    }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
     let f = Function::GetStringStatus;
     // SAFETY: forwarded from the caller.
     unsafe { get_status(c, f, s, value, |i, kind| Err(i.no_status(f, kind))) }
