@@ -388,17 +388,16 @@ impl<S: Slave> Instance<S> {
     fn set<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
         Self::status(self.call(f, format_args!("nvr={}", vrs.len()), |this| {
             check_lengths(vrs.len(), values.len())?;
-            let mut targets = Vec::with_capacity(vrs.len());
             for (&vr, &value) in vrs.iter().zip(values) {
                 let var = this.var(vr, T::TYPE)?;
                 this.check_settable(var, vr)?;
                 if let Some(why) = value.reject() {
                     return Err(Failure::rejected(format!("variable {} (vr {vr}): {why}, got {value:?}", var.name())));
                 }
-                targets.push((var, value));
             }
-            for (var, value) in targets {
-                T::write(&var.access, &mut this.slave, value);
+            // All checked: write without allocating (this is on every step's path).
+            for (&vr, &value) in vrs.iter().zip(values) {
+                T::write(&S::variables()[vr as usize].access, &mut this.slave, value);
             }
             Ok(())
         }))
