@@ -114,44 +114,11 @@ fn test() -> Result<(), DynError> {
     run(cargo().args(["test", "--workspace"]))?;
     package::package()?;
     let python = venv::ensure()?;
-    let tests = project_root().join("tests/python");
-    if !tests.is_dir() {
-        println!("xtask: no {} directory, no Python tests to run", tests.display());
-        return Ok(());
-    }
-    let status = Command::new(&python)
+    run(Command::new(&python)
         .current_dir(project_root())
         .args(["-m", "pytest", "tests/python", "-q"])
         .env("FMU_DIR", fmu_dir())
-        .env("PROJECT_ROOT", project_root())
-        .status()
-        .map_err(|e| format!("{}: {e}", python.display()))?;
-    // pytest exits 5 when it collected nothing: fine while tests/python has no test files.
-    if status.success() {
-        Ok(())
-    } else if status.code() == Some(5) && !has_python_tests(&tests)? {
-        println!("xtask: {} has no test files yet", tests.display());
-        Ok(())
-    } else {
-        Err(format!("pytest tests/python failed ({status})").into())
-    }
-}
-
-/// Whether `dir` (recursively) holds a file pytest would collect: `test_*.py` or `*_test.py`.
-fn has_python_tests(dir: &Path) -> Result<bool, DynError> {
-    for entry in std::fs::read_dir(dir)? {
-        let path = entry?.path();
-        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
-        let found = if path.is_dir() {
-            has_python_tests(&path)?
-        } else {
-            name.ends_with(".py") && (name.starts_with("test_") || name.ends_with("_test.py"))
-        };
-        if found {
-            return Ok(true);
-        }
-    }
-    Ok(false)
+        .env("PROJECT_ROOT", project_root()))
 }
 
 /// Regenerates every checked-in generated file: each test that keeps one current rewrites it
