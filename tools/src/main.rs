@@ -2,7 +2,8 @@
 //!
 //! - `reproduce`: the main job; the native comparison table, then the FMUs, then the
 //!   FMU-based comparison in Python (`tools/paper_comparison.py`), writing to `results/`.
-//! - `test`: every test, Rust and Python, with all the set-up they need.
+//! - `test`: formatting and clippy checks, then every test, Rust and Python, with all the
+//!   set-up they need.
 //! - `package`: builds the FMUs into `target/fmu/<Id>.fmu`.
 //! - `codegen`: regenerates every checked-in generated file (C header, model descriptions).
 //! - `venv`: creates or updates `.venv` only.
@@ -111,6 +112,8 @@ fn reproduce() -> Result<(), DynError> {
 }
 
 fn test() -> Result<(), DynError> {
+    run(cargo().args(["fmt", "--all", "--check"]))?;
+    run(cargo().args(["clippy", "--quiet", "--workspace", "--all-targets", "--", "-D", "warnings"]))?;
     run(cargo().args(["test", "--workspace"]))?;
     package::package()?;
     let python = venv::ensure()?;
