@@ -50,9 +50,9 @@ fn sign(v: f64) -> f64 {
 pub struct AdrcParams {
     /// TD speed factor r0.
     pub r0: f64,
-    /// TD filter factor h0 [s].
+    /// TD filter factor h0 \[s\].
     pub h0: f64,
-    /// ESO linear-zone width delta [m].
+    /// ESO linear-zone width delta \[m\].
     pub delta: f64,
     /// ESO exponent for z2's correction, alpha1.
     pub alpha1: f64,
@@ -70,7 +70,7 @@ pub struct AdrcParams {
     pub alpha11: f64,
     /// NLSEF exponent on the velocity error, alpha12 (> 1).
     pub alpha12: f64,
-    /// NLSEF linear-zone width delta1 [m].
+    /// NLSEF linear-zone width delta1 \[m\].
     pub delta1: f64,
     /// NLSEF gain on the position error, beta11.
     pub beta11: f64,
@@ -78,12 +78,12 @@ pub struct AdrcParams {
     pub beta12: f64,
     /// Compensation gain b0.
     pub b0: f64,
-    /// Saturation of the voltage command [V], `None` for unsaturated (the paper's simulations).
+    /// Saturation of the voltage command \[V\], `None` for unsaturated (the paper's simulations).
     pub voltage_limit: Option<f64>,
 }
 
 impl AdrcParams {
-    /// Table 3 with the ESO gains derived from the sample time `h` [s]:
+    /// Table 3 with the ESO gains derived from the sample time `h` \[s\]:
     /// beta01 = 1/h, beta02 = 1/(1.6*h^1.5), beta03 = 1/(8.6*h^2.2).
     pub fn for_sample_time(h: f64) -> Self {
         let (beta01, beta02, beta03) = Self::eso_gains(h);
@@ -154,9 +154,9 @@ impl Default for AdrcParams {
 /// Tracking differentiator: v1 follows the setpoint along a time-optimal transient, v2 = v1'.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TrackingDifferentiator {
-    /// Tracked setpoint v1 [m].
+    /// Tracked setpoint v1 \[m\].
     pub v1: f64,
-    /// Its derivative v2 [m/s].
+    /// Its derivative v2 \[m/s\].
     pub v2: f64,
 }
 
@@ -173,11 +173,11 @@ impl TrackingDifferentiator {
 /// (everything in y'' except b*u).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ExtendedStateObserver {
-    /// Estimated output z1 [m].
+    /// Estimated output z1 \[m\].
     pub z1: f64,
-    /// Estimated velocity z2 [m/s].
+    /// Estimated velocity z2 \[m/s\].
     pub z2: f64,
-    /// Estimated total disturbance z3 [m/s2].
+    /// Estimated total disturbance z3 \[m/s2\].
     pub z3: f64,
 }
 
@@ -207,7 +207,7 @@ pub struct AdrcState {
     pub td: TrackingDifferentiator,
     /// Extended state observer.
     pub eso: ExtendedStateObserver,
-    /// Applied (possibly saturated) command of the latest sample [V].
+    /// Applied (possibly saturated) command of the latest sample \[V\].
     pub u_prev: f64,
 }
 

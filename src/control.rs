@@ -6,7 +6,7 @@ use crate::plant::{ParamError, require_non_negative, require_positive};
 /// A discrete controller sampled every `h` seconds: at t_k it reads the setpoint and the
 /// measured body displacement and returns the coil voltage held until t_k+1.
 pub trait Controller {
-    /// One sample; returns the applied (possibly saturated) command [V].
+    /// One sample; returns the applied (possibly saturated) command \[V\].
     fn step(&mut self, setpoint: f64, measurement: f64, h: f64) -> f64;
     /// Back to the all-zero initial state.
     fn reset(&mut self);
@@ -31,13 +31,13 @@ pub fn voltage_limit(enabled: bool, limit: f64) -> Result<Option<f64>, ParamErro
 /// Positional PID with per-sample gains (MODEL.md, "PID baseline"), derivative on the error.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PidParams {
-    /// Proportional gain [V/m].
+    /// Proportional gain \[V/m\].
     pub kp: f64,
-    /// Integral gain per sample [V/m]; the continuous gain is ki/h.
+    /// Integral gain per sample \[V/m\]; the continuous gain is ki/h.
     pub ki: f64,
-    /// Derivative gain per sample [V/m]; the continuous gain is kd*h.
+    /// Derivative gain per sample \[V/m\]; the continuous gain is kd*h.
     pub kd: f64,
-    /// Saturation of the voltage command [V], `None` for unsaturated.
+    /// Saturation of the voltage command \[V\], `None` for unsaturated.
     pub voltage_limit: Option<f64>,
 }
 

@@ -18,13 +18,13 @@ use crate::plant::{ParamError, PlantParams, require_positive};
 /// Gao's three tuning knobs plus the optional saturation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LadrcParams {
-    /// Input gain b0 [m/(s2 V)].
+    /// Input gain b0 \[m/(s2 V)\].
     pub b0: f64,
-    /// Controller bandwidth omega_c [rad/s].
+    /// Controller bandwidth omega_c \[rad/s\].
     pub omega_c: f64,
-    /// Observer bandwidth omega_o [rad/s].
+    /// Observer bandwidth omega_o \[rad/s\].
     pub omega_o: f64,
-    /// Saturation of the voltage command [V], `None` for unsaturated.
+    /// Saturation of the voltage command \[V\], `None` for unsaturated.
     pub voltage_limit: Option<f64>,
 }
 

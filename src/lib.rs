@@ -1,4 +1,21 @@
-//! Voice-coil-motor active suspension: plant, controllers, scenarios and metrics.
+//! Voice-coil-motor active suspension (Pan, Luo, Wu, *Actuators* 2022, 11, 351): the
+//! quarter-car plant with its motor ([`plant`]), Han's nonlinear ADRC ([`adrc`]), the PID
+//! baseline and the passive reference ([`control`]), Gao's linear ADRC ([`ladrc`]), roads
+//! ([`road`]), figures of merit ([`metrics`]), the native closed loop ([`simulate`]) and the
+//! sampling of a controller inside co-simulation steps ([`sampling`]). Pure Rust: no FFI, no I/O.
+//!
+//! ```
+//! use vcm_adrc::metrics::Metrics;
+//! use vcm_adrc::plant::PlantParams;
+//! use vcm_adrc::simulate::{ControllerKind, Scenario, simulate};
+//!
+//! let h = 0.001;
+//! let mut adrc = ControllerKind::Adrc.build(h, None)?;
+//! let trace = simulate(&PlantParams::default(), adrc.as_mut(), &Scenario::bump(), h)?;
+//! // The half-sine bump lifts the wheel by 20 mm; the body moves by less than half a millimetre.
+//! assert!(Metrics::of(&trace).peak_body_displacement < 0.5e-3);
+//! # Ok::<(), vcm_adrc::simulate::SimError>(())
+//! ```
 #![forbid(unsafe_code)]
 
 pub mod adrc;

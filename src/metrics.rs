@@ -7,27 +7,27 @@ use crate::simulate::Sample;
 /// steps; the step figures are `None` for runs with a zero setpoint or that never get there.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Metrics {
-    /// How far the body goes past the setpoint, max(x - r) (in the step's direction) [m].
+    /// How far the body goes past the setpoint, max(x - r) (in the step's direction) \[m\].
     pub overshoot: f64,
-    /// Last time |x - r| leaves a 2 % band around r [s].
+    /// Last time |x - r| leaves a 2 % band around r \[s\].
     pub settling_time_2: Option<f64>,
-    /// Last time |x - r| leaves a 5 % band around r [s].
+    /// Last time |x - r| leaves a 5 % band around r \[s\].
     pub settling_time_5: Option<f64>,
-    /// First time x reaches 50 % of r [s].
+    /// First time x reaches 50 % of r \[s\].
     pub rise_time_50: Option<f64>,
-    /// max |x| [m].
+    /// max |x| \[m\].
     pub peak_body_displacement: f64,
-    /// max |xw - x| [m].
+    /// max |xw - x| \[m\].
     pub peak_suspension_deflection: f64,
-    /// max |xr - xw| [m].
+    /// max |xr - xw| \[m\].
     pub peak_tire_deflection: f64,
-    /// Root mean square of x'' over the run [m/s2].
+    /// Root mean square of x'' over the run \[m/s2\].
     pub rms_body_acceleration: f64,
-    /// max |va| [V].
+    /// max |va| \[V\].
     pub peak_voltage: f64,
-    /// max |ia| [A].
+    /// max |ia| \[A\].
     pub peak_current: f64,
-    /// max |F0| [N].
+    /// max |F0| \[N\].
     pub peak_force: f64,
 }
 

@@ -40,23 +40,23 @@ pub enum BackEmfSign {
 /// Table 1 of the paper, SI units. Displacements are measured from static equilibrium.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlantParams {
-    /// Sprung (body) mass mb [kg].
+    /// Sprung (body) mass mb \[kg\].
     pub body_mass: f64,
-    /// Unsprung (wheel) mass mw [kg].
+    /// Unsprung (wheel) mass mw \[kg\].
     pub wheel_mass: f64,
-    /// Suspension spring stiffness Ks [N/m].
+    /// Suspension spring stiffness Ks \[N/m\].
     pub spring_stiffness: f64,
-    /// Suspension damping Cs [N s/m].
+    /// Suspension damping Cs \[N s/m\].
     pub damping: f64,
-    /// Tyre stiffness Kt [N/m].
+    /// Tyre stiffness Kt \[N/m\].
     pub tire_stiffness: f64,
-    /// Coil inductance La [H].
+    /// Coil inductance La \[H\].
     pub coil_inductance: f64,
-    /// Coil resistance Ra [ohm].
+    /// Coil resistance Ra \[ohm\].
     pub coil_resistance: f64,
-    /// Force constant kF [N/A].
+    /// Force constant kF \[N/A\].
     pub force_constant: f64,
-    /// Back-EMF constant kb [V s/m].
+    /// Back-EMF constant kb \[V s/m\].
     pub back_emf_constant: f64,
     /// Sign convention of the back-EMF.
     pub back_emf_sign: BackEmfSign,
@@ -83,15 +83,15 @@ impl Default for PlantParams {
 /// linear; these are checked against a run's peaks (see [`crate::metrics`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActuatorLimits {
-    /// Vp [V].
+    /// Vp \[V\].
     pub max_voltage: f64,
-    /// Ip [A].
+    /// Ip \[A\].
     pub max_current: f64,
-    /// Fp [N].
+    /// Fp \[N\].
     pub max_force: f64,
-    /// S, total motor stroke [m]; the suspension deflection must stay within +-S/2.
+    /// S, total motor stroke \[m\]; the suspension deflection must stay within +-S/2.
     pub motor_stroke: f64,
-    /// Ls, suspension static stroke [m].
+    /// Ls, suspension static stroke \[m\].
     pub suspension_stroke: f64,
 }
 
@@ -104,7 +104,7 @@ impl ActuatorLimits {
         motor_stroke: 56.3e-3,
         suspension_stroke: 129e-3,
     };
-    /// The voltage of the bench's H-bridge supply [V].
+    /// The voltage of the bench's H-bridge supply \[V\].
     pub const BENCH_SUPPLY_VOLTAGE: f64 = 24.0;
 }
 
@@ -173,15 +173,15 @@ impl PlantParams {
 /// Plant state, displacements from static equilibrium.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlantState {
-    /// Body displacement x [m].
+    /// Body displacement x \[m\].
     pub body_displacement: f64,
-    /// Body velocity x' [m/s].
+    /// Body velocity x' \[m/s\].
     pub body_velocity: f64,
-    /// Wheel displacement xw [m].
+    /// Wheel displacement xw \[m\].
     pub wheel_displacement: f64,
-    /// Wheel velocity xw' [m/s].
+    /// Wheel velocity xw' \[m/s\].
     pub wheel_velocity: f64,
-    /// Coil current ia [A].
+    /// Coil current ia \[A\].
     pub coil_current: f64,
 }
 
@@ -206,32 +206,32 @@ impl PlantState {
 /// Plant inputs, held constant over a step (zero-order hold).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlantInputs {
-    /// Coil voltage va [V].
+    /// Coil voltage va \[V\].
     pub voltage: f64,
-    /// Road height under the tyre xr [m].
+    /// Road height under the tyre xr \[m\].
     pub road_height: f64,
 }
 
 /// Everything a user of the plant wants to see at one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlantOutputs {
-    /// x [m].
+    /// x \[m\].
     pub body_displacement: f64,
-    /// x' [m/s].
+    /// x' \[m/s\].
     pub body_velocity: f64,
-    /// x'' [m/s2].
+    /// x'' \[m/s2\].
     pub body_acceleration: f64,
-    /// xw [m].
+    /// xw \[m\].
     pub wheel_displacement: f64,
-    /// xw' [m/s].
+    /// xw' \[m/s\].
     pub wheel_velocity: f64,
-    /// xw - x [m].
+    /// xw - x \[m\].
     pub suspension_deflection: f64,
-    /// xr - xw [m].
+    /// xr - xw \[m\].
     pub tire_deflection: f64,
-    /// ia [A].
+    /// ia \[A\].
     pub coil_current: f64,
-    /// F0 = kF*ia, on the body, upward positive [N].
+    /// F0 = kF*ia, on the body, upward positive \[N\].
     pub actuator_force: f64,
 }
 
@@ -401,7 +401,7 @@ pub fn outputs(p: &PlantParams, s: &PlantState, u: &PlantInputs) -> PlantOutputs
     }
 }
 
-/// Mechanical, magnetic and tyre energy stored in the plant [J] (road held at `road_height`).
+/// Mechanical, magnetic and tyre energy stored in the plant \[J\] (road held at `road_height`).
 pub fn stored_energy(p: &PlantParams, s: &PlantState, road_height: f64) -> f64 {
     let spring = s.wheel_displacement - s.body_displacement;
     let tire = road_height - s.wheel_displacement;
@@ -412,7 +412,7 @@ pub fn stored_energy(p: &PlantParams, s: &PlantState, road_height: f64) -> f64 {
         + p.coil_inductance * s.coil_current.powi(2))
 }
 
-/// Power dissipated in the damper and the coil resistance [W].
+/// Power dissipated in the damper and the coil resistance \[W\].
 pub fn dissipated_power(p: &PlantParams, s: &PlantState) -> f64 {
     p.damping * (s.wheel_velocity - s.body_velocity).powi(2) + p.coil_resistance * s.coil_current.powi(2)
 }

@@ -1,4 +1,4 @@
-//! Road height under the tyre, xr(t) [m] (MODEL.md, "Scenarios").
+//! Road height under the tyre, xr(t) \[m\] (MODEL.md, "Scenarios").
 
 use std::f64::consts::PI;
 
@@ -11,11 +11,11 @@ use crate::plant::{ParamError, require_non_negative, require_positive};
 /// `start <= t < start + pi/frequency`, zero elsewhere.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HalfSineBump {
-    /// Amplitude [m] (0.02 in the paper).
+    /// Amplitude \[m\] (0.02 in the paper).
     pub height: f64,
-    /// Angular frequency [rad/s] (10 in the paper).
+    /// Angular frequency \[rad/s\] (10 in the paper).
     pub frequency: f64,
-    /// Start time t0 [s].
+    /// Start time t0 \[s\].
     pub start: f64,
 }
 
@@ -30,9 +30,9 @@ impl Default for HalfSineBump {
 /// `xr = lift/2*(1 - cos(2*pi*speed/60*t))`, starting at its lowest point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cam {
-    /// Peak-to-peak lift (twice the eccentricity) [m]; assumed 10 mm.
+    /// Peak-to-peak lift (twice the eccentricity) \[m\]; assumed 10 mm.
     pub lift: f64,
-    /// Rotational speed [rpm] (50 on the bench).
+    /// Rotational speed \[rpm\] (50 on the bench).
     pub speed_rpm: f64,
 }
 
@@ -64,7 +64,7 @@ impl RoadClass {
         usize::try_from(index).ok().and_then(|i| Self::ALL.get(i).copied())
     }
 
-    /// Geometric-mean displacement PSD at n0 = 0.1 cycle/m, Gd(n0) [m^3]: 16e-6 for class A,
+    /// Geometric-mean displacement PSD at n0 = 0.1 cycle/m, Gd(n0) \[m^3\]: 16e-6 for class A,
     /// four times more per class.
     pub fn reference_psd(self) -> f64 {
         16e-6 * 4f64.powi(self as i32)
@@ -76,7 +76,7 @@ impl RoadClass {
 pub struct Iso8608 {
     /// Roughness class.
     pub class: RoadClass,
-    /// Vehicle speed [m/s].
+    /// Vehicle speed \[m/s\].
     pub speed: f64,
     /// Seed of the phases: the same seed gives the same road on every platform (ChaCha8).
     pub seed: u64,
@@ -107,7 +107,7 @@ pub struct RandomRoad {
 /// More harmonics than this add nothing but memory.
 pub const MAX_HARMONICS: u32 = 100_000;
 
-/// ISO 8608's spatial-frequency band [cycle/m].
+/// ISO 8608's spatial-frequency band \[cycle/m\].
 const ISO_BAND: (f64, f64) = (0.011, 2.83);
 
 impl RandomRoad {
@@ -145,7 +145,7 @@ impl RandomRoad {
         terms.map(|((w, a), phi)| a * (w * t + phi).sin()).sum()
     }
 
-    /// Road height at time `t` [m].
+    /// Road height at time `t` \[m\].
     pub fn height(&self, t: f64) -> f64 {
         self.raw(t) - self.offset
     }
@@ -184,7 +184,7 @@ impl RoadProfile {
         }
     }
 
-    /// Road height at time `t` [m].
+    /// Road height at time `t` \[m\].
     pub fn height(&self, t: f64) -> f64 {
         match self {
             RoadProfile::Flat => 0.0,

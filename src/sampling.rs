@@ -20,7 +20,7 @@ pub const MAX_SAMPLES_PER_STEP: u64 = 10_000_000;
 /// [`MAX_SAMPLES_PER_STEP`] sample instants.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepRejected {
-    /// End of the rejected step, t + H [s].
+    /// End of the rejected step, t + H \[s\].
     pub end: f64,
     /// Sample instants the step would contain (NaN if its end is not finite).
     pub samples: f64,

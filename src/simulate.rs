@@ -16,13 +16,13 @@ use crate::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadProfile};
 pub struct Scenario {
     /// Short name used in tables and file names.
     pub name: &'static str,
-    /// Body-height setpoint from t = 0 on [m].
+    /// Body-height setpoint from t = 0 on \[m\].
     pub setpoint: f64,
     /// Road under the tyre.
     pub road: RoadProfile,
-    /// Length of the run [s].
+    /// Length of the run \[s\].
     pub duration: f64,
-    /// Voltage saturation the scenario imposes on every controller [V].
+    /// Voltage saturation the scenario imposes on every controller \[V\].
     pub voltage_limit: Option<f64>,
 }
 
@@ -108,13 +108,13 @@ impl ControllerKind {
 /// One sample of a closed-loop run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
-    /// t_k [s].
+    /// t_k \[s\].
     pub time: f64,
-    /// Setpoint at t_k [m].
+    /// Setpoint at t_k \[m\].
     pub setpoint: f64,
-    /// Road height at t_k, held over the next step [m].
+    /// Road height at t_k, held over the next step \[m\].
     pub road_height: f64,
-    /// Command u_k, held over [t_k, t_k+1) [V].
+    /// Command u_k, held over [t_k, t_k+1) \[V\].
     pub voltage: f64,
     /// Plant outputs at t_k.
     pub plant: PlantOutputs,

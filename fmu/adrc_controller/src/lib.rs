@@ -10,7 +10,7 @@ use vcm_adrc::adrc::{Adrc, AdrcParams, AdrcState};
 use vcm_adrc::control;
 use vcm_adrc::sampling::SampledController;
 
-/// Sample time the defaults (and the ESO gains derived from it) are for [s].
+/// Sample time the defaults (and the ESO gains derived from it) are for \[s\].
 const DEFAULT_SAMPLE_TIME: f64 = 0.001;
 
 /// The FMU's variables and the running controller.

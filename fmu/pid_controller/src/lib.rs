@@ -6,7 +6,7 @@ use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, Var, Variab
 use vcm_adrc::control::{self, Pid, PidParams};
 use vcm_adrc::sampling::SampledController;
 
-/// Sample time the paper's per-sample gains were tuned at [s].
+/// Sample time the paper's per-sample gains were tuned at \[s\].
 const DEFAULT_SAMPLE_TIME: f64 = 0.001;
 
 /// The FMU's variables and the running controller.
