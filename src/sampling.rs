@@ -7,7 +7,7 @@
 
 use core::fmt;
 
-use crate::control::Controller;
+use crate::control::{Controller, voltage_limit};
 use crate::plant::{ParamError, require_positive};
 
 /// Relative tolerance (in sample times) within which a time counts as a sample instant.
@@ -96,6 +96,81 @@ impl<C: Controller> SampledController<C> {
     }
 }
 
+/// Why [`SampledLoop::advance`] could not run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LoopError {
+    /// `advance` before `start`.
+    NotStarted,
+    /// The step itself was refused.
+    Step(StepRejected),
+}
+
+impl fmt::Display for LoopError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NotStarted => f.write_str("the controller was not initialised"),
+            Self::Step(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for LoopError {}
+
+/// What every sampled controller exposes around its algorithm: the setpoint and measurement
+/// inputs, the sample time and the optional voltage saturation, then, once started, the
+/// running [`SampledController`]. The controller FMUs are this plus their own parameters.
+#[derive(Clone, Debug)]
+pub struct SampledLoop<C> {
+    /// Setpoint fed to every sample \[m\].
+    pub setpoint: f64,
+    /// Measured body displacement fed to every sample \[m\].
+    pub measurement: f64,
+    /// Sample time h \[s\].
+    pub sample_time: f64,
+    /// Whether the command is saturated at `voltage_limit`.
+    pub limit_voltage: bool,
+    /// Saturation voltage \[V\], checked even while `limit_voltage` is off.
+    pub voltage_limit: f64,
+    running: Option<SampledController<C>>,
+}
+
+impl<C: Controller> SampledLoop<C> {
+    /// Zero inputs, saturation off; not started.
+    pub fn new(sample_time: f64, voltage_limit: f64) -> Self {
+        Self { setpoint: 0.0, measurement: 0.0, sample_time, limit_voltage: false, voltage_limit, running: None }
+    }
+
+    /// Builds the controller with the saturation the settings describe and starts counting
+    /// samples at `start_time`.
+    pub fn start(
+        &mut self,
+        start_time: f64,
+        build: impl FnOnce(Option<f64>) -> Result<C, ParamError>,
+    ) -> Result<(), ParamError> {
+        let controller = build(voltage_limit(self.limit_voltage, self.voltage_limit)?)?;
+        self.running = Some(SampledController::new(controller, self.sample_time, start_time)?);
+        Ok(())
+    }
+
+    /// Runs the sample instants in [t, t + step) with the current inputs.
+    pub fn advance(&mut self, t: f64, step: f64) -> Result<(), LoopError> {
+        let (setpoint, measurement) = (self.setpoint, self.measurement);
+        let running = self.running.as_mut().ok_or(LoopError::NotStarted)?;
+        running.advance(t, step, setpoint, measurement).map_err(LoopError::Step)?;
+        Ok(())
+    }
+
+    /// Command of the latest sample (0 before the first).
+    pub fn voltage(&self) -> f64 {
+        self.running.as_ref().map_or(0.0, SampledController::output)
+    }
+
+    /// The controller, once started.
+    pub fn controller(&self) -> Option<&C> {
+        self.running.as_ref().map(SampledController::controller)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -152,6 +227,25 @@ mod tests {
         let out = run(&[1e-4; 10_000]);
         assert_eq!(out.last(), Some(&1000.0));
         assert!(out.chunks(10).enumerate().all(|(k, c)| c.iter().all(|&v| v == (k + 1) as f64)));
+    }
+
+    #[test]
+    fn a_loop_checks_its_settings_and_runs_only_once_started() {
+        let mut sampled = SampledLoop::<Counter>::new(1e-3, -1.0);
+        assert_eq!(sampled.advance(0.0, 1e-3), Err(LoopError::NotStarted));
+        assert_eq!(sampled.start(0.0, |_| Ok(Counter::default())).unwrap_err().name, "voltage_limit");
+        sampled.voltage_limit = 24.0;
+        sampled.limit_voltage = true;
+        let mut limit = None;
+        sampled
+            .start(0.0, |l| {
+                limit = l;
+                Ok(Counter::default())
+            })
+            .unwrap();
+        assert_eq!(limit, Some(24.0));
+        sampled.advance(0.0, 3e-3).unwrap();
+        assert_eq!((sampled.voltage(), sampled.controller().map(|c| c.0)), (3.0, Some(3.0)));
     }
 
     #[test]

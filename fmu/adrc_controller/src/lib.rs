@@ -7,8 +7,7 @@
 
 use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, Var, Variability::Discrete};
 use vcm_adrc::adrc::{Adrc, AdrcParams, AdrcState};
-use vcm_adrc::control;
-use vcm_adrc::sampling::SampledController;
+use vcm_adrc::sampling::SampledLoop;
 
 /// Sample time the defaults (and the ESO gains derived from it) are for \[s\].
 const DEFAULT_SAMPLE_TIME: f64 = 0.001;
@@ -16,37 +15,28 @@ const DEFAULT_SAMPLE_TIME: f64 = 0.001;
 /// The FMU's variables and the running controller.
 #[derive(Debug)]
 pub struct AdrcController {
-    reference: f64,
-    measured_displacement: f64,
-    sample_time: f64,
+    sampled: SampledLoop<Adrc>,
     params: AdrcParams,
-    limit_voltage: bool,
-    voltage_limit: f64,
-    running: Option<SampledController<Adrc>>,
 }
 
 impl AdrcController {
-    fn voltage(&self) -> f64 {
-        self.running.as_ref().map_or(0.0, SampledController::output)
-    }
-
     fn internals(&self) -> AdrcState {
-        self.running.as_ref().map_or_else(AdrcState::default, |r| *r.controller().state())
+        self.sampled.controller().map_or_else(AdrcState::default, |adrc| *adrc.state())
     }
 }
 
 type V = Var<AdrcController>;
 
 static VARIABLES: [V; 23] = [
-    V::real("reference", Input, |s| s.reference)
-        .set_real(|s, v| s.reference = v)
+    V::real("reference", Input, |s| s.sampled.setpoint)
+        .set_real(|s, v| s.sampled.setpoint = v)
         .unit("m")
         .describe("body-height setpoint v0"),
-    V::real("measured_displacement", Input, |s| s.measured_displacement)
-        .set_real(|s, v| s.measured_displacement = v)
+    V::real("measured_displacement", Input, |s| s.sampled.measurement)
+        .set_real(|s, v| s.sampled.measurement = v)
         .unit("m")
         .describe("measured body displacement y = x"),
-    V::real("voltage", Output, |s| s.voltage())
+    V::real("voltage", Output, |s| s.sampled.voltage())
         .variability(Discrete)
         .unit("V")
         .describe("coil voltage command u of the latest sample, held until the next"),
@@ -58,8 +48,8 @@ static VARIABLES: [V; 23] = [
         .variability(Discrete)
         .unit("m")
         .describe("tracking-differentiator output v1"),
-    V::real("sample_time", Parameter, |s| s.sample_time)
-        .set_real(|s, v| s.sample_time = v)
+    V::real("sample_time", Parameter, |s| s.sampled.sample_time)
+        .set_real(|s, v| s.sampled.sample_time = v)
         .unit("s")
         .describe("controller sample time h (the ESO gain defaults assume 0.001)"),
     V::real("r0", Parameter, |s| s.params.r0)
@@ -112,11 +102,11 @@ static VARIABLES: [V; 23] = [
     V::real("b0", Parameter, |s| s.params.b0)
         .set_real(|s, v| s.params.b0 = v)
         .describe("compensation gain: u = (u0 - z3)/b0 [m/(s2 V)]"),
-    V::boolean("limit_voltage", Parameter, |s| s.limit_voltage)
-        .set_boolean(|s, v| s.limit_voltage = v)
+    V::boolean("limit_voltage", Parameter, |s| s.sampled.limit_voltage)
+        .set_boolean(|s, v| s.sampled.limit_voltage = v)
         .describe("saturate the command at +-voltage_limit (the ESO is fed the applied voltage)"),
-    V::real("voltage_limit", Parameter, |s| s.voltage_limit)
-        .set_real(|s, v| s.voltage_limit = v)
+    V::real("voltage_limit", Parameter, |s| s.sampled.voltage_limit)
+        .set_real(|s, v| s.sampled.voltage_limit = v)
         .unit("V")
         .describe("saturation voltage when limit_voltage (Table 1: 63.4; bench supply: 24)"),
 ];
@@ -133,29 +123,20 @@ impl Slave for AdrcController {
 
     fn new() -> Self {
         Self {
-            reference: 0.0,
-            measured_displacement: 0.0,
-            sample_time: DEFAULT_SAMPLE_TIME,
+            sampled: SampledLoop::new(DEFAULT_SAMPLE_TIME, 63.4),
             params: AdrcParams::for_sample_time(DEFAULT_SAMPLE_TIME),
-            limit_voltage: false,
-            voltage_limit: 63.4,
-            running: None,
         }
     }
 
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
-        let voltage_limit =
-            control::voltage_limit(self.limit_voltage, self.voltage_limit).map_err(|e| e.to_string())?;
-        let adrc = Adrc::new(AdrcParams { voltage_limit, ..self.params }).map_err(|e| e.to_string())?;
-        self.running = Some(SampledController::new(adrc, self.sample_time, start_time).map_err(|e| e.to_string())?);
-        Ok(())
+        let params = self.params;
+        self.sampled
+            .start(start_time, |voltage_limit| Adrc::new(AdrcParams { voltage_limit, ..params }))
+            .map_err(|e| e.to_string().into())
     }
 
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
-        let (reference, measured) = (self.reference, self.measured_displacement);
-        let running = self.running.as_mut().ok_or("the controller was not initialised")?;
-        running.advance(current_time, step, reference, measured).map_err(|e| e.to_string())?;
-        Ok(())
+        self.sampled.advance(current_time, step).map_err(|e| e.to_string().into())
     }
 }
 

@@ -3,8 +3,8 @@
 #![forbid(unsafe_code)]
 
 use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, Var, Variability::Discrete};
-use vcm_adrc::control::{self, Pid, PidParams};
-use vcm_adrc::sampling::SampledController;
+use vcm_adrc::control::{Pid, PidParams};
+use vcm_adrc::sampling::SampledLoop;
 
 /// Sample time the paper's per-sample gains were tuned at \[s\].
 const DEFAULT_SAMPLE_TIME: f64 = 0.001;
@@ -12,32 +12,27 @@ const DEFAULT_SAMPLE_TIME: f64 = 0.001;
 /// The FMU's variables and the running controller.
 #[derive(Debug)]
 pub struct PidController {
-    reference: f64,
-    measured_displacement: f64,
-    sample_time: f64,
+    sampled: SampledLoop<Pid>,
     params: PidParams,
-    limit_voltage: bool,
-    voltage_limit: f64,
-    running: Option<SampledController<Pid>>,
 }
 
 type V = Var<PidController>;
 
 static VARIABLES: [V; 9] = [
-    V::real("reference", Input, |s| s.reference)
-        .set_real(|s, v| s.reference = v)
+    V::real("reference", Input, |s| s.sampled.setpoint)
+        .set_real(|s, v| s.sampled.setpoint = v)
         .unit("m")
         .describe("body-height setpoint"),
-    V::real("measured_displacement", Input, |s| s.measured_displacement)
-        .set_real(|s, v| s.measured_displacement = v)
+    V::real("measured_displacement", Input, |s| s.sampled.measurement)
+        .set_real(|s, v| s.sampled.measurement = v)
         .unit("m")
         .describe("measured body displacement y = x"),
-    V::real("voltage", Output, |s| s.running.as_ref().map_or(0.0, SampledController::output))
+    V::real("voltage", Output, |s| s.sampled.voltage())
         .variability(Discrete)
         .unit("V")
         .describe("coil voltage command of the latest sample, held until the next"),
-    V::real("sample_time", Parameter, |s| s.sample_time)
-        .set_real(|s, v| s.sample_time = v)
+    V::real("sample_time", Parameter, |s| s.sampled.sample_time)
+        .set_real(|s, v| s.sampled.sample_time = v)
         .unit("s")
         .describe("controller sample time (the gains are per sample, tuned at 0.001)"),
     V::real("kp", Parameter, |s| s.params.kp)
@@ -52,11 +47,11 @@ static VARIABLES: [V; 9] = [
         .set_real(|s, v| s.params.kd = v)
         .unit("V/m")
         .describe("derivative gain per sample (continuous gain kd*h)"),
-    V::boolean("limit_voltage", Parameter, |s| s.limit_voltage)
-        .set_boolean(|s, v| s.limit_voltage = v)
+    V::boolean("limit_voltage", Parameter, |s| s.sampled.limit_voltage)
+        .set_boolean(|s, v| s.sampled.limit_voltage = v)
         .describe("saturate the command at +-voltage_limit"),
-    V::real("voltage_limit", Parameter, |s| s.voltage_limit)
-        .set_real(|s, v| s.voltage_limit = v)
+    V::real("voltage_limit", Parameter, |s| s.sampled.voltage_limit)
+        .set_real(|s, v| s.sampled.voltage_limit = v)
         .unit("V")
         .describe("saturation voltage when limit_voltage (Table 1: 63.4; bench supply: 24)"),
 ];
@@ -72,30 +67,18 @@ impl Slave for PidController {
     }
 
     fn new() -> Self {
-        Self {
-            reference: 0.0,
-            measured_displacement: 0.0,
-            sample_time: DEFAULT_SAMPLE_TIME,
-            params: PidParams::default(),
-            limit_voltage: false,
-            voltage_limit: 63.4,
-            running: None,
-        }
+        Self { sampled: SampledLoop::new(DEFAULT_SAMPLE_TIME, 63.4), params: PidParams::default() }
     }
 
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
-        let voltage_limit =
-            control::voltage_limit(self.limit_voltage, self.voltage_limit).map_err(|e| e.to_string())?;
-        let pid = Pid::new(PidParams { voltage_limit, ..self.params }).map_err(|e| e.to_string())?;
-        self.running = Some(SampledController::new(pid, self.sample_time, start_time).map_err(|e| e.to_string())?);
-        Ok(())
+        let params = self.params;
+        self.sampled
+            .start(start_time, |voltage_limit| Pid::new(PidParams { voltage_limit, ..params }))
+            .map_err(|e| e.to_string().into())
     }
 
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
-        let (reference, measured) = (self.reference, self.measured_displacement);
-        let running = self.running.as_mut().ok_or("the controller was not initialised")?;
-        running.advance(current_time, step, reference, measured).map_err(|e| e.to_string())?;
-        Ok(())
+        self.sampled.advance(current_time, step).map_err(|e| e.to_string().into())
     }
 }
 
