@@ -330,6 +330,8 @@ pub struct Plant {
     state: PlantState,
     cache: [Option<Discretisation>; CACHE_SLOTS],
     next_slot: usize,
+    /// The slot the last step used.
+    last_slot: usize,
 }
 
 impl Plant {
@@ -344,7 +346,7 @@ impl Plant {
                 expected: "masses, stiffnesses and coil constants that give rates below 1e12 (1/s)",
             });
         }
-        Ok(Self { params, a, b, state: PlantState::default(), cache: [None; CACHE_SLOTS], next_slot: 0 })
+        Ok(Self { params, a, b, state: PlantState::default(), cache: [None; CACHE_SLOTS], next_slot: 0, last_slot: 0 })
     }
 
     /// The parameters the plant was built with.
@@ -380,25 +382,41 @@ impl Plant {
     }
 
     /// Advances the state by `step` seconds with `inputs` held constant (exact for the LTI plant).
+    #[inline] // into the FMU's step: the hot path is a few compares and the product
     pub fn step(&mut self, inputs: &PlantInputs, step: f64) -> Result<(), StepError> {
-        if !(step.is_finite() && step > 0.0) {
+        // `0 < step <= MAX` is "finite and > 0" in two compares (NaN fails both); LLVM lowers
+        // `is_finite()` to a dozen integer instructions.
+        if !(step > 0.0 && step <= f64::MAX) {
             return Err(StepError { step, overflow: false });
         }
         let slot = self.discretisation(step);
         // Borrowed from the cache, not copied: the step is a 5x5 and a 5x2 product, nothing more.
         let Some(d) = &self.cache[slot] else { unreachable!("discretisation fills its slot") };
-        let u = SVector::<f64, 2>::new(inputs.voltage, inputs.road_height);
-        let s = d.ad * Vec5::from(self.state.to_array()) + d.bd * u;
-        if !s.iter().all(|x| x.is_finite()) {
+        let s = held_input_step(d, &self.state.to_array(), inputs);
+        // x * 0 is 0 for every finite x and NaN otherwise: one test for the five.
+        if (s[0] * 0.0 + s[1] * 0.0 + s[2] * 0.0 + s[3] * 0.0 + s[4] * 0.0) != 0.0 {
             return Err(StepError { step, overflow: true });
         }
-        self.state = PlantState::from_array(s.into());
+        self.state = PlantState::from_array(s);
         Ok(())
     }
 
-    /// The cache slot holding the discretisation for `step`, computed on a miss.
+    /// The cache slot holding the discretisation for `step`, computed on a miss. The slot of
+    /// the previous step is tried first: a fixed-step master hits it at once.
+    #[inline]
     fn discretisation(&mut self, step: f64) -> usize {
+        if self.cache[self.last_slot].as_ref().is_some_and(|d| d.step == step) {
+            return self.last_slot;
+        }
+        self.other_discretisation(step)
+    }
+
+    /// A step size other than the last one's: another cached slot, or a new matrix exponential.
+    #[cold]
+    #[inline(never)]
+    fn other_discretisation(&mut self, step: f64) -> usize {
         if let Some(hit) = self.cache.iter().position(|d| d.as_ref().is_some_and(|d| d.step == step)) {
+            self.last_slot = hit;
             return hit;
         }
         let mut halvings = 0;
@@ -421,8 +439,28 @@ impl Plant {
         let slot = self.next_slot;
         self.cache[slot] = Some(Discretisation { step, ad, bd });
         self.next_slot = (self.next_slot + 1) % CACHE_SLOTS;
+        self.last_slot = slot;
         slot
     }
+}
+
+/// Ad x + Bd u, written out in the order nalgebra's `ad * x + bd * u` evaluates it (column by
+/// column into each row, the input part summed apart and added last), so the result is
+/// bit-identical to it (`tests::the_written_out_step_is_nalgebras_product_bit_for_bit`) in
+/// fewer instructions: in this form the compiler keeps pairs of rows in vector registers.
+#[inline]
+fn held_input_step(d: &Discretisation, x: &[f64; 5], u: &PlantInputs) -> [f64; 5] {
+    let (ad, bd) = (&d.ad, &d.bd);
+    let mut y: [f64; 5] = core::array::from_fn(|i| ad[(i, 0)] * x[0]);
+    for (j, &xj) in x.iter().enumerate().skip(1) {
+        for (i, yi) in y.iter_mut().enumerate() {
+            *yi += ad[(i, j)] * xj;
+        }
+    }
+    for (i, yi) in y.iter_mut().enumerate() {
+        *yi += bd[(i, 0)] * u.voltage + bd[(i, 1)] * u.road_height;
+    }
+    y
 }
 
 /// Everything observable at state `s` with inputs `u`; only the tyre deflection depends on an
@@ -477,6 +515,60 @@ pub fn steady_state(p: &PlantParams, u: &PlantInputs) -> Option<PlantState> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_written_out_step_is_nalgebras_product_bit_for_bit() {
+        // States and inputs over many magnitudes, signs and step sizes (a fixed xorshift).
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let mantissa = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            mantissa * 10f64.powi((seed % 13) as i32 - 8)
+        };
+        let mut plant = Plant::new(PlantParams::default()).unwrap();
+        for step in [1e-4, 1e-3, 2.5e-3, 0.01, 0.3] {
+            let slot = plant.discretisation(step);
+            let d = plant.cache[slot].as_ref().unwrap();
+            for _ in 0..2000 {
+                let x: [f64; 5] = core::array::from_fn(|_| next());
+                let u = PlantInputs { voltage: next(), road_height: next() };
+                let reference: [f64; 5] =
+                    (d.ad * Vec5::from(x) + d.bd * SVector::<f64, 2>::new(u.voltage, u.road_height)).into();
+                let written = held_input_step(d, &x, &u);
+                assert_eq!(written.map(f64::to_bits), reference.map(f64::to_bits), "x {x:?}, u {u:?}, step {step}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_step_alternating_between_cached_sizes_uses_the_right_discretisation() {
+        let [mut alternating, mut first, mut second] = [(); 3].map(|()| Plant::new(PlantParams::default()).unwrap());
+        let u = PlantInputs { voltage: 2.0, road_height: 0.001 };
+        for _ in 0..50 {
+            alternating.step(&u, 1e-3).unwrap();
+            alternating.step(&u, 4e-3).unwrap();
+        }
+        // The same sequence, the two sizes' discretisations computed fresh each time.
+        for _ in 0..50 {
+            first.cache = [None; CACHE_SLOTS];
+            first.step(&u, 1e-3).unwrap();
+            first.cache = [None; CACHE_SLOTS];
+            first.step(&u, 4e-3).unwrap();
+        }
+        // The same sequence of sizes in a plant that also saw 3 other sizes in between.
+        for h in [2e-3, 5e-3, 7e-3] {
+            second.step(&PlantInputs { voltage: 0.0, road_height: 0.0 }, h).unwrap();
+        }
+        second.state = PlantState::default();
+        for _ in 0..50 {
+            second.step(&u, 1e-3).unwrap();
+            second.step(&u, 4e-3).unwrap();
+        }
+        assert_eq!(alternating.state().to_array().map(f64::to_bits), first.state().to_array().map(f64::to_bits));
+        assert_eq!(second.state().to_array().map(f64::to_bits), first.state().to_array().map(f64::to_bits));
+    }
 
     #[test]
     fn matrices_agree_with_the_equations_of_motion() {

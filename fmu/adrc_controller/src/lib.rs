@@ -159,6 +159,7 @@ impl Slave for AdrcController {
             .map_err(|e| e.to_string().into())
     }
 
+    #[inline] // into the layer's fmi2DoStep: it is on every communication point's path
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
         self.sampled.advance(current_time, step).map_err(|e| e.to_string().into())
     }

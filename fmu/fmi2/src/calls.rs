@@ -29,7 +29,18 @@ pub enum State {
 }
 
 impl State {
-    const fn bit(self) -> u16 {
+    pub(crate) const ALL: [State; 8] = [
+        Self::Instantiated,
+        Self::InitializationMode,
+        Self::StepComplete,
+        Self::StepFailed,
+        Self::Terminated,
+        Self::Error,
+        Self::EventMode,
+        Self::ContinuousTimeMode,
+    ];
+
+    pub(crate) const fn bit(self) -> u16 {
         1 << self as u16
     }
 }

@@ -1,36 +1,55 @@
 //! The safe core of one FMU instance: the entry guard every call goes through, argument and
 //! value checks, variable access. No FFI here; `ffi` converts pointers to slices.
+#![allow(
+    clippy::result_large_err,
+    reason = "a Failure carries its message inline, so a rejected call allocates nothing; it is only moved on error paths"
+)]
 
 use std::fmt;
 
 use crate::calls::{Function, Interface, State, Status, StatusKind};
 use crate::fmu_state::format::{self, FmiPart, StateWriter};
 use crate::fmu_state::{StateFields, store};
-use crate::logging::{Category, Logger};
+use crate::logging::{Category, Logger, Message};
 use crate::slave::{Slave, guid};
 use crate::var::{CBool, Scalar, Var, VarType, Variability};
 
-/// A failed call: the message to log and whether the instance is left unusable.
+/// A failed call: the message to log and whether the instance is left unusable. The message is
+/// formatted on the stack ([`Message`]): a rejected call allocates nothing.
 #[derive(Debug)]
 pub(crate) struct Failure {
     status: Status,
-    message: String,
+    message: Message,
     poisons: bool,
 }
 
 impl Failure {
     /// An argument or sequence error: nothing changed, the importer may correct and retry.
-    pub(crate) fn rejected(message: impl Into<String>) -> Self {
-        Self { status: Status::Error, message: message.into(), poisons: false }
+    pub(crate) fn rejected(message: impl fmt::Display) -> Self {
+        Self { status: Status::Error, message: Message::of(message), poisons: false }
     }
 
     /// The model failed: the instance's state is unknown, so only reset or free remain.
-    pub(crate) fn model(message: impl Into<String>) -> Self {
-        Self { status: Status::Error, message: message.into(), poisons: true }
+    pub(crate) fn model(message: impl fmt::Display) -> Self {
+        Self { status: Status::Error, message: Message::of(message), poisons: true }
     }
 
-    fn discard(message: impl Into<String>) -> Self {
-        Self { status: Status::Discard, message: message.into(), poisons: false }
+    fn discard(message: impl fmt::Display) -> Self {
+        Self { status: Status::Discard, message: Message::of(message), poisons: false }
+    }
+}
+
+/// The arguments a call logs under `logCalls`, written only when that category is on.
+pub(crate) fn no_args(_: &mut fmt::Formatter<'_>) -> fmt::Result {
+    Ok(())
+}
+
+/// Shows a call's argument writer as text.
+struct Args<F>(F);
+
+impl<F: Fn(&mut fmt::Formatter<'_>) -> fmt::Result> fmt::Display for Args<F> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        (self.0)(f)
     }
 }
 
@@ -88,35 +107,45 @@ impl<S: Slave> Instance<S> {
     }
 
     /// The one entry guard: checks the calling sequence, logs the call, runs `body`,
-    /// and turns a failure into a logged status (and state Error if it poisons).
-    #[inline]
+    /// and turns a failure into a logged status (and state Error if it poisons). Inlined into
+    /// every call, so the checks are a few instructions and the logging stays out of line.
+    #[inline(always)]
     pub(crate) fn call<T>(
         &mut self,
         f: Function,
-        args: fmt::Arguments<'_>,
+        args: impl Fn(&mut fmt::Formatter<'_>) -> fmt::Result,
         body: impl FnOnce(&mut Self) -> Outcome<T>,
     ) -> Result<T, Status> {
         if self.logger.is_enabled(Category::Calls) {
-            self.logger.log(Status::Ok, Category::Calls, &format!("{}({args})", f.c_name()));
+            self.log_call(f, Args(args));
         }
         let result = match f.interface() {
-            Some(interface) if interface != self.interface => Err(Failure::rejected(format!(
-                "not a function of this instance's interface ({}; it belongs to {})",
-                self.interface.c_name(),
-                interface.c_name()
-            ))),
+            Some(interface) if interface != self.interface => Err(wrong_interface(self.interface, interface)),
             _ if f.is_allowed_in(self.state) => body(self),
-            _ => Err(Failure::rejected(format!("Illegal call sequence (state {:?}).", self.state))),
+            _ => Err(illegal_call(self.state)),
         };
-        result.map_err(|failure| {
-            if failure.poisons {
-                self.state = State::Error;
-            }
-            let category =
-                if failure.status >= Status::Error { Category::StatusError } else { Category::StatusWarning };
-            self.logger.log(failure.status, category, &format!("{}: {}", f.c_name(), failure.message));
-            failure.status
-        })
+        match result {
+            Ok(value) => Ok(value),
+            Err(failure) => Err(self.fail(f, failure)),
+        }
+    }
+
+    #[inline(never)]
+    fn log_call(&self, f: Function, args: impl fmt::Display) {
+        let mut message = Message::of(format_args!("{}({args})", f.c_name()));
+        self.logger.log(Status::Ok, Category::Calls, &mut message);
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn fail(&mut self, f: Function, failure: Failure) -> Status {
+        if failure.poisons {
+            self.state = State::Error;
+        }
+        let category = if failure.status >= Status::Error { Category::StatusError } else { Category::StatusWarning };
+        let mut message = Message::of(format_args!("{}: {}", f.c_name(), failure.message));
+        self.logger.log(failure.status, category, &mut message);
+        failure.status
     }
 
     pub(crate) fn status(result: Result<(), Status>) -> Status {
@@ -131,42 +160,106 @@ impl<S: Slave> Instance<S> {
         }
     }
 
+    /// Whether call `f` can take its fast path: the calling sequence allows it here and nothing
+    /// is to be logged. A fast path does the same checks as the full one but reports nothing:
+    /// anything unusual goes to the full path, which checks again and says what is wrong.
+    #[inline(always)]
+    fn is_quiet_and_allowed(&self, f: Function) -> bool {
+        !self.logger.is_enabled(Category::Calls)
+            && f.is_allowed_in(self.state)
+            && f.interface().is_none_or(|interface| interface == self.interface)
+    }
+
+    /// The common case of a get in a few instructions per value; the rest: [`Self::get_checked`].
+    #[inline(always)]
     fn get<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], out: &mut [T]) -> Status {
-        Self::status(self.call(f, format_args!("nvr={}", vrs.len()), |this| {
-            check_lengths(vrs.len(), out.len())?;
-            // In state Error values are for debugging only (FMI 2.0.4 §2.1.3) and may be anything.
-            let debugging = this.state == State::Error;
-            for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-                let var = this.var(vr, T::TYPE)?;
-                // The type was checked just above, so `read` cannot miss.
-                let value = T::read(&var.access, &this.slave)
-                    .ok_or_else(|| Failure::rejected(format!("variable {} (vr {vr}) cannot be read", var.name())))?;
-                if !debugging && value.reject().is_some() {
-                    return Err(overflowed(var.name(), vr, format_args!("{value:?}")));
+        if self.is_quiet_and_allowed(f) && vrs.len() == out.len() && self.state != State::Error {
+            let all_read = vrs.iter().zip(out.iter_mut()).all(|(&vr, slot)| {
+                match S::variables().get(vr as usize).and_then(|var| T::read(&var.access, &self.slave)) {
+                    Some(value) if value.is_valid() => {
+                        *slot = value;
+                        true
+                    }
+                    _ => false,
                 }
-                *slot = value;
+            });
+            if all_read {
+                return Status::Ok;
             }
-            Ok(())
-        }))
+        }
+        self.get_checked(f, vrs, out)
+    }
+
+    #[inline(never)]
+    fn get_checked<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], out: &mut [T]) -> Status {
+        Self::status(self.call(
+            f,
+            |w| write!(w, "nvr={}", vrs.len()),
+            |this| {
+                check_lengths(vrs.len(), out.len())?;
+                // In state Error values are for debugging only (FMI 2.0.4 §2.1.3) and may be anything.
+                let debugging = this.state == State::Error;
+                for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
+                    let var = this.var(vr, T::TYPE)?;
+                    // The type was checked just above, so `read` cannot miss.
+                    let value = T::read(&var.access, &this.slave).ok_or_else(|| {
+                        Failure::rejected(format_args!("variable {} (vr {vr}) cannot be read", var.name()))
+                    })?;
+                    if !debugging && value.reject().is_some() {
+                        return Err(overflowed(var.name(), vr, format_args!("{value:?}")));
+                    }
+                    *slot = value;
+                }
+                Ok(())
+            },
+        ))
+    }
+
+    /// The common case of a set in a few instructions per value; the rest: [`Self::set_checked`].
+    #[inline(always)]
+    fn set<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
+        if self.is_quiet_and_allowed(f) && vrs.len() == values.len() {
+            let state = self.state;
+            let all_valid = vrs.iter().zip(values).all(|(&vr, &value)| {
+                S::variables()
+                    .get(vr as usize)
+                    .is_some_and(|var| var.var_type() == T::TYPE && var.is_settable_now(state) && value.is_valid())
+            });
+            if all_valid {
+                for (&vr, &value) in vrs.iter().zip(values) {
+                    T::write(&S::variables()[vr as usize].access, &mut self.slave, value);
+                }
+                return Status::Ok;
+            }
+        }
+        self.set_checked(f, vrs, values)
     }
 
     /// Validates every value reference and value before writing any of them.
-    fn set<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
-        Self::status(self.call(f, format_args!("nvr={}", vrs.len()), |this| {
-            check_lengths(vrs.len(), values.len())?;
-            for (&vr, &value) in vrs.iter().zip(values) {
-                let var = this.var(vr, T::TYPE)?;
-                this.check_settable(var, vr)?;
-                if let Some(why) = value.reject() {
-                    return Err(Failure::rejected(format!("variable {} (vr {vr}): {why}, got {value:?}", var.name())));
+    #[inline(never)]
+    fn set_checked<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
+        Self::status(self.call(
+            f,
+            |w| write!(w, "nvr={}", vrs.len()),
+            |this| {
+                check_lengths(vrs.len(), values.len())?;
+                for (&vr, &value) in vrs.iter().zip(values) {
+                    let var = this.var(vr, T::TYPE)?;
+                    this.check_settable(var, vr)?;
+                    if let Some(why) = value.reject() {
+                        return Err(Failure::rejected(format_args!(
+                            "variable {} (vr {vr}): {why}, got {value:?}",
+                            var.name()
+                        )));
+                    }
                 }
-            }
-            // All checked: write without allocating (this is on every step's path).
-            for (&vr, &value) in vrs.iter().zip(values) {
-                T::write(&S::variables()[vr as usize].access, &mut this.slave, value);
-            }
-            Ok(())
-        }))
+                // All checked: write without allocating (this is on every step's path).
+                for (&vr, &value) in vrs.iter().zip(values) {
+                    T::write(&S::variables()[vr as usize].access, &mut this.slave, value);
+                }
+                Ok(())
+            },
+        ))
     }
 
     /// The whole state of this instance in the serialized form of [`format`].
@@ -230,21 +323,45 @@ impl<S: Slave> Instance<S> {
         Ok((slave, fmi))
     }
 
+    /// `fmi2DoStep` with every check reported (the fast path is `do_step`).
+    #[inline(never)]
+    fn do_step_checked(&mut self, t: f64, h: f64) -> Status {
+        Self::status(self.call(
+            Function::DoStep,
+            |w| write!(w, "currentCommunicationPoint={t}, communicationStepSize={h}"),
+            |this| {
+                // Compares, not `is_finite()`, which LLVM lowers to a dozen integer instructions
+                // (NaN fails each compare): `0 < h <= MAX` and `|t + h| <= MAX`.
+                if !(h > 0.0 && h <= f64::MAX && (t + h).abs() <= f64::MAX) {
+                    return Err(Failure::rejected(format_args!(
+                        "communicationStepSize must be finite and > 0 and end at a finite time, got {h}"
+                    )));
+                }
+                if !is_close(t, this.time, h) {
+                    return Err(Failure::rejected(format_args!(
+                        "currentCommunicationPoint {t} does not match the end of the previous step ({})",
+                        this.time
+                    )));
+                }
+                if let Some(stop) = this.stop_time.filter(|&stop| t + h > stop && !is_close(t + h, stop, h)) {
+                    return Err(Failure::rejected(format_args!("a step to {} would pass stopTime {stop}", t + h)));
+                }
+                this.slave.do_step(t, h).map_err(|e| Failure::model(e.0))?;
+                this.time = t + h;
+                Ok(())
+            },
+        ))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn step_failed(&mut self, e: crate::ModelError) -> Status {
+        self.fail(Function::DoStep, Failure::model(e.0))
+    }
+
     #[inline]
     fn check_settable(&self, var: &Var<S>, vr: u32) -> Outcome {
-        // After initialization only inputs and tunable parameters may change (FMI 2.0.4 §4.5,
-        // §3.2.3), and in Continuous-Time Mode only continuous inputs.
-        let allowed = var.is_settable()
-            && match self.state {
-                State::StepComplete | State::EventMode => {
-                    var.causality() == crate::Causality::Input || var.get_variability() == Variability::Tunable
-                }
-                State::ContinuousTimeMode => {
-                    var.causality() == crate::Causality::Input && var.get_variability() == Variability::Continuous
-                }
-                _ => true,
-            };
-        if allowed {
+        if var.is_settable_now(self.state) {
             Ok(())
         } else {
             Err(not_settable(var.name(), var.is_settable(), var.get_variability(), vr, self.state))
@@ -262,24 +379,40 @@ fn check_lengths(nvr: usize, nvalues: usize) -> Outcome {
 #[cold]
 #[inline(never)]
 fn length_mismatch(nvr: usize, nvalues: usize) -> Failure {
-    Failure::rejected(format!("{nvr} value references but {nvalues} values"))
+    Failure::rejected(format_args!("{nvr} value references but {nvalues} values"))
 }
 
 #[cold]
 #[inline(never)]
 fn not_settable(name: &str, settable: bool, variability: Variability, vr: u32, state: State) -> Failure {
-    Failure::rejected(if settable {
-        format!("variable {name} (vr {vr}) is {} and cannot be set in state {state:?}", variability.as_str())
+    if settable {
+        let variability = variability.as_str();
+        Failure::rejected(format_args!(
+            "variable {name} (vr {vr}) is {variability} and cannot be set in state {state:?}"
+        ))
     } else {
-        format!("variable {name} (vr {vr}) cannot be set")
-    })
+        Failure::rejected(format_args!("variable {name} (vr {vr}) cannot be set"))
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn wrong_interface(this: Interface, other: Interface) -> Failure {
+    let (this, other) = (this.c_name(), other.c_name());
+    Failure::rejected(format_args!("not a function of this instance's interface ({this}; it belongs to {other})"))
+}
+
+#[cold]
+#[inline(never)]
+fn illegal_call(state: State) -> Failure {
+    Failure::rejected(format_args!("Illegal call sequence (state {state:?})."))
 }
 
 /// A value that overflowed: never handed out as if it were a result.
 #[cold]
 #[inline(never)]
 fn overflowed(name: &str, vr: u32, value: fmt::Arguments<'_>) -> Failure {
-    Failure::rejected(format!(
+    Failure::rejected(format_args!(
         "variable {name} (vr {vr}) evaluates to {value}: the inputs or parameters are beyond what the model can represent"
     ))
 }
@@ -287,17 +420,22 @@ fn overflowed(name: &str, vr: u32, value: fmt::Arguments<'_>) -> Failure {
 #[cold]
 #[inline(never)]
 fn bad_reference(vr: u32, found: Option<(&str, VarType)>, expected: VarType) -> Failure {
-    Failure::rejected(match found {
-        None => format!("value reference {vr} does not exist"),
-        Some((name, actual)) => format!("variable {name} (vr {vr}) is {}, not {}", actual.as_str(), expected.as_str()),
-    })
+    match found {
+        None => Failure::rejected(format_args!("value reference {vr} does not exist")),
+        Some((name, actual)) => {
+            let (actual, expected) = (actual.as_str(), expected.as_str());
+            Failure::rejected(format_args!("variable {name} (vr {vr}) is {actual}, not {expected}"))
+        }
+    }
 }
 
 /// Whether the master's time `a` matches ours, `b`. Masters accumulate `t += h`, which drifts
 /// by a few ulps of the time and of the step, so the tolerance is relative to our own time and
 /// to the step, the step counted at most as 1 s (a huge step must not excuse a wrong time).
+#[inline]
 fn is_close(a: f64, b: f64, h: f64) -> bool {
-    a.is_finite() && (a - b).abs() <= 1e-9 * b.abs().max(h.min(1.0))
+    // `|a| <= MAX` is `a.is_finite()` in one compare (see `do_step`).
+    a.abs() <= f64::MAX && (a - b).abs() <= 1e-9 * b.abs().max(h.min(1.0))
 }
 
 /// An instance behind the C ABI, with the slave type erased.
@@ -339,7 +477,7 @@ pub trait Component: crate::model_exchange::ModelExchangeCalls + Send {
 
 impl<S: Slave> Component for Instance<S> {
     fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
-        let args = format_args!("loggingOn={on}, categories={categories:?}");
+        let args = |w: &mut fmt::Formatter<'_>| write!(w, "loggingOn={on}, categories={categories:?}");
         Self::status(self.call(Function::SetDebugLogging, args, |this| {
             this.logger.set_debug_logging(on, categories).map_err(Failure::rejected)
         }))
@@ -348,13 +486,13 @@ impl<S: Slave> Component for Instance<S> {
     fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Status {
         let defined = |x: Option<f64>| x.map_or_else(|| "undefined".to_owned(), |x| x.to_string());
         let (tol, stop) = (defined(tolerance), defined(stop_time));
-        let args = format_args!("tolerance={tol}, startTime={start_time}, stopTime={stop}");
+        let args = |w: &mut fmt::Formatter<'_>| write!(w, "tolerance={tol}, startTime={start_time}, stopTime={stop}");
         Self::status(self.call(Function::SetupExperiment, args, |this| {
             if !start_time.is_finite() {
-                return Err(Failure::rejected(format!("startTime must be finite, got {start_time}")));
+                return Err(Failure::rejected(format_args!("startTime must be finite, got {start_time}")));
             }
             if let Some(stop) = stop_time.filter(|&stop| stop.is_nan() || stop < start_time) {
-                return Err(Failure::rejected(format!("stopTime {stop} is before startTime {start_time}")));
+                return Err(Failure::rejected(format_args!("stopTime {stop} is before startTime {start_time}")));
             }
             (this.start_time, this.stop_time, this.time) = (start_time, stop_time, start_time);
             Ok(())
@@ -362,7 +500,7 @@ impl<S: Slave> Component for Instance<S> {
     }
 
     fn enter_initialization_mode(&mut self) -> Status {
-        Self::status(self.call(Function::EnterInitializationMode, format_args!(""), |this| {
+        Self::status(self.call(Function::EnterInitializationMode, no_args, |this| {
             this.slave.enter_initialization(this.start_time);
             this.state = State::InitializationMode;
             Ok(())
@@ -370,7 +508,7 @@ impl<S: Slave> Component for Instance<S> {
     }
 
     fn exit_initialization_mode(&mut self) -> Status {
-        Self::status(self.call(Function::ExitInitializationMode, format_args!(""), |this| {
+        Self::status(self.call(Function::ExitInitializationMode, no_args, |this| {
             this.slave.exit_initialization(this.start_time).map_err(|e| Failure::model(e.0))?;
             this.time = this.start_time;
             this.state = match this.interface {
@@ -385,14 +523,14 @@ impl<S: Slave> Component for Instance<S> {
     }
 
     fn terminate(&mut self) -> Status {
-        Self::status(self.call(Function::Terminate, format_args!(""), |this| {
+        Self::status(self.call(Function::Terminate, no_args, |this| {
             this.state = State::Terminated;
             Ok(())
         }))
     }
 
     fn reset(&mut self) -> Status {
-        Self::status(self.call(Function::Reset, format_args!(""), |this| {
+        Self::status(self.call(Function::Reset, no_args, |this| {
             (this.slave, this.state) = (S::new(), State::Instantiated);
             (this.start_time, this.stop_time, this.time) = (0.0, None, 0.0);
             Ok(())
@@ -432,104 +570,122 @@ impl<S: Slave> Component for Instance<S> {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Status {
+        // The fast path: the full path's checks, then the step. Anything unusual goes to the
+        // full path, which checks again and reports; a failed step is reported from its error.
+        let arguments_ok = h > 0.0 && h <= f64::MAX && (t + h).abs() <= f64::MAX && is_close(t, self.time, h);
+        let within_stop = self.stop_time.is_none_or(|stop| t + h <= stop || is_close(t + h, stop, h));
+        if self.is_quiet_and_allowed(Function::DoStep) && arguments_ok && within_stop {
+            return match self.slave.do_step(t, h) {
+                Ok(()) => {
+                    self.time = t + h;
+                    Status::Ok
+                }
+                Err(e) => self.step_failed(e),
+            };
+        }
+        self.do_step_checked(t, h)
+    }
+
+    fn real_status(&mut self, kind: StatusKind) -> Result<f64, Status> {
+        self.call(
+            Function::GetRealStatus,
+            |w| write!(w, "{kind:?}"),
+            |this| match kind {
+                StatusKind::LastSuccessfulTime => Ok(this.time),
+                _ => Err(Failure::discard(format_args!("{kind:?} is not a Real status"))),
+            },
+        )
+    }
+
+    fn boolean_status(&mut self, kind: StatusKind) -> Result<bool, Status> {
+        self.call(
+            Function::GetBooleanStatus,
+            |w| write!(w, "{kind:?}"),
+            |_| match kind {
+                // The slave never asks the master to stop early.
+                StatusKind::Terminated => Ok(false),
+                _ => Err(Failure::discard(format_args!("{kind:?} is not a Boolean status"))),
+            },
+        )
+    }
+
+    fn no_status(&mut self, f: Function, kind: StatusKind) -> Status {
         Self::status(self.call(
-            Function::DoStep,
-            format_args!("currentCommunicationPoint={t}, communicationStepSize={h}"),
+            f,
+            |w| write!(w, "{kind:?}"),
+            |_| Err(Failure::discard(format_args!("{kind:?} is not available (canRunAsynchronuously=false)"))),
+        ))
+    }
+
+    fn unsupported(&mut self, f: Function) -> Status {
+        Self::status(
+            self.call(f, no_args, |_| {
+                Err(Failure::rejected(format_args!("not supported ({})", f.missing_capability())))
+            }),
+        )
+    }
+
+    fn reject(&mut self, f: Function, message: &str) -> Status {
+        Self::status(self.call(f, no_args, |_| Err(Failure::rejected(message))))
+    }
+
+    fn poison(&mut self, f: Function, message: &str) {
+        self.state = State::Error;
+        let mut message = Message::of(format_args!("{}: panic: {message}", f.c_name()));
+        self.logger.log(Status::Error, Category::StatusError, &mut message);
+    }
+
+    fn get_fmu_state(&mut self, reuse: Option<usize>) -> Result<usize, Status> {
+        self.call(
+            Function::GetFmuState,
+            |w| write!(w, "reuse={reuse:?}"),
             |this| {
-                if !(h.is_finite() && h > 0.0 && (t + h).is_finite()) {
-                    return Err(Failure::rejected(format!(
-                        "communicationStepSize must be finite and > 0 and end at a finite time, got {h}"
-                    )));
+                let bytes = this.save()?;
+                match reuse {
+                    Some(handle) => store::replace(handle, bytes).map(|()| handle).map_err(Failure::rejected),
+                    None => Ok(store::insert(this.owner, bytes)),
                 }
-                if !is_close(t, this.time, h) {
-                    return Err(Failure::rejected(format!(
-                        "currentCommunicationPoint {t} does not match the end of the previous step ({})",
-                        this.time
-                    )));
-                }
-                if let Some(stop) = this.stop_time.filter(|&stop| t + h > stop && !is_close(t + h, stop, h)) {
-                    return Err(Failure::rejected(format!("a step to {} would pass stopTime {stop}", t + h)));
-                }
-                this.slave.do_step(t, h).map_err(|e| Failure::model(e.0))?;
-                this.time = t + h;
+            },
+        )
+    }
+
+    fn set_fmu_state(&mut self, handle: usize) -> Status {
+        Self::status(self.call(
+            Function::SetFmuState,
+            |w| write!(w, "FMUstate={handle:#x}"),
+            |this| {
+                // Copied out first, so no model code runs while the store is locked.
+                let bytes = store::with(handle, <[u8]>::to_vec).map_err(Failure::rejected)?;
+                let (slave, fmi) = this
+                    .rebuild(&bytes)
+                    .map_err(|e| Failure::rejected(format_args!("cannot restore this FMU state: {e}")))?;
+                // stopTime stays this instance's own: it belongs to the experiment, not to the state.
+                this.slave = slave;
+                (this.state, this.start_time, this.time) = (fmi.state, fmi.start_time, fmi.time);
                 Ok(())
             },
         ))
     }
 
-    fn real_status(&mut self, kind: StatusKind) -> Result<f64, Status> {
-        self.call(Function::GetRealStatus, format_args!("{kind:?}"), |this| match kind {
-            StatusKind::LastSuccessfulTime => Ok(this.time),
-            _ => Err(Failure::discard(format!("{kind:?} is not a Real status"))),
-        })
-    }
-
-    fn boolean_status(&mut self, kind: StatusKind) -> Result<bool, Status> {
-        self.call(Function::GetBooleanStatus, format_args!("{kind:?}"), |_| match kind {
-            // The slave never asks the master to stop early.
-            StatusKind::Terminated => Ok(false),
-            _ => Err(Failure::discard(format!("{kind:?} is not a Boolean status"))),
-        })
-    }
-
-    fn no_status(&mut self, f: Function, kind: StatusKind) -> Status {
-        Self::status(self.call(f, format_args!("{kind:?}"), |_| {
-            Err(Failure::discard(format!("{kind:?} is not available (canRunAsynchronuously=false)")))
-        }))
-    }
-
-    fn unsupported(&mut self, f: Function) -> Status {
-        Self::status(self.call(f, format_args!(""), |_| {
-            Err(Failure::rejected(format!("not supported ({})", f.missing_capability())))
-        }))
-    }
-
-    fn reject(&mut self, f: Function, message: &str) -> Status {
-        Self::status(self.call(f, format_args!(""), |_| Err(Failure::rejected(message))))
-    }
-
-    fn poison(&mut self, f: Function, message: &str) {
-        self.state = State::Error;
-        self.logger.log(Status::Error, Category::StatusError, &format!("{}: panic: {message}", f.c_name()));
-    }
-
-    fn get_fmu_state(&mut self, reuse: Option<usize>) -> Result<usize, Status> {
-        self.call(Function::GetFmuState, format_args!("reuse={reuse:?}"), |this| {
-            let bytes = this.save()?;
-            match reuse {
-                Some(handle) => store::replace(handle, bytes).map(|()| handle).map_err(Failure::rejected),
-                None => Ok(store::insert(this.owner, bytes)),
-            }
-        })
-    }
-
-    fn set_fmu_state(&mut self, handle: usize) -> Status {
-        Self::status(self.call(Function::SetFmuState, format_args!("FMUstate={handle:#x}"), |this| {
-            // Copied out first, so no model code runs while the store is locked.
-            let bytes = store::with(handle, <[u8]>::to_vec).map_err(Failure::rejected)?;
-            let (slave, fmi) =
-                this.rebuild(&bytes).map_err(|e| Failure::rejected(format!("cannot restore this FMU state: {e}")))?;
-            // stopTime stays this instance's own: it belongs to the experiment, not to the state.
-            this.slave = slave;
-            (this.state, this.start_time, this.time) = (fmi.state, fmi.start_time, fmi.time);
-            Ok(())
-        }))
-    }
-
     fn free_fmu_state(&mut self, handle: usize) -> Status {
-        Self::status(self.call(Function::FreeFmuState, format_args!("FMUstate={handle:#x}"), |_| {
-            store::remove(handle).map_err(Failure::rejected)
-        }))
+        Self::status(self.call(
+            Function::FreeFmuState,
+            |w| write!(w, "FMUstate={handle:#x}"),
+            |_| store::remove(handle).map_err(Failure::rejected),
+        ))
     }
 
     fn serialized_fmu_state_size(&mut self, handle: usize) -> Result<usize, Status> {
-        self.call(Function::SerializedFmuStateSize, format_args!("FMUstate={handle:#x}"), |_| {
-            store::with(handle, <[u8]>::len).map_err(Failure::rejected)
-        })
+        self.call(
+            Function::SerializedFmuStateSize,
+            |w| write!(w, "FMUstate={handle:#x}"),
+            |_| store::with(handle, <[u8]>::len).map_err(Failure::rejected),
+        )
     }
 
     fn serialize_fmu_state(&mut self, handle: usize, out: &mut [u8]) -> Status {
-        let args = format_args!("FMUstate={handle:#x}, size={}", out.len());
+        let size = out.len();
+        let args = |w: &mut fmt::Formatter<'_>| write!(w, "FMUstate={handle:#x}, size={size}");
         Self::status(self.call(Function::SerializeFmuState, args, |_| {
             store::with(handle, |bytes| match out.get_mut(..bytes.len()) {
                 Some(head) => {
@@ -548,19 +704,30 @@ impl<S: Slave> Component for Instance<S> {
     }
 
     fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<usize, Status> {
-        self.call(Function::DeSerializeFmuState, format_args!("size={}", bytes.len()), |this| {
-            // Checked in full now (a trial rebuild), so a bad blob fails here, not at fmi2SetFMUstate.
-            this.rebuild(bytes).map_err(|e| Failure::rejected(format!("cannot deserialize this FMU state: {e}")))?;
-            Ok(store::insert(this.owner, bytes.to_vec()))
-        })
+        self.call(
+            Function::DeSerializeFmuState,
+            |w| write!(w, "size={}", bytes.len()),
+            |this| {
+                // Checked in full now (a trial rebuild), so a bad blob fails here, not at fmi2SetFMUstate.
+                this.rebuild(bytes)
+                    .map_err(|e| Failure::rejected(format_args!("cannot deserialize this FMU state: {e}")))?;
+                Ok(store::insert(this.owner, bytes.to_vec()))
+            },
+        )
     }
 }
 
 fn no_strings<S: Slave>(this: &mut Instance<S>, f: Function, vrs: &[u32]) -> Status {
-    Instance::<S>::status(this.call(f, format_args!("nvr={}", vrs.len()), |_| match vrs.first() {
-        None => Ok(()),
-        Some(vr) => Err(Failure::rejected(format!("value reference {vr} is not a String (this model declares none)"))),
-    }))
+    Instance::<S>::status(this.call(
+        f,
+        |w| write!(w, "nvr={}", vrs.len()),
+        |_| match vrs.first() {
+            None => Ok(()),
+            Some(vr) => {
+                Err(Failure::rejected(format_args!("value reference {vr} is not a String (this model declares none)")))
+            }
+        },
+    ))
 }
 
 /// Creates instances of one slave type; `export_slave!` provides the one for the FMU.
@@ -673,7 +840,10 @@ pub(crate) mod tests {
     fn instance() -> (Instance<Toy>, Messages) {
         let messages = Messages::default();
         let sink = messages.clone();
-        let logger = Logger::new(Box::new(move |s, c, m| sink.lock().unwrap().push((s, c.into(), m.into()))), false);
+        let logger = Logger::new(
+            Box::new(move |s, c, m| sink.lock().unwrap().push((s, c.name().into(), m.to_string_lossy().into()))),
+            false,
+        );
         (Instance::new(logger), messages)
     }
 

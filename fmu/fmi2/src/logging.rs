@@ -1,6 +1,7 @@
 //! Logging policy: the categories of `<LogCategories>` and the filter `fmi2SetDebugLogging` sets.
 
-use std::fmt;
+use std::ffi::CStr;
+use std::fmt::{self, Write as _};
 
 use crate::calls::Status;
 
@@ -25,6 +26,15 @@ impl Category {
         }
     }
 
+    /// The name as the importer's logger receives it.
+    pub const fn c_name(self) -> &'static CStr {
+        match self {
+            Self::StatusError => c"logStatusError",
+            Self::StatusWarning => c"logStatusWarning",
+            Self::Calls => c"logCalls",
+        }
+    }
+
     pub const fn description(self) -> &'static str {
         match self {
             Self::StatusError => "Messages of calls that return fmi2Error (always sent)",
@@ -39,7 +49,8 @@ impl Category {
 }
 
 /// Where messages go: the importer's logger, already bound to its instance name and environment.
-pub type Sink = Box<dyn Fn(Status, &str, &str) + Send>;
+/// Both strings are NUL-terminated already, so sending one allocates nothing.
+pub type Sink = Box<dyn Fn(Status, Category, &CStr) + Send>;
 
 /// The importer's logger plus the filter set by `loggingOn` and `fmi2SetDebugLogging`.
 pub struct Logger {
@@ -59,9 +70,9 @@ impl Logger {
     }
 
     /// Errors always reach the importer, which does its own filtering; the rest only if enabled.
-    pub fn log(&self, status: Status, category: Category, message: &str) {
+    pub fn log(&self, status: Status, category: Category, message: &mut Message) {
         if category == Category::StatusError || self.enabled & category.bit() != 0 {
-            (self.sink)(status, category.name(), message);
+            (self.sink)(status, category, message.as_c_str());
         }
     }
 
@@ -101,5 +112,124 @@ impl Logger {
 impl fmt::Debug for Logger {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Logger").field("enabled", &self.enabled).finish_non_exhaustive()
+    }
+}
+
+const MESSAGE_CAPACITY: usize = 512;
+
+/// A log message formatted on the stack, so that a rejected call reports itself without
+/// allocating (the hot path's calls stay allocation-free even when the importer errs). Longer
+/// messages are cut at a character boundary and end in "..."; a NUL in the text is written as
+/// `\0`, so the C string the logger receives is the whole message.
+pub struct Message {
+    bytes: [u8; MESSAGE_CAPACITY],
+    len: usize,
+    truncated: bool,
+}
+
+impl Message {
+    /// Room for the text and its NUL; the longest message the layer writes is well under half.
+    const CAPACITY: usize = MESSAGE_CAPACITY;
+    const ELLIPSIS: &str = "...";
+
+    pub const fn new() -> Self {
+        Self { bytes: [0; Self::CAPACITY], len: 0, truncated: false }
+    }
+
+    /// `text` formatted into a new message.
+    pub fn of(text: impl fmt::Display) -> Self {
+        let mut message = Self::new();
+        let _ = write!(message, "{text}"); // never fails: a full message truncates instead
+        message
+    }
+
+    pub fn as_str(&self) -> &str {
+        // Only whole characters are ever copied in (see `push`).
+        std::str::from_utf8(&self.bytes[..self.len]).unwrap_or_default()
+    }
+
+    /// The text with its terminating NUL, ready for the C logger.
+    pub fn as_c_str(&mut self) -> &CStr {
+        self.bytes[self.len] = 0;
+        CStr::from_bytes_until_nul(&self.bytes[..=self.len]).unwrap_or_default()
+    }
+
+    fn push(&mut self, s: &str) {
+        if self.truncated {
+            return;
+        }
+        // Room is kept for the NUL and for the ellipsis of a cut text.
+        let room = Self::CAPACITY - 1 - Self::ELLIPSIS.len() - self.len;
+        let (part, cut) = match s.len() <= room {
+            true => (s, false),
+            false => (&s[..(0..=room).rev().find(|&i| s.is_char_boundary(i)).unwrap_or(0)], true),
+        };
+        self.bytes[self.len..self.len + part.len()].copy_from_slice(part.as_bytes());
+        self.len += part.len();
+        if cut {
+            self.bytes[self.len..self.len + Self::ELLIPSIS.len()].copy_from_slice(Self::ELLIPSIS.as_bytes());
+            self.len += Self::ELLIPSIS.len();
+            self.truncated = true;
+        }
+    }
+}
+
+impl Default for Message {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl fmt::Write for Message {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        // A NUL would end the C string early: the importer would see only part of the text.
+        for (i, piece) in s.split('\0').enumerate() {
+            if i > 0 {
+                self.push("\\0");
+            }
+            self.push(piece);
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Display for Message {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl fmt::Debug for Message {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(self.as_str(), f)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_message_keeps_its_text_and_ends_in_one_nul() {
+        let mut m = Message::of(format_args!("fmi2DoStep: {} {}%s", 1.5, "x"));
+        assert_eq!(m.as_str(), "fmi2DoStep: 1.5 x%s");
+        assert_eq!(m.as_c_str().to_bytes(), b"fmi2DoStep: 1.5 x%s");
+    }
+
+    #[test]
+    fn a_nul_in_the_text_is_escaped_not_an_early_end() {
+        let mut m = Message::of("a\0b");
+        assert_eq!(m.as_c_str().to_str(), Ok("a\\0b"));
+    }
+
+    #[test]
+    fn a_long_text_is_cut_at_a_character_boundary_with_an_ellipsis() {
+        let long = "\u{e9}".repeat(Message::CAPACITY); // two bytes each
+        let mut m = Message::of(&long);
+        let text = m.as_c_str().to_str().expect("whole characters only").to_owned();
+        assert!(text.ends_with("...") && text.len() < Message::CAPACITY, "{}", text.len());
+        assert!(text.trim_end_matches("...").chars().all(|c| c == '\u{e9}'));
+        let _ = write!(m, "more"); // nothing is added after the cut
+        assert_eq!(m.as_str(), text);
     }
 }

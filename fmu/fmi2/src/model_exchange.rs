@@ -2,10 +2,16 @@
 //! derivatives, event indicators; and the directional derivatives both interfaces share.
 //! Everything else (the entry guard, logging, variable access, FMU state) is the shared
 //! instance of [`crate::instance`].
+#![allow(
+    clippy::result_large_err,
+    reason = "a Failure carries its message inline, so a rejected call allocates nothing; it is only moved on error paths"
+)]
+
+use std::fmt;
 
 use crate::Causality;
 use crate::calls::{Function, Interface, State, Status};
-use crate::instance::{Failure, Instance};
+use crate::instance::{Failure, Instance, no_args};
 use crate::slave::Slave;
 
 /// The Model Exchange calls of an instance behind the C ABI (slave type erased).
@@ -35,7 +41,7 @@ fn expect_len(what: &str, given: usize, expected: usize) -> Result<(), Failure> 
     if given == expected {
         Ok(())
     } else {
-        Err(Failure::rejected(format!("{what} has {given} elements, but this model has {expected}")))
+        Err(Failure::rejected(format_args!("{what} has {given} elements, but this model has {expected}")))
     }
 }
 
@@ -50,31 +56,36 @@ impl<S: Slave> Instance<S> {
         expected: usize,
         read: fn(&S, &mut [f64]),
     ) -> Status {
-        Self::status(self.call(f, format_args!("{n}={}", out.len()), |this| {
-            expect_len(what, out.len(), expected)?;
-            read(&this.slave, out);
-            Ok(())
-        }))
+        let len = out.len();
+        Self::status(self.call(
+            f,
+            |w| write!(w, "{n}={len}"),
+            |this| {
+                expect_len(what, out.len(), expected)?;
+                read(&this.slave, out);
+                Ok(())
+            },
+        ))
     }
 }
 
 impl<S: Slave> ModelExchangeCalls for Instance<S> {
     fn enter_event_mode(&mut self) -> Status {
-        Self::status(self.call(Function::EnterEventMode, format_args!(""), |this| {
+        Self::status(self.call(Function::EnterEventMode, no_args, |this| {
             this.state = State::EventMode;
             Ok(())
         }))
     }
 
     fn new_discrete_states(&mut self) -> Result<Option<f64>, Status> {
-        self.call(Function::NewDiscreteStates, format_args!(""), |this| {
+        self.call(Function::NewDiscreteStates, no_args, |this| {
             let next = this.slave.update_discrete_states(this.time).map_err(|e| Failure::model(e.0))?;
             Ok(next.filter(|&t| t.is_finite()))
         })
     }
 
     fn enter_continuous_time_mode(&mut self) -> Status {
-        Self::status(self.call(Function::EnterContinuousTimeMode, format_args!(""), |this| {
+        Self::status(self.call(Function::EnterContinuousTimeMode, no_args, |this| {
             this.state = State::ContinuousTimeMode;
             Ok(())
         }))
@@ -82,30 +93,38 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
 
     fn completed_integrator_step(&mut self) -> Status {
         // No step events: nothing to do, and the master need not enter Event Mode.
-        Self::status(self.call(Function::CompletedIntegratorStep, format_args!(""), |_| Ok(())))
+        Self::status(self.call(Function::CompletedIntegratorStep, no_args, |_| Ok(())))
     }
 
     fn set_time(&mut self, time: f64) -> Status {
-        Self::status(self.call(Function::SetTime, format_args!("time={time}"), |this| {
-            if !time.is_finite() {
-                return Err(Failure::rejected(format!("time must be finite, got {time}")));
-            }
-            this.time = time;
-            this.slave.set_time(time);
-            Ok(())
-        }))
+        Self::status(self.call(
+            Function::SetTime,
+            |w| write!(w, "time={time}"),
+            |this| {
+                if !time.is_finite() {
+                    return Err(Failure::rejected(format_args!("time must be finite, got {time}")));
+                }
+                this.time = time;
+                this.slave.set_time(time);
+                Ok(())
+            },
+        ))
     }
 
     fn set_continuous_states(&mut self, x: &[f64]) -> Status {
-        Self::status(self.call(Function::SetContinuousStates, format_args!("nx={}", x.len()), |this| {
-            expect_len("x", x.len(), S::CONTINUOUS_STATES.len())?;
-            if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-                let name = S::CONTINUOUS_STATES[i].0;
-                return Err(Failure::rejected(format!("state {name} (x[{i}]) must be finite, got {}", x[i])));
-            }
-            this.slave.set_continuous_states(x);
-            Ok(())
-        }))
+        Self::status(self.call(
+            Function::SetContinuousStates,
+            |w| write!(w, "nx={}", x.len()),
+            |this| {
+                expect_len("x", x.len(), S::CONTINUOUS_STATES.len())?;
+                if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+                    let name = S::CONTINUOUS_STATES[i].0;
+                    return Err(Failure::rejected(format_args!("state {name} (x[{i}]) must be finite, got {}", x[i])));
+                }
+                this.slave.set_continuous_states(x);
+                Ok(())
+            },
+        ))
     }
 
     fn get_derivatives(&mut self, dx: &mut [f64]) -> Status {
@@ -133,7 +152,7 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
         dv_known: &[f64],
         dv_unknown: &mut [f64],
     ) -> Status {
-        let args = format_args!("nUnknown={}, nKnown={}", unknowns.len(), knowns.len());
+        let args = |w: &mut fmt::Formatter<'_>| write!(w, "nUnknown={}, nKnown={}", unknowns.len(), knowns.len());
         Self::status(self.call(Function::GetDirectionalDerivative, args, |this| {
             if !S::PROVIDES_DIRECTIONAL_DERIVATIVE {
                 return Err(Failure::rejected("not supported (providesDirectionalDerivative=false)"));
@@ -141,19 +160,19 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
             expect_len("dvKnown", dv_known.len(), knowns.len())?;
             expect_len("dvUnknown", dv_unknown.len(), unknowns.len())?;
             if let Some(j) = dv_known.iter().position(|v| !v.is_finite()) {
-                return Err(Failure::rejected(format!("dvKnown[{j}] must be finite, got {}", dv_known[j])));
+                return Err(Failure::rejected(format_args!("dvKnown[{j}] must be finite, got {}", dv_known[j])));
             }
             // In Co-Simulation the knowns are the inputs and the unknowns the outputs (FMI 2.0.4
             // §4.2.1); Model Exchange adds the states and their derivatives.
             if this.interface == Interface::CoSimulation {
                 let causality = |vr: u32| S::variables().get(vr as usize).map(|v| v.causality());
                 if let Some(&k) = knowns.iter().find(|&&k| causality(k) != Some(Causality::Input)) {
-                    return Err(Failure::rejected(format!(
+                    return Err(Failure::rejected(format_args!(
                         "vr {k} is not an input: in Co-Simulation the knowns are inputs"
                     )));
                 }
                 if let Some(&u) = unknowns.iter().find(|&&u| causality(u) != Some(Causality::Output)) {
-                    return Err(Failure::rejected(format!(
+                    return Err(Failure::rejected(format_args!(
                         "vr {u} is not an output: in Co-Simulation the unknowns are outputs"
                     )));
                 }
@@ -163,7 +182,7 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
                 for &k in knowns {
                     if this.slave.partial_derivative(u, k).is_none() {
                         let name = |vr: u32| S::variables().get(vr as usize).map_or("(none)", |v| v.name());
-                        return Err(Failure::rejected(format!(
+                        return Err(Failure::rejected(format_args!(
                             "no derivative of vr {u} ({}) with respect to vr {k} ({}): the unknowns must be outputs \
                              or state derivatives, the knowns inputs or states",
                             name(u),

@@ -5,6 +5,7 @@
 
 use std::fmt;
 
+use crate::calls::State;
 use crate::fmu_state::format::Value;
 
 /// FMI 2.0 `causality` (no `independent`: co-simulation slaves do not declare time).
@@ -106,6 +107,9 @@ pub struct Var<S> {
     min: Option<f64>,
     max: Option<f64>,
     pub(crate) access: Access<S>,
+    /// The states in which the importer may set it: [`Var::settable_in`] for every state,
+    /// computed once when the table is built, so the check on every set is one bit test.
+    settable_states: u16,
 }
 
 impl<S> Var<S> {
@@ -121,7 +125,40 @@ impl<S> Var<S> {
             min: None,
             max: None,
             access,
+            settable_states: 0,
         }
+        .with_settable_states()
+    }
+
+    const fn with_settable_states(self) -> Self {
+        let mut mask = 0;
+        let mut i = 0;
+        while i < State::ALL.len() {
+            if self.settable_in(State::ALL[i]) {
+                mask |= State::ALL[i].bit();
+            }
+            i += 1;
+        }
+        Self { settable_states: mask, ..self }
+    }
+
+    /// Whether the importer may set this variable in `state` (the function itself being
+    /// allowed there): after initialization only inputs and tunable parameters (FMI 2.0.4 §4.5,
+    /// §3.2.3), and in Continuous-Time Mode only continuous inputs.
+    const fn settable_in(&self, state: State) -> bool {
+        let input = matches!(self.causality, Causality::Input);
+        let variability = self.get_variability();
+        self.is_settable()
+            && match state {
+                State::StepComplete | State::EventMode => input || matches!(variability, Variability::Tunable),
+                State::ContinuousTimeMode => input && matches!(variability, Variability::Continuous),
+                _ => true,
+            }
+    }
+
+    #[inline]
+    pub(crate) const fn is_settable_now(&self, state: State) -> bool {
+        self.settable_states & state.bit() != 0
     }
 
     pub const fn real(name: &'static str, causality: Causality, get: fn(&S) -> f64) -> Self {
@@ -139,21 +176,27 @@ impl<S> Var<S> {
     /// Makes a Real variable settable. Panics (at compile time in a `static`) on another type.
     pub const fn set_real(self, f: fn(&mut S, f64)) -> Self {
         match self.access {
-            Access::Real { get, .. } => Self { access: Access::Real { get, set: Some(f) }, ..self },
+            Access::Real { get, .. } => {
+                Self { access: Access::Real { get, set: Some(f) }, ..self }.with_settable_states()
+            }
             _ => panic!("set_real on a variable that is not Real"),
         }
     }
 
     pub const fn set_integer(self, f: fn(&mut S, i32)) -> Self {
         match self.access {
-            Access::Integer { get, .. } => Self { access: Access::Integer { get, set: Some(f) }, ..self },
+            Access::Integer { get, .. } => {
+                Self { access: Access::Integer { get, set: Some(f) }, ..self }.with_settable_states()
+            }
             _ => panic!("set_integer on a variable that is not Integer"),
         }
     }
 
     pub const fn set_boolean(self, f: fn(&mut S, bool)) -> Self {
         match self.access {
-            Access::Boolean { get, .. } => Self { access: Access::Boolean { get, set: Some(f) }, ..self },
+            Access::Boolean { get, .. } => {
+                Self { access: Access::Boolean { get, set: Some(f) }, ..self }.with_settable_states()
+            }
             _ => panic!("set_boolean on a variable that is not Boolean"),
         }
     }
@@ -167,7 +210,7 @@ impl<S> Var<S> {
     }
 
     pub const fn variability(self, v: Variability) -> Self {
-        Self { variability: Some(v), ..self }
+        Self { variability: Some(v), ..self }.with_settable_states()
     }
 
     pub const fn initial(self, i: Initial) -> Self {
@@ -267,7 +310,7 @@ impl<S> Var<S> {
     }
 
     /// Whether the importer may ever set this variable (causality and a setter).
-    pub fn is_settable(&self) -> bool {
+    pub const fn is_settable(&self) -> bool {
         let has_setter = match self.access {
             Access::Real { set, .. } => set.is_some(),
             Access::Integer { set, .. } => set.is_some(),
@@ -275,7 +318,7 @@ impl<S> Var<S> {
         };
         has_setter
             && matches!(self.causality, Causality::Parameter | Causality::Input)
-            && self.get_variability() != Variability::Constant
+            && !matches!(self.get_variability(), Variability::Constant)
     }
 
     /// The current value, as an FMU state stores it.
@@ -391,6 +434,10 @@ pub(crate) trait Scalar: Copy {
     fn reject(self) -> Option<&'static str> {
         None
     }
+    /// `reject().is_none()` in a compare or two, for the calls' fast paths.
+    fn is_valid(self) -> bool {
+        true
+    }
 }
 
 impl Scalar for f64 {
@@ -411,7 +458,12 @@ impl Scalar for f64 {
         }
     }
     fn reject(self) -> Option<&'static str> {
-        (!self.is_finite()).then_some("a Real value must be finite")
+        (!self.is_valid()).then_some("a Real value must be finite")
+    }
+    #[inline]
+    fn is_valid(self) -> bool {
+        // `is_finite()` as one compare (NaN fails it); LLVM lowers `is_finite` to integer bit tests.
+        self.abs() <= f64::MAX
     }
 }
 

@@ -142,6 +142,7 @@ impl Slave for RoadProfile {
         Ok(())
     }
 
+    #[inline] // into the layer's fmi2DoStep: it is on every communication point's path
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
         self.time = current_time + step;
         Ok(())

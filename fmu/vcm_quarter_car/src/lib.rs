@@ -228,6 +228,7 @@ impl Slave for VcmQuarterCar {
         Ok(())
     }
 
+    #[inline] // into the layer's fmi2DoStep: it is on every communication point's path
     fn do_step(&mut self, _current_time: f64, step: f64) -> Result<(), ModelError> {
         let inputs = self.inputs;
         let plant = self.plant.as_mut().ok_or("the plant was not initialised")?;

@@ -7,6 +7,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use super::types::*;
 use crate::calls::{Function, Status};
 use crate::instance::{Component, Factory};
+use crate::logging::Category;
 
 unsafe extern "Rust" {
     /// Defined by `export_slave!` in the FMU crate (critical-section style link-time hook);
@@ -35,10 +36,11 @@ pub(crate) fn catch<R>(on_panic: R, body: impl FnOnce() -> R) -> R {
 }
 
 /// Runs `body` on the instance behind `c`: NULL → `fmi2Error`; a panic → logged, the instance
-/// poisoned (state Error), `fmi2Error`.
+/// poisoned (state Error), `fmi2Error`. Inlined into each export (no-panic path: a NULL check).
 ///
 /// # Safety
 /// `c` is NULL or a live pointer returned by `fmi2Instantiate`, not used concurrently (FMI 2.0 §2.1.5).
+#[inline(always)]
 pub(crate) unsafe fn with_instance(
     c: fmi2Component,
     f: Function,
@@ -50,13 +52,17 @@ pub(crate) unsafe fn with_instance(
     };
     match catch_unwind(AssertUnwindSafe(|| body(&mut **instance))) {
         Ok(status) => to_c(status),
-        Err(payload) => {
-            let message = panic_message(&*payload);
-            // Logging must not unwind into C either.
-            let _ = catch_unwind(AssertUnwindSafe(|| instance.poison(f, &message)));
-            fmi2Error
-        }
+        Err(payload) => panicked(&mut **instance, f, payload),
     }
+}
+
+#[cold]
+#[inline(never)]
+fn panicked(instance: &mut dyn Component, f: Function, payload: Box<dyn Any + Send>) -> fmi2Status {
+    let message = panic_message(&*payload);
+    // Logging must not unwind into C either.
+    let _ = catch_unwind(AssertUnwindSafe(|| instance.poison(f, &message)));
+    fmi2Error
 }
 
 fn panic_message(payload: &(dyn Any + Send)) -> String {
@@ -122,11 +128,10 @@ impl Callbacks {
     }
 
     /// Passes a pre-formatted message as the `%s` argument, so a `%` in it is never re-read.
-    pub(crate) fn log(&self, status: Status, category: &str, message: &str) {
+    pub(crate) fn log(&self, status: Status, category: Category, message: &CStr) {
         let Some(logger) = self.functions.logger else {
             return;
         };
-        let (category, message) = (c_string(category), c_string(message));
         // SAFETY: the logger is the importer's non-NULL callback with the FMI signature; every
         // string is NUL-terminated and outlives the call; the format "%s" takes one string.
         unsafe {
@@ -134,7 +139,7 @@ impl Callbacks {
                 self.functions.componentEnvironment,
                 self.instance_name.as_ptr(),
                 to_c(status),
-                category.as_ptr(),
+                category.c_name().as_ptr(),
                 c"%s".as_ptr(),
                 message.as_ptr(),
             );

@@ -15,7 +15,7 @@ use std::ptr;
 use super::boundary::{Callbacks, NULL_ARRAY, catch, factory, slice, slice_mut, status_kind, string, with_instance};
 use super::types::*;
 use crate::calls::{Function, Interface, Status};
-use crate::logging::{Category, Logger};
+use crate::logging::{Category, Logger, Message};
 use crate::var::CBool;
 
 #[unsafe(no_mangle)]
@@ -69,7 +69,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
             return ptr::null_mut(); // nobody to tell
         };
         let fail = |message: &str| {
-            callbacks.log(Status::Error, Category::StatusError.name(), &format!("fmi2Instantiate: {message}"));
+            let mut message = Message::of(format_args!("fmi2Instantiate: {message}"));
+            callbacks.log(Status::Error, Category::StatusError, message.as_c_str());
             ptr::null_mut()
         };
         match name.as_deref() {
@@ -89,7 +90,11 @@ pub unsafe extern "C" fn fmi2Instantiate(
         match factory().instantiate(&guid, interface, logger) {
             Ok(instance) => Box::into_raw(Box::new(instance)).cast(),
             Err((logger, message)) => {
-                logger.log(Status::Error, Category::StatusError, &format!("fmi2Instantiate: {message}"));
+                logger.log(
+                    Status::Error,
+                    Category::StatusError,
+                    &mut Message::of(format_args!("fmi2Instantiate: {message}")),
+                );
                 ptr::null_mut()
             }
         }
