@@ -105,7 +105,9 @@ impl<C: Controller> SampledController<C> {
 
     /// Instant n, start + n*h: the one formula for sample times, announced or compared.
     fn instant(&self, n: u64) -> f64 {
-        self.start_time + n as f64 * self.sample_time
+        // Through i64, which x86-64 converts in one instruction (u64 takes a branch and eight):
+        // the same value, since n stays far below 2^63 (MAX_SAMPLES_PER_STEP per step).
+        self.start_time + n as i64 as f64 * self.sample_time
     }
 
     /// The number of instants from 0 that satisfy `before` (a prefix), starting from `estimate`,
@@ -149,6 +151,15 @@ impl<C: Controller> SampledController<C> {
     /// matters: the instants before it are start + k*h for k up to the first at or after it.
     pub fn advance(&mut self, t: f64, step: f64, setpoint: f64, measurement: f64) -> Result<f64, StepRejected> {
         let end_time = t + step;
+        // The common case, a step that takes exactly the next instant (a master stepping at the
+        // sample time), decided without the division: the instants before the step's end are a
+        // prefix (start + n*h grows with n), so if the next one is before it and the one after
+        // is not, the count below would be exactly one more.
+        let limit = end_time - self.tolerance(end_time);
+        if self.instant(self.next_sample) < limit && self.instant(self.next_sample + 1) >= limit {
+            self.take_until(self.next_sample + 1, setpoint, measurement);
+            return Ok(self.output);
+        }
         let end = ((end_time - self.start_time) / self.sample_time - SAMPLE_TOLERANCE).ceil().max(0.0);
         let pending = end - self.next_sample as f64;
         if !(end_time.is_finite() && pending <= MAX_SAMPLES_PER_STEP as f64) {
@@ -157,7 +168,6 @@ impl<C: Controller> SampledController<C> {
         }
         // The step contains the instants before its end (less the tolerance), decided on the
         // instants' own times as in `sample_until`; `end` is finite and bounded here.
-        let limit = end_time - self.tolerance(end_time);
         let end = self.count_instants(end as u64, |instant| instant < limit);
         self.take_until(end, setpoint, measurement);
         Ok(self.output)
@@ -387,6 +397,32 @@ mod tests {
         assert_eq!(sampled.sample_until(0.5035), Ok(0.504));
         assert_eq!(sampled.voltage(), 4.0);
         assert_eq!(sampled.running_mut().map(|r| r.samples_taken()), Some(4));
+    }
+
+    /// The fast path of `advance` (exactly the next instant) takes what the counted path
+    /// takes: the instants before the step's end, for steps at, near and far from h.
+    #[test]
+    fn a_step_takes_the_instants_before_its_end_on_either_path() {
+        for (start, h) in [(0.0, 1e-3), (0.37, 7e-4), (-2.0, 1e-2), (1e5, 1e-3)] {
+            let mut sampled = SampledController::new(Counter::default(), h, start).unwrap();
+            let mut t = start;
+            for k in 0..3000u32 {
+                // At h mostly; every few steps a little more or less, half, twice, or nothing new.
+                let step = match k % 7 {
+                    0 => h * (1.0 + 1e-12),
+                    1 => h * (1.0 - 1e-12),
+                    2 => h / 2.0,
+                    3 => 2.0 * h,
+                    4 => h * 1e-3,
+                    _ => h,
+                };
+                sampled.advance(t, step, 0.0, 0.0).unwrap();
+                t += step;
+                let limit = t - sampled.tolerance(t);
+                let expected = (0..).take_while(|&n| sampled.instant(n) < limit).count() as u64;
+                assert_eq!(sampled.samples_taken(), expected, "start {start}, h {h}, step {k} of {step} to {t}");
+            }
+        }
     }
 
     /// Near 1e8 samples the division (t - start)/h is off by more than the 1e-9 tolerance; the

@@ -1,6 +1,12 @@
 /* Instructions per FMI call sequence, through a packaged FMU's C ABI, for callgrind.
  *
  *   call_cost <unzipped FMU dir> <model identifier> <guid> <scenario> <iterations>
+ *   call_cost floor <iterations>
+ *
+ * "floor": the same loop on a hand-written exact plant step in plain C (floor_set_voltage,
+ *   floor_do_step: a 5x5 matrix-vector product plus two input columns, floor_get_displacement),
+ *   each not inlined, so callgrind counts them as it counts the FMU's three functions: what a
+ *   set+doStep+get costs with no FMI layer and no checks at all.
  *
  * scenario "plant": fmi2SetReal(voltage) + fmi2DoStep(1 ms) + fmi2GetReal(body_displacement)
  *   per iteration; "controller": fmi2SetReal(measured_displacement) + fmi2DoStep(1 ms) +
@@ -30,11 +36,45 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
 
 static const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
 
+/* The floor: the exact step's arithmetic and nothing else. */
+static double floor_ad[5][5], floor_bd[5][2], floor_x[5], floor_u[2];
+
+__attribute__((noinline)) void floor_set_voltage(double v) { floor_u[0] = v; }
+
+__attribute__((noinline)) void floor_do_step(void) {
+    double y[5];
+    for (int i = 0; i < 5; i++) {
+        double s = 0.0;
+        for (int j = 0; j < 5; j++) s += floor_ad[i][j] * floor_x[j];
+        y[i] = s + floor_bd[i][0] * floor_u[0] + floor_bd[i][1] * floor_u[1];
+    }
+    memcpy(floor_x, y, sizeof y);
+}
+
+__attribute__((noinline)) double floor_get_displacement(void) { return floor_x[0]; }
+
+static int run_floor(long n) {
+    for (int i = 0; i < 5; i++) {
+        for (int j = 0; j < 5; j++) floor_ad[i][j] = (i == j ? 0.9 : 0.01) / (1.0 + i + j);
+        floor_bd[i][0] = 1e-3 * (i + 1);
+        floor_bd[i][1] = 1e-4 * (i + 1);
+    }
+    double sum = 0.0;
+    for (long k = 0; k < n; k++) {
+        floor_set_voltage(sin(0.01 * (double)k));
+        floor_do_step();
+        sum += floor_get_displacement();
+    }
+    printf("%.17g\n", sum);
+    return 0;
+}
+
 #define SYM(name) name##TYPE *name = (name##TYPE *)dlsym(lib, #name); if (!name) { fprintf(stderr, "no %s\n", #name); return 2; }
 
 int main(int argc, char **argv) {
+    if (argc == 3 && strcmp(argv[1], "floor") == 0) return run_floor(atol(argv[2]));
     if (argc != 6) {
-        fprintf(stderr, "usage: %s dir id guid plant|controller iterations\n", argv[0]);
+        fprintf(stderr, "usage: %s dir id guid plant|controller iterations | %s floor iterations\n", argv[0], argv[0]);
         return 2;
     }
     char path[4096];

@@ -9,6 +9,7 @@ fmi2_slave::boundary_checks! {
     model: adrc_controller::AdrcController,
     outputs: ["voltage", "disturbance_estimate", "tracked_reference"],
     long_run: 1_000_000,
+    parameter: "sample_time",
     drive: |i, k| {
         // A measurement that settles on the reference, so the controller stays bounded.
         let (reference, measured) = (vr::<M>("reference"), vr::<M>("measured_displacement"));

@@ -5,6 +5,7 @@ fmi2_slave::boundary_checks! {
     model: road_profile::RoadProfile,
     outputs: ["road_height"],
     long_run: 10_000_000,
+    parameter: "bump_height",
     // No inputs: nothing to set.
     drive: |_, _| {},
 }

@@ -9,6 +9,7 @@ fmi2_slave::boundary_checks! {
     model: vcm_quarter_car::VcmQuarterCar,
     outputs: ["body_displacement", "body_velocity", "body_acceleration", "wheel_displacement", "suspension_deflection", "tire_deflection", "coil_current"],
     long_run: 1_000_000,
+    parameter: "body_mass",
     drive: |i, k| {
         let (voltage, road) = (vr::<M>("voltage"), vr::<M>("road_height"));
         i.set_real(&[voltage, road], &[5.0 * (k as f64 * 0.05).sin(), 0.01 * (k as f64 * 0.01).sin()]);

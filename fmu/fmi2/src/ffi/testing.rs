@@ -8,6 +8,7 @@
 use std::ffi::{CStr, CString, c_char};
 use std::ptr;
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use super::export::*;
 use super::types::*;
@@ -16,9 +17,23 @@ use super::types::*;
 #[derive(Debug, Default)]
 pub struct Log {
     messages: Mutex<Vec<(fmi2Status, String, String)>>,
+    /// While set, messages are only counted, so that recording them allocates nothing.
+    count_only: AtomicBool,
+    counted: AtomicUsize,
 }
 
 impl Log {
+    /// From now on only count the messages (allocation tests); returns the count so far.
+    pub fn count_only(&self, on: bool) -> usize {
+        self.count_only.store(on, Ordering::Relaxed);
+        self.counted.load(Ordering::Relaxed)
+    }
+
+    /// Messages received while counting only.
+    pub fn counted(&self) -> usize {
+        self.counted.load(Ordering::Relaxed)
+    }
+
     pub fn texts(&self) -> Vec<String> {
         self.messages.lock().unwrap_or_else(|e| e.into_inner()).iter().map(|m| m.2.clone()).collect()
     }
@@ -40,6 +55,10 @@ unsafe extern "C" fn record(
     // strings and the format "%s" with one string argument.
     unsafe {
         let log = &*env.cast::<Log>();
+        if log.count_only.load(Ordering::Relaxed) {
+            log.counted.fetch_add(1, Ordering::Relaxed);
+            return;
+        }
         let s = |p: *const c_char| CStr::from_ptr(p).to_string_lossy().into_owned();
         log.messages.lock().unwrap_or_else(|e| e.into_inner()).push((status, s(category), s(arg)));
     }
@@ -143,6 +162,18 @@ impl TestInstance {
         let mut out = vec![f64::NAN; vr.len()];
         assert_eq!(self.get_real_into(vr, &mut out), fmi2OK, "{:?}", self.log.last());
         out
+    }
+
+    pub fn get_integer_into(&self, vr: &[u32], out: &mut [i32]) -> fmi2Status {
+        assert_eq!(vr.len(), out.len());
+        // SAFETY: live instance, arrays of `vr.len()` elements.
+        unsafe { fmi2GetInteger(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr()) }
+    }
+
+    /// `fmi2EnterInitializationMode` (to try it in the wrong state).
+    pub fn enter_initialization_mode(&self) -> fmi2Status {
+        // SAFETY: live instance.
+        unsafe { fmi2EnterInitializationMode(self.c) }
     }
 
     pub fn do_step(&self, t: f64, h: f64) -> fmi2Status {
@@ -394,14 +425,76 @@ pub mod checks {
         assert_eq!(i.last_successful_time(), expected);
         i
     }
+
+    /// A master that changes the communication step: cycling over four sizes (what the plant
+    /// caches) and then over seven (more than it caches: a new discretisation at every change)
+    /// allocates nothing once each size has been seen, and every step succeeds.
+    pub fn variable_steps_allocate_nothing(drive: fn(&TestInstance, usize), outputs: &[u32]) {
+        let _one = exclusive();
+        let i = TestInstance::initialized("variable", 0.0, |_| {});
+        let mut out = vec![0.0; outputs.len()];
+        let mut t = 0.0;
+        let mut k = 0;
+        let mut run = |sizes: &[f64], rounds: usize| {
+            for _ in 0..rounds {
+                for &h in sizes {
+                    drive(&i, k);
+                    let status = i.do_step(t, h);
+                    let read = i.get_real_into(outputs, &mut out);
+                    assert!(status == fmi2OK && read == fmi2OK, "step {k} of {h} at {t}: {:?}", i.log().last());
+                    (t, k) = (t + h, k + 1);
+                }
+            }
+        };
+        let cached = [H, H / 2.0, 2.0 * H, 1.5 * H];
+        let more = [H, H / 2.0, 2.0 * H, 1.5 * H, 0.7 * H, 3.0 * H, 0.25 * H];
+        run(&cached, 1); // each size once: the plant computes and caches them
+        let allocations = CountingAllocator::allocations();
+        run(&cached, 2000);
+        run(&more, 300);
+        assert_eq!(CountingAllocator::allocations(), allocations, "allocations while changing step sizes");
+    }
+
+    /// Rejected calls with logging off still report (an fmi2Error and a logStatusError message
+    /// each) and allocate nothing: a bad value reference, a NaN, a wrong type, a parameter in
+    /// Step Complete, an illegal call sequence, a wrong communication point, a step of NaN.
+    /// Afterwards the instance steps on as before.
+    pub fn rejected_calls_allocate_nothing(drive: fn(&TestInstance, usize), outputs: &[u32], parameter: u32) {
+        use crate::ffi::types::fmi2Error;
+        let _one = exclusive();
+        let i = TestInstance::initialized("rejected", 0.0, |_| {});
+        trace(&i, 0, 3, drive, outputs);
+        let (a_real, missing) = (outputs[0], u32::MAX);
+        let (mut real, mut integer) = ([0.0], [0]);
+        let counted = i.log().count_only(true);
+        let allocations = CountingAllocator::allocations();
+        let rounds = 1000;
+        for _ in 0..rounds {
+            let statuses = [
+                i.get_real_into(&[missing], &mut real),
+                i.set_real(&[missing], &[1.0]),
+                i.set_real(&[parameter], &[f64::NAN]),
+                i.get_integer_into(&[a_real], &mut integer),
+                i.set_real(&[parameter], &[1.0]),
+                i.enter_initialization_mode(),
+                i.do_step(1.0, H),
+                i.do_step(3.0 * H, f64::NAN),
+            ];
+            assert_eq!(statuses, [fmi2Error; 8], "{:?}", i.log().last());
+        }
+        assert_eq!(CountingAllocator::allocations(), allocations, "allocations of {rounds} x 8 rejected calls");
+        assert_eq!(i.log().count_only(false) - counted, rounds * 8, "one message per rejected call");
+        assert_eq!(trace(&i, 3, 2, drive, outputs).len(), 2 * outputs.len());
+    }
 }
 
-/// The four [`checks`] as `#[test]`s of an FMU crate's test binary, with the counting allocator
+/// The [`checks`] as `#[test]`s of an FMU crate's test binary, with the counting allocator
 /// installed: `model` is the slave type, `outputs` the variables read after every step, `drive`
-/// sets the inputs of step k, `long_run` the number of steps of the allocation check.
+/// sets the inputs of step k, `long_run` the number of steps of the allocation check,
+/// `parameter` a fixed parameter (not settable after initialisation).
 #[macro_export]
 macro_rules! boundary_checks {
-    (model: $model:ty, outputs: [$($output:literal),+ $(,)?], long_run: $steps:expr, drive: $drive:expr $(,)?) => {
+    (model: $model:ty, outputs: [$($output:literal),+ $(,)?], long_run: $steps:expr, parameter: $parameter:literal, drive: $drive:expr $(,)?) => {
         #[global_allocator]
         static ALLOCATOR: $crate::ffi::testing::CountingAllocator = $crate::ffi::testing::CountingAllocator;
 
@@ -431,6 +524,17 @@ macro_rules! boundary_checks {
         #[test]
         fn a_long_run_allocates_nothing_and_keeps_time() {
             $crate::ffi::testing::checks::long_run_allocates_nothing($steps, DRIVE, outputs());
+        }
+
+        #[test]
+        fn changing_step_sizes_allocates_nothing() {
+            $crate::ffi::testing::checks::variable_steps_allocate_nothing(DRIVE, outputs());
+        }
+
+        #[test]
+        fn rejected_calls_report_and_allocate_nothing() {
+            let parameter = $crate::ffi::testing::vr::<$model>($parameter);
+            $crate::ffi::testing::checks::rejected_calls_allocate_nothing(DRIVE, outputs(), parameter);
         }
     };
 }

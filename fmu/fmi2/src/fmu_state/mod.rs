@@ -107,14 +107,43 @@ impl<'a> StateFields<'a> {
     }
 
     /// A counter (sample instants taken, steps).
+    /// A counter (sample instants taken, steps). A stored count above 2^53 (exact as a Real;
+    /// 285 years of 1 us samples) is refused: no run reaches it, and the models compute with
+    /// counts as Reals.
     pub fn count(&mut self, name: &str, value: &mut u64) {
         if let Some(Value::Count(v)) = self.visit(name, Value::Count(*value)) {
+            if v > MAX_COUNT {
+                if let Mode::Restore { error, .. } = &mut self.mode {
+                    *error = Some(format!("model state field {name} is {v}, more than 2^53"));
+                }
+                return;
+            }
             *value = v;
         }
     }
 }
 
+const MAX_COUNT: u64 = 1 << 53;
+
 /// How many FMU states are alive in this process, over all instances (for leak checks).
 pub fn live_fmu_states() -> usize {
     store::live_count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_stored_count_beyond_two_to_the_53_is_refused_and_not_written() {
+        for (stored, accepted) in [(MAX_COUNT, true), (MAX_COUNT + 1, false), (u64::MAX, false)] {
+            let fields = [("samples_taken".to_owned(), Value::Count(stored))];
+            let mut restoring = StateFields::restoring(&fields);
+            let mut samples = 7;
+            restoring.count("samples_taken", &mut samples);
+            let result = restoring.finish();
+            assert_eq!(result.is_ok(), accepted, "{stored}: {result:?}");
+            assert_eq!(samples, if accepted { stored } else { 7 });
+        }
+    }
 }
