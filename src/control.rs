@@ -161,6 +161,7 @@ impl Pid {
 }
 
 impl Controller for Pid {
+    #[inline] // a few multiply-adds: into the sampler that calls it every sample
     fn step(&mut self, setpoint: f64, measurement: f64, _h: f64) -> f64 {
         let p = &self.params;
         let s = &mut self.state;

@@ -376,6 +376,15 @@ impl Plant {
         PlantState::from_array((self.a * Vec5::from(self.state.to_array()) + self.b * u).into())
     }
 
+    /// Component `i` of [`Plant::rate`] alone (0 x', 1 x'', 2 xw', 3 xw'', 4 ia'): one row of
+    /// `A s + B u`, summed in the order the whole product sums it, so bit-identical to it; an
+    /// output that needs one acceleration costs one row, not five.
+    pub fn rate_of(&self, i: usize, inputs: &PlantInputs) -> f64 {
+        let (a, b, x) = (&self.a, &self.b, self.state.to_array());
+        let ax = (1..5).fold(a[(i, 0)] * x[0], |sum, j| sum + a[(i, j)] * x[j]);
+        ax + (b[(i, 0)] * inputs.voltage + b[(i, 1)] * inputs.road_height)
+    }
+
     /// The continuous-time `(A, B)` the plant was built with.
     pub fn system_matrices(&self) -> (&SMatrix<f64, 5, 5>, &SMatrix<f64, 5, 2>) {
         (&self.a, &self.b)
@@ -539,6 +548,25 @@ mod tests {
                 let written = held_input_step(d, &x, &u);
                 assert_eq!(written.map(f64::to_bits), reference.map(f64::to_bits), "x {x:?}, u {u:?}, step {step}");
             }
+        }
+    }
+
+    #[test]
+    fn one_row_of_the_rate_is_that_row_of_the_whole_product() {
+        let mut plant = Plant::new(PlantParams::default()).unwrap();
+        for k in 0..500 {
+            let x = f64::from(k);
+            plant.set_state(PlantState::from_array([
+                1e-3 * x.sin(),
+                0.1 * x.cos(),
+                -2e-4 * x,
+                0.3 * (0.7 * x).sin(),
+                x - 250.0,
+            ]));
+            let u = PlantInputs { voltage: 24.0 * (0.3 * x).cos(), road_height: 0.01 * (0.1 * x).sin() };
+            let whole = plant.rate(&u).to_array();
+            let rows: [f64; 5] = core::array::from_fn(|i| plant.rate_of(i, &u));
+            assert_eq!(rows.map(f64::to_bits), whole.map(f64::to_bits), "k = {k}");
         }
     }
 

@@ -149,17 +149,32 @@ impl<C: Controller> SampledController<C> {
     /// Runs every sample instant in [t, t + step) not yet taken, with the given inputs, and
     /// returns the latest command. Sampling is driven by the count, so only the step's end
     /// matters: the instants before it are start + k*h for k up to the first at or after it.
+    #[inline]
     pub fn advance(&mut self, t: f64, step: f64, setpoint: f64, measurement: f64) -> Result<f64, StepRejected> {
         let end_time = t + step;
         // The common case, a step that takes exactly the next instant (a master stepping at the
         // sample time), decided without the division: the instants before the step's end are a
         // prefix (start + n*h grows with n), so if the next one is before it and the one after
-        // is not, the count below would be exactly one more.
+        // is not, the count would be exactly one more.
         let limit = end_time - self.tolerance(end_time);
-        if self.instant(self.next_sample) < limit && self.instant(self.next_sample + 1) >= limit {
-            self.take_until(self.next_sample + 1, setpoint, measurement);
+        let next = self.next_sample;
+        if self.instant(next) < limit && self.instant(next + 1) >= limit {
+            self.output = self.controller.step(setpoint, measurement, self.sample_time);
+            self.next_sample = next + 1;
             return Ok(self.output);
         }
+        self.advance_counted(end_time, limit, setpoint, measurement)
+    }
+
+    /// `advance` for any other step: none, several or a far-off number of instants.
+    #[inline(never)]
+    fn advance_counted(
+        &mut self,
+        end_time: f64,
+        limit: f64,
+        setpoint: f64,
+        measurement: f64,
+    ) -> Result<f64, StepRejected> {
         let end = ((end_time - self.start_time) / self.sample_time - SAMPLE_TOLERANCE).ceil().max(0.0);
         let pending = end - self.next_sample as f64;
         if !(end_time.is_finite() && pending <= MAX_SAMPLES_PER_STEP as f64) {
@@ -245,11 +260,14 @@ impl<C: Controller> SampledLoop<C> {
     }
 
     /// Runs the sample instants in [t, t + step) with the current inputs.
+    #[inline]
     pub fn advance(&mut self, t: f64, step: f64) -> Result<(), LoopError> {
         let (setpoint, measurement) = (self.setpoint, self.measurement);
         let running = self.running.as_mut().ok_or(LoopError::NotStarted)?;
         let command = running.advance(t, step, setpoint, measurement).map_err(LoopError::Step)?;
-        if !command.is_finite() {
+        // `|command| <= MAX` is `is_finite()` in one compare (NaN fails it).
+        let finite = command.abs() <= f64::MAX;
+        if !finite {
             return Err(LoopError::Diverged { sample: running.samples_taken(), command });
         }
         Ok(())

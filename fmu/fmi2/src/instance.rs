@@ -173,21 +173,34 @@ impl<S: Slave> Instance<S> {
     /// The common case of a get in a few instructions per value; the rest: [`Self::get_checked`].
     #[inline(always)]
     fn get<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], out: &mut [T]) -> Status {
-        if self.is_quiet_and_allowed(f) && vrs.len() == out.len() && self.state != State::Error {
-            let all_read = vrs.iter().zip(out.iter_mut()).all(|(&vr, slot)| {
-                match S::variables().get(vr as usize).and_then(|var| T::read(&var.access, &self.slave)) {
-                    Some(value) if value.is_valid() => {
-                        *slot = value;
-                        true
-                    }
-                    _ => false,
+        // One value, as a C master mostly asks, apart: then nothing but the slot stays live
+        // across the getter's call, so the call saves one register, not six.
+        if let ([vr], [slot]) = (vrs, &mut *out) {
+            if self.is_quiet_and_allowed(f) && self.state != State::Error {
+                if let Some(value) = self.read_valid(*vr) {
+                    *slot = value;
+                    return Status::Ok;
                 }
-            });
+            }
+        }
+        self.get_many(f, vrs, out)
+    }
+
+    #[inline(never)]
+    fn get_many<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], out: &mut [T]) -> Status {
+        if self.is_quiet_and_allowed(f) && vrs.len() == out.len() && self.state != State::Error {
+            let all_read = vrs.iter().zip(out.iter_mut()).all(|(&vr, slot)| self.read_valid(vr).map(|v| *slot = v).is_some());
             if all_read {
                 return Status::Ok;
             }
         }
         self.get_checked(f, vrs, out)
+    }
+
+    /// The value of `vr` if it exists, has type `T` and is valid (finite).
+    #[inline(always)]
+    fn read_valid<T: Scalar>(&self, vr: u32) -> Option<T> {
+        S::variables().get(vr as usize).and_then(|var| T::read(&var.access, &self.slave)).filter(|v| v.is_valid())
     }
 
     #[inline(never)]
@@ -218,21 +231,36 @@ impl<S: Slave> Instance<S> {
     /// The common case of a set in a few instructions per value; the rest: [`Self::set_checked`].
     #[inline(always)]
     fn set<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
-        if self.is_quiet_and_allowed(f) && vrs.len() == values.len() {
-            let state = self.state;
-            let all_valid = vrs.iter().zip(values).all(|(&vr, &value)| {
-                S::variables()
-                    .get(vr as usize)
-                    .is_some_and(|var| var.var_type() == T::TYPE && var.is_settable_now(state) && value.is_valid())
-            });
-            if all_valid {
-                for (&vr, &value) in vrs.iter().zip(values) {
-                    T::write(&S::variables()[vr as usize].access, &mut self.slave, value);
-                }
+        // One value apart, as in `get`.
+        if let ([vr], [value]) = (vrs, values) {
+            if self.is_quiet_and_allowed(f) && self.may_write(*vr, *value) {
+                T::write(&S::variables()[*vr as usize].access, &mut self.slave, *value);
                 return Status::Ok;
             }
         }
+        self.set_many(f, vrs, values)
+    }
+
+    #[inline(never)]
+    fn set_many<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
+        if self.is_quiet_and_allowed(f)
+            && vrs.len() == values.len()
+            && vrs.iter().zip(values).all(|(&vr, &value)| self.may_write(vr, value))
+        {
+            for (&vr, &value) in vrs.iter().zip(values) {
+                T::write(&S::variables()[vr as usize].access, &mut self.slave, value);
+            }
+            return Status::Ok;
+        }
         self.set_checked(f, vrs, values)
+    }
+
+    /// Whether `vr` exists, has type `T`, may be set now, and `value` is valid (finite).
+    #[inline(always)]
+    fn may_write<T: Scalar>(&self, vr: u32, value: T) -> bool {
+        S::variables()
+            .get(vr as usize)
+            .is_some_and(|var| var.var_type() == T::TYPE && var.is_settable_now(self.state) && value.is_valid())
     }
 
     /// Validates every value reference and value before writing any of them.

@@ -3,9 +3,7 @@
 #![forbid(unsafe_code)]
 
 use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, StateFields, Var};
-use vcm_adrc::plant::{
-    BackEmfSign, Plant, PlantInputs, PlantOutputs, PlantParams, PlantState, STATE_NAMES, outputs, system_matrices,
-};
+use vcm_adrc::plant::{BackEmfSign, Plant, PlantInputs, PlantParams, PlantState, STATE_NAMES, system_matrices};
 
 /// The FMU's variables and the plant.
 #[derive(Debug)]
@@ -17,14 +15,6 @@ pub struct VcmQuarterCar {
 }
 
 impl VcmQuarterCar {
-    /// Outputs at the current state with the current inputs (at rest before initialisation).
-    fn outputs(&self) -> PlantOutputs {
-        match &self.plant {
-            Some(plant) => plant.outputs(&self.inputs),
-            None => outputs(&self.params, &PlantState::default(), &self.inputs),
-        }
-    }
-
     /// The state (at rest before initialisation).
     fn state(&self) -> PlantState {
         self.plant.as_ref().map_or_else(PlantState::default, |plant| *plant.state())
@@ -40,6 +30,15 @@ impl VcmQuarterCar {
             None => system_matrices(&self.params),
         };
         (std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)])), std::array::from_fn(|i| [b[(i, 0)], b[(i, 1)]]))
+    }
+
+    /// Component `i` of [`Self::rate`] (1 x'', 3 xw'', 4 ia'), computed on demand when it is
+    /// read: one row of `A s + B u`, not the whole product (bit-identical to its row).
+    fn rate_of(&self, i: usize) -> f64 {
+        match &self.plant {
+            Some(plant) => plant.rate_of(i, &self.inputs),
+            None => self.rate().to_array()[i],
+        }
     }
 
     /// `s' = A s + B u`, the one source of the accelerations, the coil's rate and the Model
@@ -123,7 +122,7 @@ static VARIABLES: [V; 23] = [
         .unit("m/s")
         .depends_on(&["body_velocity"])
         .describe("body velocity x'"),
-    V::real("body_acceleration", Output, |s| s.rate().body_velocity)
+    V::real("body_acceleration", Output, |s| s.rate_of(1))
         .unit("m/s2")
         .depends_on(ALL_STATES)
         .describe("body acceleration x''"),
@@ -135,11 +134,11 @@ static VARIABLES: [V; 23] = [
         .unit("m/s")
         .depends_on(&["wheel_velocity"])
         .describe("wheel velocity xw'"),
-    V::real("suspension_deflection", Output, |s| s.outputs().suspension_deflection)
+    V::real("suspension_deflection", Output, |s| s.state().wheel_displacement - s.state().body_displacement)
         .unit("m")
         .depends_on(&["body_displacement", "wheel_displacement"])
         .describe("suspension deflection xw - x"),
-    V::real("tire_deflection", Output, |s| s.outputs().tire_deflection)
+    V::real("tire_deflection", Output, |s| s.inputs.road_height - s.state().wheel_displacement)
         .unit("m")
         .depends_on(&["road_height", "wheel_displacement"])
         .describe("tyre deflection xr - xw (direct feedthrough of road_height)"),
@@ -147,7 +146,7 @@ static VARIABLES: [V; 23] = [
         .unit("A")
         .depends_on(&["coil_current"])
         .describe("coil current ia"),
-    V::real("actuator_force", Output, |s| s.outputs().actuator_force)
+    V::real("actuator_force", Output, |s| s.params.force_constant * s.state().coil_current)
         .unit("N")
         .depends_on(&["coil_current"])
         .describe("motor force kF*ia on the body, upward positive (its reaction acts on the wheel)"),
@@ -190,7 +189,7 @@ static VARIABLES: [V; 23] = [
     V::boolean("paper_back_emf_sign", Parameter, |s| s.paper_back_emf_sign)
         .set_boolean(|s, v| s.paper_back_emf_sign = v)
         .describe("use the paper's ve = kb*(xw' - x'), which creates energy, instead of ve = kb*(x' - xw')"),
-    V::real("wheel_acceleration", Output, |s| s.rate().wheel_velocity)
+    V::real("wheel_acceleration", Output, |s| s.rate_of(3))
         .unit("m/s2")
         .depends_on(&[
             "body_displacement",
@@ -201,7 +200,7 @@ static VARIABLES: [V; 23] = [
             "road_height",
         ])
         .describe("wheel acceleration xw''"),
-    V::real("coil_current_rate", Local, |s| s.rate().coil_current)
+    V::real("coil_current_rate", Local, |s| s.rate_of(4))
         .unit("A/s")
         .depends_on(&["body_velocity", "wheel_velocity", "coil_current", "voltage"])
         .describe("rate of the coil current ia' (a state derivative in Model Exchange)"),
