@@ -189,7 +189,8 @@ impl<S: Slave> Instance<S> {
     #[inline(never)]
     fn get_many<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], out: &mut [T]) -> Status {
         if self.is_quiet_and_allowed(f) && vrs.len() == out.len() && self.state != State::Error {
-            let all_read = vrs.iter().zip(out.iter_mut()).all(|(&vr, slot)| self.read_valid(vr).map(|v| *slot = v).is_some());
+            let all_read =
+                vrs.iter().zip(out.iter_mut()).all(|(&vr, slot)| self.read_valid(vr).map(|v| *slot = v).is_some());
             if all_read {
                 return Status::Ok;
             }
