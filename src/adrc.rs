@@ -3,6 +3,7 @@
 //! state-error feedback (NLSEF), compensated with `b0`.
 
 use crate::control::{Controller, saturate};
+use crate::math::{powf, sqrt};
 use crate::plant::{ParamError, require_non_negative, require_positive};
 
 /// Han's power function with a linear zone:
@@ -30,12 +31,12 @@ pub struct Fal {
 
 impl Fal {
     pub fn new(alpha: f64, delta: f64) -> Self {
-        Self { alpha, delta, divisor: delta.powf(1.0 - alpha) }
+        Self { alpha, delta, divisor: powf(delta, 1.0 - alpha) }
     }
 
     #[inline]
     pub fn eval(&self, e: f64) -> f64 {
-        if e.abs() <= self.delta { e / self.divisor } else { e.abs().powf(self.alpha) * e.signum() }
+        if e.abs() <= self.delta { e / self.divisor } else { powf(e.abs(), self.alpha) * e.signum() }
     }
 }
 
@@ -51,7 +52,7 @@ pub fn fhan(x1: f64, x2: f64, r: f64, h0: f64) -> f64 {
     let d = r * h0;
     let d0 = h0 * d;
     let y = x1 + h0 * x2;
-    let a0 = (d * d + 8.0 * r * y.abs()).sqrt();
+    let a0 = sqrt(d * d + 8.0 * r * y.abs());
     let a = if y.abs() > d0 { x2 + 0.5 * (a0 - d) * sign(y) } else { x2 + y / h0 };
     if a.abs() > d { -r * sign(a) } else { -r * a / d }
 }
@@ -131,7 +132,7 @@ impl AdrcParams {
 
     /// Han's sample-time rule for the ESO gains: (1/h, 1/(1.6 h^1.5), 1/(8.6 h^2.2)).
     pub fn eso_gains(h: f64) -> (f64, f64, f64) {
-        (1.0 / h, 1.0 / (1.6 * h.powf(1.5)), 1.0 / (8.6 * h.powf(2.2)))
+        (1.0 / h, 1.0 / (1.6 * powf(h, 1.5)), 1.0 / (8.6 * powf(h, 2.2)))
     }
 
     /// These parameters with every ESO gain that is exactly 0 replaced by Han's rule for
@@ -330,8 +331,9 @@ mod tests {
             let prepared = Fal::new(alpha, delta);
             for k in -400..=400 {
                 let e = k as f64 * 1.3e-4 + 1e-7;
+                // The crate's powf, so that the libm build is checked against itself too.
                 let formula =
-                    if e.abs() <= delta { e / delta.powf(1.0 - alpha) } else { e.abs().powf(alpha) * e.signum() };
+                    if e.abs() <= delta { e / powf(delta, 1.0 - alpha) } else { powf(e.abs(), alpha) * e.signum() };
                 assert_eq!(prepared.eval(e).to_bits(), formula.to_bits(), "alpha {alpha}, e {e}");
             }
         }

@@ -13,6 +13,7 @@
 //! ```
 
 use crate::control::{Controller, saturate};
+use crate::math::{exp, powi};
 use crate::plant::{ParamError, PlantParams, require_positive};
 
 /// Gao's three tuning knobs plus the optional saturation.
@@ -85,8 +86,8 @@ impl Controller for Ladrc {
         let [z1, z2, z3] = self.z;
         let bu = p.b0 * self.u_prev;
         let predicted = [z1 + h * z2 + 0.5 * h * h * (z3 + bu), z2 + h * (z3 + bu), z3];
-        let beta = (-p.omega_o * h).exp();
-        let gains = [1.0 - beta.powi(3), 1.5 / h * (1.0 - beta).powi(2) * (1.0 + beta), (1.0 - beta).powi(3) / (h * h)];
+        let beta = exp(-p.omega_o * h);
+        let gains = [1.0 - powi(beta, 3), 1.5 / h * powi(1.0 - beta, 2) * (1.0 + beta), powi(1.0 - beta, 3) / (h * h)];
         let innovation = measurement - predicted[0];
         for i in 0..3 {
             self.z[i] = predicted[i] + gains[i] * innovation;

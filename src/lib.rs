@@ -4,6 +4,10 @@
 //! ([`road`]), figures of merit ([`metrics`]), the native closed loop ([`simulate`]) and the
 //! sampling of a controller inside co-simulation steps ([`sampling`]). Pure Rust: no FFI, no I/O.
 //!
+//! Features: `std` (default) for hosts. Without it the crate is `no_std`, its float functions
+//! from `libm` ([`math`]), for microcontrollers; `alloc` (part of `std`) adds what needs a
+//! heap: the ISO 8608 random road, [`simulate`] and [`metrics`].
+//!
 //! ```
 //! use vcm_adrc::metrics::Metrics;
 //! use vcm_adrc::plant::PlantParams;
@@ -16,13 +20,20 @@
 //! assert!(Metrics::of(&trace).peak_body_displacement < 0.5e-3);
 //! # Ok::<(), vcm_adrc::simulate::SimError>(())
 //! ```
+#![cfg_attr(not(any(feature = "std", test)), no_std)]
 #![forbid(unsafe_code)]
+
+#[cfg(feature = "alloc")]
+extern crate alloc;
 
 pub mod adrc;
 pub mod control;
 pub mod ladrc;
+pub mod math;
+#[cfg(feature = "alloc")]
 pub mod metrics;
 pub mod plant;
 pub mod road;
 pub mod sampling;
+#[cfg(feature = "alloc")]
 pub mod simulate;

@@ -1,5 +1,8 @@
 //! Figures of merit of a closed-loop run (MODEL.md, "What the paper reports").
 
+use alloc::vec::Vec;
+
+use crate::math::{powi, sqrt};
 use crate::plant::ActuatorLimits;
 use crate::simulate::Sample;
 
@@ -53,7 +56,7 @@ impl Metrics {
             0.0
         };
         let mean_square =
-            trace.iter().map(|s| s.plant.body_acceleration.powi(2)).sum::<f64>() / trace.len().max(1) as f64;
+            trace.iter().map(|s| powi(s.plant.body_acceleration, 2)).sum::<f64>() / trace.len().max(1) as f64;
         Self {
             overshoot,
             settling_time_2: step.then(|| settling_time(trace, target, 0.02)).flatten(),
@@ -65,7 +68,7 @@ impl Metrics {
             peak_body_displacement: peak(|s| s.plant.body_displacement),
             peak_suspension_deflection: peak(|s| s.plant.suspension_deflection),
             peak_tire_deflection: peak(|s| s.plant.tire_deflection),
-            rms_body_acceleration: mean_square.sqrt(),
+            rms_body_acceleration: sqrt(mean_square),
             peak_voltage: peak(|s| s.voltage),
             peak_current: peak(|s| s.plant.coil_current),
             peak_force: peak(|s| s.plant.actuator_force),

@@ -18,6 +18,8 @@ use core::fmt;
 
 use nalgebra::{SMatrix, SVector};
 
+use crate::math::{expm, powi};
+
 /// Index of each state in [`PlantState`]'s vector form.
 pub const STATE_NAMES: [&str; 5] =
     ["body_displacement", "body_velocity", "wheel_displacement", "wheel_velocity", "coil_current"];
@@ -125,7 +127,7 @@ impl fmt::Display for ParamError {
     }
 }
 
-impl std::error::Error for ParamError {}
+impl core::error::Error for ParamError {}
 
 /// Checks that `value` is finite and strictly positive.
 pub(crate) fn require_positive(name: &'static str, value: f64) -> Result<f64, ParamError> {
@@ -319,7 +321,7 @@ impl fmt::Display for StepError {
 /// which the matrix exponential would overflow or not terminate.
 pub const MAX_RATE: f64 = 1e12;
 
-impl std::error::Error for StepError {}
+impl core::error::Error for StepError {}
 
 /// The quarter-car plant with its exact discretisation cached per step size.
 #[derive(Clone, Debug)]
@@ -410,7 +412,7 @@ impl Plant {
         let mut m = Mat7::zeros();
         m.fixed_view_mut::<5, 5>(0, 0).copy_from(&(self.a * base_step));
         m.fixed_view_mut::<5, 2>(0, 5).copy_from(&(self.b * base_step));
-        let e = m.exp();
+        let e = expm(&m);
         let (mut ad, mut bd): (Mat5, Mat5x2) =
             (e.fixed_view::<5, 5>(0, 0).into_owned(), e.fixed_view::<5, 2>(0, 5).into_owned());
         // Two held-input steps of length h make one of length 2h: Ad(2h) = Ad^2, Bd(2h) = Ad*Bd + Bd.
@@ -446,16 +448,16 @@ pub fn outputs(p: &PlantParams, s: &PlantState, u: &PlantInputs) -> PlantOutputs
 pub fn stored_energy(p: &PlantParams, s: &PlantState, road_height: f64) -> f64 {
     let spring = s.wheel_displacement - s.body_displacement;
     let tire = road_height - s.wheel_displacement;
-    0.5 * (p.body_mass * s.body_velocity.powi(2)
-        + p.wheel_mass * s.wheel_velocity.powi(2)
-        + p.spring_stiffness * spring.powi(2)
-        + p.tire_stiffness * tire.powi(2)
-        + p.coil_inductance * s.coil_current.powi(2))
+    0.5 * (p.body_mass * powi(s.body_velocity, 2)
+        + p.wheel_mass * powi(s.wheel_velocity, 2)
+        + p.spring_stiffness * powi(spring, 2)
+        + p.tire_stiffness * powi(tire, 2)
+        + p.coil_inductance * powi(s.coil_current, 2))
 }
 
 /// Power dissipated in the damper and the coil resistance \[W\].
 pub fn dissipated_power(p: &PlantParams, s: &PlantState) -> f64 {
-    p.damping * (s.wheel_velocity - s.body_velocity).powi(2) + p.coil_resistance * s.coil_current.powi(2)
+    p.damping * powi(s.wheel_velocity - s.body_velocity, 2) + p.coil_resistance * powi(s.coil_current, 2)
 }
 
 /// Steady state under constant inputs: ia = va/Ra, xw = xr, x = xr + kF*ia/Ks.

@@ -1,10 +1,17 @@
 //! Road height under the tyre, xr(t) \[m\] (MODEL.md, "Scenarios").
 
-use std::f64::consts::PI;
+#[cfg(feature = "alloc")]
+use alloc::{vec, vec::Vec};
+use core::f64::consts::PI;
 
+#[cfg(feature = "alloc")]
 use rand_chacha::ChaCha8Rng;
+#[cfg(feature = "alloc")]
 use rand_chacha::rand_core::{Rng, SeedableRng};
 
+use crate::math::{cos, powi, sin};
+#[cfg(feature = "alloc")]
+use crate::math::{powf, sqrt};
 use crate::plant::{ParamError, require_non_negative, require_positive};
 
 /// One half period of a sine: `height*sin(frequency*(t - start))` for
@@ -67,7 +74,7 @@ impl RoadClass {
     /// Geometric-mean displacement PSD at n0 = 0.1 cycle/m, Gd(n0) \[m^3\]: 16e-6 for class A,
     /// four times more per class.
     pub fn reference_psd(self) -> f64 {
-        16e-6 * 4f64.powi(self as i32)
+        16e-6 * powi(4.0, self as i32)
     }
 }
 
@@ -95,7 +102,8 @@ impl Default for Iso8608 {
 /// of equal ratio, each a sine at the band's geometric centre n_i with amplitude
 /// `sqrt(2*Gd(n_i)*dn_i)`. For the n^-2 spectrum that makes the realised variance equal the
 /// integral of Gd over the band exactly. The sum is shifted so that xr(0) = 0 and the car starts
-/// in equilibrium.
+/// in equilibrium. (Needs the `alloc` feature: the harmonics live on the heap.)
+#[cfg(feature = "alloc")]
 #[derive(Clone, Debug, PartialEq)]
 pub struct RandomRoad {
     omegas: Vec<f64>,
@@ -108,8 +116,10 @@ pub struct RandomRoad {
 pub const MAX_HARMONICS: u32 = 100_000;
 
 /// ISO 8608's spatial-frequency band \[cycle/m\].
+#[cfg(feature = "alloc")]
 const ISO_BAND: (f64, f64) = (0.011, 2.83);
 
+#[cfg(feature = "alloc")]
 impl RandomRoad {
     /// Realises the road; rejects a non-positive speed or zero harmonics.
     pub fn new(p: &Iso8608) -> Result<Self, ParamError> {
@@ -123,16 +133,16 @@ impl RandomRoad {
         }
         let n = p.harmonics as usize;
         let ratio = ISO_BAND.1 / ISO_BAND.0;
-        let edge = |j: usize| ISO_BAND.0 * ratio.powf(j as f64 / n as f64);
+        let edge = |j: usize| ISO_BAND.0 * powf(ratio, j as f64 / n as f64);
         let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
         let mut road = Self { omegas: vec![], amplitudes: vec![], phases: vec![], offset: 0.0 };
         for i in 0..n {
             let (low, high) = (edge(i), edge(i + 1));
-            let spatial = (low * high).sqrt();
+            let spatial = sqrt(low * high);
             let dn = high - low;
-            let psd = p.class.reference_psd() * (spatial / 0.1).powi(-2);
+            let psd = p.class.reference_psd() * powi(spatial / 0.1, -2);
             road.omegas.push(2.0 * PI * spatial * p.speed);
-            road.amplitudes.push((2.0 * psd * dn).sqrt());
+            road.amplitudes.push(sqrt(2.0 * psd * dn));
             // 53 random bits -> a uniform phase in [0, 2*pi).
             road.phases.push((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 * PI);
         }
@@ -142,7 +152,7 @@ impl RandomRoad {
 
     fn raw(&self, t: f64) -> f64 {
         let terms = self.omegas.iter().zip(&self.amplitudes).zip(&self.phases);
-        terms.map(|((w, a), phi)| a * (w * t + phi).sin()).sum()
+        terms.map(|((w, a), phi)| a * sin(w * t + phi)).sum()
     }
 
     /// Road height at time `t` \[m\].
@@ -162,6 +172,7 @@ pub enum RoadProfile {
     /// The bench cam (assumed eccentric).
     Cam(Cam),
     /// An ISO 8608 random road.
+    #[cfg(feature = "alloc")]
     Random(RandomRoad),
 }
 
@@ -169,7 +180,9 @@ impl RoadProfile {
     /// Checks the bump and cam parameters (the random road checks its own in `RandomRoad::new`).
     pub fn validate(&self) -> Result<(), ParamError> {
         match self {
-            RoadProfile::Flat | RoadProfile::Random(_) => Ok(()),
+            RoadProfile::Flat => Ok(()),
+            #[cfg(feature = "alloc")]
+            RoadProfile::Random(_) => Ok(()),
             RoadProfile::HalfSineBump(b) => {
                 if !b.height.is_finite() {
                     return Err(ParamError { name: "bump_height", value: b.height, expected: "a finite value" });
@@ -190,9 +203,10 @@ impl RoadProfile {
             RoadProfile::Flat => 0.0,
             RoadProfile::HalfSineBump(b) => {
                 let phase = b.frequency * (t - b.start);
-                if (0.0..PI).contains(&phase) { b.height * phase.sin() } else { 0.0 }
+                if (0.0..PI).contains(&phase) { b.height * sin(phase) } else { 0.0 }
             }
-            RoadProfile::Cam(c) => 0.5 * c.lift * (1.0 - (2.0 * PI * c.speed_rpm / 60.0 * t).cos()),
+            RoadProfile::Cam(c) => 0.5 * c.lift * (1.0 - cos(2.0 * PI * c.speed_rpm / 60.0 * t)),
+            #[cfg(feature = "alloc")]
             RoadProfile::Random(r) => r.height(t),
         }
     }
@@ -218,6 +232,7 @@ mod tests {
         assert!(road.height(1.2).abs() < 1e-12);
     }
 
+    #[cfg(feature = "alloc")]
     #[test]
     fn random_road_is_reproducible_from_its_seed() {
         let p = Iso8608::default();
@@ -232,6 +247,7 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "alloc")]
     #[test]
     fn random_road_variance_matches_the_class_psd() {
         // Variance of the sum = sum of a_i^2/2 = integral of Gd over the band

@@ -12,6 +12,7 @@
 use core::fmt;
 
 use crate::control::{Controller, voltage_limit};
+use crate::math::{ceil, floor};
 use crate::plant::{ParamError, require_positive};
 
 /// Relative tolerance (in sample times) within which a time counts as a sample instant.
@@ -40,7 +41,7 @@ impl fmt::Display for StepRejected {
     }
 }
 
-impl std::error::Error for StepRejected {}
+impl core::error::Error for StepRejected {}
 
 /// A controller run at t_k = start + k*h whatever communication steps it is advanced by; its
 /// output is the command of the latest sample instant (held until the next one).
@@ -83,7 +84,7 @@ impl<C: Controller> SampledController<C> {
     /// `t` counts) not yet taken, with the given inputs, and returns the latest command: a Model
     /// Exchange event at `t`.
     pub fn sample_until(&mut self, t: f64, setpoint: f64, measurement: f64) -> Result<f64, StepRejected> {
-        let estimate = ((t - self.start_time) / self.sample_time + SAMPLE_TOLERANCE).floor() + 1.0;
+        let estimate = floor((t - self.start_time) / self.sample_time + SAMPLE_TOLERANCE) + 1.0;
         let pending = estimate.max(0.0) - self.next_sample as f64;
         if !(t.is_finite() && pending <= MAX_SAMPLES_PER_STEP as f64) {
             return Err(StepRejected { end: t, samples: if t.is_finite() { pending } else { f64::NAN } });
@@ -149,7 +150,7 @@ impl<C: Controller> SampledController<C> {
     /// matters: the instants before it are start + k*h for k up to the first at or after it.
     pub fn advance(&mut self, t: f64, step: f64, setpoint: f64, measurement: f64) -> Result<f64, StepRejected> {
         let end_time = t + step;
-        let end = ((end_time - self.start_time) / self.sample_time - SAMPLE_TOLERANCE).ceil().max(0.0);
+        let end = ceil((end_time - self.start_time) / self.sample_time - SAMPLE_TOLERANCE).max(0.0);
         let pending = end - self.next_sample as f64;
         if !(end_time.is_finite() && pending <= MAX_SAMPLES_PER_STEP as f64) {
             let samples = if end_time.is_finite() { pending } else { f64::NAN };
@@ -194,7 +195,7 @@ impl fmt::Display for LoopError {
     }
 }
 
-impl std::error::Error for LoopError {}
+impl core::error::Error for LoopError {}
 
 /// What every sampled controller exposes around its algorithm: the setpoint and measurement
 /// inputs, the sample time and the optional voltage saturation, then, once started, the

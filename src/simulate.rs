@@ -3,11 +3,14 @@
 //! the plant is advanced exactly over [t_k, t_k+1) with u_k and the road height xr(t_k) held
 //! (zero-order hold on both). It is the reference the FMU co-simulations are compared against.
 
+use alloc::boxed::Box;
+use alloc::vec::Vec;
 use core::fmt;
 
 use crate::adrc::{Adrc, AdrcParams};
 use crate::control::{Controller, Passive, Pid, PidParams};
 use crate::ladrc::{Ladrc, LadrcParams};
+use crate::math::round;
 use crate::plant::{ActuatorLimits, ParamError, Plant, PlantInputs, PlantOutputs, PlantParams, require_positive};
 use crate::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadProfile};
 
@@ -164,7 +167,7 @@ impl fmt::Display for SimError {
     }
 }
 
-impl std::error::Error for SimError {}
+impl core::error::Error for SimError {}
 
 impl From<ParamError> for SimError {
     fn from(e: ParamError) -> Self {
@@ -190,7 +193,7 @@ pub fn simulate(
     }
     scenario.road.validate()?;
     let mut plant = Plant::new(*plant)?;
-    let samples = (scenario.duration / h).round() as usize;
+    let samples = round(scenario.duration / h) as usize;
     let mut trace = Vec::with_capacity(samples + 1);
     for k in 0..=samples {
         let time = k as f64 * h;
