@@ -3,8 +3,10 @@
 //! - `reproduce`: the main job; the native comparison table, then the FMUs, then the
 //!   FMU-based comparison in Python (`tools/paper_comparison.py`), then the report's PNG plots
 //!   (`tools/report_plots.py`), writing to `results/`.
-//! - `test`: formatting and clippy checks, then every test, Rust and Python, with all the
+//! - `test`: formatting and clippy checks, the `no_std` build of `vcm_adrc` for
+//!   `thumbv7em-none-eabihf` ([`nostd`]), then every test, Rust and Python, with all the
 //!   set-up they need; pytest writes `COMPATIBILITY.md` from the outcomes.
+//! - `nostd`: only the `no_std` checks of `test`.
 //! - `package`: builds the FMUs into `target/fmu/<Id>.fmu`, with binaries for linux64,
 //!   win64, win32 and darwin64 ([`package::PLATFORMS`]); `--host-only` for this machine only.
 //! - `codegen`: regenerates every checked-in generated file (C header, model descriptions).
@@ -17,6 +19,7 @@
 //! pinned `tools/requirements.txt` (see [`venv`]).
 
 mod docs;
+mod nostd;
 mod package;
 mod ssp;
 mod venv;
@@ -42,7 +45,7 @@ const FMUS: [Fmu; 4] = [
     Fmu { id: "RoadProfile", dir: "fmu/road_profile", package: "road_profile" },
 ];
 
-const USAGE: &str = "usage: cargo xtask <reproduce | test | package [--host-only] | codegen | venv | sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|native]>";
+const USAGE: &str = "usage: cargo xtask <reproduce | test | nostd | package [--host-only] | codegen | venv | sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|native]>";
 
 fn main() -> ExitCode {
     match try_main() {
@@ -59,6 +62,7 @@ fn try_main() -> Result<(), DynError> {
     match task.as_deref() {
         Some("reproduce") => reproduce(),
         Some("test") => test(),
+        Some("nostd") => nostd::check(),
         Some("package") => match env::args().nth(2).as_deref() {
             None => package::package(false).map(drop),
             Some("--host-only") => package::package(true).map(drop),
@@ -135,6 +139,7 @@ fn reproduce() -> Result<(), DynError> {
 fn test() -> Result<(), DynError> {
     run(cargo().args(["fmt", "--all", "--check"]))?;
     run(cargo().args(["clippy", "--quiet", "--workspace", "--all-targets", "--", "-D", "warnings"]))?;
+    nostd::check()?;
     run(cargo().args(["test", "--workspace"]))?;
     let fmus = package::package(false)?;
     // The packaged FMUs through an independent importer (fmu/host): every function in every

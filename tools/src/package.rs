@@ -231,16 +231,19 @@ fn prepare(platforms: &[&Platform]) -> Result<(), DynError> {
             return Err(format!("{program} not found, needed for {}: install {hint}", platform.folder).into());
         }
     }
+    let targets: Vec<&str> = platforms.iter().flat_map(|p| p.targets.iter().map(|t| rust_target(t))).collect();
+    add_targets(&targets)
+}
+
+/// Installs those of the rustup `targets` that are missing.
+pub(crate) fn add_targets(targets: &[&str]) -> Result<(), DynError> {
     let installed = Command::new("rustup")
         .args(["target", "list", "--installed"])
         .output()
         .map_err(|e| format!("rustup: {e} (the cross targets are installed with rustup)"))?;
     let installed = String::from_utf8_lossy(&installed.stdout);
-    let missing: Vec<&str> = platforms
-        .iter()
-        .flat_map(|p| p.targets.iter().map(|t| rust_target(t)))
-        .filter(|t| !installed.lines().any(|line| line.trim() == *t))
-        .collect();
+    let missing: Vec<&str> =
+        targets.iter().copied().filter(|t| !installed.lines().any(|line| line.trim() == *t)).collect();
     if !missing.is_empty() {
         println!("xtask: rustup target add {}", missing.join(" "));
         run(Command::new("rustup").args(["target", "add", "--quiet"]).args(&missing))?;
