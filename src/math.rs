@@ -76,7 +76,7 @@ fn powi_by_squaring(mut x: f64, n: i32) -> f64 {
 pub type Mat7 = SMatrix<f64, 7, 7>;
 
 /// The matrix exponential: nalgebra's with `std`; without it, where nalgebra has none, Higham's
-/// scaling and squaring with a Padé approximant ([`pade_exp`]).
+/// scaling and squaring with a Padé approximant (`pade_exp`, compiled without std).
 pub fn expm(m: &Mat7) -> Mat7 {
     #[cfg(feature = "std")]
     return m.exp();
