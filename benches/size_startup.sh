@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Binary sizes per release-profile knob, and each FMU's start-up time and heap per instance:
-#   benches/size_startup.sh [--quick] [--repeats N] [FMU_DIR]   (default target/fmu;
-#                                                                `cargo xtask package` first)
+#   benches/size_startup.sh [--quick] [--repeats N] [FMU_DIR]   (default target/fmu under the
+#                                                  project; `cargo xtask package` first)
 # Needs gcc, valgrind, unzip and .venv (fmpy's C headers). Not part of the test run; the smoke
 # test tests/python/test_benchmarks.py runs it once with --quick.
 #
@@ -21,8 +21,8 @@
 #    in total on the way ("total heap usage").
 # Every figure is also printed as one `RESULT ...` line, for the smoke test.
 set -euo pipefail
-cd "$(dirname "$0")/.."
-quick=0 repeats=101 fmu_dir=target/fmu
+root=$(cd "$(dirname "$0")/.." && pwd)
+quick=0 repeats=101 fmu_dir=$root/target/fmu
 while [ $# -gt 0 ]; do
     case $1 in
         --quick) quick=1; repeats=5 ;;
@@ -31,6 +31,8 @@ while [ $# -gt 0 ]; do
     esac
     shift
 done
+fmu_dir=$(realpath "$fmu_dir") # a relative FMU_DIR is the caller's
+cd "$root"
 extra=10; [ $quick = 1 ] && extra=2
 fmus="VcmQuarterCar AdrcController PidController RoadProfile"
 work=$(mktemp -d)
@@ -93,7 +95,7 @@ echo
 echo "| FMU | first in process | median (min..max) of the others | instantiate | setup + init | first doStep |"
 echo "|---|---|---|---|---|---|"
 for id in $fmus; do
-    dir="$work/$id"; mkdir -p "$dir"; (cd "$dir" && unzip -q "$OLDPWD/$fmu_dir/$id.fmu")
+    dir="$work/$id"; mkdir -p "$dir"; (cd "$dir" && unzip -q "$fmu_dir/$id.fmu")
     guid=$(grep -o 'guid="[^"]*"' "$dir/modelDescription.xml" | head -1 | cut -d'"' -f2)
     out=$("$work/startup" "$dir" "$id" "$guid" time "$repeats")
     read -r _ _ first _ _ _ _ _ _ <<<"$(grep '^first' <<<"$out")"

@@ -136,6 +136,7 @@ fn test() -> Result<(), DynError> {
     run(cargo().args(["fmt", "--all", "--check"]))?;
     run(cargo().args(["clippy", "--quiet", "--workspace", "--all-targets", "--", "-D", "warnings"]))?;
     run(cargo().args(["test", "--workspace"]))?;
+    run(cargo().args(["test", "--quiet", "-p", "vcm_adrc", "--bench", "step_cost"]))?; // each criterion benchmark once
     let fmus = package::package(false)?;
     // The packaged FMUs through an independent importer (fmu/host): every function in every
     // state and the bad inputs, regenerating docs/boundary.md, then a short fuzz. Their

@@ -1,0 +1,101 @@
+"""Smoke test of the benchmark scripts: each runs once in its quickest mode, exits 0 and prints
+every figure it promises, each a positive finite number. No timing is asserted (the machines
+are noisy; the figures themselves are in docs/benchmarks_pybench.md and BENCHMARKS.md); what is
+asserted is what holds exactly: the split's parts add up to the total, the FMU loop's heap does
+not grow, the native trace's heap grows with the number of samples. The criterion benches run
+once each in `cargo xtask test` (`cargo test --bench step_cost`).
+"""
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+TIMEOUT = 600
+
+
+def run(project_root, *command):
+    done = subprocess.run([str(c) for c in command], cwd=project_root, capture_output=True, text=True,
+                          timeout=TIMEOUT)
+    assert done.returncode == 0, f"{command} failed ({done.returncode}):\n{done.stdout}\n{done.stderr}"
+    return done.stdout, done.stderr
+
+
+def json_line(stdout):
+    lines = [line for line in stdout.splitlines() if line.startswith("JSON ")]
+    assert len(lines) == 1, stdout
+    return json.loads(lines[0][5:])
+
+
+def positive(value):
+    return isinstance(value, (int, float)) and math.isfinite(value) and value > 0
+
+
+def check_summary(s, allow_zero=False):
+    for key in ("median", "min", "max"):
+        assert math.isfinite(s[key]) and (s[key] >= 0 if allow_zero else s[key] > 0), s
+    assert s["min"] <= s["median"] <= s["max"], s
+
+
+def test_fmpy_split(project_root, fmu_dir):
+    stdout, _ = run(project_root, sys.executable, "benches/fmpy_split.py", "--quick", "--fmu-dir", fmu_dir)
+    result = json_line(stdout)
+    assert result["repeats"] == 1 and result["steps"] > 0
+    for plant in ("ours", "pythonfmu"):
+        for variant in ("cosim", "fmpy", "ctypes", "native"):
+            check_summary(result["per_step_us"][f"{plant}.{variant}"])
+        split = result["split_us"][plant]
+        total = result["per_step_us"][f"{plant}.cosim"]["median"]
+        parts = ("fmus", "ctypes_boundary", "fmpy_wrappers", "cosim_helpers")
+        assert all(math.isfinite(split[p]["median"]) for p in parts)
+        # One repeat: the parts are differences of the four variants' times and add up to the total.
+        assert math.isclose(sum(split[p]["median"] for p in parts), total, rel_tol=1e-9)
+        assert 0 < split["fmus"]["median"] <= total
+        assert math.isclose(split["python_ctypes_overhead"]["median"] + split["fmus"]["median"], total, rel_tol=1e-9)
+    for variant in ("cosim", "fmpy", "ctypes", "native"):
+        check_summary(result["ratio"][f"pythonfmu/ours.{variant}"])
+
+
+def test_scaling(project_root, fmu_dir):
+    stdout, _ = run(project_root, sys.executable, "benches/scaling.py", "--quick", "--fmu-dir", fmu_dir)
+    figures = json_line(stdout)["figures"]
+    for engine in ("native", "fmu"):
+        for scenario in ("cam", "bump"):
+            for seconds in (1, 10, 100):
+                f = figures[f"{engine}.{scenario}.{seconds}"]
+                check_summary(f["ms_per_simulated_s"])
+                check_summary(f["ratio_to_1s"])
+                check_summary(f["maxrss_kib"])
+                check_summary(f["heap_bytes"], allow_zero=engine == "fmu")
+                if engine == "fmu":
+                    assert f["heap_bytes"]["max"] == 0, f  # the FMU loop allocates nothing
+            # The native loop returns its trace: one Sample per step, 100x the samples for 100 s.
+            heap = [figures[f"native.{scenario}.{s}"]["heap_bytes"]["median"] for s in (1, 100)]
+            assert 99 < heap[1] / heap[0] < 101, heap
+
+
+def test_size_startup(project_root, fmu_dir):
+    for tool in ("gcc", "valgrind", "unzip"):
+        assert shutil.which(tool), f"{tool} is required (.ci/run installs it)"
+    _, stderr = run(project_root, "benches/size_startup.sh", "--quick", fmu_dir)
+    results = [line.split()[1:] for line in stderr.splitlines() if line.startswith("RESULT ")]
+    kinds = {"fmu_size": 2, "startup_ns": 7, "heap": 3}
+    for kind, count in kinds.items():
+        rows = {r[1]: r[2:] for r in results if r[0] == kind}
+        assert set(rows) == {"VcmQuarterCar", "AdrcController", "PidController", "RoadProfile"}, (kind, rows)
+        for fmu, values in rows.items():
+            assert len(values) == count and all(positive(float(v)) for v in values), (kind, fmu, values)
+
+
+def test_call_cost(project_root, fmu_dir):
+    for tool in ("gcc", "valgrind", "unzip"):
+        assert shutil.which(tool), f"{tool} is required (.ci/run installs it)"
+    # call_cost.sh resolves its FMU directory against the project root.
+    stdout, _ = run(project_root, "benches/call_cost.sh", os.path.relpath(fmu_dir, project_root))
+    lines = re.findall(r"^(\w+): (\d+) instructions per set\+doStep\+get$", stdout, re.M)
+    assert {name for name, _ in lines} == {"VcmQuarterCar", "PidController", "AdrcController"}, stdout
+    assert all(int(n) > 0 for _, n in lines), stdout
