@@ -10,6 +10,11 @@ in the dev profile, which `cargo test` has already built).
 - native: examples/scaling.rs, `vcm_adrc::simulate::simulate` with the ADRC, which returns the
   whole trace (one `Sample` per 1 ms step), so its heap grows with the duration by design;
   the example counts the heap it holds at its peak with a counting global allocator.
+  A new trace's pages are faulted in by the kernel as the loop first writes them (about one
+  fault per 4 KiB, 26 bytes of trace per simulated ms).
+- native-reused: the same with glibc told to keep freed memory (MALLOC_MMAP_THRESHOLD_ and
+  MALLOC_TRIM_THRESHOLD_ at 1 GiB), so the timed run writes its trace into pages the untimed
+  run already faulted in: the loop's own cost without the page faults.
 - fmu: benches/c/scaling.c, RoadProfile + AdrcController + VcmQuarterCar through the C ABI with
   tools/cosim.py's call sequence (benches/c/loop_native.c), no trace kept; it reports the
   process's malloc'd bytes (mallinfo2, with glibc's per-thread cache off so that freed blocks
@@ -40,7 +45,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 DURATIONS = (1, 10, 100)
 SCENARIOS = ("cam", "bump")
-ENGINES = ("native", "fmu")
+ENGINES = ("native", "native-reused", "fmu")
+# glibc keeps freed memory (no trimming, no mmap per block): the timed run reuses the pages the
+# untimed run faulted in.
+REUSE = {"MALLOC_MMAP_THRESHOLD_": str(2**30), "MALLOC_TRIM_THRESHOLD_": str(2**30)}
 FMUS = ("RoadProfile", "AdrcController", "VcmQuarterCar")
 
 
@@ -107,8 +115,9 @@ def main():
             for engine in ENGINES:
                 for scenario in SCENARIOS:
                     for d in DURATIONS:
-                        if engine == "native":
-                            text, maxrss, minflt = run([str(native), scenario, str(d), "1"])
+                        if engine.startswith("native"):
+                            env_native = dict(os.environ, **REUSE) if engine == "native-reused" else None
+                            text, maxrss, minflt = run([str(native), scenario, str(d), "1"], env_native)
                         else:
                             text, maxrss, minflt = run([str(host), *dirs, *guids, scenario, str(d), "1"], env)
                         r = parse_run(text)
@@ -120,7 +129,7 @@ def main():
     result = {"repeats": args.repeats, "cargo_profile": args.cargo_profile, "figures": {}}
     print(f"closed loop (ADRC, 1 ms) for 1, 10, 100 s simulated; {args.repeats} repeat(s), median (min..max); "
           f"examples/scaling in the {args.cargo_profile} profile")
-    print("engine scenario  T[s]  ms per simulated s   ratio to 1 s          heap [bytes]            "
+    print("engine        scenario  T[s]  ms per simulated s   ratio to 1 s          heap [bytes]            "
           "maxrss [KiB]   minor faults")
     for engine in ENGINES:
         for scenario in SCENARIOS:
@@ -129,14 +138,14 @@ def main():
                 runs = rows[engine, scenario, d]
                 per_second = [r["ns"] / 1e6 / d for r in runs]
                 ratio = [r["ns"] / d / (b["ns"] / 1) for r, b in zip(runs, base)]
-                heap = [r["heap_peak"] for r in runs] if engine == "native" else \
+                heap = [r["heap_peak"] for r in runs] if engine.startswith("native") else \
                     [r["heap_end"] - r["heap_init"] for r in runs]
                 fig = {"ms_per_simulated_s": summary(per_second), "ratio_to_1s": summary(ratio),
                        "heap_bytes": summary(heap), "maxrss_kib": summary([r["maxrss_kib"] for r in runs]),
                        "minflt": summary([r["minflt"] for r in runs]), "x_end": runs[0]["x"]}
                 result["figures"][f"{engine}.{scenario}.{d}"] = fig
-                heap_label = "peak" if engine == "native" else "growth"
-                print(f"{engine:6s} {scenario:8s} {d:4d}  {fmt(fig['ms_per_simulated_s']):20s} "
+                heap_label = "peak" if engine.startswith("native") else "growth"
+                print(f"{engine:13s} {scenario:8s} {d:4d}  {fmt(fig['ms_per_simulated_s']):20s} "
                       f"{fmt(fig['ratio_to_1s']):20s}  {heap_label} {fmt(fig['heap_bytes'], 4):18s} "
                       f"{fmt(fig['maxrss_kib'], 4):14s} {fmt(fig['minflt'], 4)}")
     print("JSON " + json.dumps(result))

@@ -63,7 +63,7 @@ def test_fmpy_split(project_root, fmu_dir):
 def test_scaling(project_root, fmu_dir):
     stdout, _ = run(project_root, sys.executable, "benches/scaling.py", "--quick", "--fmu-dir", fmu_dir)
     figures = json_line(stdout)["figures"]
-    for engine in ("native", "fmu"):
+    for engine in ("native", "native-reused", "fmu"):
         for scenario in ("cam", "bump"):
             for seconds in (1, 10, 100):
                 f = figures[f"{engine}.{scenario}.{seconds}"]
