@@ -8,7 +8,8 @@
 # 1. Sizes: the packaged .fmu files and the linux64 binary inside each. Then (not with --quick)
 #    the four FMU cdylibs built for linux64 with `cargo build --release` under each variant of
 #    the release profile, set with CARGO_PROFILE_RELEASE_* variables, each from scratch in its
-#    own target directory (target/size-variants/<variant>): the .so sizes and the wall time of
+#    own target directory (target/size-variants/<variant>; the cdylib-only rows with
+#    `cargo rustc --crate-type cdylib` per crate, see below): the .so sizes and the wall time of
 #    that cold build (dependencies included; one build each, so the times are single samples on
 #    a noisy machine, not medians).
 # 2. Start-up (benches/c/startup.c): per FMU, the time from fmi2Instantiate until the first
@@ -69,16 +70,30 @@ if [ $quick = 0 ]; then
         "lto=fat,cgu=1|CARGO_PROFILE_RELEASE_LTO=fat CARGO_PROFILE_RELEASE_CODEGEN_UNITS=1"
         "opt=s|CARGO_PROFILE_RELEASE_OPT_LEVEL=s"
         "lto=fat,cgu=1,opt=s|CARGO_PROFILE_RELEASE_LTO=fat CARGO_PROFILE_RELEASE_CODEGEN_UNITS=1 CARGO_PROFILE_RELEASE_OPT_LEVEL=s"
+        # The FMU crates are crate-type ["cdylib", "rlib"]; for a crate that also produces an
+        # rlib cargo passes no -C lto, so the LTO rows above leave the FMU crate's own code as
+        # it is. Built as a cdylib only (cargo rustc --crate-type cdylib), LTO applies:
+        "cdylib-only|"
+        "cdylib-only,lto=fat|CARGO_PROFILE_RELEASE_LTO=fat"
+        "cdylib-only,lto=fat,cgu=1|CARGO_PROFILE_RELEASE_LTO=fat CARGO_PROFILE_RELEASE_CODEGEN_UNITS=1"
     )
     for v in "${variants[@]}"; do
         name=${v%%|*} settings=${v#*|}
         dir=target/size-variants/$name
         rm -rf "$dir"
         start=$(date +%s.%N)
-        env $settings CARGO_TARGET_DIR="$dir" cargo build --quiet --release \
-            -p vcm_quarter_car -p adrc_controller -p pid_controller -p road_profile
+        if [[ $name == cdylib-only* ]]; then
+            for crate in vcm_quarter_car adrc_controller pid_controller road_profile; do
+                env $settings CARGO_TARGET_DIR="$dir" cargo rustc --quiet --release -p $crate --crate-type cdylib
+            done
+        else
+            env $settings CARGO_TARGET_DIR="$dir" cargo build --quiet --release \
+                -p vcm_quarter_car -p adrc_controller -p pid_controller -p road_profile
+        fi
         seconds=$(echo "$(date +%s.%N) - $start" | bc)
-        row="| $name | ${settings:-(as Cargo.toml)} |"
+        how=${settings:-(as Cargo.toml)}
+        [[ $name == cdylib-only* ]] && how="$how, cargo rustc --crate-type cdylib"
+        row="| $name | $how |"
         sizes=""
         for crate in vcm_quarter_car adrc_controller pid_controller road_profile; do
             size=$(stat -c %s "$dir/release/lib$crate.so")
