@@ -141,6 +141,7 @@ fn test() -> Result<(), DynError> {
     run(cargo().args(["clippy", "--quiet", "--workspace", "--all-targets", "--", "-D", "warnings"]))?;
     nostd::check()?;
     run(cargo().args(["test", "--workspace"]))?;
+    run(cargo().args(["test", "--quiet", "-p", "vcm_adrc", "--bench", "step_cost"]))?; // each criterion benchmark once
     let fmus = package::package(false)?;
     // The packaged FMUs through an independent importer (fmu/host): every function in every
     // state and the bad inputs, regenerating docs/boundary.md, then a short fuzz. Their
