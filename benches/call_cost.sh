@@ -5,7 +5,7 @@
 # then the floor: the same loop on a hand-written exact plant step in C (benches/c/call_cost.c).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-fmu_dir=${1:-target/fmu}
+fmu_dir=$(realpath -m "${1:-target/fmu}") # relative to the project root, or absolute
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 headers=$(.venv/bin/python -c 'import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), "c-code"))')
@@ -20,7 +20,7 @@ count() { # functions... -- call_cost arguments -> collected instructions
 }
 fmi=(fmi2SetReal fmi2DoStep fmi2GetReal --)
 for id in VcmQuarterCar PidController AdrcController; do
-    dir="$work/$id"; mkdir -p "$dir"; (cd "$dir" && unzip -q "$OLDPWD/$fmu_dir/$id.fmu")
+    dir="$work/$id"; mkdir -p "$dir"; unzip -q "$fmu_dir/$id.fmu" -d "$dir"
     guid=$(grep -o 'guid="[^"]*"' "$dir/modelDescription.xml" | head -1 | cut -d'"' -f2)
     scenario=controller; [ "$id" = VcmQuarterCar ] && scenario=plant
     a=$(count "${fmi[@]}" "$dir" "$id" "$guid" "$scenario" 1000)

@@ -13,10 +13,10 @@
 # Then prints the functions with the most exclusive instructions per iteration.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-dir=target/callgrind-fmu
+dir=target/callgrind # shared with benches/adrc_histogram.sh: the same unstripped build settings
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-CARGO_PROFILE_RELEASE_STRIP=none CARGO_PROFILE_RELEASE_DEBUG=line-tables-only CARGO_TARGET_DIR=$dir \
+CARGO_PROFILE_RELEASE_STRIP=none CARGO_PROFILE_BENCH_STRIP=none CARGO_TARGET_DIR=$dir \
     cargo build --quiet --release -p vcm_quarter_car -p pid_controller -p adrc_controller
 headers=$(.venv/bin/python -c 'import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), "c-code"))')
 gcc -std=c99 -O2 -I "$headers" benches/c/call_cost.c -o "$work/call_cost" -ldl -lm

@@ -12,7 +12,7 @@
  *   per iteration; "controller": fmi2SetReal(measured_displacement) + fmi2DoStep(1 ms) +
  *   fmi2GetReal(voltage), one sample each. Run twice under `valgrind --tool=callgrind` with
  *   different iteration counts; the difference of the totals divided by the difference of the
- *   counts is the cost of one iteration, without start-up (tools/bench/call_cost.sh does this).
+ *   counts is the cost of one iteration, without start-up (benches/call_cost.sh does this).
  */
 #include <dlfcn.h>
 #include <math.h>

@@ -94,8 +94,31 @@ def test_size_startup(project_root, fmu_dir):
 def test_call_cost(project_root, fmu_dir):
     for tool in ("gcc", "valgrind", "unzip"):
         assert shutil.which(tool), f"{tool} is required (.ci/run installs it)"
-    # call_cost.sh resolves its FMU directory against the project root.
-    stdout, _ = run(project_root, "benches/call_cost.sh", os.path.relpath(fmu_dir, project_root))
+    stdout, _ = run(project_root, "benches/call_cost.sh", fmu_dir)
     lines = re.findall(r"^(\w+): (\d+) instructions per set\+doStep\+get$", stdout, re.M)
     assert {name for name, _ in lines} == {"VcmQuarterCar", "PidController", "AdrcController"}, stdout
     assert all(int(n) > 0 for _, n in lines), stdout
+    floor = re.search(r"^floor .*: (\d+) instructions per set\+doStep\+get$", stdout, re.M)
+    assert floor and 0 < int(floor.group(1)) < min(int(n) for _, n in lines), stdout
+
+
+def test_call_cost_split(project_root):
+    for tool in ("gcc", "valgrind", "callgrind_annotate"):
+        assert shutil.which(tool), f"{tool} is required (.ci/run installs valgrind)"
+    stdout, _ = run(project_root, "benches/call_cost_split.sh")
+    lines = re.findall(r"^(\w+): (\d+) instructions per set\+doStep\+get: model (\d+) .*, layer (-?\d+)$", stdout, re.M)
+    assert {name for name, *_ in lines} == {"VcmQuarterCar", "PidController", "AdrcController"}, stdout
+    for name, total, model, layer in lines:
+        # The two parts are counted apart and must add up (to rounding) and both be real work.
+        assert int(model) > 0 and int(layer) > 0 and abs(int(model) + int(layer) - int(total)) <= 1, stdout
+
+
+def test_adrc_histogram(project_root):
+    for tool in ("valgrind",):
+        assert shutil.which(tool), f"{tool} is required (.ci/run installs it)"
+    stdout, _ = run(project_root, "benches/adrc_histogram.sh")
+    for scenario in ("step", "bump", "cam", "iso"):
+        row = re.search(rf"^\| {scenario} \| (\d+) \| (\d+) \| (\d+) \| (\d+) \| (\d+) \|", stdout, re.M)
+        assert row, stdout
+        samples, low, median, p99, high = map(int, row.groups())
+        assert samples > 0 and 0 < low <= median <= p99 <= high, row.group(0)
