@@ -598,6 +598,7 @@ impl<S: Slave> Component for Instance<S> {
         no_strings(self, Function::SetString, vrs)
     }
 
+    #[inline] // into `ffi::hot::do_step`: one frame for the call
     fn do_step(&mut self, t: f64, h: f64) -> Status {
         // The fast path: the full path's checks, then the step. Anything unusual goes to the
         // full path, which checks again and reports; a failed step is reported from its error.

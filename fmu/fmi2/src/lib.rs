@@ -98,13 +98,15 @@ pub use var::{Causality, Initial, Var, VarType, Variability};
 /// Items `export_slave!` expands to; not a stable API.
 #[doc(hidden)]
 pub mod __private {
+    pub use crate::ffi::hot::HotCalls;
     pub use crate::instance::{Factory, FactoryOf};
 }
 
 /// Makes slave type `$t` the model behind this binary's FMI functions.
 ///
-/// Defines the link-time hook `__fmi2_slave_factory_v1` that the exported C functions of
-/// this crate call; use it exactly once per FMU (cdylib) crate. Works under
+/// Defines the link-time hooks the exported C functions of this crate call: the factory
+/// `__fmi2_slave_factory_v1`, and `__FMI2_SLAVE_HOT_CALLS_V1`, the hot-path calls compiled for
+/// `$t` (`ffi::hot`); use it exactly once per FMU (cdylib) crate. Works under
 /// `#![forbid(unsafe_code)]` because the `#[unsafe(no_mangle)]` comes from this macro.
 #[macro_export]
 macro_rules! export_slave {
@@ -115,5 +117,9 @@ macro_rules! export_slave {
             static FACTORY: $crate::__private::FactoryOf<$t> = $crate::__private::FactoryOf::NEW;
             &FACTORY
         }
+
+        #[doc(hidden)]
+        #[unsafe(no_mangle)]
+        pub static __FMI2_SLAVE_HOT_CALLS_V1: $crate::__private::HotCalls = $crate::__private::HotCalls::of::<$t>();
     };
 }

@@ -58,7 +58,7 @@ pub(crate) unsafe fn with_instance(
 
 #[cold]
 #[inline(never)]
-fn panicked(instance: &mut dyn Component, f: Function, payload: Box<dyn Any + Send>) -> fmi2Status {
+pub(crate) fn panicked(instance: &mut dyn Component, f: Function, payload: Box<dyn Any + Send>) -> fmi2Status {
     let message = panic_message(&*payload);
     // Logging must not unwind into C either.
     let _ = catch_unwind(AssertUnwindSafe(|| instance.poison(f, &message)));

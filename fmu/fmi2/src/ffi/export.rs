@@ -13,6 +13,7 @@ use std::ffi::c_char;
 use std::ptr;
 
 use super::boundary::{Callbacks, NULL_ARRAY, catch, factory, slice, slice_mut, status_kind, string, with_instance};
+use super::hot::hot_calls;
 use super::types::*;
 use crate::calls::{Function, Interface, Status};
 use crate::logging::{Category, Logger, Message};
@@ -157,14 +158,9 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    let f = Function::GetReal;
-    // SAFETY: `vr` and `value` are NULL or hold `nvr` elements (FMI 2.0 §2.1.7).
-    unsafe {
-        with_instance(c, f, |i| match (slice(vr, nvr), slice_mut(value, nvr)) {
-            (Some(vr), Some(value)) => i.get_real(vr, value),
-            _ => i.reject(f, NULL_ARRAY),
-        })
-    }
+    // SAFETY: `vr` and `value` are NULL or hold `nvr` elements (FMI 2.0 §2.1.7); the hot call
+    // checks both and `c` as every export does.
+    unsafe { (hot_calls().get_real)(c, vr, nvr, value) }
 }
 
 #[unsafe(no_mangle)]
@@ -225,14 +221,8 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    let f = Function::SetReal;
-    // SAFETY: `vr` and `value` are NULL or hold `nvr` elements.
-    unsafe {
-        with_instance(c, f, |i| match (slice(vr, nvr), slice(value, nvr)) {
-            (Some(vr), Some(value)) => i.set_real(vr, value),
-            _ => i.reject(f, NULL_ARRAY),
-        })
-    }
+    // SAFETY: as `fmi2GetReal`.
+    unsafe { (hot_calls().set_real)(c, vr, nvr, value) }
 }
 
 #[unsafe(no_mangle)]
@@ -484,8 +474,8 @@ pub unsafe extern "C" fn fmi2DoStep(
 ) -> fmi2Status {
     // A promise the master makes about fmi2SetFMUstate; states here stay valid either way.
     let _ = noSetFMUStatePriorToCurrentPoint;
-    // SAFETY: `c` is NULL or from `fmi2Instantiate`.
-    unsafe { with_instance(c, Function::DoStep, |i| i.do_step(currentCommunicationPoint, communicationStepSize)) }
+    // SAFETY: `c` is NULL or from `fmi2Instantiate`; the hot call checks it as every export does.
+    unsafe { (hot_calls().do_step)(c, currentCommunicationPoint, communicationStepSize) }
 }
 
 #[unsafe(no_mangle)]

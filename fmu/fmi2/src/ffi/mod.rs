@@ -3,12 +3,14 @@
 //! Names follow the FMI C API, hence the style allowances.
 //!
 //! `types` mirrors `fmi2TypesPlatform.h`/`fmi2FunctionTypes.h`, `boundary` turns raw pointers
-//! into references and panics into statuses, `export` holds the exported functions.
+//! into references and panics into statuses, `export` holds the exported functions, `hot` the
+//! three on every communication point's path, compiled for the FMU's slave type.
 
 #![allow(non_snake_case, non_camel_case_types, non_upper_case_globals)]
 
 pub mod boundary;
 pub mod export;
+pub mod hot;
 pub mod model_exchange;
 #[cfg(feature = "testing")]
 pub mod testing;

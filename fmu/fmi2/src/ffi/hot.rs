@@ -1,0 +1,122 @@
+//! The calls on every communication point's path (`fmi2SetReal`, `fmi2GetReal`, `fmi2DoStep`),
+//! compiled for the FMU's own slave type instead of through the type-erased instance.
+//!
+//! The other exports reach the instance through `Box<dyn Component>`: one frame in the export
+//! (NULL and panic guard, pointers to slices) and another behind the virtual call. For these
+//! three, `export_slave!` puts [`HotCalls::of`] the slave type into a link-time static, and the
+//! export jumps straight to a function that does the same guard and checks with the instance's
+//! code inlined: one frame. The checks, messages and statuses are the same code
+//! (`Instance::{get, set, do_step}`), so the behaviour is the same; only the dispatch differs.
+
+use super::boundary::{Handle, NULL_ARRAY, panicked, slice, slice_mut, to_c};
+use super::types::*;
+use crate::calls::{Function, Status};
+use crate::instance::{Component, Instance};
+use crate::slave::Slave;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// `fmi2GetReal`, `fmi2SetReal` and `fmi2DoStep` for one slave type.
+#[derive(Debug)]
+pub struct HotCalls {
+    // The C ABI, as the exports': so that an export's call of one is a jump.
+    pub(crate) get_real:
+        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Real) -> fmi2Status,
+    pub(crate) set_real:
+        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Real) -> fmi2Status,
+    pub(crate) do_step: unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real) -> fmi2Status,
+}
+
+impl HotCalls {
+    /// The calls for slave type `S`, which must be the type this binary's factory instantiates
+    /// (`export_slave!` makes both from the one type it is given).
+    pub const fn of<S: Slave>() -> Self {
+        Self { get_real: get_real::<S>, set_real: set_real::<S>, do_step: do_step::<S> }
+    }
+}
+
+unsafe extern "Rust" {
+    /// Defined by `export_slave!` next to the factory hook, from the same slave type.
+    static __FMI2_SLAVE_HOT_CALLS_V1: HotCalls;
+}
+
+pub(crate) fn hot_calls() -> &'static HotCalls {
+    // SAFETY: `export_slave!` defines this static with this type; a missing one is a link error.
+    unsafe { &__FMI2_SLAVE_HOT_CALLS_V1 }
+}
+
+/// As `boundary::with_instance`, on the instance as the concrete `Instance<S>`.
+///
+/// # Safety
+/// `c` is NULL or a live pointer from this binary's `fmi2Instantiate`, whose factory creates
+/// `Instance<S>` and nothing else; not used concurrently.
+#[inline(always)]
+unsafe fn with_slave<S: Slave>(
+    c: fmi2Component,
+    f: Function,
+    body: impl FnOnce(&mut Instance<S>) -> Status,
+) -> fmi2Status {
+    // SAFETY: guaranteed by the caller; `as_mut` handles NULL.
+    let Some(handle) = (unsafe { c.cast::<Handle>().as_mut() }) else {
+        return fmi2Error;
+    };
+    let erased: *mut dyn Component = &mut **handle;
+    // SAFETY: the one factory of this binary made the instance as an `Instance<S>` (the caller's
+    // contract), so the data pointer of the `dyn Component` points to one.
+    let instance = unsafe { &mut *erased.cast::<Instance<S>>() };
+    match catch_unwind(AssertUnwindSafe(|| body(instance))) {
+        Ok(status) => to_c(status),
+        // SAFETY: as above; the instance was not moved.
+        Err(payload) => panicked(unsafe { &mut *erased }, f, payload),
+    }
+}
+
+/// # Safety
+/// As `fmi2GetReal`.
+unsafe extern "C" fn get_real<S: Slave>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    let f = Function::GetReal;
+    // SAFETY: `c` is this binary's (see `HotCalls::of`); `vr` and `value` are NULL or hold `nvr`
+    // elements (FMI 2.0 §2.1.7).
+    unsafe {
+        with_slave::<S>(c, f, |i| match (slice(vr, nvr), slice_mut(value, nvr)) {
+            (Some(vr), Some(value)) => i.get_real(vr, value),
+            _ => null_array(i, f),
+        })
+    }
+}
+
+/// Out of line: the message formatting would otherwise make every call's frame large.
+#[cold]
+#[inline(never)]
+fn null_array<S: Slave>(i: &mut Instance<S>, f: Function) -> Status {
+    i.reject(f, NULL_ARRAY)
+}
+
+/// # Safety
+/// As `fmi2SetReal`.
+unsafe extern "C" fn set_real<S: Slave>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    let f = Function::SetReal;
+    // SAFETY: as `get_real`.
+    unsafe {
+        with_slave::<S>(c, f, |i| match (slice(vr, nvr), slice(value, nvr)) {
+            (Some(vr), Some(value)) => i.set_real(vr, value),
+            _ => null_array(i, f),
+        })
+    }
+}
+
+/// # Safety
+/// As `fmi2DoStep`.
+unsafe extern "C" fn do_step<S: Slave>(c: fmi2Component, t: fmi2Real, h: fmi2Real) -> fmi2Status {
+    // SAFETY: `c` is this binary's (see `HotCalls::of`).
+    unsafe { with_slave::<S>(c, Function::DoStep, |i| i.do_step(t, h)) }
+}
