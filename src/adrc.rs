@@ -14,29 +14,85 @@ use crate::plant::{ParamError, require_non_negative, require_positive};
 /// ```
 ///
 /// `d > 0` is required for the linear zone; `d <= 0` degenerates to the pure power law.
+///
+/// This is the reference definition, with `powf` for every exponent; [`Fal`], which the
+/// controller uses, takes square roots instead for the paper's exponents.
 pub fn fal(e: f64, alpha: f64, delta: f64) -> f64 {
-    Fal::new(alpha, delta).eval(e)
+    Fal::with_powf(alpha, delta).eval(e)
 }
 
-/// [`fal`] for fixed `alpha` and `delta`, with the linear zone's divisor delta^(1-alpha)
-/// computed once: a controller evaluates it four times a sample, mostly in the linear zone near
-/// equilibrium, and the results are bit for bit those of [`fal`].
+/// How [`Fal`] raises |e| to alpha outside the linear zone, chosen once from alpha.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Power {
+    /// alpha = 0.5: sqrt(x).
+    Half,
+    /// alpha = 0.25: sqrt(sqrt(x)).
+    Quarter,
+    /// alpha = 0.75: sqrt(x) * sqrt(sqrt(x)).
+    ThreeQuarters,
+    /// alpha = 1.5: x * sqrt(x).
+    ThreeHalves,
+    /// Any other alpha: powf(x, alpha).
+    General,
+}
+
+impl Power {
+    fn of(alpha: f64) -> Self {
+        match alpha {
+            0.5 => Self::Half,
+            0.25 => Self::Quarter,
+            0.75 => Self::ThreeQuarters,
+            1.5 => Self::ThreeHalves,
+            _ => Self::General,
+        }
+    }
+}
+
+/// [`fal`] for fixed `alpha` and `delta`, prepared once: a controller evaluates it four times a
+/// sample, mostly in the linear zone near equilibrium.
+///
+/// - The linear zone's divisor delta^(1-alpha) is computed at construction; inside the zone the
+///   result is bit for bit [`fal`]'s.
+/// - Outside it, the exponents of Table 3 (0.5, 0.25, 0.75, 1.5) are evaluated with square roots,
+///   `sqrt(x)`, `sqrt(sqrt(x))`, `sqrt(x) * sqrt(sqrt(x))` and `x * sqrt(x)`, instead of `powf`:
+///   `sqrt` is correctly rounded and a single instruction on most FPUs, where `pow` is a library
+///   call of a hundred instructions or more. These differ from [`fal`]'s `powf` in the last bits
+///   (at most 2 ulps, tested); every other exponent uses `powf` and is bit for bit [`fal`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Fal {
     alpha: f64,
     delta: f64,
     /// delta^(1-alpha).
     divisor: f64,
+    power: Power,
 }
 
 impl Fal {
     pub fn new(alpha: f64, delta: f64) -> Self {
-        Self { alpha, delta, divisor: powf(delta, 1.0 - alpha) }
+        Self { power: Power::of(alpha), ..Self::with_powf(alpha, delta) }
+    }
+
+    /// The same with `powf` for every exponent: [`fal`] itself, and the reference the fast forms
+    /// are tested against.
+    fn with_powf(alpha: f64, delta: f64) -> Self {
+        Self { alpha, delta, divisor: powf(delta, 1.0 - alpha), power: Power::General }
     }
 
     #[inline]
     pub fn eval(&self, e: f64) -> f64 {
-        if e.abs() <= self.delta { e / self.divisor } else { powf(e.abs(), self.alpha) * e.signum() }
+        if e.abs() <= self.delta { e / self.divisor } else { self.power(e.abs()) * e.signum() }
+    }
+
+    /// x^alpha for x = |e| > delta.
+    #[inline]
+    fn power(&self, x: f64) -> f64 {
+        match self.power {
+            Power::Half => sqrt(x),
+            Power::Quarter => sqrt(sqrt(x)),
+            Power::ThreeQuarters => sqrt(x) * sqrt(sqrt(x)),
+            Power::ThreeHalves => x * sqrt(x),
+            Power::General => powf(x, self.alpha),
+        }
     }
 }
 
@@ -271,12 +327,23 @@ pub struct Adrc {
 impl Adrc {
     /// A controller at rest; rejects invalid parameters.
     pub fn new(params: AdrcParams) -> Result<Self, ParamError> {
+        Self::with_fals(params, Fal::new)
+    }
+
+    /// The same with `powf` for every exponent ([`fal`] itself): the reference the fast powers
+    /// of [`Fal`] are tested against in closed loop.
+    #[cfg(test)]
+    fn with_powf(params: AdrcParams) -> Result<Self, ParamError> {
+        Self::with_fals(params, Fal::with_powf)
+    }
+
+    fn with_fals(params: AdrcParams, fal: fn(f64, f64) -> Fal) -> Result<Self, ParamError> {
         params.validate()?;
         let fals = [
-            Fal::new(params.alpha1, params.delta),
-            Fal::new(params.alpha2, params.delta),
-            Fal::new(params.alpha11, params.delta1),
-            Fal::new(params.alpha12, params.delta1),
+            fal(params.alpha1, params.delta),
+            fal(params.alpha2, params.delta),
+            fal(params.alpha11, params.delta1),
+            fal(params.alpha12, params.delta1),
         ];
         Ok(Self { params, state: AdrcState::default(), fals })
     }
@@ -324,11 +391,13 @@ impl Controller for Adrc {
 mod tests {
     use super::*;
 
-    /// The prepared fal is the formula itself, bit for bit, in and out of the linear zone.
+    /// With `powf`, the prepared fal is the formula itself, bit for bit, in and out of the linear
+    /// zone; so is the fast one for an exponent without a square-root form.
     #[test]
     fn prepared_fal_is_the_formula_bit_for_bit() {
-        for (alpha, delta) in [(0.5, 0.005), (0.25, 0.005), (0.75, 0.005), (1.5, 0.005), (0.3, 0.02)] {
-            let prepared = Fal::new(alpha, delta);
+        let cases = [(0.5, 0.005), (0.25, 0.005), (0.75, 0.005), (1.5, 0.005), (0.3, 0.02)];
+        let prepared = cases.map(|(alpha, delta)| (alpha, delta, Fal::with_powf(alpha, delta)));
+        for (alpha, delta, prepared) in prepared.into_iter().chain([(0.3, 0.02, Fal::new(0.3, 0.02))]) {
             for k in -400..=400 {
                 let e = k as f64 * 1.3e-4 + 1e-7;
                 // The crate's powf, so that the libm build is checked against itself too.
@@ -336,6 +405,75 @@ mod tests {
                     if e.abs() <= delta { e / powf(delta, 1.0 - alpha) } else { powf(e.abs(), alpha) * e.signum() };
                 assert_eq!(prepared.eval(e).to_bits(), formula.to_bits(), "alpha {alpha}, e {e}");
             }
+        }
+    }
+
+    /// Distance in units in the last place between two finite doubles of the same sign.
+    fn ulps(a: f64, b: f64) -> u64 {
+        (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
+    }
+
+    /// The square-root forms against `powf` (glibc's `pow` with std, libm's without), over
+    /// |e| from 1e-12 to 1e3 (a linear zone below that, so that `eval` takes the power; inside
+    /// the zone both are the same division).
+    #[test]
+    fn fast_powers_are_within_two_ulps_of_powf() {
+        const N: u32 = 200_000;
+        for (alpha, power) in
+            [(0.5, Power::Half), (0.25, Power::Quarter), (0.75, Power::ThreeQuarters), (1.5, Power::ThreeHalves)]
+        {
+            let (fast, reference) = (Fal::new(alpha, 1e-13), Fal::with_powf(alpha, 1e-13));
+            assert_eq!((fast.power, reference.power), (power, Power::General));
+            let (mut worst, mut differing) = (0, 0);
+            for k in 0..=N {
+                // Log-spaced from 1e-12 to 1e3, off the powers of two by an irrational factor.
+                let x = 1e-12 * powf(1e15, k as f64 / N as f64) * 1.000_000_123_456_789;
+                let d = ulps(fast.power(x), reference.power(x));
+                worst = worst.max(d);
+                differing += (d != 0) as u32;
+                for e in [x, -x] {
+                    let (f, r) = (fast.eval(e), reference.eval(e));
+                    assert!(ulps(f, r) == d && f.signum() == r.signum(), "alpha {alpha}, e {e}: {f} vs {r}");
+                }
+            }
+            std::println!("alpha {alpha}: at most {worst} ulps, {differing} of {} arguments differ", N + 1);
+            assert!(worst <= 2, "alpha {alpha}: {worst} ulps");
+        }
+    }
+
+    /// The closed loop with the fast powers against the one with `powf` on the paper's scenarios
+    /// (Table 3 at 1 ms): the last-bit differences of the powers stay in the last bits of the
+    /// body displacement, within 1e-14 m at every sample.
+    #[cfg(feature = "alloc")]
+    #[test]
+    fn fast_powers_keep_the_closed_loop_within_1e_14_m_of_powf() {
+        use crate::plant::PlantParams;
+        use crate::road::Iso8608;
+        use crate::simulate::{Scenario, simulate};
+        let h = 0.001;
+        let scenarios =
+            [Scenario::step(), Scenario::bump(), Scenario::cam(), Scenario::random(&Iso8608::default()).unwrap()];
+        for scenario in scenarios {
+            let params = AdrcParams { voltage_limit: scenario.voltage_limit, ..AdrcParams::for_sample_time(h) };
+            let run = |mut adrc: Adrc| simulate(&PlantParams::default(), &mut adrc, &scenario, h).unwrap();
+            let (fast, reference) = (run(Adrc::new(params).unwrap()), run(Adrc::with_powf(params).unwrap()));
+            assert_eq!(fast.len(), reference.len());
+            let (mut body, mut voltage, mut differing) = (0.0f64, 0.0f64, 0);
+            for (f, r) in fast.iter().zip(&reference) {
+                let d = (f.plant.body_displacement - r.plant.body_displacement).abs();
+                body = body.max(d);
+                voltage = voltage.max((f.voltage - r.voltage).abs());
+                differing += (d != 0.0) as usize;
+            }
+            std::println!(
+                "{}: {differing} of {} samples differ, body by at most {body:e} m, voltage by {voltage:e} V",
+                scenario.name,
+                fast.len()
+            );
+            assert!(body <= 1e-14, "{}: {body:e} m", scenario.name);
+            // The powers are taken, and so the comparison is one, except on the cam, where every
+            // fal stays in its linear zone.
+            assert_eq!(differing == 0, scenario.name == "cam", "{}", scenario.name);
         }
     }
 
