@@ -293,6 +293,7 @@ impl ExtendedStateObserver {
     }
 
     /// [`ExtendedStateObserver::update`] with the two `fal`s prepared (`alpha1`, `alpha2`).
+    #[inline(always)]
     fn update_with(&mut self, y: f64, u_prev: f64, p: &AdrcParams, fal1: &Fal, fal2: &Fal, h: f64) {
         let e = self.z1 - y;
         let fe = fal1.eval(e);
