@@ -476,6 +476,10 @@ mod tests {
             // fal stays in its linear zone.
             assert_eq!(differing == 0, scenario.name == "cam", "{}", scenario.name);
         }
+        // Exponents without a square-root form take powf in both: the same run, bit for bit.
+        let params = AdrcParams { alpha1: 0.55, alpha2: 0.3, alpha11: 0.7, alpha12: 1.4, ..AdrcParams::default() };
+        let run = |mut adrc: Adrc| simulate(&PlantParams::default(), &mut adrc, &Scenario::step(), h).unwrap();
+        assert_eq!(run(Adrc::new(params).unwrap()), run(Adrc::with_powf(params).unwrap()));
     }
 
     #[test]
