@@ -55,9 +55,10 @@ impl Power {
 ///   result is bit for bit [`fal`]'s.
 /// - Outside it, the exponents of Table 3 (0.5, 0.25, 0.75, 1.5) are evaluated with square roots,
 ///   `sqrt(x)`, `sqrt(sqrt(x))`, `sqrt(x) * sqrt(sqrt(x))` and `x * sqrt(x)`, instead of `powf`:
-///   `sqrt` is correctly rounded and a single instruction on most FPUs, where `pow` is a library
-///   call of a hundred instructions or more. These differ from [`fal`]'s `powf` in the last bits
-///   (at most 2 ulps, tested); every other exponent uses `powf` and is bit for bit [`fal`].
+///   `sqrt` is correctly rounded and one instruction on a double-precision FPU, where `pow` is a
+///   library call of a hundred instructions or more. These differ from [`fal`]'s `powf` in the
+///   last bits (at most 2 ulps, tested); every other exponent uses `powf` and is bit for bit
+///   [`fal`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Fal {
     alpha: f64,
