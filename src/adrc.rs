@@ -334,7 +334,7 @@ impl Adrc {
 
     /// The same with `powf` for every exponent ([`fal`] itself): the reference the fast powers
     /// of [`Fal`] are tested against in closed loop.
-    #[cfg(test)]
+    #[cfg(all(test, feature = "alloc"))] // its tests run the closed loop, which needs `alloc`
     fn with_powf(params: AdrcParams) -> Result<Self, ParamError> {
         Self::with_fals(params, Fal::with_powf)
     }

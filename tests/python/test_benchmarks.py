@@ -106,7 +106,7 @@ def test_call_cost_split(project_root):
     for tool in ("gcc", "valgrind", "callgrind_annotate"):
         assert shutil.which(tool), f"{tool} is required (.ci/run installs valgrind)"
     stdout, _ = run(project_root, "benches/call_cost_split.sh")
-    lines = re.findall(r"^(\w+): (\d+) instructions per set\+doStep\+get: model (\d+) .*, layer (-?\d+)$", stdout, re.M)
+    lines = re.findall(r"^(\w+): (\d+) instructions per set\+doStep\+get: model (\d+), layer (-?\d+)$", stdout, re.M)
     assert {name for name, *_ in lines} == {"VcmQuarterCar", "PidController", "AdrcController"}, stdout
     for name, total, model, layer in lines:
         # The two parts are counted apart and must add up (to rounding) and both be real work.
