@@ -41,14 +41,15 @@ static double floor_ad[5][5], floor_bd[5][2], floor_x[5], floor_u[2];
 
 __attribute__((noinline)) void floor_set_voltage(double v) { floor_u[0] = v; }
 
+/* Written out, as a hand-tuned exact step would be: each row's 5 + 2 products, no loop. */
+#define FLOOR_ROW(i) \
+    (floor_ad[i][0] * x0 + floor_ad[i][1] * x1 + floor_ad[i][2] * x2 + floor_ad[i][3] * x3 + \
+     floor_ad[i][4] * x4 + (floor_bd[i][0] * floor_u[0] + floor_bd[i][1] * floor_u[1]))
+
 __attribute__((noinline)) void floor_do_step(void) {
-    double y[5];
-    for (int i = 0; i < 5; i++) {
-        double s = 0.0;
-        for (int j = 0; j < 5; j++) s += floor_ad[i][j] * floor_x[j];
-        y[i] = s + floor_bd[i][0] * floor_u[0] + floor_bd[i][1] * floor_u[1];
-    }
-    memcpy(floor_x, y, sizeof y);
+    double x0 = floor_x[0], x1 = floor_x[1], x2 = floor_x[2], x3 = floor_x[3], x4 = floor_x[4];
+    double y0 = FLOOR_ROW(0), y1 = FLOOR_ROW(1), y2 = FLOOR_ROW(2), y3 = FLOOR_ROW(3), y4 = FLOOR_ROW(4);
+    floor_x[0] = y0, floor_x[1] = y1, floor_x[2] = y2, floor_x[3] = y3, floor_x[4] = y4;
 }
 
 __attribute__((noinline)) double floor_get_displacement(void) { return floor_x[0]; }
