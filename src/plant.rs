@@ -403,9 +403,10 @@ impl Plant {
         let slot = self.discretisation(step);
         // Borrowed from the cache, not copied: the step is a 5x5 and a 5x2 product, nothing more.
         let Some(d) = &self.cache[slot] else { unreachable!("discretisation fills its slot") };
-        let s = held_input_step(d, &self.state.to_array(), inputs);
-        // x * 0 is 0 for every finite x and NaN otherwise: one test for the five.
-        if (s[0] * 0.0 + s[1] * 0.0 + s[2] * 0.0 + s[3] * 0.0 + s[4] * 0.0) != 0.0 {
+        let u = SVector::<f64, 2>::new(inputs.voltage, inputs.road_height);
+        let s: [f64; 5] = (d.ad * Vec5::from(self.state.to_array()) + d.bd * u).into();
+        // |x| <= MAX is x.is_finite() in one compare (NaN fails it).
+        if !s.iter().all(|x| x.abs() <= f64::MAX) {
             return Err(StepError { step, overflow: true });
         }
         self.state = PlantState::from_array(s);
@@ -453,25 +454,6 @@ impl Plant {
         self.last_slot = slot;
         slot
     }
-}
-
-/// Ad x + Bd u, written out in the order nalgebra's `ad * x + bd * u` evaluates it (column by
-/// column into each row, the input part summed apart and added last), so the result is
-/// bit-identical to it (`tests::the_written_out_step_is_nalgebras_product_bit_for_bit`) in
-/// fewer instructions: in this form the compiler keeps pairs of rows in vector registers.
-#[inline]
-fn held_input_step(d: &Discretisation, x: &[f64; 5], u: &PlantInputs) -> [f64; 5] {
-    let (ad, bd) = (&d.ad, &d.bd);
-    let mut y: [f64; 5] = core::array::from_fn(|i| ad[(i, 0)] * x[0]);
-    for (j, &xj) in x.iter().enumerate().skip(1) {
-        for (i, yi) in y.iter_mut().enumerate() {
-            *yi += ad[(i, j)] * xj;
-        }
-    }
-    for (i, yi) in y.iter_mut().enumerate() {
-        *yi += bd[(i, 0)] * u.voltage + bd[(i, 1)] * u.road_height;
-    }
-    y
 }
 
 /// Everything observable at state `s` with inputs `u`; only the tyre deflection depends on an
@@ -526,32 +508,6 @@ pub fn steady_state(p: &PlantParams, u: &PlantInputs) -> Option<PlantState> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_written_out_step_is_nalgebras_product_bit_for_bit() {
-        // States and inputs over many magnitudes, signs and step sizes (a fixed xorshift).
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            let mantissa = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-            mantissa * 10f64.powi((seed % 13) as i32 - 8)
-        };
-        let mut plant = Plant::new(PlantParams::default()).unwrap();
-        for step in [1e-4, 1e-3, 2.5e-3, 0.01, 0.3] {
-            let slot = plant.discretisation(step);
-            let d = plant.cache[slot].as_ref().unwrap();
-            for _ in 0..2000 {
-                let x: [f64; 5] = core::array::from_fn(|_| next());
-                let u = PlantInputs { voltage: next(), road_height: next() };
-                let reference: [f64; 5] =
-                    (d.ad * Vec5::from(x) + d.bd * SVector::<f64, 2>::new(u.voltage, u.road_height)).into();
-                let written = held_input_step(d, &x, &u);
-                assert_eq!(written.map(f64::to_bits), reference.map(f64::to_bits), "x {x:?}, u {u:?}, step {step}");
-            }
-        }
-    }
 
     #[test]
     fn one_row_of_the_rate_is_that_row_of_the_whole_product() {
