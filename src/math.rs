@@ -1,7 +1,7 @@
 //! The float functions the crate uses, from `std` when it is there and from `libm` without it
 //! (`no_std`, e.g. on a microcontroller). With `std` each is exactly the `f64` method the code
 //! called before, so the std build's results are bit for bit unchanged; `libm`'s may differ in
-//! the last ulp (the closed-loop difference is measured in docs/benchmarks_nostd.md).
+//! the last ulp (the closed-loop difference is measured in BENCHMARKS.md).
 
 use nalgebra::SMatrix;
 

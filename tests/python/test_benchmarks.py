@@ -1,6 +1,6 @@
 """Smoke test of the benchmark scripts: each runs once in its quickest mode, exits 0 and prints
 every figure it promises, each a positive finite number. No timing is asserted (the machines
-are noisy; the figures themselves are in docs/benchmarks_pybench.md and BENCHMARKS.md); what is
+are noisy; the figures themselves are in BENCHMARKS.md); what is
 asserted is what holds exactly: the split's parts add up to the total, the FMU loop's heap does
 not grow, the native trace's heap grows with the number of samples. The criterion benches run
 once each in `cargo xtask test` (`cargo test --bench step_cost`).

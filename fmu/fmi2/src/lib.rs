@@ -9,7 +9,8 @@
 //!
 //! Layout: `calls` (both state machines as data), `instance` (the entry guard every call goes
 //! through, variable access), `model_exchange` (what only Model Exchange has), `fmu_state`,
-//! `logging`, `describe` (the XML), `ffi` (all `unsafe`: the C exports of both interfaces).
+//! `logging`, `describe` (the XML), `ffi` (all `unsafe`: the C exports of both interfaces;
+//! `ffi::hot`, the three calls on every communication point's path, compiled for the slave type).
 //!
 //! ```
 //! #![forbid(unsafe_code)]
