@@ -49,7 +49,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))
 
 from fmpy import extract, read_model_description  # noqa: E402
-from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
 import cosim  # noqa: E402
 
@@ -62,17 +61,7 @@ class Instance(cosim.Fmu):
     """cosim.Fmu (its get/set/step are the ones timed) on an FMU extracted once."""
 
     def __init__(self, unpacked, instance_name, start_values=None):
-        md, unzip_dir = unpacked
-        self.model_description, self.unzip_dir = md, unzip_dir
-        self.variables = {v.name: v for v in md.modelVariables}
-        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir,
-                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
-        self.slave.instantiate()
-        self.slave.setupExperiment(startTime=0.0)
-        self.slave.enterInitializationMode()
-        for name, value in (start_values or {}).items():
-            self.set(**{name: value})
-        self.slave.exitInitializationMode()
+        super().__init__(None, instance_name, start_values, unpacked=unpacked)
 
     def close(self):
         self.slave.terminate()

@@ -61,9 +61,12 @@ CONTROLLERS = {"ADRC": "AdrcController", "PID": "PidController"}
 class Fmu:
     """One instantiated, initialised co-simulation FMU, addressed by variable names."""
 
-    def __init__(self, path: Path, instance_name: str, start_values: dict | None = None):
-        self.model_description = read_model_description(str(path))
-        self.unzip_dir = extract(str(path))
+    def __init__(self, path: Path, instance_name: str, start_values: dict | None = None,
+                 unpacked: tuple | None = None):
+        """`unpacked`: (model description, unzip directory) of an FMU extracted before, to make
+        several instances of it without extracting it again."""
+        md, unzip_dir = unpacked or (read_model_description(str(path)), extract(str(path)))
+        self.model_description, self.unzip_dir = md, unzip_dir
         self.variables = {v.name: v for v in self.model_description.modelVariables}
         self.slave = FMU2Slave(
             guid=self.model_description.guid,

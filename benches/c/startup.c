@@ -26,18 +26,7 @@
 
 #include "fmi2Functions.h"
 
-static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
-                   fmi2String format, ...) {
-    (void)env;
-    va_list args;
-    va_start(args, format);
-    fprintf(stderr, "[%s %d %s] ", name, status, category);
-    vfprintf(stderr, format, args);
-    fputc('\n', stderr);
-    va_end(args);
-}
-
-static const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
+#include "host_logger.h"
 
 static fmi2InstantiateTYPE *instantiate;
 static fmi2SetupExperimentTYPE *setup;
