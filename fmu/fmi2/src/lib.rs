@@ -72,7 +72,7 @@
 //!   copied `instanceName` are passed back on every call; messages are formatted in Rust and
 //!   passed as the argument of a `"%s"` format, so `%` in a message is harmless. Messages are
 //!   formatted on the stack, so reporting a rejected call allocates nothing; one longer than
-//!   511 bytes is cut at a character boundary and ends in "...". Categories:
+//!   508 bytes is cut at a character boundary and ends in "..." (at most 511). Categories:
 //!   `logStatusError` (always sent; the importer filters), `logStatusWarning`, `logCalls`, and
 //!   `logAll` as a shorthand in `fmi2SetDebugLogging`; unknown categories → `fmi2Error`.
 //! - **Threads**: instances are independent (`canBeInstantiatedOnlyOncePerProcess="false"`);
