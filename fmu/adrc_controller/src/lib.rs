@@ -140,9 +140,7 @@ impl Slave for AdrcController {
     const DEFAULT_EXPERIMENT: DefaultExperiment =
         DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: DEFAULT_SAMPLE_TIME, tolerance: None };
 
-    fn variables() -> &'static [Var<Self>] {
-        &VARIABLES
-    }
+    const VARIABLES: &'static [Var<Self>] = &VARIABLES;
 
     fn new() -> Self {
         // Table 3; ESO gains 0 = automatic (Han's rule for whatever sample_time is set).

@@ -19,7 +19,7 @@ type Xml = Writer<Vec<u8>>;
 /// (duplicate names, illegal causality/variability/initial, unknown `depends_on` input),
 /// so an FMU crate's test fails before an importer would.
 pub fn model_description<S: Slave>(generation_tool: &str) -> String {
-    let vars = S::variables();
+    let vars = S::VARIABLES;
     if let Err(message) = check_table(vars, S::CONTINUOUS_STATES) {
         panic!("{}: invalid variable table: {message}", S::MODEL_NAME);
     }
@@ -93,7 +93,7 @@ fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()
             write_model_exchange::<S>(w)?;
         }
         write_co_simulation::<S>(w)?;
-        write_units(w, S::variables())?;
+        write_units(w, S::VARIABLES)?;
         element(w, "LogCategories", vec![], |w| {
             for c in Category::ALL {
                 empty(w, "Category", vec![("name", c.name().into()), ("description", c.description().into())])?;
@@ -108,7 +108,7 @@ fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()
         experiment.push(("stepSize", format_real(e.step_size)));
         empty(w, "DefaultExperiment", experiment)?;
         write_variables::<S>(w)?;
-        write_structure(w, S::variables(), S::CONTINUOUS_STATES)
+        write_structure(w, S::VARIABLES, S::CONTINUOUS_STATES)
     })
 }
 
@@ -212,7 +212,7 @@ fn write_units<S>(w: &mut Xml, vars: &[Var<S>]) -> io::Result<()> {
 fn write_variables<S: Slave>(w: &mut Xml) -> io::Result<()> {
     let fresh = S::new();
     element(w, "ModelVariables", vec![], |w| {
-        for (vr, v) in S::variables().iter().enumerate() {
+        for (vr, v) in S::VARIABLES.iter().enumerate() {
             let mut attrs: Attrs = vec![("name", v.name().into()), ("valueReference", vr.to_string())];
             attrs.extend(v.description().map(|d| ("description", d.into())));
             attrs.push(("causality", v.causality().as_str().into()));
@@ -230,7 +230,7 @@ fn write_variables<S: Slave>(w: &mut Xml) -> io::Result<()> {
                 }
                 // A state derivative names its state by 1-based index.
                 if let Some(&(x, _)) = S::CONTINUOUS_STATES.iter().find(|&&(_, dx)| dx == v.name()) {
-                    let state = S::variables().iter().position(|s| s.name() == x).map_or(0, |i| i + 1);
+                    let state = S::VARIABLES.iter().position(|s| s.name() == x).map_or(0, |i| i + 1);
                     typed.push(("derivative", state.to_string()));
                 }
                 empty(w, v.var_type().as_str(), typed)
@@ -367,9 +367,7 @@ mod tests {
         const DESCRIPTION: &'static str = "calculated parameter";
         const DEFAULT_EXPERIMENT: crate::DefaultExperiment =
             crate::DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1, tolerance: None };
-        fn variables() -> &'static [Var<Self>] {
-            &CALC_VARS
-        }
+        const VARIABLES: &'static [Var<Self>] = &CALC_VARS;
         fn new() -> Self {
             Self { u: 0.0, k: 3.0 }
         }

@@ -154,7 +154,7 @@ impl<S: Slave> Instance<S> {
 
     #[inline]
     fn var(&self, vr: u32, expected: VarType) -> Outcome<&'static Var<S>> {
-        match S::variables().get(vr as usize) {
+        match S::VARIABLES.get(vr as usize) {
             Some(var) if var.var_type() == expected => Ok(var),
             found => Err(bad_reference(vr, found.map(|v| (v.name(), v.var_type())), expected)),
         }
@@ -201,7 +201,7 @@ impl<S: Slave> Instance<S> {
     /// The value of `vr` if it exists, has type `T` and is valid (finite).
     #[inline(always)]
     fn read_valid<T: Scalar>(&self, vr: u32) -> Option<T> {
-        S::variables().get(vr as usize).and_then(|var| T::read(&var.access, &self.slave)).filter(|v| v.is_valid())
+        T::read_vr(&self.slave, vr).filter(|v| v.is_valid())
     }
 
     #[inline(never)]
@@ -234,8 +234,9 @@ impl<S: Slave> Instance<S> {
     fn set<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
         // One value apart, as in `get`.
         if let ([vr], [value]) = (vrs, values) {
-            if self.is_quiet_and_allowed(f) && self.may_write(*vr, *value) {
-                T::write(&S::variables()[*vr as usize].access, &mut self.slave, *value);
+            // `write_vr` checks the variable's type and whether it may be set now, and writes.
+            if self.is_quiet_and_allowed(f) && value.is_valid() && T::write_vr(&mut self.slave, self.state, *vr, *value)
+            {
                 return Status::Ok;
             }
         }
@@ -249,7 +250,7 @@ impl<S: Slave> Instance<S> {
             && vrs.iter().zip(values).all(|(&vr, &value)| self.may_write(vr, value))
         {
             for (&vr, &value) in vrs.iter().zip(values) {
-                T::write(&S::variables()[vr as usize].access, &mut self.slave, value);
+                T::write(&S::VARIABLES[vr as usize].access, &mut self.slave, value);
             }
             return Status::Ok;
         }
@@ -259,7 +260,7 @@ impl<S: Slave> Instance<S> {
     /// Whether `vr` exists, has type `T`, may be set now, and `value` is valid (finite).
     #[inline(always)]
     fn may_write<T: Scalar>(&self, vr: u32, value: T) -> bool {
-        S::variables()
+        S::VARIABLES
             .get(vr as usize)
             .is_some_and(|var| var.var_type() == T::TYPE && var.is_settable_now(self.state) && value.is_valid())
     }
@@ -284,7 +285,7 @@ impl<S: Slave> Instance<S> {
                 }
                 // All checked: write without allocating (this is on every step's path).
                 for (&vr, &value) in vrs.iter().zip(values) {
-                    T::write(&S::variables()[vr as usize].access, &mut this.slave, value);
+                    T::write(&S::VARIABLES[vr as usize].access, &mut this.slave, value);
                 }
                 Ok(())
             },
@@ -301,7 +302,7 @@ impl<S: Slave> Instance<S> {
         let fmi =
             FmiPart { state: self.state, interface: self.interface, start_time: self.start_time, time: self.time };
         let mut writer = StateWriter::new(&guid::<S>(), S::MODEL_NAME, &fmi);
-        for var in S::variables().iter().filter(|v| v.is_settable()) {
+        for var in S::VARIABLES.iter().filter(|v| v.is_settable()) {
             writer.field(var.name(), var.value(&self.slave));
         }
         writer.begin_model_state();
@@ -325,7 +326,7 @@ impl<S: Slave> Instance<S> {
         }
         let mut slave = S::new();
         let mut used = vec![false; snapshot.variables.len()];
-        for var in S::variables().iter().filter(|v| v.is_settable()) {
+        for var in S::VARIABLES.iter().filter(|v| v.is_settable()) {
             let i = snapshot
                 .variables
                 .iter()
@@ -566,6 +567,7 @@ impl<S: Slave> Component for Instance<S> {
         }))
     }
 
+    #[inline(always)] // into `ffi::hot`: one frame for the call
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
         self.get(Function::GetReal, vrs, values)
     }
@@ -582,6 +584,7 @@ impl<S: Slave> Component for Instance<S> {
         no_strings(self, Function::GetString, vrs)
     }
 
+    #[inline(always)] // into `ffi::hot`: one frame for the call
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
         self.set(Function::SetReal, vrs, values)
     }
@@ -842,9 +845,7 @@ pub(crate) mod tests {
         const DESCRIPTION: &'static str = "gain";
         const DEFAULT_EXPERIMENT: DefaultExperiment =
             DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1, tolerance: None };
-        fn variables() -> &'static [Var<Self>] {
-            &VARS
-        }
+        const VARIABLES: &'static [Var<Self>] = &VARS;
         fn new() -> Self {
             Self { u: 0.0, y: 0.0, k: 2.0, g: 1.0, n: 0, on: true }
         }

@@ -31,7 +31,7 @@
 //!     const DESCRIPTION: &'static str = "y = k u, sampled";
 //!     const DEFAULT_EXPERIMENT: DefaultExperiment =
 //!         DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.01, tolerance: None };
-//!     fn variables() -> &'static [Var<Self>] { &VARS }
+//!     const VARIABLES: &'static [Var<Self>] = &VARS;
 //!     fn new() -> Self { Gain { k: 2.0, u: 0.0, y: 0.0 } }
 //!     fn exit_initialization(&mut self, _start: f64) -> Result<(), ModelError> { Ok(()) }
 //!     fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), ModelError> {
@@ -83,6 +83,7 @@
 
 mod calls;
 mod describe;
+mod fast_access;
 #[allow(unsafe_code)]
 pub mod ffi;
 pub mod fmu_state;

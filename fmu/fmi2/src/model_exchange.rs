@@ -165,7 +165,7 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
             // In Co-Simulation the knowns are the inputs and the unknowns the outputs (FMI 2.0.4
             // §4.2.1); Model Exchange adds the states and their derivatives.
             if this.interface == Interface::CoSimulation {
-                let causality = |vr: u32| S::variables().get(vr as usize).map(|v| v.causality());
+                let causality = |vr: u32| S::VARIABLES.get(vr as usize).map(|v| v.causality());
                 if let Some(&k) = knowns.iter().find(|&&k| causality(k) != Some(Causality::Input)) {
                     return Err(Failure::rejected(format_args!(
                         "vr {k} is not an input: in Co-Simulation the knowns are inputs"
@@ -181,7 +181,7 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
             for &u in unknowns {
                 for &k in knowns {
                     if this.slave.partial_derivative(u, k).is_none() {
-                        let name = |vr: u32| S::variables().get(vr as usize).map_or("(none)", |v| v.name());
+                        let name = |vr: u32| S::VARIABLES.get(vr as usize).map_or("(none)", |v| v.name());
                         return Err(Failure::rejected(format_args!(
                             "no derivative of vr {u} ({}) with respect to vr {k} ({}): the unknowns must be outputs \
                              or state derivatives, the knowns inputs or states",

@@ -46,8 +46,9 @@ pub trait Slave: Sized + Send + 'static {
     const DEFAULT_EXPERIMENT: DefaultExperiment;
     const CAN_HANDLE_VARIABLE_COMMUNICATION_STEP_SIZE: bool = true;
 
-    /// The variables; a variable's value reference is its index here.
-    fn variables() -> &'static [Var<Self>];
+    /// The variables; a variable's value reference is its index here. A constant (usually
+    /// `&VARIABLES`, a `static` table), so that the hot path can read an accessor at compile time.
+    const VARIABLES: &'static [Var<Self>];
 
     /// A fresh instance; its field values are the start values written to the XML.
     fn new() -> Self;
@@ -132,7 +133,7 @@ pub trait Slave: Sized + Send + 'static {
 /// attributes, so binary and XML agree by construction and any interface change changes it.
 pub fn guid<S: Slave>() -> String {
     let mut text = String::from(S::MODEL_NAME);
-    for (vr, v) in S::variables().iter().enumerate() {
+    for (vr, v) in S::VARIABLES.iter().enumerate() {
         text.push_str(&format!(
             "\n{vr}:{}:{}:{}:{}:{}",
             v.name(),

@@ -156,6 +156,11 @@ impl<S> Var<S> {
             }
     }
 
+    /// The states in which the importer may set it, as bits of [`State::bit`].
+    pub(crate) const fn settable_states(&self) -> u16 {
+        self.settable_states
+    }
+
     #[inline]
     pub(crate) const fn is_settable_now(&self, state: State) -> bool {
         self.settable_states & state.bit() != 0
@@ -438,6 +443,22 @@ pub(crate) trait Scalar: Copy {
     fn is_valid(self) -> bool {
         true
     }
+    /// Variable `vr` of slave `S` if it has this type (the calls' fast paths).
+    #[inline(always)]
+    fn read_vr<S: crate::Slave>(slave: &S, vr: u32) -> Option<Self> {
+        S::VARIABLES.get(vr as usize).and_then(|var| Self::read(&var.access, slave))
+    }
+    /// Writes variable `vr` of slave `S` if it has this type and may be set in `state`;
+    /// whether it did. The value itself is checked by the caller.
+    #[inline(always)]
+    fn write_vr<S: crate::Slave>(slave: &mut S, state: State, vr: u32, value: Self) -> bool {
+        match S::VARIABLES.get(vr as usize) {
+            Some(var) if var.var_type() == Self::TYPE && var.is_settable_now(state) => {
+                Self::write(&var.access, slave, value)
+            }
+            _ => false,
+        }
+    }
 }
 
 impl Scalar for f64 {
@@ -464,6 +485,17 @@ impl Scalar for f64 {
     fn is_valid(self) -> bool {
         // `is_finite()` as one compare (NaN fails it); LLVM lowers `is_finite` to integer bit tests.
         self.abs() <= f64::MAX
+    }
+    /// With the accessor known at compile time for the first 64 variables (`fast_access`).
+    #[inline(always)]
+    fn read_vr<S: crate::Slave>(slave: &S, vr: u32) -> Option<Self> {
+        crate::fast_access::read_real(slave, vr).or_else(|| {
+            S::VARIABLES.get(vr as usize).filter(|_| vr >= 64).and_then(|var| Self::read(&var.access, slave))
+        })
+    }
+    #[inline(always)]
+    fn write_vr<S: crate::Slave>(slave: &mut S, state: State, vr: u32, value: Self) -> bool {
+        crate::fast_access::write_real(slave, state, vr, value)
     }
 }
 

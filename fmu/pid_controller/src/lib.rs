@@ -76,9 +76,7 @@ impl Slave for PidController {
     const DEFAULT_EXPERIMENT: DefaultExperiment =
         DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: DEFAULT_SAMPLE_TIME, tolerance: None };
 
-    fn variables() -> &'static [Var<Self>] {
-        &VARIABLES
-    }
+    const VARIABLES: &'static [Var<Self>] = &VARIABLES;
 
     fn new() -> Self {
         let gains = Gains {

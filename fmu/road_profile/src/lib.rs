@@ -113,9 +113,7 @@ impl Slave for RoadProfile {
     const DEFAULT_EXPERIMENT: DefaultExperiment =
         DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.001, tolerance: None };
 
-    fn variables() -> &'static [Var<Self>] {
-        &VARIABLES
-    }
+    const VARIABLES: &'static [Var<Self>] = &VARIABLES;
 
     fn new() -> Self {
         let iso = Iso8608::default();

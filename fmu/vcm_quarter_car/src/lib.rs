@@ -212,9 +212,7 @@ impl Slave for VcmQuarterCar {
     const DEFAULT_EXPERIMENT: DefaultExperiment =
         DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.001, tolerance: None };
 
-    fn variables() -> &'static [Var<Self>] {
-        &VARIABLES
-    }
+    const VARIABLES: &'static [Var<Self>] = &VARIABLES;
 
     fn new() -> Self {
         Self { inputs: PlantInputs::default(), params: PlantParams::default(), paper_back_emf_sign: false, plant: None }

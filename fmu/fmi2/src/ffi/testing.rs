@@ -66,7 +66,7 @@ unsafe extern "C" fn record(
 
 /// The value reference of variable `name` of slave `S` (panics if there is none: a test bug).
 pub fn vr<S: crate::Slave>(name: &str) -> u32 {
-    let index = S::variables().iter().position(|v| v.name() == name);
+    let index = S::VARIABLES.iter().position(|v| v.name() == name);
     index.unwrap_or_else(|| panic!("{} has no variable {name}", S::MODEL_NAME)) as u32
 }
 

@@ -1,0 +1,114 @@
+//! One Real variable read or written with its accessor known at compile time: the hot path of
+//! `fmi2GetReal`/`fmi2SetReal` with one value.
+//!
+//! The table's accessors are function pointers; called through the table, each get or set is an
+//! indirect call, and the call makes the caller save its registers. Here a `match` on the value
+//! reference has one arm per index, and each arm reads its variable's accessor, type and
+//! settable states out of the slave's constant table in a `const` block: a constant function,
+//! so the compiler inlines the closure into a jump table. The first 64 variables go this way;
+//! the rest, and anything the constants rule out, through the table as before.
+
+use crate::calls::State;
+use crate::slave::Slave;
+use crate::var::{Access, Var};
+
+/// Variable `i`'s Real getter, if it is a Real variable.
+const fn real_getter<S>(vars: &[Var<S>], i: usize) -> Option<fn(&S) -> f64> {
+    if i >= vars.len() {
+        return None;
+    }
+    match vars[i].access {
+        Access::Real { get, .. } => Some(get),
+        _ => None,
+    }
+}
+
+/// A Real setter and the states it may be called in (bits of [`State::bit`]).
+type Setter<S> = (fn(&mut S, f64), u16);
+
+/// Variable `i`'s Real setter and the states it may be set in, if it is a settable Real.
+const fn real_setter<S>(vars: &[Var<S>], i: usize) -> Option<Setter<S>> {
+    if i >= vars.len() {
+        return None;
+    }
+    match vars[i].access {
+        Access::Real { set: Some(set), .. } => Some((set, vars[i].settable_states())),
+        _ => None,
+    }
+}
+
+#[inline(always)]
+fn read_at<S: Slave, const I: usize>(slave: &S) -> Option<f64> {
+    let get = const { real_getter(S::VARIABLES, I) };
+    get.map(|get| get(slave))
+}
+
+#[inline(always)]
+fn write_at<S: Slave, const I: usize>(slave: &mut S, state: State, value: f64) -> bool {
+    let set = const { real_setter(S::VARIABLES, I) };
+    match set {
+        Some((set, states)) if states & state.bit() != 0 => {
+            set(slave, value);
+            true
+        }
+        _ => false,
+    }
+}
+
+/// Calls `$at::<S, vr>($args)` for `vr` in 0..64 (each arm with its index as a constant), else
+/// `$otherwise`.
+macro_rules! by_index {
+    ($vr:expr, $at:ident, $args:tt, $otherwise:expr) => {
+        by_index!(@arms $vr, $at, $args, $otherwise,
+            0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31
+            32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63)
+    };
+    (@arms $vr:expr, $at:ident, $args:tt, $otherwise:expr, $($i:literal)*) => {
+        match $vr {
+            $($i => $at::<S, $i> $args,)*
+            _ => $otherwise,
+        }
+    };
+}
+
+/// The Real variable `vr`, if it is one of the first 64 and Real; `None` otherwise (the caller
+/// then takes the table's path, which also says why).
+#[inline(always)]
+pub(crate) fn read_real<S: Slave>(slave: &S, vr: u32) -> Option<f64> {
+    by_index!(vr, read_at, (slave), None)
+}
+
+/// Writes the Real variable `vr` if it is one of the first 64, a settable Real, and may be set
+/// in `state`; whether it did (the value is checked by the caller).
+#[inline(always)]
+pub(crate) fn write_real<S: Slave>(slave: &mut S, state: State, vr: u32, value: f64) -> bool {
+    by_index!(vr, write_at, (slave, state, value), false)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::instance::tests::Toy;
+    use crate::var::VarType;
+
+    /// Through the constants, every variable reads and writes as through the table.
+    #[test]
+    fn the_constant_path_agrees_with_the_table() {
+        let mut toy = Toy::new();
+        for (vr, var) in Toy::VARIABLES.iter().enumerate().chain([(99, &Toy::VARIABLES[0])]) {
+            let vr = vr as u32;
+            let table =
+                Toy::VARIABLES.get(vr as usize).and_then(|v| <f64 as crate::var::Scalar>::read(&v.access, &toy));
+            assert_eq!(read_real(&toy, vr), table, "{}", var.name());
+            for state in State::ALL {
+                let may = Toy::VARIABLES
+                    .get(vr as usize)
+                    .is_some_and(|v| v.var_type() == VarType::Real && v.is_settable_now(state));
+                assert_eq!(write_real(&mut toy, state, vr, 0.25), may, "{} in {state:?}", var.name());
+                if may {
+                    assert_eq!(read_real(&toy, vr), Some(0.25));
+                }
+            }
+        }
+    }
+}
