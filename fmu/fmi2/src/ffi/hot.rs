@@ -82,9 +82,15 @@ unsafe extern "C" fn get_real<S: Slave>(
     // SAFETY: `c` is this binary's (see `HotCalls::of`); `vr` and `value` are NULL or hold `nvr`
     // elements (FMI 2.0 §2.1.7).
     unsafe {
-        with_slave::<S>(c, f, |i| match (slice(vr, nvr), slice_mut(value, nvr)) {
-            (Some(vr), Some(value)) => i.get_real(vr, value),
-            _ => null_array(i, f),
+        with_slave::<S>(c, f, |i| {
+            // One value, the common call: two NULL checks make the arrays (the length is known).
+            if nvr == 1 && !vr.is_null() && !value.is_null() {
+                return i.get_real(std::slice::from_raw_parts(vr, 1), std::slice::from_raw_parts_mut(value, 1));
+            }
+            match (slice(vr, nvr), slice_mut(value, nvr)) {
+                (Some(vr), Some(value)) => i.get_real(vr, value),
+                _ => null_array(i, f),
+            }
         })
     }
 }
@@ -107,9 +113,15 @@ unsafe extern "C" fn set_real<S: Slave>(
     let f = Function::SetReal;
     // SAFETY: as `get_real`.
     unsafe {
-        with_slave::<S>(c, f, |i| match (slice(vr, nvr), slice(value, nvr)) {
-            (Some(vr), Some(value)) => i.set_real(vr, value),
-            _ => null_array(i, f),
+        with_slave::<S>(c, f, |i| {
+            // As `get_real`.
+            if nvr == 1 && !vr.is_null() && !value.is_null() {
+                return i.set_real(std::slice::from_raw_parts(vr, 1), std::slice::from_raw_parts(value, 1));
+            }
+            match (slice(vr, nvr), slice(value, nvr)) {
+                (Some(vr), Some(value)) => i.set_real(vr, value),
+                _ => null_array(i, f),
+            }
         })
     }
 }
