@@ -77,13 +77,17 @@ struct Subject<'a> {
     foreign: Option<(String, Vec<u8>)>,
 }
 
-/// What the standard (and the model description's capability flags) lead the host to expect.
+/// What the standard (and the model description's capability flags) lead the host to expect
+/// of one call, in either interface's table (`S`: its instance states).
 #[derive(Debug, Clone, PartialEq)]
-enum Expect {
+pub(crate) enum Expect<S> {
     /// Not allowed in this state: fmi2Error, "Illegal call sequence" logged, state unchanged.
     Illegal,
+    /// A co-simulation-only function on a Model Exchange instance, or a Model Exchange
+    /// function on a co-simulation instance: fmi2Error with an error message, state unchanged.
+    Refused,
     /// Allowed, but an optional function the FMU declares it does not provide: fmi2Error with
-    /// a message, state unchanged.
+    /// a message, state unchanged. The text says which declaration.
     Unsupported(String),
     /// A status query: fmi2OK with a value, or fmi2Discard (nothing to report), state unchanged.
     Query,
@@ -93,10 +97,78 @@ enum Expect {
     /// fmi2Error and a message. State unchanged.
     MayRefuse,
     /// fmi2OK, then this state.
-    Succeed(State),
+    Succeed(S),
 }
 
-fn expect(fmu: &Fmu, f: Function, state: State, saved: Option<State>) -> Expect {
+/// Checks one observed call against `expected` in `state`; returns the cell text and pushes
+/// the failures.
+pub(crate) fn judge<S>(
+    expected: &Expect<S>,
+    valid: &Valid,
+    state: impl std::fmt::Display,
+    failures: &mut Vec<String>,
+) -> String {
+    let o = &valid.observed;
+    match expected {
+        Expect::Illegal => {
+            if !o.is_illegal() {
+                failures.push(format!(
+                    "not allowed in {state} by the standard, expected fmi2Error with \"{}\", got {} ({:?})",
+                    drive::ILLEGAL,
+                    o.status,
+                    o.first_text()
+                ));
+            }
+            "illegal".into()
+        }
+        Expect::Refused => {
+            if o.status != Status::Error || !o.has_error_message() {
+                failures.push(format!(
+                    "a function of the other interface: expected fmi2Error with a message, got {} ({:?})",
+                    o.status,
+                    o.first_text()
+                ));
+            }
+            "refused".into()
+        }
+        Expect::Unsupported(why) => {
+            if o.status != Status::Error || !o.has_error_message() || o.is_illegal() {
+                failures.push(format!(
+                    "unsupported ({why}): expected fmi2Error with a message other than an illegal call sequence, got {} ({:?})",
+                    o.status,
+                    o.first_text()
+                ));
+            }
+            "unsupported".into()
+        }
+        Expect::Query => {
+            if !matches!(o.status, Status::Ok | Status::Discard) {
+                failures.push(format!("status query: expected fmi2OK or fmi2Discard, got {}", o.status));
+            }
+            o.status.to_string()
+        }
+        Expect::MayRefuse => match o.status {
+            Status::Ok => "OK".into(),
+            Status::Error if o.has_error_message() && !o.is_illegal() => "refused".into(),
+            other => {
+                failures.push(format!("expected fmi2OK or a refusal with a message, got {other}"));
+                other.to_string()
+            }
+        },
+        Expect::Succeed(_) => {
+            if o.status != Status::Ok {
+                failures.push(format!(
+                    "allowed by the standard: expected fmi2OK, got {} ({:?})",
+                    o.status,
+                    o.first_text()
+                ));
+            }
+            format!("{}{}", o.status, if valid.nvr0 { "⁰" } else { "" })
+        }
+    }
+}
+
+fn expect(fmu: &Fmu, f: Function, state: State, saved: Option<State>) -> Expect<State> {
     if !f.allowed_in(state) {
         return Expect::Illegal;
     }
@@ -368,53 +440,7 @@ fn measure(s: &Subject<'_>, column: Column, f: Function) -> Cell {
         }
     };
     let arrow = |a: State| if a == before { String::new() } else { format!(" → {a}") };
-    let text = match &expected {
-        Expect::Illegal => {
-            if !o.is_illegal() {
-                failures.push(format!(
-                    "not allowed in {before} by the standard, expected fmi2Error with \"{}\", got {} ({:?})",
-                    drive::ILLEGAL,
-                    o.status,
-                    o.first_text()
-                ));
-            }
-            "illegal".to_owned()
-        }
-        Expect::Unsupported(why) => {
-            if o.status != Status::Error || !o.has_error_message() || o.is_illegal() {
-                failures.push(format!(
-                    "unsupported ({why}): expected fmi2Error with a message other than an illegal call sequence, got {} ({:?})",
-                    o.status,
-                    o.first_text()
-                ));
-            }
-            "unsupported".to_owned()
-        }
-        Expect::Query => {
-            if !matches!(o.status, Status::Ok | Status::Discard) {
-                failures.push(format!("status query: expected fmi2OK or fmi2Discard, got {}", o.status));
-            }
-            o.status.to_string()
-        }
-        Expect::MayRefuse => match o.status {
-            Status::Ok => "OK".to_owned(),
-            Status::Error if o.has_error_message() && !o.is_illegal() => "refused".to_owned(),
-            other => {
-                failures.push(format!("expected fmi2OK or a refusal with a message, got {other}"));
-                other.to_string()
-            }
-        },
-        Expect::Succeed(_) => {
-            if o.status != Status::Ok {
-                failures.push(format!(
-                    "allowed by the standard: expected fmi2OK, got {} ({:?})",
-                    o.status,
-                    o.first_text()
-                ));
-            }
-            format!("{}{}", o.status, if valid.nvr0 { "⁰" } else { "" })
-        }
-    };
+    let text = judge(&expected, &valid, before, &mut failures);
     let expected_after = match expected {
         Expect::Succeed(next) if o.status == Status::Ok => next,
         _ => before,

@@ -21,7 +21,7 @@ use std::fmt::Write as _;
 use crate::drive::{self, Driven, Observed, Poison, Start, observe};
 use crate::ffi::fmi2EventInfo;
 use crate::fmu::{Fmu, Instance, Status};
-use crate::matrix::{self, Cell};
+use crate::matrix::{self, Cell, Expect, judge};
 use crate::md::{Causality, VarType, Variability};
 use crate::standard::me::{self, Call, MeFunction, MeState};
 use crate::standard::{Function, State};
@@ -324,21 +324,7 @@ fn needs_capture(call: Call) -> bool {
 }
 
 /// What the standard's Model Exchange table leads the host to expect.
-#[derive(Debug, Clone, PartialEq)]
-enum Expect {
-    /// Not marked in this state: fmi2Error, "Illegal call sequence", state unchanged.
-    Illegal,
-    /// A co-simulation-only function on a Model Exchange instance, or a Model Exchange
-    /// function on a co-simulation instance: fmi2Error with an error message, state unchanged.
-    Refused,
-    /// An optional function the `<ModelExchange>` element declares unsupported.
-    Unsupported(&'static str),
-    /// fmi2GetFMUstate in Error: fmi2OK or a refusal with a message (as in co-simulation).
-    MayRefuse,
-    Succeed(MeState),
-}
-
-fn expect(fmu: &Fmu, call: Call, state: MeState, saved: Option<MeState>) -> Expect {
+fn expect(fmu: &Fmu, call: Call, state: MeState, saved: Option<MeState>) -> Expect<MeState> {
     if call.is_cs_only() {
         return Expect::Refused;
     }
@@ -346,7 +332,7 @@ fn expect(fmu: &Fmu, call: Call, state: MeState, saved: Option<MeState>) -> Expe
         return Expect::Illegal;
     }
     if let Some(flag) = call.capability().filter(|f| !fmu.md.me_flag(f)) {
-        return Expect::Unsupported(flag);
+        return Expect::Unsupported(format!("{flag}=false"));
     }
     if call == Call::Cs(Function::GetFmuState) && state == MeState::Error {
         return Expect::MayRefuse;
@@ -354,67 +340,6 @@ fn expect(fmu: &Fmu, call: Call, state: MeState, saved: Option<MeState>) -> Expe
     match (call, saved) {
         (Call::Cs(Function::SetFmuState), Some(saved)) => Expect::Succeed(saved),
         _ => Expect::Succeed(call.next_state(state)),
-    }
-}
-
-/// Checks one observed call against `expected`; returns the cell text and pushes failures.
-fn judge(
-    expected: &Expect,
-    valid: &matrix::Valid,
-    state: impl std::fmt::Display,
-    failures: &mut Vec<String>,
-) -> String {
-    let o = &valid.observed;
-    match expected {
-        Expect::Illegal => {
-            if !o.is_illegal() {
-                failures.push(format!(
-                    "not allowed in {state} by the standard, expected fmi2Error with \"{}\", got {} ({:?})",
-                    drive::ILLEGAL,
-                    o.status,
-                    o.first_text()
-                ));
-            }
-            "illegal".into()
-        }
-        Expect::Refused => {
-            if o.status != Status::Error || !o.has_error_message() {
-                failures.push(format!(
-                    "a function of the other interface: expected fmi2Error with a message, got {} ({:?})",
-                    o.status,
-                    o.first_text()
-                ));
-            }
-            "refused".into()
-        }
-        Expect::Unsupported(flag) => {
-            if o.status != Status::Error || !o.has_error_message() || o.is_illegal() {
-                failures.push(format!(
-                    "unsupported ({flag}=false): expected fmi2Error with a message other than an illegal call sequence, got {} ({:?})",
-                    o.status,
-                    o.first_text()
-                ));
-            }
-            "unsupported".into()
-        }
-        Expect::MayRefuse => match o.status {
-            Status::Ok => "OK".into(),
-            Status::Error if o.has_error_message() && !o.is_illegal() => "refused".into(),
-            other => {
-                failures.push(format!("expected fmi2OK or a refusal with a message, got {other}"));
-                other.to_string()
-            }
-        },
-        Expect::Succeed(_) => {
-            if o.status != Status::Ok {
-                failures.push(format!(
-                    "allowed by the standard: expected fmi2OK, got {} ({:?})",
-                    o.status,
-                    o.first_text()
-                ));
-            }
-            format!("{}{}", o.status, if valid.nvr0 { "⁰" } else { "" })
-        }
     }
 }
 
@@ -503,7 +428,7 @@ pub(crate) fn measure_on_cs(fmu: &Fmu, poison: &Poison, start: Start, title: &st
     };
     let valid = call_me_function(&d, f, None);
     let mut failures = valid.observed.message_problems(&d.instance.name);
-    let text = judge(&Expect::Refused, &valid, before, &mut failures);
+    let text = judge(&Expect::<MeState>::Refused, &valid, before, &mut failures);
     match drive::probe(&d.instance) {
         Ok(a) if a == before => {}
         Ok(a) => failures.push(format!("state afterwards {a}, expected {before}")),
