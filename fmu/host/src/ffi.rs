@@ -137,31 +137,36 @@ pub struct MeApi {
     pub get_nominals_of_continuous_states: GetArrayFn,
 }
 
+/// The function `$name` of `library`, copied out as a function pointer (the type is the
+/// field's), or an error naming the missing symbol. Used inside an `unsafe fn resolve` whose
+/// caller guarantees that `library` exports it with the FMI signature and is never unloaded,
+/// so the copied pointer stays valid.
+macro_rules! sym {
+    ($library:ident, $name:literal) => {{
+        // SAFETY: guaranteed by the caller of `resolve` (see above).
+        let symbol = unsafe { $library.get(concat!($name, "\0").as_bytes()) }
+            .map_err(|e| format!("the binary does not export {}: {e}", $name))?;
+        *symbol
+    }};
+}
+
 impl MeApi {
     /// Resolves the Model Exchange functions.
     ///
     /// # Safety
     /// As [`Api::resolve`].
     pub unsafe fn resolve(library: &'static libloading::Library) -> Result<Self, String> {
-        macro_rules! sym {
-            ($name:literal) => {{
-                // SAFETY: as in `Api::resolve`.
-                let symbol = unsafe { library.get(concat!($name, "\0").as_bytes()) }
-                    .map_err(|e| format!("the binary does not export {}: {e}", $name))?;
-                *symbol
-            }};
-        }
         Ok(Self {
-            enter_event_mode: sym!("fmi2EnterEventMode"),
-            new_discrete_states: sym!("fmi2NewDiscreteStates"),
-            enter_continuous_time_mode: sym!("fmi2EnterContinuousTimeMode"),
-            completed_integrator_step: sym!("fmi2CompletedIntegratorStep"),
-            set_time: sym!("fmi2SetTime"),
-            set_continuous_states: sym!("fmi2SetContinuousStates"),
-            get_derivatives: sym!("fmi2GetDerivatives"),
-            get_event_indicators: sym!("fmi2GetEventIndicators"),
-            get_continuous_states: sym!("fmi2GetContinuousStates"),
-            get_nominals_of_continuous_states: sym!("fmi2GetNominalsOfContinuousStates"),
+            enter_event_mode: sym!(library, "fmi2EnterEventMode"),
+            new_discrete_states: sym!(library, "fmi2NewDiscreteStates"),
+            enter_continuous_time_mode: sym!(library, "fmi2EnterContinuousTimeMode"),
+            completed_integrator_step: sym!(library, "fmi2CompletedIntegratorStep"),
+            set_time: sym!(library, "fmi2SetTime"),
+            set_continuous_states: sym!(library, "fmi2SetContinuousStates"),
+            get_derivatives: sym!(library, "fmi2GetDerivatives"),
+            get_event_indicators: sym!(library, "fmi2GetEventIndicators"),
+            get_continuous_states: sym!(library, "fmi2GetContinuousStates"),
+            get_nominals_of_continuous_states: sym!(library, "fmi2GetNominalsOfContinuousStates"),
         })
     }
 }
@@ -213,50 +218,41 @@ impl Api {
     /// `library` is an FMI 2.0 binary: each symbol it exports under an FMI 2.0 name has the
     /// standard's signature.
     pub unsafe fn resolve(library: &'static libloading::Library) -> Result<Self, String> {
-        macro_rules! sym {
-            ($name:literal) => {{
-                // SAFETY: the caller guarantees the FMI signature; `library` is never unloaded,
-                // so the copied function pointer stays valid.
-                let symbol = unsafe { library.get(concat!($name, "\0").as_bytes()) }
-                    .map_err(|e| format!("the binary does not export {}: {e}", $name))?;
-                *symbol
-            }};
-        }
         Ok(Self {
-            get_types_platform: sym!("fmi2GetTypesPlatform"),
-            get_version: sym!("fmi2GetVersion"),
-            set_debug_logging: sym!("fmi2SetDebugLogging"),
-            instantiate: sym!("fmi2Instantiate"),
-            free_instance: sym!("fmi2FreeInstance"),
-            setup_experiment: sym!("fmi2SetupExperiment"),
-            enter_initialization_mode: sym!("fmi2EnterInitializationMode"),
-            exit_initialization_mode: sym!("fmi2ExitInitializationMode"),
-            terminate: sym!("fmi2Terminate"),
-            reset: sym!("fmi2Reset"),
-            get_real: sym!("fmi2GetReal"),
-            get_integer: sym!("fmi2GetInteger"),
-            get_boolean: sym!("fmi2GetBoolean"),
-            get_string: sym!("fmi2GetString"),
-            set_real: sym!("fmi2SetReal"),
-            set_integer: sym!("fmi2SetInteger"),
-            set_boolean: sym!("fmi2SetBoolean"),
-            set_string: sym!("fmi2SetString"),
-            get_fmu_state: sym!("fmi2GetFMUstate"),
-            set_fmu_state: sym!("fmi2SetFMUstate"),
-            free_fmu_state: sym!("fmi2FreeFMUstate"),
-            serialized_fmu_state_size: sym!("fmi2SerializedFMUstateSize"),
-            serialize_fmu_state: sym!("fmi2SerializeFMUstate"),
-            de_serialize_fmu_state: sym!("fmi2DeSerializeFMUstate"),
-            get_directional_derivative: sym!("fmi2GetDirectionalDerivative"),
-            set_real_input_derivatives: sym!("fmi2SetRealInputDerivatives"),
-            get_real_output_derivatives: sym!("fmi2GetRealOutputDerivatives"),
-            do_step: sym!("fmi2DoStep"),
-            cancel_step: sym!("fmi2CancelStep"),
-            get_status: sym!("fmi2GetStatus"),
-            get_real_status: sym!("fmi2GetRealStatus"),
-            get_integer_status: sym!("fmi2GetIntegerStatus"),
-            get_boolean_status: sym!("fmi2GetBooleanStatus"),
-            get_string_status: sym!("fmi2GetStringStatus"),
+            get_types_platform: sym!(library, "fmi2GetTypesPlatform"),
+            get_version: sym!(library, "fmi2GetVersion"),
+            set_debug_logging: sym!(library, "fmi2SetDebugLogging"),
+            instantiate: sym!(library, "fmi2Instantiate"),
+            free_instance: sym!(library, "fmi2FreeInstance"),
+            setup_experiment: sym!(library, "fmi2SetupExperiment"),
+            enter_initialization_mode: sym!(library, "fmi2EnterInitializationMode"),
+            exit_initialization_mode: sym!(library, "fmi2ExitInitializationMode"),
+            terminate: sym!(library, "fmi2Terminate"),
+            reset: sym!(library, "fmi2Reset"),
+            get_real: sym!(library, "fmi2GetReal"),
+            get_integer: sym!(library, "fmi2GetInteger"),
+            get_boolean: sym!(library, "fmi2GetBoolean"),
+            get_string: sym!(library, "fmi2GetString"),
+            set_real: sym!(library, "fmi2SetReal"),
+            set_integer: sym!(library, "fmi2SetInteger"),
+            set_boolean: sym!(library, "fmi2SetBoolean"),
+            set_string: sym!(library, "fmi2SetString"),
+            get_fmu_state: sym!(library, "fmi2GetFMUstate"),
+            set_fmu_state: sym!(library, "fmi2SetFMUstate"),
+            free_fmu_state: sym!(library, "fmi2FreeFMUstate"),
+            serialized_fmu_state_size: sym!(library, "fmi2SerializedFMUstateSize"),
+            serialize_fmu_state: sym!(library, "fmi2SerializeFMUstate"),
+            de_serialize_fmu_state: sym!(library, "fmi2DeSerializeFMUstate"),
+            get_directional_derivative: sym!(library, "fmi2GetDirectionalDerivative"),
+            set_real_input_derivatives: sym!(library, "fmi2SetRealInputDerivatives"),
+            get_real_output_derivatives: sym!(library, "fmi2GetRealOutputDerivatives"),
+            do_step: sym!(library, "fmi2DoStep"),
+            cancel_step: sym!(library, "fmi2CancelStep"),
+            get_status: sym!(library, "fmi2GetStatus"),
+            get_real_status: sym!(library, "fmi2GetRealStatus"),
+            get_integer_status: sym!(library, "fmi2GetIntegerStatus"),
+            get_boolean_status: sym!(library, "fmi2GetBooleanStatus"),
+            get_string_status: sym!(library, "fmi2GetStringStatus"),
         })
     }
 }
