@@ -14,6 +14,16 @@ use crate::logging::{Category, Logger, Message};
 use crate::slave::{Slave, guid};
 use crate::var::{CBool, Scalar, Var, VarType, Variability};
 
+/// Why `fmi2DoStep`'s arguments are refused.
+enum StepArguments {
+    /// The step is not finite and > 0, or ends at an infinite time.
+    Invalid,
+    /// The communication point is not where the last step ended.
+    NotTheLastPoint,
+    /// The step would pass this stopTime.
+    PastStop(f64),
+}
+
 /// A failed call: the message to log and whether the instance is left unusable. The message is
 /// formatted on the stack ([`Message`]): a rejected call allocates nothing.
 #[derive(Debug)]
@@ -360,27 +370,45 @@ impl<S: Slave> Instance<S> {
             Function::DoStep,
             |w| write!(w, "currentCommunicationPoint={t}, communicationStepSize={h}"),
             |this| {
-                // Compares, not `is_finite()`, which LLVM lowers to a dozen integer instructions
-                // (NaN fails each compare): `0 < h <= MAX` and `|t + h| <= MAX`.
-                if !(h > 0.0 && h <= f64::MAX && (t + h).abs() <= f64::MAX) {
-                    return Err(Failure::rejected(format_args!(
-                        "communicationStepSize must be finite and > 0 and end at a finite time, got {h}"
-                    )));
-                }
-                if !is_close(t, this.time, h) {
-                    return Err(Failure::rejected(format_args!(
-                        "currentCommunicationPoint {t} does not match the end of the previous step ({})",
-                        this.time
-                    )));
-                }
-                if let Some(stop) = this.stop_time.filter(|&stop| t + h > stop && !is_close(t + h, stop, h)) {
-                    return Err(Failure::rejected(format_args!("a step to {} would pass stopTime {stop}", t + h)));
+                match this.step_arguments(t, h) {
+                    Ok(()) => {}
+                    Err(StepArguments::Invalid) => {
+                        return Err(Failure::rejected(format_args!(
+                            "communicationStepSize must be finite and > 0 and end at a finite time, got {h}"
+                        )));
+                    }
+                    Err(StepArguments::NotTheLastPoint) => {
+                        return Err(Failure::rejected(format_args!(
+                            "currentCommunicationPoint {t} does not match the end of the previous step ({})",
+                            this.time
+                        )));
+                    }
+                    Err(StepArguments::PastStop(stop)) => {
+                        return Err(Failure::rejected(format_args!("a step to {} would pass stopTime {stop}", t + h)));
+                    }
                 }
                 this.slave.do_step(t, h).map_err(|e| Failure::model(e.0))?;
                 this.time = t + h;
                 Ok(())
             },
         ))
+    }
+
+    /// The checks of `fmi2DoStep`'s arguments, shared by its fast and its reporting path.
+    #[inline(always)]
+    fn step_arguments(&self, t: f64, h: f64) -> Result<(), StepArguments> {
+        // Compares, not `is_finite()`, which LLVM lowers to a dozen integer instructions
+        // (NaN fails each compare): `0 < h <= MAX` and `|t + h| <= MAX`.
+        if !(h > 0.0 && h <= f64::MAX && (t + h).abs() <= f64::MAX) {
+            return Err(StepArguments::Invalid);
+        }
+        if !is_close(t, self.time, h) {
+            return Err(StepArguments::NotTheLastPoint);
+        }
+        match self.stop_time {
+            Some(stop) if t + h > stop && !is_close(t + h, stop, h) => Err(StepArguments::PastStop(stop)),
+            _ => Ok(()),
+        }
     }
 
     #[cold]
@@ -605,9 +633,7 @@ impl<S: Slave> Component for Instance<S> {
     fn do_step(&mut self, t: f64, h: f64) -> Status {
         // The fast path: the full path's checks, then the step. Anything unusual goes to the
         // full path, which checks again and reports; a failed step is reported from its error.
-        let arguments_ok = h > 0.0 && h <= f64::MAX && (t + h).abs() <= f64::MAX && is_close(t, self.time, h);
-        let within_stop = self.stop_time.is_none_or(|stop| t + h <= stop || is_close(t + h, stop, h));
-        if self.is_quiet_and_allowed(Function::DoStep) && arguments_ok && within_stop {
+        if self.is_quiet_and_allowed(Function::DoStep) && self.step_arguments(t, h).is_ok() {
             return match self.slave.do_step(t, h) {
                 Ok(()) => {
                     self.time = t + h;
