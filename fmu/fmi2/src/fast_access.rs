@@ -26,9 +26,16 @@ const fn real_getter<S>(vars: &[Var<S>], i: usize) -> Option<fn(&S) -> f64> {
 /// A Real setter and the states it may be called in (bits of [`State::bit`]).
 type Setter<S> = (fn(&mut S, f64), u16);
 
-/// Variable `i`'s Real setter and the states it may be set in, if it is a settable Real.
+/// The states after initialization, the ones a stepping loop sets its variables in.
+const RUNNING: u16 = State::StepComplete.bit() | State::EventMode.bit() | State::ContinuousTimeMode.bit();
+
+/// Variable `i`'s Real setter and the states it may be set in, if it is a Real that may be set
+/// after initialization: inputs and tunable parameters, which a loop sets at every step. A
+/// fixed parameter is set a few times before initialization and goes through the table: its
+/// setter may compute (the plant's matrices), and a call in any arm of the `match` would make
+/// every set save registers.
 const fn real_setter<S>(vars: &[Var<S>], i: usize) -> Option<Setter<S>> {
-    if i >= vars.len() {
+    if i >= vars.len() || vars[i].settable_states() & RUNNING == 0 {
         return None;
     }
     match vars[i].access {
@@ -38,9 +45,12 @@ const fn real_setter<S>(vars: &[Var<S>], i: usize) -> Option<Setter<S>> {
 }
 
 #[inline(always)]
+#[expect(clippy::manual_map, reason = "`Option::map` may stay a call when the accessor is large")]
 fn read_at<S: Slave, const I: usize>(slave: &S) -> Option<f64> {
-    let get = const { real_getter(S::VARIABLES, I) };
-    get.map(|get| get(slave))
+    match const { real_getter(S::VARIABLES, I) } {
+        Some(get) => Some(get(slave)),
+        None => None,
+    }
 }
 
 #[inline(always)]
@@ -78,8 +88,9 @@ pub(crate) fn read_real<S: Slave>(slave: &S, vr: u32) -> Option<f64> {
     by_index!(vr, read_at, (slave), None)
 }
 
-/// Writes the Real variable `vr` if it is one of the first 64, a settable Real, and may be set
-/// in `state`; whether it did (the value is checked by the caller).
+/// Writes the Real variable `vr` if it is one of the first 64, a Real settable after
+/// initialization ([`real_setter`]), and may be set in `state`; whether it did (the value is
+/// checked by the caller).
 #[inline(always)]
 pub(crate) fn write_real<S: Slave>(slave: &mut S, state: State, vr: u32, value: f64) -> bool {
     by_index!(vr, write_at, (slave, state, value), false)
@@ -101,9 +112,9 @@ mod tests {
                 Toy::VARIABLES.get(vr as usize).and_then(|v| <f64 as crate::var::Scalar>::read(&v.access, &toy));
             assert_eq!(read_real(&toy, vr), table, "{}", var.name());
             for state in State::ALL {
-                let may = Toy::VARIABLES
-                    .get(vr as usize)
-                    .is_some_and(|v| v.var_type() == VarType::Real && v.is_settable_now(state));
+                let may = Toy::VARIABLES.get(vr as usize).is_some_and(|v| {
+                    v.var_type() == VarType::Real && v.is_settable_now(state) && v.settable_states() & RUNNING != 0
+                });
                 assert_eq!(write_real(&mut toy, state, vr, 0.25), may, "{} in {state:?}", var.name());
                 if may {
                     assert_eq!(read_real(&toy, vr), Some(0.25));

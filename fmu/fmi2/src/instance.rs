@@ -186,14 +186,19 @@ impl<S: Slave> Instance<S> {
         // One value, as a C master mostly asks, apart: then nothing but the slot stays live
         // across the getter's call, so the call saves one register, not six.
         if let ([vr], [slot]) = (vrs, &mut *out) {
-            if self.is_quiet_and_allowed(f) && self.state != State::Error {
-                if let Some(value) = self.read_valid(*vr) {
-                    *slot = value;
-                    return Status::Ok;
-                }
+            if let Some(value) = self.read_quietly(f, *vr) {
+                *slot = value;
+                return Status::Ok;
             }
         }
         self.get_many(f, vrs, out)
+    }
+
+    /// The fast path of a one-value get `f` of `vr`: its value if the call is quiet and allowed
+    /// and `vr` is a readable `T` with a valid value; `None` sends the call to the full path.
+    #[inline(always)]
+    pub(crate) fn read_quietly<T: Scalar>(&self, f: Function, vr: u32) -> Option<T> {
+        if self.is_quiet_and_allowed(f) && self.state != State::Error { self.read_valid(vr) } else { None }
     }
 
     #[inline(never)]
@@ -244,13 +249,20 @@ impl<S: Slave> Instance<S> {
     fn set<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
         // One value apart, as in `get`.
         if let ([vr], [value]) = (vrs, values) {
-            // `write_vr` checks the variable's type and whether it may be set now, and writes.
-            if self.is_quiet_and_allowed(f) && value.is_valid() && T::write_vr(&mut self.slave, self.state, *vr, *value)
-            {
+            if self.write_quietly(f, *vr, *value) {
                 return Status::Ok;
             }
         }
         self.set_many(f, vrs, values)
+    }
+
+    /// The fast path of a one-value set `f`: whether it wrote `value` to `vr`, which it does if
+    /// the call is quiet and allowed, `vr` a `T` that may be set now and `value` valid; `false`
+    /// sends the call to the full path.
+    #[inline(always)]
+    pub(crate) fn write_quietly<T: Scalar>(&mut self, f: Function, vr: u32, value: T) -> bool {
+        // `write_vr` checks the variable's type and whether it may be set now, and writes.
+        self.is_quiet_and_allowed(f) && value.is_valid() && T::write_vr(&mut self.slave, self.state, vr, value)
     }
 
     #[inline(never)]
@@ -363,9 +375,9 @@ impl<S: Slave> Instance<S> {
         Ok((slave, fmi))
     }
 
-    /// `fmi2DoStep` with every check reported (the fast path is `do_step`).
+    /// `fmi2DoStep` with every check reported (the fast path is [`Self::step_quietly`]).
     #[inline(never)]
-    fn do_step_checked(&mut self, t: f64, h: f64) -> Status {
+    pub(crate) fn do_step_checked(&mut self, t: f64, h: f64) -> Status {
         Self::status(self.call(
             Function::DoStep,
             |w| write!(w, "currentCommunicationPoint={t}, communicationStepSize={h}"),
@@ -409,6 +421,23 @@ impl<S: Slave> Instance<S> {
             Some(stop) if t + h > stop && !is_close(t + h, stop, h) => Err(StepArguments::PastStop(stop)),
             _ => Ok(()),
         }
+    }
+
+    /// The fast path of `fmi2DoStep`: the full path's checks, then the step. `None` (the call is
+    /// logged, not allowed or its arguments wrong) sends the call to the full path, which checks
+    /// again and reports; a failed step is reported from its error.
+    #[inline(always)]
+    pub(crate) fn step_quietly(&mut self, t: f64, h: f64) -> Option<Status> {
+        if !(self.is_quiet_and_allowed(Function::DoStep) && self.step_arguments(t, h).is_ok()) {
+            return None;
+        }
+        Some(match self.slave.do_step(t, h) {
+            Ok(()) => {
+                self.time = t + h;
+                Status::Ok
+            }
+            Err(e) => self.step_failed(e),
+        })
     }
 
     #[cold]
@@ -490,10 +519,11 @@ fn bad_reference(vr: u32, found: Option<(&str, VarType)>, expected: VarType) -> 
 /// Whether the master's time `a` matches ours, `b`. Masters accumulate `t += h`, which drifts
 /// by a few ulps of the time and of the step, so the tolerance is relative to our own time and
 /// to the step, the step counted at most as 1 s (a huge step must not excuse a wrong time).
+/// For a finite `b` (our time, a stopTime that is passed) an infinite or NaN `a` is never close,
+/// as `|a - b|` is then infinite or NaN; so `a` needs no finiteness check of its own.
 #[inline]
 fn is_close(a: f64, b: f64, h: f64) -> bool {
-    // `|a| <= MAX` is `a.is_finite()` in one compare (see `do_step`).
-    a.abs() <= f64::MAX && (a - b).abs() <= 1e-9 * b.abs().max(h.min(1.0))
+    (a - b).abs() <= 1e-9 * b.abs().max(h.min(1.0))
 }
 
 /// An instance behind the C ABI, with the slave type erased.
@@ -629,20 +659,8 @@ impl<S: Slave> Component for Instance<S> {
         no_strings(self, Function::SetString, vrs)
     }
 
-    #[inline] // into `ffi::hot::do_step`: one frame for the call
     fn do_step(&mut self, t: f64, h: f64) -> Status {
-        // The fast path: the full path's checks, then the step. Anything unusual goes to the
-        // full path, which checks again and reports; a failed step is reported from its error.
-        if self.is_quiet_and_allowed(Function::DoStep) && self.step_arguments(t, h).is_ok() {
-            return match self.slave.do_step(t, h) {
-                Ok(()) => {
-                    self.time = t + h;
-                    Status::Ok
-                }
-                Err(e) => self.step_failed(e),
-            };
-        }
-        self.do_step_checked(t, h)
+        self.step_quietly(t, h).unwrap_or_else(|| self.do_step_checked(t, h))
     }
 
     fn real_status(&mut self, kind: StatusKind) -> Result<f64, Status> {

@@ -44,28 +44,64 @@ pub(crate) fn hot_calls() -> &'static HotCalls {
     unsafe { &__FMI2_SLAVE_HOT_CALLS_V1 }
 }
 
-/// As `boundary::with_instance`, on the instance as the concrete `Instance<S>`.
+/// The instance behind `c` as the concrete `Instance<S>`, and as the `dyn Component` that
+/// reports a panic; `None` for NULL.
 ///
 /// # Safety
 /// `c` is NULL or a live pointer from this binary's `fmi2Instantiate`, whose factory creates
 /// `Instance<S>` and nothing else; not used concurrently.
+#[inline(always)]
+unsafe fn instance<'a, S: Slave>(c: fmi2Component) -> Option<(&'a mut Instance<S>, *mut dyn Component)> {
+    // SAFETY: guaranteed by the caller; `as_mut` handles NULL.
+    let handle = unsafe { c.cast::<Handle>().as_mut() }?;
+    let erased: *mut dyn Component = &mut **handle;
+    // SAFETY: the one factory of this binary made the instance as an `Instance<S>` (the caller's
+    // contract), so the data pointer of the `dyn Component` points to one.
+    Some((unsafe { &mut *erased.cast::<Instance<S>>() }, erased))
+}
+
+/// The fast path of a hot call: `body` on the instance, under the panic guard. `None` (NULL, or
+/// `body` declined) sends the call to its full path.
+///
+/// The full path is called by the export after this returns, not from inside: then nothing is
+/// live across a call here, and when `body` inlines to plain loads, compares and stores (a
+/// one-value get or set) the fast path needs no stack frame, no saved registers and no landing
+/// pad, and the full path is a tail call.
+///
+/// # Safety
+/// As [`instance`].
+#[inline(always)]
+unsafe fn quickly<S: Slave>(
+    c: fmi2Component,
+    f: Function,
+    body: impl FnOnce(&mut Instance<S>) -> Option<Status>,
+) -> Option<fmi2Status> {
+    // SAFETY: guaranteed by the caller.
+    let (instance, erased) = unsafe { instance::<S>(c) }?;
+    match catch_unwind(AssertUnwindSafe(|| body(instance))) {
+        Ok(status) => status.map(to_c),
+        // SAFETY: as in `instance`; the instance was not moved.
+        Err(payload) => Some(panicked(unsafe { &mut *erased }, f, payload)),
+    }
+}
+
+/// As `boundary::with_instance`, on the instance as the concrete `Instance<S>`: the full path.
+///
+/// # Safety
+/// As [`instance`].
 #[inline(always)]
 unsafe fn with_slave<S: Slave>(
     c: fmi2Component,
     f: Function,
     body: impl FnOnce(&mut Instance<S>) -> Status,
 ) -> fmi2Status {
-    // SAFETY: guaranteed by the caller; `as_mut` handles NULL.
-    let Some(handle) = (unsafe { c.cast::<Handle>().as_mut() }) else {
+    // SAFETY: guaranteed by the caller.
+    let Some((instance, erased)) = (unsafe { instance::<S>(c) }) else {
         return fmi2Error;
     };
-    let erased: *mut dyn Component = &mut **handle;
-    // SAFETY: the one factory of this binary made the instance as an `Instance<S>` (the caller's
-    // contract), so the data pointer of the `dyn Component` points to one.
-    let instance = unsafe { &mut *erased.cast::<Instance<S>>() };
     match catch_unwind(AssertUnwindSafe(|| body(instance))) {
         Ok(status) => to_c(status),
-        // SAFETY: as above; the instance was not moved.
+        // SAFETY: as in `instance`; the instance was not moved.
         Err(payload) => panicked(unsafe { &mut *erased }, f, payload),
     }
 }
@@ -79,18 +115,40 @@ unsafe extern "C" fn get_real<S: Slave>(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     let f = Function::GetReal;
+    // One value, the common call: two NULL checks make the arrays (the length is known).
+    if nvr == 1 && !vr.is_null() && !value.is_null() {
+        let read = |i: &mut Instance<S>| {
+            // SAFETY: `vr` and `value` are not NULL and hold one element (FMI 2.0 §2.1.7).
+            let (vr, value) = unsafe { (*vr, &mut *value) };
+            i.read_quietly(f, vr).map(|v| *value = v).map(|()| Status::Ok)
+        };
+        // SAFETY: `c` is this binary's (see `HotCalls::of`).
+        if let Some(status) = unsafe { quickly::<S>(c, f, read) } {
+            return status;
+        }
+    }
+    // SAFETY: as `fmi2GetReal`.
+    unsafe { get_real_reported::<S>(c, vr, nvr, value) }
+}
+
+/// `fmi2GetReal`'s full path, which checks everything again and says what is wrong.
+///
+/// # Safety
+/// As `fmi2GetReal`.
+#[inline(never)]
+unsafe extern "C" fn get_real_reported<S: Slave>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    let f = Function::GetReal;
     // SAFETY: `c` is this binary's (see `HotCalls::of`); `vr` and `value` are NULL or hold `nvr`
     // elements (FMI 2.0 §2.1.7).
     unsafe {
-        with_slave::<S>(c, f, |i| {
-            // One value, the common call: two NULL checks make the arrays (the length is known).
-            if nvr == 1 && !vr.is_null() && !value.is_null() {
-                return i.get_real(std::slice::from_raw_parts(vr, 1), std::slice::from_raw_parts_mut(value, 1));
-            }
-            match (slice(vr, nvr), slice_mut(value, nvr)) {
-                (Some(vr), Some(value)) => i.get_real(vr, value),
-                _ => null_array(i, f),
-            }
+        with_slave::<S>(c, f, |i| match (slice(vr, nvr), slice_mut(value, nvr)) {
+            (Some(vr), Some(value)) => i.get_real(vr, value),
+            _ => null_array(i, f),
         })
     }
 }
@@ -111,17 +169,39 @@ unsafe extern "C" fn set_real<S: Slave>(
     value: *const fmi2Real,
 ) -> fmi2Status {
     let f = Function::SetReal;
-    // SAFETY: as `get_real`.
+    // As `get_real`.
+    if nvr == 1 && !vr.is_null() && !value.is_null() {
+        let write = |i: &mut Instance<S>| {
+            // SAFETY: `vr` and `value` are not NULL and hold one element (FMI 2.0 §2.1.7).
+            let (vr, value) = unsafe { (*vr, *value) };
+            i.write_quietly(f, vr, value).then_some(Status::Ok)
+        };
+        // SAFETY: `c` is this binary's (see `HotCalls::of`).
+        if let Some(status) = unsafe { quickly::<S>(c, f, write) } {
+            return status;
+        }
+    }
+    // SAFETY: as `fmi2SetReal`.
+    unsafe { set_real_reported::<S>(c, vr, nvr, value) }
+}
+
+/// `fmi2SetReal`'s full path, as [`get_real_reported`].
+///
+/// # Safety
+/// As `fmi2SetReal`.
+#[inline(never)]
+unsafe extern "C" fn set_real_reported<S: Slave>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    let f = Function::SetReal;
+    // SAFETY: as `get_real_reported`.
     unsafe {
-        with_slave::<S>(c, f, |i| {
-            // As `get_real`.
-            if nvr == 1 && !vr.is_null() && !value.is_null() {
-                return i.set_real(std::slice::from_raw_parts(vr, 1), std::slice::from_raw_parts(value, 1));
-            }
-            match (slice(vr, nvr), slice(value, nvr)) {
-                (Some(vr), Some(value)) => i.set_real(vr, value),
-                _ => null_array(i, f),
-            }
+        with_slave::<S>(c, f, |i| match (slice(vr, nvr), slice(value, nvr)) {
+            (Some(vr), Some(value)) => i.set_real(vr, value),
+            _ => null_array(i, f),
         })
     }
 }
@@ -129,6 +209,21 @@ unsafe extern "C" fn set_real<S: Slave>(
 /// # Safety
 /// As `fmi2DoStep`.
 unsafe extern "C" fn do_step<S: Slave>(c: fmi2Component, t: fmi2Real, h: fmi2Real) -> fmi2Status {
+    let f = Function::DoStep;
     // SAFETY: `c` is this binary's (see `HotCalls::of`).
-    unsafe { with_slave::<S>(c, Function::DoStep, |i| i.do_step(t, h)) }
+    if let Some(status) = unsafe { quickly::<S>(c, f, |i| i.step_quietly(t, h)) } {
+        return status;
+    }
+    // SAFETY: as above.
+    unsafe { do_step_reported::<S>(c, t, h) }
+}
+
+/// `fmi2DoStep`'s full path, as [`get_real_reported`].
+///
+/// # Safety
+/// As `fmi2DoStep`.
+#[inline(never)]
+unsafe extern "C" fn do_step_reported<S: Slave>(c: fmi2Component, t: fmi2Real, h: fmi2Real) -> fmi2Status {
+    // SAFETY: as `do_step`.
+    unsafe { with_slave::<S>(c, Function::DoStep, |i| i.do_step_checked(t, h)) }
 }
