@@ -24,8 +24,10 @@ use crate::math::{expm, powi};
 pub const STATE_NAMES: [&str; 5] =
     ["body_displacement", "body_velocity", "wheel_displacement", "wheel_velocity", "coil_current"];
 
-type Mat5 = SMatrix<f64, 5, 5>;
-type Mat5x2 = SMatrix<f64, 5, 2>;
+/// `A`, the plant's 5x5 system matrix.
+pub type Mat5 = SMatrix<f64, 5, 5>;
+/// `B`, the plant's 5x2 input matrix.
+pub type Mat5x2 = SMatrix<f64, 5, 2>;
 type Mat7 = SMatrix<f64, 7, 7>;
 type Vec5 = SVector<f64, 5>;
 
@@ -278,6 +280,17 @@ pub fn system_matrices(p: &PlantParams) -> (SMatrix<f64, 5, 5>, SMatrix<f64, 5, 
     (a, b)
 }
 
+/// Component `i` of `A s + B u` (0 x', 1 x'', 2 xw', 3 xw'', 4 ia'), summed in the order the
+/// whole product sums it, so bit-identical to it: [`Plant::rate_of`], and the FMU's reads of a
+/// rate, before initialisation too.
+#[inline(always)] // into the FMU's one-value get: a call there would make every get save registers
+pub fn rate_of(a: &Mat5, b: &Mat5x2, s: &PlantState, u: &PlantInputs, i: usize) -> f64 {
+    let x = s.to_array();
+    // Written out rather than folded: an iterator's fold may stay a call.
+    let ax = a[(i, 0)] * x[0] + a[(i, 1)] * x[1] + a[(i, 2)] * x[2] + a[(i, 3)] * x[3] + a[(i, 4)] * x[4];
+    ax + (b[(i, 0)] * u.voltage + b[(i, 1)] * u.road_height)
+}
+
 /// A step longer than this is discretised as `2^k` halvings of it, squared back up, so that the
 /// Padé approximant only ever sees a moderate norm.
 pub const MAX_EXACT_STEP: f64 = 1.0;
@@ -382,9 +395,7 @@ impl Plant {
     /// `A s + B u`, summed in the order the whole product sums it, so bit-identical to it; an
     /// output that needs one acceleration costs one row, not five.
     pub fn rate_of(&self, i: usize, inputs: &PlantInputs) -> f64 {
-        let (a, b, x) = (&self.a, &self.b, self.state.to_array());
-        let ax = (1..5).fold(a[(i, 0)] * x[0], |sum, j| sum + a[(i, j)] * x[j]);
-        ax + (b[(i, 0)] * inputs.voltage + b[(i, 1)] * inputs.road_height)
+        rate_of(&self.a, &self.b, &self.state, inputs, i)
     }
 
     /// The continuous-time `(A, B)` the plant was built with.

@@ -3,7 +3,9 @@
 #![forbid(unsafe_code)]
 
 use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, StateFields, Var};
-use vcm_adrc::plant::{BackEmfSign, Plant, PlantInputs, PlantParams, PlantState, STATE_NAMES, system_matrices};
+use vcm_adrc::plant::{
+    BackEmfSign, Mat5, Mat5x2, Plant, PlantInputs, PlantParams, PlantState, STATE_NAMES, rate_of, system_matrices,
+};
 
 /// The FMU's variables and the plant.
 #[derive(Debug)]
@@ -11,6 +13,11 @@ pub struct VcmQuarterCar {
     inputs: PlantInputs,
     params: PlantParams,
     paper_back_emf_sign: bool,
+    /// `A` and `B` of the current parameters, computed again whenever one is set (parameters
+    /// are set only before initialisation), so that a rate read costs one row product, before
+    /// initialisation as after; the plant's own are the same numbers.
+    a: Mat5,
+    b: Mat5x2,
     plant: Option<Plant>,
 }
 
@@ -20,25 +27,49 @@ impl VcmQuarterCar {
         self.plant.as_ref().map_or_else(PlantState::default, |plant| *plant.state())
     }
 
+    /// The parameters as the plant is built with them: `params` with the back-EMF sign chosen.
+    fn model_params(&self) -> PlantParams {
+        let back_emf_sign = if self.paper_back_emf_sign { BackEmfSign::Paper } else { BackEmfSign::EnergyConsistent };
+        PlantParams { back_emf_sign, ..self.params }
+    }
+
+    /// Sets a parameter (the setters of the variable table) and computes `A` and `B` again.
+    fn set_parameter(&mut self, set: impl FnOnce(&mut Self)) {
+        set(self);
+        (self.a, self.b) = system_matrices(&self.model_params());
+    }
+
     /// `A` and `B` of the plant (of the current parameters before initialisation).
     fn matrices(&self) -> ([[f64; 5]; 5], [[f64; 2]; 5]) {
-        let (a, b) = match &self.plant {
-            Some(plant) => {
-                let (a, b) = plant.system_matrices();
-                (*a, *b)
-            }
-            None => system_matrices(&self.params),
-        };
+        let (a, b) = (&self.a, &self.b);
         (std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)])), std::array::from_fn(|i| [b[(i, 0)], b[(i, 1)]]))
     }
 
     /// Component `i` of [`Self::rate`] (1 x'', 3 xw'', 4 ia'), computed on demand when it is
-    /// read: one row of `A s + B u`, not the whole product (bit-identical to its row).
+    /// read: one row of `A s + B u`, not the whole product (bit-identical to its row). Inlined
+    /// into the one-value get, which then calls nothing and saves no registers.
+    #[inline(always)]
     fn rate_of(&self, i: usize) -> f64 {
-        match &self.plant {
-            Some(plant) => plant.rate_of(i, &self.inputs),
-            None => self.rate().to_array()[i],
-        }
+        let at_rest = PlantState::default();
+        let state = self.plant.as_ref().map_or(&at_rest, Plant::state);
+        rate_of(&self.a, &self.b, state, &self.inputs, i)
+    }
+
+    // The rates' getters, as functions rather than closures: LLVM inlines a closure's shim into
+    // the one-value get only when it is small, and an inlined function always.
+    #[inline(always)]
+    fn body_acceleration(&self) -> f64 {
+        self.rate_of(1)
+    }
+
+    #[inline(always)]
+    fn wheel_acceleration(&self) -> f64 {
+        self.rate_of(3)
+    }
+
+    #[inline(always)]
+    fn coil_current_rate(&self) -> f64 {
+        self.rate_of(4)
     }
 
     /// `s' = A s + B u`, the one source of the accelerations, the coil's rate and the Model
@@ -46,13 +77,7 @@ impl VcmQuarterCar {
     fn rate(&self) -> PlantState {
         match &self.plant {
             Some(plant) => plant.rate(&self.inputs),
-            None => {
-                let (a, b) = self.matrices();
-                let (x, u) = (self.state().to_array(), [self.inputs.voltage, self.inputs.road_height]);
-                PlantState::from_array(std::array::from_fn(|i| {
-                    (0..5).map(|j| a[i][j] * x[j]).sum::<f64>() + b[i][0] * u[0] + b[i][1] * u[1]
-                }))
-            }
+            None => PlantState::from_array(std::array::from_fn(|i| self.rate_of(i))),
         }
     }
 
@@ -122,7 +147,7 @@ static VARIABLES: [V; 23] = [
         .unit("m/s")
         .depends_on(&["body_velocity"])
         .describe("body velocity x'"),
-    V::real("body_acceleration", Output, |s| s.rate_of(1))
+    V::real("body_acceleration", Output, VcmQuarterCar::body_acceleration)
         .unit("m/s2")
         .depends_on(ALL_STATES)
         .describe("body acceleration x''"),
@@ -151,45 +176,45 @@ static VARIABLES: [V; 23] = [
         .depends_on(&["coil_current"])
         .describe("motor force kF*ia on the body, upward positive (its reaction acts on the wheel)"),
     V::real("body_mass", Parameter, |s| s.params.body_mass)
-        .set_real(|s, v| s.params.body_mass = v)
+        .set_real(|s, v| s.set_parameter(|s| s.params.body_mass = v))
         .unit("kg")
         .describe("sprung mass mb"),
     V::real("wheel_mass", Parameter, |s| s.params.wheel_mass)
-        .set_real(|s, v| s.params.wheel_mass = v)
+        .set_real(|s, v| s.set_parameter(|s| s.params.wheel_mass = v))
         .unit("kg")
         .describe("unsprung mass mw"),
     V::real("spring_stiffness", Parameter, |s| s.params.spring_stiffness)
-        .set_real(|s, v| s.params.spring_stiffness = v)
+        .set_real(|s, v| s.set_parameter(|s| s.params.spring_stiffness = v))
         .unit("N/m")
         .describe("suspension spring stiffness Ks"),
     V::real("damping", Parameter, |s| s.params.damping)
-        .set_real(|s, v| s.params.damping = v)
+        .set_real(|s, v| s.set_parameter(|s| s.params.damping = v))
         .unit("N.s/m")
         .describe("suspension damping Cs"),
     V::real("tire_stiffness", Parameter, |s| s.params.tire_stiffness)
-        .set_real(|s, v| s.params.tire_stiffness = v)
+        .set_real(|s, v| s.set_parameter(|s| s.params.tire_stiffness = v))
         .unit("N/m")
         .describe("tyre stiffness Kt"),
     V::real("coil_inductance", Parameter, |s| s.params.coil_inductance)
-        .set_real(|s, v| s.params.coil_inductance = v)
+        .set_real(|s, v| s.set_parameter(|s| s.params.coil_inductance = v))
         .unit("H")
         .describe("coil inductance La"),
     V::real("coil_resistance", Parameter, |s| s.params.coil_resistance)
-        .set_real(|s, v| s.params.coil_resistance = v)
+        .set_real(|s, v| s.set_parameter(|s| s.params.coil_resistance = v))
         .unit("Ohm")
         .describe("coil resistance Ra"),
     V::real("force_constant", Parameter, |s| s.params.force_constant)
-        .set_real(|s, v| s.params.force_constant = v)
+        .set_real(|s, v| s.set_parameter(|s| s.params.force_constant = v))
         .unit("N/A")
         .describe("motor force constant kF"),
     V::real("back_emf_constant", Parameter, |s| s.params.back_emf_constant)
-        .set_real(|s, v| s.params.back_emf_constant = v)
+        .set_real(|s, v| s.set_parameter(|s| s.params.back_emf_constant = v))
         .unit("V.s/m")
         .describe("back-EMF constant kb"),
     V::boolean("paper_back_emf_sign", Parameter, |s| s.paper_back_emf_sign)
-        .set_boolean(|s, v| s.paper_back_emf_sign = v)
+        .set_boolean(|s, v| s.set_parameter(|s| s.paper_back_emf_sign = v))
         .describe("use the paper's ve = kb*(xw' - x'), which creates energy, instead of ve = kb*(x' - xw')"),
-    V::real("wheel_acceleration", Output, |s| s.rate_of(3))
+    V::real("wheel_acceleration", Output, VcmQuarterCar::wheel_acceleration)
         .unit("m/s2")
         .depends_on(&[
             "body_displacement",
@@ -200,7 +225,7 @@ static VARIABLES: [V; 23] = [
             "road_height",
         ])
         .describe("wheel acceleration xw''"),
-    V::real("coil_current_rate", Local, |s| s.rate_of(4))
+    V::real("coil_current_rate", Local, VcmQuarterCar::coil_current_rate)
         .unit("A/s")
         .depends_on(&["body_velocity", "wheel_velocity", "coil_current", "voltage"])
         .describe("rate of the coil current ia' (a state derivative in Model Exchange)"),
@@ -215,12 +240,13 @@ impl Slave for VcmQuarterCar {
     const VARIABLES: &'static [Var<Self>] = &VARIABLES;
 
     fn new() -> Self {
-        Self { inputs: PlantInputs::default(), params: PlantParams::default(), paper_back_emf_sign: false, plant: None }
+        let params = PlantParams::default();
+        let (a, b) = system_matrices(&params);
+        Self { inputs: PlantInputs::default(), params, paper_back_emf_sign: false, a, b, plant: None }
     }
 
     fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
-        let back_emf_sign = if self.paper_back_emf_sign { BackEmfSign::Paper } else { BackEmfSign::EnergyConsistent };
-        self.params.back_emf_sign = back_emf_sign;
+        self.params = self.model_params();
         self.plant = Some(Plant::new(self.params).map_err(|e| e.to_string())?);
         Ok(())
     }
