@@ -5,16 +5,21 @@
 //! indirect call, and the call makes the caller save its registers. Here a `match` on the value
 //! reference has one arm per index, and each arm reads its variable's accessor, type and
 //! settable states out of the slave's constant table in a `const` block: a constant function,
-//! so the compiler inlines the closure into a jump table. The first 64 variables go this way;
-//! the rest, and anything the constants rule out, through the table as before.
+//! so the compiler inlines the closure into a jump table. The first 64 variables go this way,
+//! as far as a stepping loop reads or sets them at every step (outputs, inputs, tunable
+//! parameters); the rest, and anything the constants rule out, through the table as before.
+//! For a get or set with no call in any arm, the whole fast path is leaf code.
 
 use crate::calls::State;
 use crate::slave::Slave;
-use crate::var::{Access, Var};
+use crate::var::{Access, Var, Variability};
 
-/// Variable `i`'s Real getter, if it is a Real variable.
+/// Variable `i`'s Real getter, if it is a Real variable that changes while the model runs
+/// (continuous or discrete: what a loop reads at every step). Constants and parameters, read a
+/// few times, go through the table: their getters may compute (the ADRC's calculated gains
+/// call `pow`), and a call in any arm of the `match` would make every get save registers.
 const fn real_getter<S>(vars: &[Var<S>], i: usize) -> Option<fn(&S) -> f64> {
-    if i >= vars.len() {
+    if i >= vars.len() || !matches!(vars[i].get_variability(), Variability::Continuous | Variability::Discrete) {
         return None;
     }
     match vars[i].access {
@@ -102,14 +107,19 @@ mod tests {
     use crate::instance::tests::Toy;
     use crate::var::VarType;
 
-    /// Through the constants, every variable reads and writes as through the table.
+    /// Through the constants, every variable a loop reads or sets at every step reads and writes
+    /// as through the table; the others (Toy's fixed `k`, and tunable `g` for reading) are left
+    /// to the table.
     #[test]
     fn the_constant_path_agrees_with_the_table() {
         let mut toy = Toy::new();
+        let through_table = |toy: &Toy, vr: u32| {
+            Toy::VARIABLES.get(vr as usize).and_then(|v| <f64 as crate::var::Scalar>::read(&v.access, toy))
+        };
         for (vr, var) in Toy::VARIABLES.iter().enumerate().chain([(99, &Toy::VARIABLES[0])]) {
             let vr = vr as u32;
-            let table =
-                Toy::VARIABLES.get(vr as usize).and_then(|v| <f64 as crate::var::Scalar>::read(&v.access, &toy));
+            let changes = matches!(var.get_variability(), Variability::Continuous | Variability::Discrete);
+            let table = through_table(&toy, vr).filter(|_| changes);
             assert_eq!(read_real(&toy, vr), table, "{}", var.name());
             for state in State::ALL {
                 let may = Toy::VARIABLES.get(vr as usize).is_some_and(|v| {
@@ -117,7 +127,7 @@ mod tests {
                 });
                 assert_eq!(write_real(&mut toy, state, vr, 0.25), may, "{} in {state:?}", var.name());
                 if may {
-                    assert_eq!(read_real(&toy, vr), Some(0.25));
+                    assert_eq!(through_table(&toy, vr), Some(0.25));
                 }
             }
         }
