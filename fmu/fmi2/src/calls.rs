@@ -119,6 +119,53 @@ pub enum Function {
 }
 
 impl Function {
+    /// Every function, in declaration order (`ALL[f as usize] == f`).
+    pub(crate) const ALL: [Function; 40] = {
+        use Function::*;
+        [
+            SetDebugLogging,
+            SetupExperiment,
+            EnterInitializationMode,
+            ExitInitializationMode,
+            Terminate,
+            Reset,
+            GetReal,
+            GetInteger,
+            GetBoolean,
+            GetString,
+            SetReal,
+            SetInteger,
+            SetBoolean,
+            SetString,
+            GetFmuState,
+            SetFmuState,
+            FreeFmuState,
+            SerializedFmuStateSize,
+            SerializeFmuState,
+            DeSerializeFmuState,
+            GetDirectionalDerivative,
+            SetRealInputDerivatives,
+            GetRealOutputDerivatives,
+            DoStep,
+            CancelStep,
+            GetStatus,
+            GetRealStatus,
+            GetIntegerStatus,
+            GetBooleanStatus,
+            GetStringStatus,
+            EnterEventMode,
+            NewDiscreteStates,
+            EnterContinuousTimeMode,
+            CompletedIntegratorStep,
+            SetTime,
+            SetContinuousStates,
+            GetDerivatives,
+            GetEventIndicators,
+            GetContinuousStates,
+            GetNominalsOfContinuousStates,
+        ]
+    };
+
     /// The allowed-state mask of each function: the FMI 2.0.4 calling-sequence tables of Model
     /// Exchange (docs/3_2_model-exchange_api.adoc) and Co-Simulation
     /// (docs/4_2_co-simulation_api.adoc), restricted to the states this layer reaches. A function
@@ -252,6 +299,69 @@ impl Function {
     }
 }
 
+/// An instance's state, with the functions that may take their fast path in it: allowed in the
+/// state, of the instance's interface, and with no call to log. One value, changed only by
+/// [`Mode::set_state`] and [`Mode::set_logs_calls`], so that the set is always the one of the
+/// state, and a fast path checks the calling sequence and the logging flag with one bit test.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Mode {
+    state: State,
+    /// The instance's interface, fixed for its life.
+    interface: Interface,
+    /// Whether calls are logged (category `logCalls`): then no call takes its fast path.
+    logs_calls: bool,
+    /// Bit `f as u64` for each function `f` that may take its fast path now.
+    quiet: u64,
+}
+
+impl Mode {
+    pub(crate) const fn new(state: State, interface: Interface, logs_calls: bool) -> Self {
+        Self { state, interface, logs_calls, quiet: quiet_functions(state, interface, logs_calls) }
+    }
+
+    pub(crate) const fn state(self) -> State {
+        self.state
+    }
+
+    pub(crate) fn set_state(&mut self, state: State) {
+        *self = Self::new(state, self.interface, self.logs_calls);
+    }
+
+    pub(crate) fn set_logs_calls(&mut self, logs_calls: bool) {
+        *self = Self::new(self.state, self.interface, logs_calls);
+    }
+
+    /// Whether `f` may take its fast path now.
+    #[inline(always)]
+    pub(crate) const fn is_quiet(self, f: Function) -> bool {
+        self.quiet & 1 << f as u64 != 0
+    }
+}
+
+/// The functions allowed in `state` for an instance of `interface`, when no call is logged and
+/// the instance is not in state Error (where values are for debugging only, so a fast path has
+/// nothing to gain and the full path says so).
+const fn quiet_functions(state: State, interface: Interface, logs_calls: bool) -> u64 {
+    let mut quiet = 0;
+    if logs_calls || matches!(state, State::Error) {
+        return quiet;
+    }
+    let mut k = 0;
+    while k < Function::ALL.len() {
+        let f = Function::ALL[k];
+        let of_interface = match f.interface() {
+            Some(Interface::CoSimulation) => matches!(interface, Interface::CoSimulation),
+            Some(Interface::ModelExchange) => matches!(interface, Interface::ModelExchange),
+            None => true,
+        };
+        if f.is_allowed_in(state) && of_interface {
+            quiet |= 1 << f as u64;
+        }
+        k += 1;
+    }
+    quiet
+}
+
 /// `fmi2StatusKind`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StatusKind {
@@ -259,4 +369,57 @@ pub enum StatusKind {
     PendingStatus,
     LastSuccessfulTime,
     Terminated,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn all_lists_every_function_once_in_order() {
+        for (k, f) in Function::ALL.iter().enumerate() {
+            assert_eq!(*f as usize, k, "{}", f.c_name());
+        }
+        assert_eq!(Function::ALL.len(), Function::GetNominalsOfContinuousStates as usize + 1);
+    }
+
+    /// The one bit test says what the three conditions say, for every function, state,
+    /// interface and logging flag, and follows every change of state and of the flag.
+    #[test]
+    fn a_quiet_function_is_allowed_of_the_interface_and_unlogged() {
+        for interface in [Interface::CoSimulation, Interface::ModelExchange] {
+            for logs_calls in [false, true] {
+                for state in State::ALL {
+                    let modes = [
+                        Mode::new(state, interface, logs_calls),
+                        {
+                            let mut m = Mode::new(State::Instantiated, interface, logs_calls);
+                            m.set_state(state);
+                            m
+                        },
+                        {
+                            let mut m = Mode::new(state, interface, !logs_calls);
+                            m.set_logs_calls(logs_calls);
+                            m
+                        },
+                    ];
+                    for mode in modes {
+                        assert_eq!(mode.state(), state);
+                        for f in Function::ALL {
+                            let expected = !logs_calls
+                                && state != State::Error
+                                && f.is_allowed_in(state)
+                                && f.interface().is_none_or(|i| i == interface);
+                            assert_eq!(
+                                mode.is_quiet(f),
+                                expected,
+                                "{} in {state:?}, {interface:?}, logs {logs_calls}",
+                                f.c_name()
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
 }

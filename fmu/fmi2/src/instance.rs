@@ -7,7 +7,7 @@
 
 use std::fmt;
 
-use crate::calls::{Function, Interface, State, Status, StatusKind};
+use crate::calls::{Function, Interface, Mode, State, Status, StatusKind};
 use crate::fmu_state::format::{self, FmiPart, StateWriter};
 use crate::fmu_state::{StateFields, store};
 use crate::logging::{Category, Logger, Message};
@@ -69,7 +69,8 @@ pub(crate) type Outcome<T = ()> = Result<T, Failure>;
 #[derive(Debug)]
 pub struct Instance<S: Slave> {
     pub(crate) slave: S,
-    pub(crate) state: State,
+    /// The state, with the functions that may take their fast path in it.
+    mode: Mode,
     pub(crate) interface: Interface,
     logger: Logger,
     pub(crate) start_time: f64,
@@ -96,7 +97,7 @@ impl<S: Slave> Instance<S> {
     pub fn of(interface: Interface, logger: Logger) -> Self {
         Self {
             slave: S::new(),
-            state: State::Instantiated,
+            mode: Mode::new(State::Instantiated, interface, logger.is_enabled(Category::Calls)),
             interface,
             logger,
             start_time: 0.0,
@@ -106,9 +107,12 @@ impl<S: Slave> Instance<S> {
         }
     }
 
-    #[cfg(test)]
-    pub fn state(&self) -> State {
-        self.state
+    pub(crate) fn state(&self) -> State {
+        self.mode.state()
+    }
+
+    pub(crate) fn set_state(&mut self, state: State) {
+        self.mode.set_state(state);
     }
 
     #[cfg(test)]
@@ -131,8 +135,8 @@ impl<S: Slave> Instance<S> {
         }
         let result = match f.interface() {
             Some(interface) if interface != self.interface => Err(wrong_interface(self.interface, interface)),
-            _ if f.is_allowed_in(self.state) => body(self),
-            _ => Err(illegal_call(self.state)),
+            _ if f.is_allowed_in(self.state()) => body(self),
+            _ => Err(illegal_call(self.state())),
         };
         match result {
             Ok(value) => Ok(value),
@@ -150,7 +154,7 @@ impl<S: Slave> Instance<S> {
     #[inline(never)]
     fn fail(&mut self, f: Function, failure: Failure) -> Status {
         if failure.poisons {
-            self.state = State::Error;
+            self.set_state(State::Error);
         }
         let category = if failure.status >= Status::Error { Category::StatusError } else { Category::StatusWarning };
         let mut message = Message::of(format_args!("{}: {}", f.c_name(), failure.message));
@@ -170,14 +174,13 @@ impl<S: Slave> Instance<S> {
         }
     }
 
-    /// Whether call `f` can take its fast path: the calling sequence allows it here and nothing
-    /// is to be logged. A fast path does the same checks as the full one but reports nothing:
-    /// anything unusual goes to the full path, which checks again and says what is wrong.
+    /// Whether call `f` can take its fast path: the calling sequence allows it here, nothing is
+    /// to be logged and the state is not Error; one bit test ([`Mode`]). A fast path does the
+    /// same checks as the full one but reports nothing: anything unusual goes to the full path,
+    /// which checks again and says what is wrong.
     #[inline(always)]
     fn is_quiet_and_allowed(&self, f: Function) -> bool {
-        !self.logger.is_enabled(Category::Calls)
-            && f.is_allowed_in(self.state)
-            && f.interface().is_none_or(|interface| interface == self.interface)
+        self.mode.is_quiet(f)
     }
 
     /// The common case of a get in a few instructions per value; the rest: [`Self::get_checked`].
@@ -198,12 +201,12 @@ impl<S: Slave> Instance<S> {
     /// and `vr` is a readable `T` with a valid value; `None` sends the call to the full path.
     #[inline(always)]
     pub(crate) fn read_quietly<T: Scalar>(&self, f: Function, vr: u32) -> Option<T> {
-        if self.is_quiet_and_allowed(f) && self.state != State::Error { self.read_valid(vr) } else { None }
+        if self.is_quiet_and_allowed(f) { self.read_valid(vr) } else { None }
     }
 
     #[inline(never)]
     fn get_many<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], out: &mut [T]) -> Status {
-        if self.is_quiet_and_allowed(f) && vrs.len() == out.len() && self.state != State::Error {
+        if self.is_quiet_and_allowed(f) && vrs.len() == out.len() {
             let all_read =
                 vrs.iter().zip(out.iter_mut()).all(|(&vr, slot)| self.read_valid(vr).map(|v| *slot = v).is_some());
             if all_read {
@@ -227,7 +230,7 @@ impl<S: Slave> Instance<S> {
             |this| {
                 check_lengths(vrs.len(), out.len())?;
                 // In state Error values are for debugging only (FMI 2.0.4 §2.1.3) and may be anything.
-                let debugging = this.state == State::Error;
+                let debugging = this.state() == State::Error;
                 for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
                     let var = this.var(vr, T::TYPE)?;
                     // The type was checked just above, so `read` cannot miss.
@@ -262,7 +265,8 @@ impl<S: Slave> Instance<S> {
     #[inline(always)]
     pub(crate) fn write_quietly<T: Scalar>(&mut self, f: Function, vr: u32, value: T) -> bool {
         // `write_vr` checks the variable's type and whether it may be set now, and writes.
-        self.is_quiet_and_allowed(f) && value.is_valid() && T::write_vr(&mut self.slave, self.state, vr, value)
+        let state = self.state();
+        self.is_quiet_and_allowed(f) && value.is_valid() && T::write_vr(&mut self.slave, state, vr, value)
     }
 
     #[inline(never)]
@@ -284,7 +288,7 @@ impl<S: Slave> Instance<S> {
     fn may_write<T: Scalar>(&self, vr: u32, value: T) -> bool {
         S::VARIABLES
             .get(vr as usize)
-            .is_some_and(|var| var.var_type() == T::TYPE && var.is_settable_now(self.state) && value.is_valid())
+            .is_some_and(|var| var.var_type() == T::TYPE && var.is_settable_now(self.state()) && value.is_valid())
     }
 
     /// Validates every value reference and value before writing any of them.
@@ -316,13 +320,13 @@ impl<S: Slave> Instance<S> {
 
     /// The whole state of this instance in the serialized form of [`format`].
     fn save(&mut self) -> Outcome<Vec<u8>> {
-        if self.state == State::Error {
+        if self.state() == State::Error {
             return Err(Failure::rejected(
                 "the instance is in state Error, so its state is undefined and is not saved (fmi2Reset or fmi2SetFMUstate first)",
             ));
         }
         let fmi =
-            FmiPart { state: self.state, interface: self.interface, start_time: self.start_time, time: self.time };
+            FmiPart { state: self.state(), interface: self.interface, start_time: self.start_time, time: self.time };
         let mut writer = StateWriter::new(&guid::<S>(), S::MODEL_NAME, &fmi);
         for var in S::VARIABLES.iter().filter(|v| v.is_settable()) {
             writer.field(var.name(), var.value(&self.slave));
@@ -448,10 +452,10 @@ impl<S: Slave> Instance<S> {
 
     #[inline]
     fn check_settable(&self, var: &Var<S>, vr: u32) -> Outcome {
-        if var.is_settable_now(self.state) {
+        if var.is_settable_now(self.state()) {
             Ok(())
         } else {
-            Err(not_settable(var.name(), var.is_settable(), var.get_variability(), vr, self.state))
+            Err(not_settable(var.name(), var.is_settable(), var.get_variability(), vr, self.state()))
         }
     }
 }
@@ -567,7 +571,9 @@ impl<S: Slave> Component for Instance<S> {
     fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
         let args = |w: &mut fmt::Formatter<'_>| write!(w, "loggingOn={on}, categories={categories:?}");
         Self::status(self.call(Function::SetDebugLogging, args, |this| {
-            this.logger.set_debug_logging(on, categories).map_err(Failure::rejected)
+            let result = this.logger.set_debug_logging(on, categories);
+            this.mode.set_logs_calls(this.logger.is_enabled(Category::Calls));
+            result.map_err(Failure::rejected)
         }))
     }
 
@@ -590,7 +596,7 @@ impl<S: Slave> Component for Instance<S> {
     fn enter_initialization_mode(&mut self) -> Status {
         Self::status(self.call(Function::EnterInitializationMode, no_args, |this| {
             this.slave.enter_initialization(this.start_time);
-            this.state = State::InitializationMode;
+            this.set_state(State::InitializationMode);
             Ok(())
         }))
     }
@@ -599,27 +605,29 @@ impl<S: Slave> Component for Instance<S> {
         Self::status(self.call(Function::ExitInitializationMode, no_args, |this| {
             this.slave.exit_initialization(this.start_time).map_err(|e| Failure::model(e.0))?;
             this.time = this.start_time;
-            this.state = match this.interface {
+            let state = match this.interface {
                 Interface::CoSimulation => State::StepComplete,
                 Interface::ModelExchange => {
                     this.slave.set_time(this.start_time);
                     State::EventMode
                 }
             };
+            this.set_state(state);
             Ok(())
         }))
     }
 
     fn terminate(&mut self) -> Status {
         Self::status(self.call(Function::Terminate, no_args, |this| {
-            this.state = State::Terminated;
+            this.set_state(State::Terminated);
             Ok(())
         }))
     }
 
     fn reset(&mut self) -> Status {
         Self::status(self.call(Function::Reset, no_args, |this| {
-            (this.slave, this.state) = (S::new(), State::Instantiated);
+            this.slave = S::new();
+            this.set_state(State::Instantiated);
             (this.start_time, this.stop_time, this.time) = (0.0, None, 0.0);
             Ok(())
         }))
@@ -707,7 +715,7 @@ impl<S: Slave> Component for Instance<S> {
     }
 
     fn poison(&mut self, f: Function, message: &str) {
-        self.state = State::Error;
+        self.set_state(State::Error);
         let mut message = Message::of(format_args!("{}: panic: {message}", f.c_name()));
         self.logger.log(Status::Error, Category::StatusError, &mut message);
     }
@@ -738,7 +746,8 @@ impl<S: Slave> Component for Instance<S> {
                     .map_err(|e| Failure::rejected(format_args!("cannot restore this FMU state: {e}")))?;
                 // stopTime stays this instance's own: it belongs to the experiment, not to the state.
                 this.slave = slave;
-                (this.state, this.start_time, this.time) = (fmi.state, fmi.start_time, fmi.time);
+                this.set_state(fmi.state);
+                (this.start_time, this.time) = (fmi.start_time, fmi.time);
                 Ok(())
             },
         ))

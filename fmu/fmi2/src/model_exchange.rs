@@ -72,7 +72,7 @@ impl<S: Slave> Instance<S> {
 impl<S: Slave> ModelExchangeCalls for Instance<S> {
     fn enter_event_mode(&mut self) -> Status {
         Self::status(self.call(Function::EnterEventMode, no_args, |this| {
-            this.state = State::EventMode;
+            this.set_state(State::EventMode);
             Ok(())
         }))
     }
@@ -86,7 +86,7 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
 
     fn enter_continuous_time_mode(&mut self) -> Status {
         Self::status(self.call(Function::EnterContinuousTimeMode, no_args, |this| {
-            this.state = State::ContinuousTimeMode;
+            this.set_state(State::ContinuousTimeMode);
             Ok(())
         }))
     }
