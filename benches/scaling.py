@@ -19,6 +19,10 @@ in the dev profile, which `cargo test` has already built).
   tools/cosim.py's call sequence (benches/c/loop_native.c), no trace kept; it reports the
   process's malloc'd bytes (mallinfo2, with glibc's per-thread cache off so that freed blocks
   count as free) after initialisation and after the last step.
+- fmu-ftz: the same with the SSE flush-to-zero and denormals-are-zero bits set in the host's
+  thread (SCALING_FLUSH_SUBNORMALS=1, x86-64): a subnormal double is then read and written as
+  zero. It measures what subnormal arithmetic costs once the bump's state has decayed below
+  2.2e-308 m; it is not a setting for simulations.
 
 Scenarios as in tools/cosim.py, with the duration replaced: `cam` (the cam keeps turning,
 saturated at 24 V) and `bump` (the road is flat after the bump at 0.1 s, so the state decays
@@ -45,7 +49,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 DURATIONS = (1, 10, 100)
 SCENARIOS = ("cam", "bump")
-ENGINES = ("native", "native-reused", "fmu")
+ENGINES = ("native", "native-reused", "fmu", "fmu-ftz")
 # glibc keeps freed memory (no trimming, no mmap per block): the timed run reuses the pages the
 # untimed run faulted in.
 REUSE = {"MALLOC_MMAP_THRESHOLD_": str(2**30), "MALLOC_TRIM_THRESHOLD_": str(2**30)}
@@ -119,7 +123,8 @@ def main():
                             env_native = dict(os.environ, **REUSE) if engine == "native-reused" else None
                             text, maxrss, minflt = run([str(native), scenario, str(d), "1"], env_native)
                         else:
-                            text, maxrss, minflt = run([str(host), *dirs, *guids, scenario, str(d), "1"], env)
+                            env_fmu = dict(env, SCALING_FLUSH_SUBNORMALS="1") if engine == "fmu-ftz" else env
+                            text, maxrss, minflt = run([str(host), *dirs, *guids, scenario, str(d), "1"], env_fmu)
                         r = parse_run(text)
                         r["maxrss_kib"], r["minflt"] = maxrss, minflt
                         rows[engine, scenario, d].append(r)

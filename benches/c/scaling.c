@@ -17,6 +17,12 @@
  * has allocated from malloc (glibc mallinfo2: in use in the arena + mmapped blocks) after
  * initialisation and after the last step, before the instances are freed: the loop's heap
  * growth is heap_end - heap_init.
+ *
+ * With SCALING_FLUSH_SUBNORMALS=1 in the environment (x86-64 only) the host sets the SSE
+ * control bits flush-to-zero and denormals-are-zero before the loop; the FMUs run in its
+ * thread, so their arithmetic flushes subnormal results and inputs to zero. This is a
+ * measurement of what subnormals cost (benches/scaling.py's fmu-ftz engine), not a setting for
+ * simulations: it changes results below 2.2e-308.
  */
 #define _GNU_SOURCE /* clock_gettime, mallinfo2 */
 #include <dlfcn.h>
@@ -27,6 +33,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#if defined(__x86_64__)
+#include <xmmintrin.h>
+#endif
 
 #include "loop_native.h"
 
@@ -115,6 +124,15 @@ int main(int argc, char **argv) {
      * reference 0, measured displacement 1, voltage 2. */
     Refs refs = {0, 1, 0, {2, 3, 4, 5, 6, 7, 8, 9, 10}, 0, 1, 2};
     double outputs[9];
+    const char *flush = getenv("SCALING_FLUSH_SUBNORMALS");
+    if (flush && strcmp(flush, "1") == 0) {
+#if defined(__x86_64__)
+        _mm_setcsr(_mm_getcsr() | 0x8040); /* FTZ (bit 15) | DAZ (bit 6) */
+#else
+        fprintf(stderr, "SCALING_FLUSH_SUBNORMALS is for x86-64 only\n");
+        return 2;
+#endif
+    }
     for (int run = -1; run < runs; run++) {
         start(&road, "road", cam ? 2 : 1, 0.0);
         start(&ctrl, "controller", -1, cam ? 24.0 : 0.0);

@@ -63,19 +63,23 @@ def test_fmpy_split(project_root, fmu_dir):
 def test_scaling(project_root, fmu_dir):
     stdout, _ = run(project_root, sys.executable, "benches/scaling.py", "--quick", "--fmu-dir", fmu_dir)
     figures = json_line(stdout)["figures"]
-    for engine in ("native", "native-reused", "fmu"):
+    for engine in ("native", "native-reused", "fmu", "fmu-ftz"):
         for scenario in ("cam", "bump"):
             for seconds in (1, 10, 100):
                 f = figures[f"{engine}.{scenario}.{seconds}"]
                 check_summary(f["ms_per_simulated_s"])
                 check_summary(f["ratio_to_1s"])
                 check_summary(f["maxrss_kib"])
-                check_summary(f["heap_bytes"], allow_zero=engine == "fmu")
-                if engine == "fmu":
+                check_summary(f["heap_bytes"], allow_zero=engine.startswith("fmu"))
+                if engine.startswith("fmu"):
                     assert f["heap_bytes"]["max"] == 0, f  # the FMU loop allocates nothing
             # The native loop returns its trace: one Sample per step, 100x the samples for 100 s.
             heap = [figures[f"native.{scenario}.{s}"]["heap_bytes"]["median"] for s in (1, 100)]
             assert 99 < heap[1] / heap[0] < 101, heap
+    # The bump decays to subnormal doubles by 100 s; flushed, they are zero.
+    assert 0 < abs(figures["fmu.bump.100"]["x_end"]) < 2.2250738585072014e-308, figures["fmu.bump.100"]
+    assert figures["fmu-ftz.bump.100"]["x_end"] == 0.0, figures["fmu-ftz.bump.100"]
+    assert figures["fmu-ftz.cam.1"]["x_end"] == figures["fmu.cam.1"]["x_end"]  # nothing to flush on the cam
 
 
 def test_size_startup(project_root, fmu_dir):
