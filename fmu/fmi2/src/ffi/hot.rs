@@ -5,8 +5,15 @@
 //! (NULL and panic guard, pointers to slices) and another behind the virtual call. For these
 //! three, `export_slave!` puts [`HotCalls::of`] the slave type into a link-time static, and the
 //! export jumps straight to a function that does the same guard and checks with the instance's
-//! code inlined: one frame. The checks, messages and statuses are the same code
-//! (`Instance::{get, set, do_step}`), so the behaviour is the same; only the dispatch differs.
+//! code inlined: one frame. The checks, messages and statuses are the same code as the other
+//! exports', so the behaviour is the same; only the dispatch differs.
+//!
+//! Each of the three first tries its fast path (`Instance::read_quietly`,
+//! `Instance::write_quietly`, `Instance::step_quietly`): the same checks, reporting nothing,
+//! under the panic guard. Anything unusual returns `None`, and the export then calls the full
+//! path, which checks again and says what is wrong, as a tail call after the guard: so a
+//! one-value get or set whose accessor inlines is leaf code, with no frame and no saved
+//! registers (see `fast_access` for which variables take it).
 
 use super::boundary::{Handle, NULL_ARRAY, panicked, slice, slice_mut, to_c};
 use super::types::*;
