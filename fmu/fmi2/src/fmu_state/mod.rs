@@ -7,7 +7,7 @@
 //! (so caches and derived data are rebuilt, not stored), then writes the visited fields back.
 //! Only if all of that succeeds does the instance take the new slave; otherwise it is unchanged.
 //!
-//! The serialized form is in [`format`]; the live handles in [`store`].
+//! The serialized form is in [`format`]; the live handles in `store`.
 
 pub(crate) mod format;
 pub(crate) mod store;
