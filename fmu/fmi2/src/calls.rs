@@ -73,9 +73,23 @@ const CONTINUOUS_TIME_MODE: u16 = State::ContinuousTimeMode.bit();
 const RUNNING: u16 = STEP_COMPLETE | STEP_FAILED | EVENT_MODE | CONTINUOUS_TIME_MODE;
 const ANY: u16 = INSTANTIATED | INIT_MODE | RUNNING | TERMINATED | ERROR;
 
-/// Every FMI 2.0 entry point that takes an instance, of both interfaces.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Function {
+/// Declares [`Function`] and [`Function::ALL`] from one list, in the same order.
+macro_rules! functions {
+    ($($name:ident,)*) => {
+        /// Every FMI 2.0 entry point that takes an instance, of both interfaces.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum Function {
+            $($name,)*
+        }
+
+        impl Function {
+            /// Every function, in declaration order (`ALL[f as usize] == f`).
+            pub(crate) const ALL: &'static [Function] = &[$(Function::$name,)*];
+        }
+    };
+}
+
+functions! {
     SetDebugLogging,
     SetupExperiment,
     EnterInitializationMode,
@@ -119,53 +133,6 @@ pub enum Function {
 }
 
 impl Function {
-    /// Every function, in declaration order (`ALL[f as usize] == f`).
-    pub(crate) const ALL: [Function; 40] = {
-        use Function::*;
-        [
-            SetDebugLogging,
-            SetupExperiment,
-            EnterInitializationMode,
-            ExitInitializationMode,
-            Terminate,
-            Reset,
-            GetReal,
-            GetInteger,
-            GetBoolean,
-            GetString,
-            SetReal,
-            SetInteger,
-            SetBoolean,
-            SetString,
-            GetFmuState,
-            SetFmuState,
-            FreeFmuState,
-            SerializedFmuStateSize,
-            SerializeFmuState,
-            DeSerializeFmuState,
-            GetDirectionalDerivative,
-            SetRealInputDerivatives,
-            GetRealOutputDerivatives,
-            DoStep,
-            CancelStep,
-            GetStatus,
-            GetRealStatus,
-            GetIntegerStatus,
-            GetBooleanStatus,
-            GetStringStatus,
-            EnterEventMode,
-            NewDiscreteStates,
-            EnterContinuousTimeMode,
-            CompletedIntegratorStep,
-            SetTime,
-            SetContinuousStates,
-            GetDerivatives,
-            GetEventIndicators,
-            GetContinuousStates,
-            GetNominalsOfContinuousStates,
-        ]
-    };
-
     /// The allowed-state mask of each function: the FMI 2.0.4 calling-sequence tables of Model
     /// Exchange (docs/3_2_model-exchange_api.adoc) and Co-Simulation
     /// (docs/4_2_co-simulation_api.adoc), restricted to the states this layer reaches. A function
@@ -338,6 +305,8 @@ impl Mode {
     }
 }
 
+const _: () = assert!(Function::ALL.len() <= 64, "Mode::quiet has one bit per function");
+
 /// The functions allowed in `state` for an instance of `interface`, when no call is logged and
 /// the instance is not in state Error (where values are for debugging only, so a fast path has
 /// nothing to gain and the full path says so).
@@ -405,7 +374,7 @@ mod tests {
                     ];
                     for mode in modes {
                         assert_eq!(mode.state(), state);
-                        for f in Function::ALL {
+                        for &f in Function::ALL {
                             let expected = !logs_calls
                                 && state != State::Error
                                 && f.is_allowed_in(state)
