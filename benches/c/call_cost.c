@@ -13,13 +13,19 @@
  *   fmi2GetReal(voltage), one sample each. Run twice under `valgrind --tool=callgrind` with
  *   different iteration counts; the difference of the totals divided by the difference of the
  *   counts is the cost of one iteration, without start-up (benches/call_cost.sh does this).
+ *
+ * The inputs are computed before the loop, and the loop's wall time (CLOCK_MONOTONIC) is
+ * printed to stderr as `ns_per_iteration <x>`: benches/call_time.sh runs this host without
+ * valgrind for the time of a set+doStep+get against the floor's.
  */
+#define _POSIX_C_SOURCE 199309L /* clock_gettime */
 #include <dlfcn.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "fmi2Functions.h"
 
@@ -43,19 +49,39 @@ __attribute__((noinline)) void floor_do_step(void) {
 
 __attribute__((noinline)) double floor_get_displacement(void) { return floor_x[0]; }
 
+/* The loop's inputs, computed beforehand so that the timed loop is the three calls alone. */
+static double *inputs(long n, int plant) {
+    double *u = malloc((size_t)(n > 0 ? n : 1) * sizeof *u);
+    if (!u) exit(2);
+    for (long k = 0; k < n; k++) u[k] = plant ? sin(0.01 * (double)k) : 0.02 * (1.0 - exp(-0.01 * (double)k));
+    return u;
+}
+
+static double seconds(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static void report(double t0, double t1, long n, double sum) {
+    fprintf(stderr, "ns_per_iteration %.4f\n", n > 0 ? 1e9 * (t1 - t0) / (double)n : 0.0);
+    printf("%.17g\n", sum);
+}
+
 static int run_floor(long n) {
     for (int i = 0; i < 5; i++) {
         for (int j = 0; j < 5; j++) floor_ad[i][j] = (i == j ? 0.9 : 0.01) / (1.0 + i + j);
         floor_bd[i][0] = 1e-3 * (i + 1);
         floor_bd[i][1] = 1e-4 * (i + 1);
     }
-    double sum = 0.0;
+    double *u = inputs(n, 1), sum = 0.0, t0 = seconds();
     for (long k = 0; k < n; k++) {
-        floor_set_voltage(sin(0.01 * (double)k));
+        floor_set_voltage(u[k]);
         floor_do_step();
         sum += floor_get_displacement();
     }
-    printf("%.17g\n", sum);
+    report(t0, seconds(), n, sum);
+    free(u);
     return 0;
 }
 
@@ -86,16 +112,17 @@ int main(int argc, char **argv) {
     if (!plant && fmi2SetReal(c, &ref, 1, &reference)) return 2;
     if (fmi2ExitInitializationMode(c)) return 2;
     const double h = 1e-3;
-    double x = 0.0, sum = 0.0;
+    double *u = inputs(n, plant), x = 0.0, sum = 0.0, t0 = seconds();
     for (long k = 0; k < n; k++) {
-        double u = plant ? sin(0.01 * (double)k) : 0.02 * (1.0 - exp(-0.01 * (double)k));
-        if (fmi2SetReal(c, &in, 1, &u) || fmi2DoStep(c, (double)k * h, h, fmi2True) || fmi2GetReal(c, &out, 1, &x)) {
+        if (fmi2SetReal(c, &in, 1, &u[k]) || fmi2DoStep(c, (double)k * h, h, fmi2True) || fmi2GetReal(c, &out, 1, &x)) {
             fprintf(stderr, "failed at %ld\n", k);
             return 1;
         }
         sum += x;
     }
+    double t1 = seconds();
     fmi2FreeInstance(c);
-    printf("%.17g\n", sum);
+    report(t0, t1, n, sum);
+    free(u);
     return 0;
 }

@@ -106,6 +106,18 @@ def test_call_cost(project_root, fmu_dir):
     assert floor and 0 < int(floor.group(1)) < min(int(n) for _, n in lines), stdout
 
 
+def test_call_time(project_root, fmu_dir):
+    for tool in ("gcc", "unzip"):
+        assert shutil.which(tool), f"{tool} is required (.ci/run installs it)"
+    _, stderr = run(project_root, "benches/call_time.sh", "--quick", fmu_dir)
+    rows = {r[2]: [float(v) for v in r[3:]] for r in (line.split() for line in stderr.splitlines())
+            if r[:2] == ["RESULT", "call_time"]}
+    assert set(rows) == {"floor", "VcmQuarterCar", "PidController", "AdrcController"}, stderr
+    for name, (median, low, high, ratio, ratio_low, ratio_high) in rows.items():
+        assert 0 < low <= median <= high and 0 < ratio_low <= ratio <= ratio_high, (name, rows[name])
+    assert rows["floor"][3:] == [1.0, 1.0, 1.0], rows["floor"]  # the floor over itself
+
+
 def test_call_cost_split(project_root):
     for tool in ("gcc", "valgrind", "callgrind_annotate"):
         assert shutil.which(tool), f"{tool} is required (.ci/run installs valgrind)"
