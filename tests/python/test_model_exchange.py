@@ -315,6 +315,24 @@ def test_me_directional_derivatives_are_a_b_c_d(me, paper_sign):
     stop(fmu)
 
 
+@pytest.mark.parametrize("paper_sign", [False, True])
+def test_me_directional_derivatives_in_initialization_mode_use_the_chosen_sign(me, paper_sign):
+    """Before initialisation [A B] comes from the parameters as they are set, the back-EMF sign
+    included: the same matrix as after fmi2ExitInitializationMode."""
+    u = me["VcmQuarterCar"]
+    fmu = u.model(f"dd-init{paper_sign}")
+    fmu.instantiate(callbacks=CALLBACKS)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setBoolean([u.vr["paper_back_emf_sign"]], [paper_sign])
+    a, b, _, _ = model_md(paper_sign)
+    knowns = STATES + INPUTS
+    assert_equal_to_rounding(jacobian(fmu, u, DERIVATIVES, knowns), np.hstack([a, b]), "[A B] in Initialization Mode")
+    fmu.exitInitializationMode()
+    assert_equal_to_rounding(jacobian(fmu, u, DERIVATIVES, knowns), np.hstack([a, b]), "[A B] after it")
+    stop(fmu)
+
+
 def test_declared_dependencies_are_the_jacobians_sparsity(me):
     """<Derivatives> and <Outputs> list exactly the knowns with a non-zero entry."""
     u = me["VcmQuarterCar"]
