@@ -206,14 +206,27 @@ impl<S: Slave> Instance<S> {
 
     #[inline(never)]
     fn get_many<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], out: &mut [T]) -> Status {
-        if self.is_quiet_and_allowed(f) && vrs.len() == out.len() {
-            let all_read =
-                vrs.iter().zip(out.iter_mut()).all(|(&vr, slot)| self.read_valid(vr).map(|v| *slot = v).is_some());
-            if all_read {
-                return Status::Ok;
-            }
+        if self.read_all_quietly(f, vrs, out) {
+            return Status::Ok;
         }
         self.get_checked(f, vrs, out)
+    }
+
+    /// The fast path of a get `f` of any number of values: whether it read them all, which it
+    /// does if the call is quiet and allowed, the lengths agree and each `vr` is a readable `T`
+    /// with a valid value; `false` sends the call to the full path (which may overwrite `out`).
+    #[inline(always)]
+    pub(crate) fn read_all_quietly<T: Scalar>(&self, f: Function, vrs: &[u32], out: &mut [T]) -> bool {
+        // Through the table (an indirect call per value), not the one-value jump table: in a
+        // loop, LLVM hoists every arm's loads and products out of it, and a two-value get then
+        // computes all the plant's rates before reading anything.
+        let read = |vr: u32| S::VARIABLES.get(vr as usize).and_then(|var| T::read(&var.access, &self.slave));
+        self.is_quiet_and_allowed(f)
+            && vrs.len() == out.len()
+            && vrs
+                .iter()
+                .zip(out.iter_mut())
+                .all(|(&vr, slot)| read(vr).filter(|v| v.is_valid()).map(|v| *slot = v).is_some())
     }
 
     /// The value of `vr` if it exists, has type `T` and is valid (finite).
@@ -271,16 +284,32 @@ impl<S: Slave> Instance<S> {
 
     #[inline(never)]
     fn set_many<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
-        if self.is_quiet_and_allowed(f)
-            && vrs.len() == values.len()
-            && vrs.iter().zip(values).all(|(&vr, &value)| self.may_write(vr, value))
-        {
-            for (&vr, &value) in vrs.iter().zip(values) {
-                T::write(&S::VARIABLES[vr as usize].access, &mut self.slave, value);
-            }
+        if self.write_all_quietly(f, vrs, values) {
             return Status::Ok;
         }
         self.set_checked(f, vrs, values)
+    }
+
+    /// The fast path of a set `f` of any number of values: whether it wrote them all, which it
+    /// does if the call is quiet and allowed, the lengths agree and each `vr` is a `T` that may
+    /// be set now with a valid value, all checked before any is written; `false` (nothing
+    /// written) sends the call to the full path.
+    #[inline(always)]
+    pub(crate) fn write_all_quietly<T: Scalar>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> bool {
+        if !(self.is_quiet_and_allowed(f)
+            && vrs.len() == values.len()
+            && vrs.iter().zip(values).all(|(&vr, &value)| self.may_write(vr, value)))
+        {
+            return false;
+        }
+        let state = self.state();
+        for (&vr, &value) in vrs.iter().zip(values) {
+            // The jump table's setters are inlined; the others (fixed parameters) through the table.
+            if !T::write_vr(&mut self.slave, state, vr, value) {
+                T::write(&S::VARIABLES[vr as usize].access, &mut self.slave, value);
+            }
+        }
+        true
     }
 
     /// Whether `vr` exists, has type `T`, may be set now, and `value` is valid (finite).

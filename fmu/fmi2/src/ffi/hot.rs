@@ -135,21 +135,36 @@ unsafe extern "C" fn get_real<S: Slave>(
         }
     }
     // SAFETY: as `fmi2GetReal`.
-    unsafe { get_real_reported::<S>(c, vr, nvr, value) }
+    unsafe { get_real_general::<S>(c, vr, nvr, value) }
 }
 
-/// `fmi2GetReal`'s full path, which checks everything again and says what is wrong.
+/// `fmi2GetReal` but the one-value fast path: the fast path of several values, then the full
+/// path, which checks everything again and says what is wrong.
 ///
 /// # Safety
 /// As `fmi2GetReal`.
 #[inline(never)]
-unsafe extern "C" fn get_real_reported<S: Slave>(
+unsafe extern "C" fn get_real_general<S: Slave>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
     let f = Function::GetReal;
+    // Several values: their fast path first (each accessor through the table, not the
+    // one-value jump table), then the full one.
+    if nvr > 1 && !vr.is_null() && !value.is_null() {
+        let read = |i: &mut Instance<S>| {
+            // SAFETY: `vr` and `value` are not NULL and hold `nvr` elements (FMI 2.0 §2.1.7).
+            let (vrs, values) =
+                unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts_mut(value, nvr)) };
+            i.read_all_quietly(f, vrs, values).then_some(Status::Ok)
+        };
+        // SAFETY: `c` is this binary's (see `HotCalls::of`).
+        if let Some(status) = unsafe { quickly::<S>(c, f, read) } {
+            return status;
+        }
+    }
     // SAFETY: `c` is this binary's (see `HotCalls::of`); `vr` and `value` are NULL or hold `nvr`
     // elements (FMI 2.0 §2.1.7).
     unsafe {
@@ -189,22 +204,35 @@ unsafe extern "C" fn set_real<S: Slave>(
         }
     }
     // SAFETY: as `fmi2SetReal`.
-    unsafe { set_real_reported::<S>(c, vr, nvr, value) }
+    unsafe { set_real_general::<S>(c, vr, nvr, value) }
 }
 
-/// `fmi2SetReal`'s full path, as [`get_real_reported`].
+/// `fmi2SetReal` but the one-value fast path, as [`get_real_general`].
 ///
 /// # Safety
 /// As `fmi2SetReal`.
 #[inline(never)]
-unsafe extern "C" fn set_real_reported<S: Slave>(
+unsafe extern "C" fn set_real_general<S: Slave>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
     let f = Function::SetReal;
-    // SAFETY: as `get_real_reported`.
+    // As `get_real_general`.
+    if nvr > 1 && !vr.is_null() && !value.is_null() {
+        let write = |i: &mut Instance<S>| {
+            // SAFETY: `vr` and `value` are not NULL and hold `nvr` elements (FMI 2.0 §2.1.7).
+            let (vrs, values) =
+                unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts(value, nvr)) };
+            i.write_all_quietly(f, vrs, values).then_some(Status::Ok)
+        };
+        // SAFETY: `c` is this binary's (see `HotCalls::of`).
+        if let Some(status) = unsafe { quickly::<S>(c, f, write) } {
+            return status;
+        }
+    }
+    // SAFETY: as `get_real_general`.
     unsafe {
         with_slave::<S>(c, f, |i| match (slice(vr, nvr), slice(value, nvr)) {
             (Some(vr), Some(value)) => i.set_real(vr, value),
@@ -222,15 +250,15 @@ unsafe extern "C" fn do_step<S: Slave>(c: fmi2Component, t: fmi2Real, h: fmi2Rea
         return status;
     }
     // SAFETY: as above.
-    unsafe { do_step_reported::<S>(c, t, h) }
+    unsafe { do_step_full::<S>(c, t, h) }
 }
 
-/// `fmi2DoStep`'s full path, as [`get_real_reported`].
+/// `fmi2DoStep`'s full path, which checks everything again and says what is wrong.
 ///
 /// # Safety
 /// As `fmi2DoStep`.
 #[inline(never)]
-unsafe extern "C" fn do_step_reported<S: Slave>(c: fmi2Component, t: fmi2Real, h: fmi2Real) -> fmi2Status {
+unsafe extern "C" fn do_step_full<S: Slave>(c: fmi2Component, t: fmi2Real, h: fmi2Real) -> fmi2Status {
     // SAFETY: as `do_step`.
     unsafe { with_slave::<S>(c, Function::DoStep, |i| i.do_step_checked(t, h)) }
 }
