@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Instructions per set+doStep+get through each packaged FMU's C ABI, counted by callgrind:
 #   benches/call_cost.sh [FMU_DIR]      (default target/fmu; run `cargo xtask package` first)
-# Prints one line per FMU: instructions per iteration, inside fmi2SetReal + fmi2DoStep + fmi2GetReal;
+# Prints one line per FMU: instructions per iteration, inside fmi2SetReal + fmi2DoStep + fmi2GetReal
+# (and for the plant also with two values each way: voltage and road height in, body
+# displacement and acceleration out);
 # then the floor: the same loop on a hand-written exact plant step in C (benches/c/call_cost.c).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,6 +28,11 @@ for id in VcmQuarterCar PidController AdrcController; do
     a=$(count "${fmi[@]}" "$dir" "$id" "$guid" "$scenario" 1000)
     b=$(count "${fmi[@]}" "$dir" "$id" "$guid" "$scenario" 11000)
     echo "$id: $(( (b - a) / 10000 )) instructions per set+doStep+get"
+    if [ "$id" = VcmQuarterCar ]; then # all the plant's inputs in one call, two outputs in another
+        a=$(count "${fmi[@]}" "$dir" "$id" "$guid" plant2 1000)
+        b=$(count "${fmi[@]}" "$dir" "$id" "$guid" plant2 11000)
+        echo "$id with two values each way: $(( (b - a) / 10000 )) instructions per set+doStep+get"
+    fi
 done
 floor=(floor_set_voltage floor_do_step floor_get_displacement --)
 a=$(count "${floor[@]}" floor 1000)

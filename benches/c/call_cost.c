@@ -10,7 +10,9 @@
  *
  * scenario "plant": fmi2SetReal(voltage) + fmi2DoStep(1 ms) + fmi2GetReal(body_displacement)
  *   per iteration; "controller": fmi2SetReal(measured_displacement) + fmi2DoStep(1 ms) +
- *   fmi2GetReal(voltage), one sample each. Run twice under `valgrind --tool=callgrind` with
+ *   fmi2GetReal(voltage), one sample each; "plant2": the plant with two values each way,
+ *   fmi2SetReal(voltage, road_height) + fmi2DoStep(1 ms) + fmi2GetReal(body_displacement,
+ *   body_acceleration), as a master that sets all the plant's inputs in one call does. Run twice under `valgrind --tool=callgrind` with
  *   different iteration counts; the difference of the totals divided by the difference of the
  *   counts is the cost of one iteration, without start-up (benches/call_cost.sh does this).
  *
@@ -90,7 +92,7 @@ static int run_floor(long n) {
 int main(int argc, char **argv) {
     if (argc == 3 && strcmp(argv[1], "floor") == 0) return run_floor(atol(argv[2]));
     if (argc != 6) {
-        fprintf(stderr, "usage: %s dir id guid plant|controller iterations | %s floor iterations\n", argv[0], argv[0]);
+        fprintf(stderr, "usage: %s dir id guid plant|plant2|controller iterations | %s floor iterations\n", argv[0], argv[0]);
         return 2;
     }
     char path[4096];
@@ -100,7 +102,7 @@ int main(int argc, char **argv) {
     SYM(fmi2Instantiate) SYM(fmi2SetupExperiment) SYM(fmi2EnterInitializationMode)
     SYM(fmi2ExitInitializationMode) SYM(fmi2SetReal) SYM(fmi2GetReal) SYM(fmi2DoStep)
     SYM(fmi2FreeInstance)
-    int plant = strcmp(argv[4], "plant") == 0;
+    int two = strcmp(argv[4], "plant2") == 0, plant = two || strcmp(argv[4], "plant") == 0;
     long n = atol(argv[5]);
     fmi2Component c = fmi2Instantiate("bench", fmi2CoSimulation, argv[3], "", &callbacks, fmi2False, fmi2False);
     if (!c) return 2;
@@ -108,13 +110,25 @@ int main(int argc, char **argv) {
     /* The plant: voltage is vr 0, body_displacement vr 2. The controllers: reference vr 0,
      * measured_displacement vr 1, voltage vr 2. */
     fmi2ValueReference in = plant ? 0 : 1, out = 2, ref = 0;
+    /* plant2: voltage and road_height in (vr 0, 1), body_displacement and body_acceleration
+     * out (vr 2, 4). */
+    const fmi2ValueReference ins[2] = {0, 1}, outs[2] = {2, 4};
+    double us[2], xs[2];
     double reference = 0.02;
     if (!plant && fmi2SetReal(c, &ref, 1, &reference)) return 2;
     if (fmi2ExitInitializationMode(c)) return 2;
     const double h = 1e-3;
     double *u = inputs(n, plant), x = 0.0, sum = 0.0, t0 = seconds();
     for (long k = 0; k < n; k++) {
-        if (fmi2SetReal(c, &in, 1, &u[k]) || fmi2DoStep(c, (double)k * h, h, fmi2True) || fmi2GetReal(c, &out, 1, &x)) {
+        int failed;
+        if (two) {
+            us[0] = u[k], us[1] = 1e-3 * u[k];
+            failed = fmi2SetReal(c, ins, 2, us) || fmi2DoStep(c, (double)k * h, h, fmi2True) || fmi2GetReal(c, outs, 2, xs);
+            x = xs[0] + 1e-6 * xs[1];
+        } else {
+            failed = fmi2SetReal(c, &in, 1, &u[k]) || fmi2DoStep(c, (double)k * h, h, fmi2True) || fmi2GetReal(c, &out, 1, &x);
+        }
+        if (failed) {
             fprintf(stderr, "failed at %ld\n", k);
             return 1;
         }
