@@ -13,7 +13,9 @@
 //! under the panic guard. Anything unusual returns `None`, and the export then calls the full
 //! path, which checks again and says what is wrong, as a tail call after the guard: so a
 //! one-value get or set whose accessor inlines is leaf code, with no frame and no saved
-//! registers (see `fast_access` for which variables take it).
+//! registers (see `fast_access` for which variables take it). A get or set of several values
+//! has its own fast path at the start of that function (`Instance::read_all_quietly`,
+//! `Instance::write_all_quietly`), with each accessor called through the table.
 
 use super::boundary::{Handle, NULL_ARRAY, panicked, slice, slice_mut, to_c};
 use super::types::*;
