@@ -290,6 +290,10 @@ impl Mode {
         self.state
     }
 
+    pub(crate) const fn interface(self) -> Interface {
+        self.interface
+    }
+
     pub(crate) fn set_state(&mut self, state: State) {
         *self = Self::new(state, self.interface, self.logs_calls);
     }

@@ -69,9 +69,8 @@ pub(crate) type Outcome<T = ()> = Result<T, Failure>;
 #[derive(Debug)]
 pub struct Instance<S: Slave> {
     pub(crate) slave: S,
-    /// The state, with the functions that may take their fast path in it.
+    /// The state and the interface, with the functions that may take their fast path.
     mode: Mode,
-    pub(crate) interface: Interface,
     logger: Logger,
     pub(crate) start_time: f64,
     stop_time: Option<f64>,
@@ -98,7 +97,6 @@ impl<S: Slave> Instance<S> {
         Self {
             slave: S::new(),
             mode: Mode::new(State::Instantiated, interface, logger.is_enabled(Category::Calls)),
-            interface,
             logger,
             start_time: 0.0,
             stop_time: None,
@@ -109,6 +107,11 @@ impl<S: Slave> Instance<S> {
 
     pub(crate) fn state(&self) -> State {
         self.mode.state()
+    }
+
+    /// The interface the instance was created for (fixed for its life).
+    pub(crate) fn interface(&self) -> Interface {
+        self.mode.interface()
     }
 
     pub(crate) fn set_state(&mut self, state: State) {
@@ -134,7 +137,7 @@ impl<S: Slave> Instance<S> {
             self.log_call(f, Args(args));
         }
         let result = match f.interface() {
-            Some(interface) if interface != self.interface => Err(wrong_interface(self.interface, interface)),
+            Some(interface) if interface != self.interface() => Err(wrong_interface(self.interface(), interface)),
             _ if f.is_allowed_in(self.state()) => body(self),
             _ => Err(illegal_call(self.state())),
         };
@@ -355,7 +358,7 @@ impl<S: Slave> Instance<S> {
             ));
         }
         let fmi =
-            FmiPart { state: self.state(), interface: self.interface, start_time: self.start_time, time: self.time };
+            FmiPart { state: self.state(), interface: self.interface(), start_time: self.start_time, time: self.time };
         let mut writer = StateWriter::new(&guid::<S>(), S::MODEL_NAME, &fmi);
         for var in S::VARIABLES.iter().filter(|v| v.is_settable()) {
             writer.field(var.name(), var.value(&self.slave));
@@ -369,11 +372,11 @@ impl<S: Slave> Instance<S> {
     fn rebuild(&self, bytes: &[u8]) -> Result<(S, FmiPart), String> {
         let snapshot = format::decode(bytes, &guid::<S>())?;
         let fmi = snapshot.fmi;
-        if fmi.interface != self.interface {
+        if fmi.interface != self.interface() {
             return Err(format!(
                 "it is a state of an {} instance and this one is {}",
                 fmi.interface.c_name(),
-                self.interface.c_name()
+                self.interface().c_name()
             ));
         }
         if !(fmi.start_time.is_finite() && fmi.time.is_finite() && fmi.time >= fmi.start_time) {
@@ -634,7 +637,7 @@ impl<S: Slave> Component for Instance<S> {
         Self::status(self.call(Function::ExitInitializationMode, no_args, |this| {
             this.slave.exit_initialization(this.start_time).map_err(|e| Failure::model(e.0))?;
             this.time = this.start_time;
-            let state = match this.interface {
+            let state = match this.interface() {
                 Interface::CoSimulation => State::StepComplete,
                 Interface::ModelExchange => {
                     this.slave.set_time(this.start_time);

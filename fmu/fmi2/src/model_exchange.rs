@@ -164,7 +164,7 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
             }
             // In Co-Simulation the knowns are the inputs and the unknowns the outputs (FMI 2.0.4
             // §4.2.1); Model Exchange adds the states and their derivatives.
-            if this.interface == Interface::CoSimulation {
+            if this.interface() == Interface::CoSimulation {
                 let causality = |vr: u32| S::VARIABLES.get(vr as usize).map(|v| v.causality());
                 if let Some(&k) = knowns.iter().find(|&&k| causality(k) != Some(Causality::Input)) {
                     return Err(Failure::rejected(format_args!(
