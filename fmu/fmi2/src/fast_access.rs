@@ -10,7 +10,7 @@
 //! parameters); the rest, and anything the constants rule out, through the table as before.
 //! For a get or set with no call in any arm, the whole fast path is leaf code.
 
-use crate::calls::State;
+use crate::calls::{Function, State};
 use crate::slave::Slave;
 use crate::var::{Access, Var, Variability};
 
@@ -31,8 +31,10 @@ const fn real_getter<S>(vars: &[Var<S>], i: usize) -> Option<fn(&S) -> f64> {
 /// A Real setter and the states it may be called in (bits of [`State::bit`]).
 type Setter<S> = (fn(&mut S, f64), u16);
 
-/// The states after initialization, the ones a stepping loop sets its variables in.
-const RUNNING: u16 = State::StepComplete.bit() | State::EventMode.bit() | State::ContinuousTimeMode.bit();
+/// The states after initialization that `fmi2SetReal` is allowed in: the ones a stepping loop
+/// sets its variables in (Step Complete, Event Mode, Continuous-Time Mode).
+const WHILE_STEPPING: u16 =
+    Function::SetReal.allowed_states() & !(State::Instantiated.bit() | State::InitializationMode.bit());
 
 /// Variable `i`'s Real setter and the states it may be set in, if it is a Real that may be set
 /// after initialization: inputs and tunable parameters, which a loop sets at every step. A
@@ -40,7 +42,7 @@ const RUNNING: u16 = State::StepComplete.bit() | State::EventMode.bit() | State:
 /// setter may compute (the plant's matrices), and a call in any arm of the `match` would make
 /// every set save registers.
 const fn real_setter<S>(vars: &[Var<S>], i: usize) -> Option<Setter<S>> {
-    if i >= vars.len() || vars[i].settable_states() & RUNNING == 0 {
+    if i >= vars.len() || vars[i].settable_states() & WHILE_STEPPING == 0 {
         return None;
     }
     match vars[i].access {
@@ -111,6 +113,12 @@ mod tests {
     /// as through the table; the others (Toy's fixed `k`, and tunable `g` for reading) are left
     /// to the table.
     #[test]
+    fn while_stepping_is_the_states_after_initialization_that_allow_set_real() {
+        let states = [State::StepComplete, State::EventMode, State::ContinuousTimeMode];
+        assert_eq!(WHILE_STEPPING, states.iter().fold(0, |bits, s| bits | s.bit()));
+    }
+
+    #[test]
     fn the_constant_path_agrees_with_the_table() {
         let mut toy = Toy::new();
         let through_table = |toy: &Toy, vr: u32| {
@@ -123,7 +131,9 @@ mod tests {
             assert_eq!(read_real(&toy, vr), table, "{}", var.name());
             for state in State::ALL {
                 let may = Toy::VARIABLES.get(vr as usize).is_some_and(|v| {
-                    v.var_type() == VarType::Real && v.is_settable_now(state) && v.settable_states() & RUNNING != 0
+                    v.var_type() == VarType::Real
+                        && v.is_settable_now(state)
+                        && v.settable_states() & WHILE_STEPPING != 0
                 });
                 assert_eq!(write_real(&mut toy, state, vr, 0.25), may, "{} in {state:?}", var.name());
                 if may {
