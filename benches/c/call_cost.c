@@ -31,7 +31,7 @@
 
 #include "fmi2Functions.h"
 
-#include "host_logger.h"
+#include "../../tests/c/host_logger.h" /* the C hosts' shared logger */
 
 /* The floor: the exact step's arithmetic and nothing else. */
 static double floor_ad[5][5], floor_bd[5][2], floor_x[5], floor_u[2];

@@ -39,7 +39,7 @@
 
 #include "loop_native.h"
 
-#include "host_logger.h"
+#include "../../tests/c/host_logger.h" /* the C hosts' shared logger */
 
 typedef struct {
     void *lib;

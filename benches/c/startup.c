@@ -26,7 +26,7 @@
 
 #include "fmi2Functions.h"
 
-#include "host_logger.h"
+#include "../../tests/c/host_logger.h" /* the C hosts' shared logger */
 
 static fmi2InstantiateTYPE *instantiate;
 static fmi2SetupExperimentTYPE *setup;

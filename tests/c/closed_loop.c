@@ -30,6 +30,8 @@
 
 #include "fmi2Functions.h"
 
+#include "host_logger.h"
+
 typedef struct {
     void *lib;
     fmi2Component c;
@@ -52,19 +54,6 @@ typedef struct {
 } Fmu;
 
 static int failures = 0;
-
-static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
-                   fmi2String format, ...) {
-    (void)env;
-    va_list args;
-    va_start(args, format);
-    fprintf(stderr, "[%s %d %s] ", name, status, category);
-    vfprintf(stderr, format, args);
-    fputc('\n', stderr);
-    va_end(args);
-}
-
-static const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
 
 #define CHECK(call)                                                             \
     do {                                                                        \

@@ -1,4 +1,5 @@
-/* The FMI logger and callbacks the benchmark hosts pass to fmi2Instantiate: messages to stderr. */
+/* The FMI logger and callbacks the C hosts (tests/c/closed_loop.c and the benchmark hosts in
+ * benches/c) pass to fmi2Instantiate: messages to stderr. */
 #ifndef HOST_LOGGER_H
 #define HOST_LOGGER_H
 
