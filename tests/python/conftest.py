@@ -107,7 +107,7 @@ COMPATIBILITY_TOOLS = (
     ("the C host under valgrind memcheck", _command_version("valgrind"),
      "the closed loop with FMU states, no memory error and no leak",
      ("test_c_host.py::test_the_closed_loop_with_fmu_states_is_clean_under_valgrind",)),
-    ("the C host built with mingw-w64, under Wine", _command_version("wine64", "wine"),
+    ("the C host built by zig cc (x86_64-windows-gnu), under Wine", _command_version("wine64", "wine"),
      "the win64 binaries, the closed loop compared with linux64",
      ("test_platforms.py::test_win64_closed_loop_under_wine",)),
 )

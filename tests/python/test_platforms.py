@@ -2,9 +2,9 @@
 
 - linux64: no GLIBC symbol version above 2.17 (objdump -T), only the C runtime as dependencies.
   (Every other test in tests/python runs against this packaged .so.)
-- win64, win32: the import tables name only Windows system DLLs, the export tables at least the
-  34 FMI 2.0 co-simulation functions (objdump -p). win64 also runs: tests/c/closed_loop.c,
-  compiled with mingw-w64, runs the ADRC step and the PID bump under Wine through the packaged
+- win64, win32: the import tables name only Windows system DLLs, the export tables exactly the
+  44 FMI 2.0 functions (objdump -p). win64 also runs: tests/c/closed_loop.c,
+  compiled by zig for x86_64-windows-gnu, runs the ADRC step and the PID bump under Wine through the packaged
   DLLs, and its whole trace is compared bit for bit with the same host built with gcc on the
   packaged linux64 .so. win32 is read only (Debian's 64-bit Wine does not run 32-bit programs).
 - darwin64: built and inspected, not run. A small Mach-O reader (below) checks the universal
@@ -26,7 +26,7 @@ import pytest
 from fmpy import extract, read_model_description
 
 from cosim import SCENARIOS, run_closed_loop
-from test_fmu_compliance import FMI2_CS_FUNCTIONS
+from test_fmu_compliance import FMI2_FUNCTIONS
 
 FMUS = ("AdrcController", "PidController", "VcmQuarterCar", "RoadProfile")
 # FMI 2.0 platform folder -> file extension, as `cargo xtask package` builds them.
@@ -87,6 +87,20 @@ def test_linux64_needs_no_glibc_above_2_17(fmu_dir, tmp_path, name):
     assert needed <= LINUX_SYSTEM_LIBS, needed - LINUX_SYSTEM_LIBS
 
 
+# The FMI layer's link-time hooks (`export_slave!`): `#[no_mangle]`, so rustc exports them too.
+LAYER_HOOKS = {"__fmi2_slave_factory_v1", "__FMI2_SLAVE_HOT_CALLS_V1"}
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_linux64_exports_only_the_fmi2_functions_and_the_layer_hooks(fmu_dir, tmp_path, name):
+    so = binary(fmu_dir, name, "linux64", tmp_path)
+    table = objdump("-T", str(so))
+    # Lines "<address> g <flags> <section> <size> <version> <name>" for defined globals.
+    exported = {line.split()[-1] for line in table.splitlines()
+                if re.match(r"^[0-9a-f]+ g ", line) and "*UND*" not in line}
+    assert exported == set(FMI2_FUNCTIONS) | LAYER_HOOKS, sorted(exported ^ (set(FMI2_FUNCTIONS) | LAYER_HOOKS))
+
+
 # --- win64 and win32: the tables -------------------------------------------------------------
 
 
@@ -109,9 +123,21 @@ def test_windows_dll_imports_only_system_dlls_and_exports_fmi2(fmu_dir, tmp_path
     foreign = {d for d in imports if d.lower() not in WINDOWS_SYSTEM_DLLS and not d.lower().startswith("api-ms-win-")}
     assert foreign == set(), f"{name}.dll ({platform}) imports non-system DLLs {foreign}"
     assert not [d for d in imports if FORBIDDEN_DLL.match(d)]
-    # At least the FMI 2.0 functions, by their undecorated names (more may come).
-    missing = [f for f in FMI2_CS_FUNCTIONS if f not in exports]
-    assert missing == [], f"{name}.dll ({platform}) does not export {missing}"
+    # Exactly the FMI 2.0 functions, by their undecorated names: zig would export every global
+    # symbol (about 1950) without the .def file `cargo xtask package` gives it.
+    assert exports == set(FMI2_FUNCTIONS), (
+        f"{name}.dll ({platform}): missing {sorted(set(FMI2_FUNCTIONS) - exports)}, "
+        f"{len(exports - set(FMI2_FUNCTIONS))} others such as {sorted(exports - set(FMI2_FUNCTIONS))[:3]}")
+
+
+@pytest.mark.parametrize("platform", ["win64", "win32"])
+def test_windows_dll_link_timestamp_is_zero(fmu_dir, tmp_path, platform):
+    """zig writes the link time into the COFF header; `cargo xtask package` zeroes it, so equal
+    sources give equal DLLs and FMUs."""
+    data = binary(fmu_dir, "VcmQuarterCar", platform, tmp_path).read_bytes()
+    (pe,) = struct.unpack_from("<I", data, 0x3C)
+    assert data[pe:pe + 4] == b"PE\0\0"
+    assert struct.unpack_from("<I", data, pe + 8) == (0,)
 
 
 # --- win64: the closed loop under Wine -------------------------------------------------------
@@ -137,18 +163,21 @@ BOOL WINAPI ProcessPrng(PBYTE data, SIZE_T length) {
 LOOPS = [("AdrcController", "ADRC", "step"), ("PidController", "PID", "bump")]
 
 
+# The Windows C compiler: zig's clang for x86_64-windows-gnu (the ziglang wheel in .venv, the
+# linker of the packaged DLLs too), so no mingw-w64 is needed.
+ZIG_CC_WIN64 = [sys.executable, "-m", "ziglang", "cc", "-target", "x86_64-windows-gnu"]
+
+
 @pytest.fixture(scope="module")
 def hosts(project_root, tmp_path_factory):
-    """The C host built twice from tests/c/closed_loop.c: gcc for linux64, mingw-w64 for win64."""
-    mingw = shutil.which("x86_64-w64-mingw32-gcc")
-    assert mingw, "x86_64-w64-mingw32-gcc is needed (Debian's mingw-w64; .ci/run installs it)"
+    """The C host built twice from tests/c/closed_loop.c: gcc for linux64, zig cc for win64."""
     out = tmp_path_factory.mktemp("hosts")
     source = str(project_root / "tests/c/closed_loop.c")
     flags = ["-std=c99", "-O1", "-Wall", "-Wextra", "-Werror", f"-I{HEADERS}"]
     subprocess.run(["gcc", *flags, source, "-o", str(out / "closed_loop"), "-ldl", "-lm"], check=True)
-    subprocess.run([mingw, *flags, source, "-o", str(out / "closed_loop.exe")], check=True)
+    subprocess.run([*ZIG_CC_WIN64, *flags, source, "-o", str(out / "closed_loop.exe")], check=True)
     (out / "prng_stub.c").write_text(PRNG_STUB)
-    subprocess.run([mingw, "-shared", "-O2", str(out / "prng_stub.c"), "-o", str(out / "bcryptprimitives.dll"),
+    subprocess.run([*ZIG_CC_WIN64, "-shared", "-O2", str(out / "prng_stub.c"), "-o", str(out / "bcryptprimitives.dll"),
                     "-ladvapi32"], check=True)
     return out
 
@@ -241,6 +270,7 @@ FAT_MAGIC, MH_MAGIC_64 = 0xCAFEBABE, 0xFEEDFACF
 CPU_TYPES = {0x01000007: "x86_64", 0x0100000C: "arm64"}
 LC_SYMTAB, LC_LOAD_DYLIB, LC_ID_DYLIB, LC_LOAD_WEAK_DYLIB, LC_REEXPORT_DYLIB = 0x2, 0xC, 0xD, 0x80000018, 0x8000001F
 LC_VERSION_MIN_MACOSX, LC_BUILD_VERSION = 0x24, 0x32
+LC_DYLD_INFO_ONLY, LC_DYLD_EXPORTS_TRIE = 0x80000022, 0x80000033
 N_EXT, N_TYPE, N_SECT = 0x01, 0x0E, 0x0E
 
 
@@ -248,9 +278,42 @@ def _version(v: int) -> tuple[int, int, int]:
     return v >> 16, (v >> 8) & 0xFF, v & 0xFF
 
 
+def _uleb128(data: bytes, at: int) -> tuple[int, int]:
+    value = shift = 0
+    while True:
+        byte = data[at]
+        at += 1
+        value |= (byte & 0x7F) << shift
+        shift += 7
+        if byte < 0x80:
+            return value, at
+
+
+def export_trie(data: bytes, offset: int) -> set[str]:
+    """The names in a Mach-O export trie (what dyld's dlsym looks up): each node is a ULEB128
+    terminal size, the terminal info, a child count and per child a label and a ULEB128 offset."""
+    names = set()
+    pending = [(0, "")]
+    while pending:
+        node, prefix = pending.pop()
+        size, at = _uleb128(data, offset + node)
+        if size:
+            names.add(prefix)
+        at += size
+        children = data[at]
+        at += 1
+        for _ in range(children):
+            end = data.index(b"\0", at)
+            label = data[at:end].decode()
+            child, at = _uleb128(data, end + 1)
+            pending.append((child, prefix + label))
+    return names
+
+
 def macho_slices(data: bytes) -> dict[str, dict]:
     """Reads a universal Mach-O: per slice its architecture, dylib dependencies, install name,
-    minimum macOS version and defined external (exported) symbols."""
+    minimum macOS version, defined external symbols (the symbol table) and exported symbols
+    (the export trie)."""
     magic, count = struct.unpack_from(">II", data, 0)
     assert magic == FAT_MAGIC, f"not a universal binary (magic {magic:#x})"
     slices = {}
@@ -259,7 +322,7 @@ def macho_slices(data: bytes) -> dict[str, dict]:
         body = data[offset:offset + size]
         magic, cpu, _, filetype, ncmds, _, _, _ = struct.unpack_from("<IiIIIIII", body, 0)
         assert magic == MH_MAGIC_64 and cpu == cputype
-        info = {"filetype": filetype, "dylibs": [], "id": None, "minos": None, "exports": set()}
+        info = {"filetype": filetype, "dylibs": [], "id": None, "minos": None, "exports": set(), "trie": None}
         at = 32
         for _ in range(ncmds):
             cmd, cmdsize = struct.unpack_from("<II", body, at)
@@ -276,6 +339,12 @@ def macho_slices(data: bytes) -> dict[str, dict]:
             elif cmd == LC_VERSION_MIN_MACOSX:
                 (minos,) = struct.unpack_from("<I", body, at + 8)
                 info["minos"] = _version(minos)
+            elif cmd == LC_DYLD_INFO_ONLY:
+                export_offset, _ = struct.unpack_from("<II", body, at + 40)
+                info["trie"] = export_trie(body, export_offset)
+            elif cmd == LC_DYLD_EXPORTS_TRIE:
+                export_offset, _ = struct.unpack_from("<II", body, at + 8)
+                info["trie"] = export_trie(body, export_offset)
             elif cmd == LC_SYMTAB:
                 symoff, nsyms, stroff, _ = struct.unpack_from("<IIII", body, at + 8)
                 for s in range(nsyms):
@@ -289,6 +358,12 @@ def macho_slices(data: bytes) -> dict[str, dict]:
 
 MH_DYLIB = 0x6
 MIN_MACOS = (11, 0, 0)
+# Besides the FMI functions (with Mach-O's leading underscore), a darwin slice exports the FMI
+# layer's two link-time hooks (exported on linux64 too), what the linker adds to every dylib
+# and two symbols of Rust's std that survive fat LTO.
+DARWIN_OTHER_EXPORTS = {"___fmi2_slave_factory_v1", "___FMI2_SLAVE_HOT_CALLS_V1", "__mh_dylib_header", "___dso_handle",
+                        "_rust_eh_personality"}
+STD_EMPTY_PANIC = re.compile(r"__RNvNtCs[0-9A-Za-z_]+_3std9panicking11EMPTY_PANIC")
 
 
 @pytest.mark.parametrize("name", FMUS)
@@ -298,9 +373,15 @@ def test_darwin64_is_universal_with_fmi2_exports_and_system_dependencies_only(fm
     assert sorted(slices) == ["arm64", "x86_64"]
     for arch, info in slices.items():
         assert info["filetype"] == MH_DYLIB, arch
-        # Mach-O C symbols carry a leading underscore.
-        missing = [f for f in FMI2_CS_FUNCTIONS if "_" + f not in info["exports"]]
+        # Mach-O C symbols carry a leading underscore. The export trie, not the symbol table, is
+        # what dyld resolves against; without fat LTO it held about 2000 Rust symbols.
+        assert info["trie"] is not None, arch
+        fmi = {"_" + f for f in FMI2_FUNCTIONS}
+        missing = sorted(fmi - info["trie"])
         assert missing == [], f"{name}.dylib ({arch}) does not export {missing}"
+        others = sorted(s for s in info["trie"] - fmi - DARWIN_OTHER_EXPORTS if not STD_EMPTY_PANIC.fullmatch(s))
+        assert others == [], f"{name}.dylib ({arch}) also exports {len(others)} symbols such as {others[:3]}"
+        assert len(info["trie"]) <= len(fmi) + len(DARWIN_OTHER_EXPORTS) + 1
         assert info["dylibs"], arch
         foreign = [d for d in info["dylibs"] if not d.startswith(("/usr/lib/", "/System/"))]
         assert foreign == [], f"{name}.dylib ({arch}) depends on {foreign}"

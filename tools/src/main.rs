@@ -1,14 +1,18 @@
 //! `cargo xtask <command>`: project automation. Commands:
 //!
-//! - `reproduce`: the main job; the native comparison table, then the FMUs, then the
-//!   FMU-based comparison in Python (`tools/paper_comparison.py`), then the report's PNG plots
-//!   (`tools/report_plots.py`), writing to `results/`.
-//! - `test`: formatting and clippy checks, the `no_std` build of `vcm_adrc` for
-//!   `thumbv7em-none-eabihf` ([`nostd`]), then every test, Rust and Python, with all the
-//!   set-up they need; pytest writes `COMPATIBILITY.md` from the outcomes.
+//! - `reproduce`: the main job; the native comparison table, then this machine's FMUs
+//!   (`package --host-only`), then the FMU-based comparison in Python
+//!   (`tools/paper_comparison.py`), then the report's PNG plots (`tools/report_plots.py`),
+//!   writing to `results/`. Needs rustup, Python 3 with venv and a C compiler, nothing else.
+//! - `test`: first installs what the tests need ([`setup`]: rustup targets, Debian packages),
+//!   then formatting and clippy checks, the `no_std` build of `vcm_adrc` for
+//!   `thumbv7em-none-eabihf` ([`nostd`]), then every test, Rust and Python; pytest writes
+//!   `COMPATIBILITY.md` from the outcomes.
+//! - `setup`: only the first step of `test`, installing what the tests need.
 //! - `nostd`: only the `no_std` checks of `test`.
-//! - `package`: builds the FMUs into `target/fmu/<Id>.fmu`, with binaries for linux64,
-//!   win64, win32 and darwin64 ([`package::PLATFORMS`]); `--host-only` for this machine only.
+//! - `package [--host-only] [--out DIR]`: builds the FMUs into `target/fmu/<Id>.fmu` (or
+//!   DIR), with binaries for linux64, win64, win32 and darwin64 ([`package::PLATFORMS`]), all
+//!   linked by zig; `--host-only` for this machine only.
 //! - `codegen`: regenerates every checked-in generated file (C header, model descriptions).
 //! - `venv`: creates or updates `.venv` only.
 //! - `sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|native]`:
@@ -21,12 +25,14 @@
 mod docs;
 mod nostd;
 mod package;
+mod setup;
 mod ssp;
 mod venv;
 
 use std::env;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
+use std::time::Instant;
 
 type DynError = Box<dyn std::error::Error>;
 
@@ -45,7 +51,7 @@ const FMUS: [Fmu; 4] = [
     Fmu { id: "RoadProfile", dir: "fmu/road_profile", package: "road_profile" },
 ];
 
-const USAGE: &str = "usage: cargo xtask <reproduce | test | nostd | package [--host-only] | codegen | venv | sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|native]>";
+const USAGE: &str = "usage: cargo xtask <reproduce | test | setup | nostd | package [--host-only] [--out DIR] | codegen | venv | sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|native]>";
 
 fn main() -> ExitCode {
     match try_main() {
@@ -62,14 +68,11 @@ fn try_main() -> Result<(), DynError> {
     match task.as_deref() {
         Some("reproduce") => reproduce(),
         Some("test") => test(),
+        Some("setup") => setup_for_tests(),
         Some("nostd") => nostd::check(),
-        Some("package") => match env::args().nth(2).as_deref() {
-            None => package::package(false).map(drop),
-            Some("--host-only") => package::package(true).map(drop),
-            Some(other) => Err(format!("package: unknown option {other}; {USAGE}").into()),
-        },
+        Some("package") => package_command(env::args().skip(2).collect()),
         Some("codegen") => codegen(),
-        Some("venv") => venv::ensure().map(drop),
+        Some("venv") => venv::ensure(venv::Purpose::All).map(drop),
         Some("sweep") => sweep(env::args().skip(2).collect()),
         Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
@@ -109,40 +112,82 @@ fn run(command: &mut Command) -> Result<(), DynError> {
     if status.success() { Ok(()) } else { Err(format!("{command:?} failed ({status})").into()) }
 }
 
-fn reproduce() -> Result<(), DynError> {
-    run(cargo().args(["run", "--quiet", "--release", "--package", "vcm_adrc", "--bin", "paper_comparison"]))?;
-    package::package(false)?;
-    let script = project_root().join("tools/paper_comparison.py");
-    if !script.is_file() {
-        return Err(format!("{} is missing", script.display()).into());
+/// `package [--host-only] [--out DIR]`.
+fn package_command(args: Vec<String>) -> Result<(), DynError> {
+    let (mut host_only, mut out) = (false, fmu_dir());
+    let mut args = args.into_iter();
+    while let Some(arg) = args.next() {
+        match arg.as_str() {
+            "--host-only" => host_only = true,
+            "--out" => {
+                out = env::current_dir()?.join(args.next().ok_or(format!("package: --out needs a folder; {USAGE}"))?)
+            }
+            other => return Err(format!("package: unknown option {other}; {USAGE}").into()),
+        }
     }
-    let python = venv::ensure()?;
+    package::package(host_only, &out).map(drop)
+}
+
+fn reproduce() -> Result<(), DynError> {
+    let started = Instant::now();
+    let host =
+        package::host_platform().ok_or("reproduce builds this machine's FMUs, and FMI 2.0 names no platform for it")?;
+    // pip fills the venv while cargo compiles.
+    let venv = std::thread::spawn(|| venv::ensure(venv::Purpose::Reproduce).map_err(|e| e.to_string()));
+    // One build of everything the job runs: the native binaries and this machine's FMU libraries.
+    let mut build = cargo();
+    build.args(["build", "--quiet", "--release", "-p", "vcm_adrc"]);
+    for fmu in FMUS {
+        build.args(["-p", fmu.package]);
+    }
+    run(&mut build)?;
+    let release = |bin: &str| target_dir().join("release").join(format!("{bin}{}", env::consts::EXE_SUFFIX));
+    run(&mut Command::new(release("paper_comparison")))?;
+    package::package(true, &fmu_dir())?;
+    let python = venv.join().map_err(|_| "the venv thread panicked")??;
     let results = project_root().join("results");
     run(Command::new(&python)
         .current_dir(project_root())
-        .arg(&script)
+        .arg(project_root().join("tools/paper_comparison.py"))
         .arg("--fmu-dir")
         .arg(fmu_dir())
         .arg("--out")
         .arg(&results))?;
     // The report's plots, from the native traces (README shows the copies in docs/figures/).
-    run(cargo().args(["build", "--quiet", "--release", "--package", "vcm_adrc", "--bin", "closed_loop_trace"]))?;
     run(Command::new(&python)
         .current_dir(project_root())
         .arg(project_root().join("tools/report_plots.py"))
         .arg("--trace-bin")
-        .arg(target_dir().join("release/closed_loop_trace"))
+        .arg(release("closed_loop_trace"))
         .arg("--out")
-        .arg(&results))
+        .arg(&results))?;
+    println!(
+        "xtask: reproduced in {:.0} s into {}; the FMUs in {} carry {host} only, for this machine: \
+         `cargo xtask package` builds every platform (linux64, win64, win32, darwin64), linked by zig from .venv",
+        started.elapsed().as_secs_f64(),
+        results.display(),
+        fmu_dir().display()
+    );
+    Ok(())
+}
+
+/// What the tests need from the machine: the rustup targets and the system packages.
+fn setup_for_tests() -> Result<(), DynError> {
+    let targets: Vec<&str> = [nostd::TARGET].into_iter().chain(package::cross_targets()).collect();
+    setup::rustup_targets(&targets)?;
+    setup::system_packages(setup::TEST_REQUIREMENTS)
 }
 
 fn test() -> Result<(), DynError> {
+    // Everything the tests need from the machine first, so a missing piece stops the run
+    // before any long build.
+    setup_for_tests()?;
     run(cargo().args(["fmt", "--all", "--check"]))?;
     run(cargo().args(["clippy", "--quiet", "--workspace", "--all-targets", "--", "-D", "warnings"]))?;
     nostd::check()?;
     run(cargo().args(["test", "--workspace"]))?;
     run(cargo().args(["test", "--quiet", "-p", "vcm_adrc", "--bench", "step_cost"]))?; // each criterion benchmark once
-    let fmus = package::package(false)?;
+    let fmus = package::package(false, &fmu_dir())?;
     // The packaged FMUs through an independent importer (fmu/host): every function in every
     // state and the bad inputs, regenerating docs/boundary.md, then a short fuzz. Their
     // failures are reported after pytest, so one run shows everything.
@@ -152,7 +197,7 @@ fn test() -> Result<(), DynError> {
     let matrix = host(&["matrix", "--out", "docs/boundary.md"]);
     let fuzz = host(&["fuzz", "--sequences", "3000", "--seed", "1"]);
     let native = build_sweep_cases()?;
-    let python = venv::ensure()?;
+    let python = venv::ensure(venv::Purpose::All)?;
     // fmi2_host's outcomes go into COMPATIBILITY.md, which pytest writes at the end.
     let outcome = |r: &Result<(), DynError>| if r.is_ok() { "passed" } else { "failed" };
     run(Command::new(&python)
@@ -176,9 +221,9 @@ fn sweep(args: Vec<String>) -> Result<(), DynError> {
     if args.is_empty() {
         return Err(USAGE.into());
     }
-    package::package(false)?;
+    package::package(false, &fmu_dir())?;
     let native = build_sweep_cases()?;
-    let python = venv::ensure()?;
+    let python = venv::ensure(venv::Purpose::All)?;
     // Relative paths in the arguments are the caller's, as with any command.
     let caller = env::current_dir()?;
     run(Command::new(python)

@@ -4,7 +4,7 @@
 
 use std::process::Command;
 
-use crate::{DynError, cargo, package, run};
+use crate::{DynError, cargo, run, setup};
 
 /// A bare-metal target with an FPU (Cortex-M4F/M7), the kind of board the ADRC would run on.
 pub const TARGET: &str = "thumbv7em-none-eabihf";
@@ -15,7 +15,7 @@ pub const TARGET: &str = "thumbv7em-none-eabihf";
 const BODY_TOLERANCE: f64 = 1e-14;
 
 pub fn check() -> Result<(), DynError> {
-    package::add_targets(&[TARGET])?;
+    setup::rustup_targets(&[TARGET])?;
     let no_std = ["-p", "vcm_adrc", "--no-default-features", "--lib"];
     run(cargo().args(["build", "--quiet", "--target", TARGET]).args(no_std))?;
     run(cargo().args(["clippy", "--quiet", "--target", TARGET]).args(no_std).args(["--", "-D", "warnings"]))?;

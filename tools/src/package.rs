@@ -1,13 +1,21 @@
-//! `cargo xtask package [--host-only]`: builds the FMU crates for every platform in
-//! [`PLATFORMS`] and zips each FMU into `target/fmu/<Id>.fmu`.
+//! `cargo xtask package [--host-only] [--out DIR]`: builds the FMU crates for every platform
+//! in [`PLATFORMS`] and zips each FMU into `target/fmu/<Id>.fmu` (or `DIR/<Id>.fmu`).
 //!
-//! Each platform is built once, release profile: one cargo invocation per builder builds all
-//! four FMU crates for all of that builder's targets (cargo runs the targets in parallel).
-//! `--host-only` builds for this machine only (`binaries/linux64` from a plain
-//! `cargo build --release`): quick, for development; the tests need the full build.
+//! Every platform is linked by zig (the `ziglang` wheel, driven by cargo-zigbuild, both in
+//! `.venv`), so no cross compiler or SDK is needed, only the rustup targets, which are added
+//! when missing. `--host-only` builds this machine's platform only, with plain
+//! `cargo build --release`: what `cargo xtask reproduce` uses; the tests need the full build.
+//!
+//! Each FMU exports only the C API, on every platform (tested): the ELF build keeps rustc's
+//! version script; cargo-zigbuild drops rustc's `.def` file for windows-gnu, so [`Exports::DefFile`]
+//! gives zig one of our own; zig's Mach-O linker ignores export lists, so the darwin slices are
+//! built as cdylibs with fat LTO ([`Exports::FatLto`]), which internalizes every other symbol.
 //!
 //! The archives are deterministic: entries in a fixed order, deflated, all dated
-//! 1980-01-01 00:00:00 with fixed permissions, so equal inputs give byte-equal FMUs.
+//! 1980-01-01 00:00:00 with fixed permissions, and PE link timestamps zeroed ([`zero_pe_timestamp`]),
+//! so equal inputs give byte-equal FMUs. Each archive is written to a temporary file beside
+//! its destination and renamed into place ([`write_zip`]): an interrupted `package` leaves the
+//! previous complete file or the new complete one, never a half-written one.
 
 use std::fs::{self, File};
 use std::io::Write;
@@ -17,16 +25,22 @@ use std::process::Command;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipWriter};
 
-use crate::{DynError, FMUS, Fmu, cargo, docs, fmu_dir, project_root, run, target_dir, venv};
+use crate::{DynError, FMUS, Fmu, cargo, docs, project_root, run, setup, target_dir, venv};
 
-/// What drives the build of a platform.
+/// How a platform's binary is kept to exporting the C API only.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Builder {
-    /// `cargo build`, with the target's default linker (for windows-gnu: Debian's mingw-w64 gcc).
-    Cargo,
-    /// `cargo zigbuild` (cargo-zigbuild with zig from the `ziglang` wheel, both in `.venv`):
-    /// links against zig's glibc and macOS stubs, no SDK needed.
-    Zigbuild,
+enum Exports {
+    /// The linker honours rustc's own export list (ELF version script; the host's own linker).
+    Rustc,
+    /// windows-gnu: cargo-zigbuild removes rustc's `list.def` from zig's arguments (zig rejects
+    /// it), so the DLL would export every global symbol; a `.def` of the FMI functions, from
+    /// the checked-in C header, is passed instead.
+    DefFile,
+    /// Mach-O: zig 0.17 accepts `-exported_symbols_list` and ignores it (seen here: a C dylib
+    /// with one symbol listed exported both). Built as a cdylib only (`cargo rustc
+    /// --crate-type cdylib`, so cargo passes `-C lto`) with fat LTO, which internalizes every
+    /// symbol rustc does not export.
+    FatLto,
 }
 
 /// One FMI 2.0 platform: the folder under `binaries/` and how its binary is built.
@@ -34,20 +48,16 @@ enum Builder {
 pub struct Platform {
     /// FMI 2.0 platform name: `binaries/<folder>/<id>.<extension>`.
     pub folder: &'static str,
-    /// `--target` as given to the builder (a glibc version may follow the triple); none for
+    /// `--target` as given to cargo-zigbuild (a glibc version may follow the triple); none for
     /// the host build. Several are the slices of one universal (fat) Mach-O binary.
     targets: &'static [&'static str],
     /// Cargo's file name is `<prefix><package>.<extension>`.
     prefix: &'static str,
     pub extension: &'static str,
-    builder: Builder,
-    /// Environment for the build (linker choice, flags).
+    exports: Exports,
+    /// Environment for the build.
     env: &'static [(&'static str, &'static str)],
-    /// A program that must be on PATH, with the hint how to get it.
-    needs: Option<(&'static str, &'static str)>,
 }
-
-const MINGW_HINT: &str = "Debian's mingw-w64 (apt-get install mingw-w64; .ci/run does)";
 
 /// Every platform `cargo xtask package` builds; README's platform table describes each.
 pub const PLATFORMS: [Platform; 4] = [
@@ -57,35 +67,26 @@ pub const PLATFORMS: [Platform; 4] = [
         targets: &["x86_64-unknown-linux-gnu.2.17"],
         prefix: "lib",
         extension: "so",
-        builder: Builder::Zigbuild,
+        exports: Exports::Rustc,
         env: &[],
-        needs: None,
     },
     Platform {
         folder: "win64",
+        // zig links against its own mingw-w64 import libraries and the Universal CRT; Rust's
+        // std is linked statically, so the DLL imports only system DLLs (tested).
         targets: &["x86_64-pc-windows-gnu"],
         prefix: "",
         extension: "dll",
-        builder: Builder::Cargo,
-        // Rust's windows-gnu std links libgcc_eh and winpthread statically: the DLL imports only
-        // system DLLs (tested). No link timestamp, so equal sources give equal DLLs.
-        env: &[
-            ("CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER", "x86_64-w64-mingw32-gcc"),
-            ("CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUSTFLAGS", "-C link-arg=-Wl,--no-insert-timestamp"),
-        ],
-        needs: Some(("x86_64-w64-mingw32-gcc", MINGW_HINT)),
+        exports: Exports::DefFile,
+        env: &[],
     },
     Platform {
         folder: "win32",
         targets: &["i686-pc-windows-gnu"],
         prefix: "",
         extension: "dll",
-        builder: Builder::Cargo,
-        env: &[
-            ("CARGO_TARGET_I686_PC_WINDOWS_GNU_LINKER", "i686-w64-mingw32-gcc"),
-            ("CARGO_TARGET_I686_PC_WINDOWS_GNU_RUSTFLAGS", "-C link-arg=-Wl,--no-insert-timestamp"),
-        ],
-        needs: Some(("i686-w64-mingw32-gcc", MINGW_HINT)),
+        exports: Exports::DefFile,
+        env: &[],
     },
     Platform {
         folder: "darwin64",
@@ -96,51 +97,73 @@ pub const PLATFORMS: [Platform; 4] = [
         targets: &["x86_64-apple-darwin", "aarch64-apple-darwin"],
         prefix: "lib",
         extension: "dylib",
-        builder: Builder::Zigbuild,
+        exports: Exports::FatLto,
         // macOS 11 (Big Sur), the first with Apple silicon, for both slices: zig's own default
         // would be its SDK's version, and an arm64 slice below 11.0 gets an invalid load command.
-        env: &[("MACOSX_DEPLOYMENT_TARGET", "11.0")],
-        needs: None,
+        env: &[("MACOSX_DEPLOYMENT_TARGET", "11.0"), ("CARGO_PROFILE_RELEASE_LTO", "fat")],
     },
 ];
 
-/// `--host-only`: this machine's own build, into `binaries/linux64`.
-const HOST: Platform = Platform {
-    folder: "linux64",
-    targets: &[],
-    prefix: "lib",
-    extension: "so",
-    builder: Builder::Cargo,
-    env: &[],
-    needs: None,
+/// `--host-only`: this machine's own build, with its own linker.
+const HOST: Option<Platform> = {
+    let (folder, prefix, extension) = if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+        ("linux64", "lib", "so")
+    } else if cfg!(all(target_os = "windows", target_arch = "x86_64")) {
+        ("win64", "", "dll")
+    } else if cfg!(all(target_os = "windows", target_arch = "x86")) {
+        ("win32", "", "dll")
+    } else if cfg!(target_os = "macos") {
+        ("darwin64", "lib", "dylib")
+    } else {
+        ("", "", "")
+    };
+    if folder.is_empty() {
+        None
+    } else {
+        Some(Platform { folder, targets: &[], prefix, extension, exports: Exports::Rustc, env: &[] })
+    }
 };
 
-/// Builds every FMU for every platform (or the host only) and returns the `.fmu` paths.
-pub fn package(host_only: bool) -> Result<Vec<PathBuf>, DynError> {
+/// The rustup targets of every platform.
+pub fn cross_targets() -> impl Iterator<Item = &'static str> {
+    PLATFORMS.iter().flat_map(|p| p.targets.iter().map(|t| rust_target(t)))
+}
+
+/// The FMI 2.0 platform folder of this machine, if FMI 2.0 names one.
+pub fn host_platform() -> Option<&'static str> {
+    HOST.as_ref().map(|p| p.folder)
+}
+
+/// Builds every FMU for every platform (or the host only), writes them to `out_dir` and returns
+/// the `.fmu` paths.
+pub fn package(host_only: bool, out_dir: &Path) -> Result<Vec<PathBuf>, DynError> {
     let started = std::time::Instant::now();
     // Check the hand-written and generated inputs first, so a missing one fails fast.
     let inputs = FMUS.iter().map(inputs).collect::<Result<Vec<_>, _>>()?;
+    let host = HOST;
     let platforms: Vec<&Platform> = if host_only {
-        if !cfg!(all(target_os = "linux", target_arch = "x86_64")) {
-            return Err("--host-only packages binaries/linux64 and needs an x86_64 Linux host".into());
-        }
-        vec![&HOST]
+        vec![
+            host.as_ref()
+                .ok_or("--host-only: FMI 2.0 names no platform for this machine; use `cargo xtask package`")?,
+        ]
     } else {
         PLATFORMS.iter().collect()
     };
-    if !host_only {
-        prepare(&platforms)?;
-    }
-    for builder in [Builder::Zigbuild, Builder::Cargo] {
-        let group: Vec<&Platform> = platforms.iter().copied().filter(|p| p.builder == builder).collect();
-        if !group.is_empty() {
-            build(builder, &group)?;
+    if host_only {
+        let mut command = cargo();
+        command.args(["build", "--quiet", "--release"]);
+        for fmu in FMUS {
+            command.args(["-p", fmu.package]);
         }
+        run(&mut command)?;
+    } else {
+        setup::rustup_targets(&cross_targets().collect::<Vec<_>>())?;
+        zig_build(&platforms)?;
     }
 
     let licence = read(&project_root().join("LICENSE"))?;
-    let out_dir = fmu_dir();
-    fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    fs::create_dir_all(out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    remove_stale_temporaries(out_dir)?;
     let mut written = Vec::new();
     for (fmu, input) in FMUS.iter().zip(inputs) {
         let binaries =
@@ -158,8 +181,9 @@ pub fn package(host_only: bool) -> Result<Vec<PathBuf>, DynError> {
         println!("{}", path.display());
         written.push(path);
     }
-    crate::ssp::package(&out_dir)?;
-    println!("xtask: packaged {} platform(s) in {:.0} s", platforms.len(), started.elapsed().as_secs_f64());
+    crate::ssp::package(out_dir)?;
+    let folders: Vec<&str> = platforms.iter().map(|p| p.folder).collect();
+    println!("xtask: packaged {} in {:.0} s", folders.join(", "), started.elapsed().as_secs_f64());
     Ok(written)
 }
 
@@ -173,13 +197,18 @@ impl Platform {
     fn binary(&self, fmu: &Fmu) -> Result<Vec<u8>, DynError> {
         let file = format!("{}{}.{}", self.prefix, fmu.package, self.extension);
         let out = |triple: &str| target_dir().join(triple).join("release").join(&file);
-        match self.targets {
+        let binary = match self.targets {
             [] => read(&out("")),
             [target] => read(&out(rust_target(target))),
             slices => {
                 let slices = slices.iter().map(|t| read(&out(rust_target(t)))).collect::<Result<Vec<_>, _>>()?;
                 join_mach_o(&slices).map_err(|e| format!("{} ({}): {e}", fmu.id, self.folder).into())
             }
+        }?;
+        if self.extension == "dll" {
+            zero_pe_timestamp(binary).map_err(|e| format!("{} ({}): {e}", fmu.id, self.folder).into())
+        } else {
+            Ok(binary)
         }
     }
 }
@@ -187,6 +216,21 @@ impl Platform {
 /// The Rust target triple of a `--target` (cargo-zigbuild's `<triple>.<glibc version>`).
 fn rust_target(target: &str) -> &str {
     target.split('.').next().unwrap_or(target)
+}
+
+/// Sets a PE file's link timestamp (COFF header `TimeDateStamp`) to 0, as GNU ld's
+/// `--no-insert-timestamp` does: zig writes the link time there and rejects that option. The
+/// loader does not read the field, and DLLs carry no checksum that covers it (`CheckSum` is 0).
+fn zero_pe_timestamp(mut pe: Vec<u8>) -> Result<Vec<u8>, String> {
+    let at = |i: usize| pe.get(i..i + 4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize);
+    let header = at(0x3c).filter(|_| pe.starts_with(b"MZ")).ok_or("not a PE file (no MZ header)")?;
+    if pe.get(header..header + 4) != Some(b"PE\0\0".as_slice()) {
+        return Err("not a PE file (no PE signature)".into());
+    }
+    // Signature (4), Machine (2), NumberOfSections (2), then TimeDateStamp.
+    let stamp = header + 8;
+    pe.get_mut(stamp..stamp + 4).ok_or("PE header cut short")?.fill(0);
+    Ok(pe)
 }
 
 /// Joins single-architecture 64-bit Mach-O files into one universal ("fat") file, as `lipo
@@ -222,74 +266,109 @@ fn join_mach_o(slices: &[Vec<u8>]) -> Result<Vec<u8>, String> {
     Ok(fat)
 }
 
-/// Installs the missing rustup targets and checks the cross linkers are there.
-fn prepare(platforms: &[&Platform]) -> Result<(), DynError> {
-    for platform in platforms {
-        if let Some((program, hint)) = platform.needs
-            && !on_path(program)
-        {
-            return Err(format!("{program} not found, needed for {}: install {hint}", platform.folder).into());
+/// Builds all four FMU crates for `platforms` with cargo-zigbuild: one `cargo zigbuild build`
+/// for every platform whose linker keeps to the C API by itself or with a `.def` file, and one
+/// `cargo zigbuild rustc --crate-type cdylib` per crate and target for the fat-LTO ones
+/// (`cargo rustc` takes a crate type for one target only).
+fn zig_build(platforms: &[&Platform]) -> Result<(), DynError> {
+    let zigbuild = zigbuild()?;
+    let def = fmi_def_file()?;
+    let (lto, plain): (Vec<&Platform>, Vec<&Platform>) = platforms.iter().partition(|p| p.exports == Exports::FatLto);
+    if !plain.is_empty() {
+        let mut command = zigbuild(&["zigbuild", "--release"]);
+        for platform in &plain {
+            for target in platform.targets {
+                command.args(["--target", target]);
+                if platform.exports == Exports::DefFile {
+                    let variable =
+                        format!("CARGO_TARGET_{}_RUSTFLAGS", rust_target(target).to_uppercase().replace('-', "_"));
+                    command.env(variable, format!("-C link-arg={}", def.display()));
+                }
+            }
+            command.envs(platform.env.iter().copied());
         }
+        for fmu in FMUS {
+            command.args(["-p", fmu.package]);
+        }
+        println!("xtask: building {} (zig)", plain.iter().map(|p| p.folder).collect::<Vec<_>>().join(", "));
+        run(&mut command)?;
     }
-    let targets: Vec<&str> = platforms.iter().flat_map(|p| p.targets.iter().map(|t| rust_target(t))).collect();
-    add_targets(&targets)
-}
-
-/// Installs those of the rustup `targets` that are missing.
-pub(crate) fn add_targets(targets: &[&str]) -> Result<(), DynError> {
-    let installed = Command::new("rustup")
-        .args(["target", "list", "--installed"])
-        .output()
-        .map_err(|e| format!("rustup: {e} (the cross targets are installed with rustup)"))?;
-    let installed = String::from_utf8_lossy(&installed.stdout);
-    let missing: Vec<&str> =
-        targets.iter().copied().filter(|t| !installed.lines().any(|line| line.trim() == *t)).collect();
-    if !missing.is_empty() {
-        println!("xtask: rustup target add {}", missing.join(" "));
-        run(Command::new("rustup").args(["target", "add", "--quiet"]).args(&missing))?;
+    for platform in lto {
+        println!(
+            "xtask: building {} (zig, fat LTO: {} crates x {} slices)",
+            platform.folder,
+            FMUS.len(),
+            platform.targets.len()
+        );
+        for target in platform.targets {
+            for fmu in FMUS {
+                let mut command =
+                    zigbuild(&["rustc", "--release", "--lib", "--crate-type", "cdylib", "--target", target]);
+                command.args(["-p", fmu.package]).envs(platform.env.iter().copied());
+                run(&mut command)?;
+            }
+        }
     }
     Ok(())
 }
 
-fn on_path(program: &str) -> bool {
-    std::env::var_os("PATH").is_some_and(|path| std::env::split_paths(&path).any(|dir| dir.join(program).is_file()))
+/// A `cargo-zigbuild` command from `.venv`, with zig run as `<venv python> -m ziglang`.
+fn zigbuild() -> Result<impl Fn(&[&str]) -> Command, DynError> {
+    let python = venv::ensure(venv::Purpose::Package)?;
+    let bin = python.parent().ok_or("the venv's python has no folder")?.to_path_buf();
+    // rustc looks for a macOS SDK through SDKROOT, else through `xcrun`, which it warns about
+    // when missing. zig brings its own libSystem stubs and needs no SDK: an empty folder
+    // satisfies rustc and changes nothing in the output (seen here: byte-equal dylibs).
+    let no_sdk = target_dir().join("zigbuild/no-sdk");
+    fs::create_dir_all(&no_sdk).map_err(|e| format!("{}: {e}", no_sdk.display()))?;
+    Ok(move |args: &[&str]| {
+        let mut command = Command::new(bin.join("cargo-zigbuild"));
+        command
+            .current_dir(project_root())
+            .args(args)
+            .env("CARGO_ZIGBUILD_PYTHON_PATH", &python)
+            // cargo-zigbuild's wrappers stay under target/; zig's own cache (the C runtimes it
+            // compiles once per target: mingw-w64's, glibc stubs, libunwind) is zig's default
+            // per-user one, like cargo's registry, so a fresh clone does not rebuild it.
+            .env("CARGO_ZIGBUILD_CACHE_DIR", target_dir().join("zigbuild"))
+            .env("SDKROOT", &no_sdk);
+        command
+    })
 }
 
-/// Builds all four FMU crates for `platforms`, all built by `builder`, in one cargo invocation.
-fn build(builder: Builder, platforms: &[&Platform]) -> Result<(), DynError> {
-    let mut command = cargo();
-    match builder {
-        Builder::Cargo => {
-            command.args(["build", "--release"]);
-        }
-        Builder::Zigbuild => {
-            let python = venv::ensure()?;
-            let bin = python.parent().ok_or("the venv's python has no folder")?;
-            command = Command::new(bin.join("cargo-zigbuild"));
-            command.current_dir(project_root()).args(["zigbuild", "--release"]);
-            // zig runs as `<venv python> -m ziglang`; its caches stay under target/.
-            command
-                .env("CARGO_ZIGBUILD_PYTHON_PATH", &python)
-                .env("CARGO_ZIGBUILD_CACHE_DIR", target_dir().join("zigbuild"))
-                .env("ZIG_GLOBAL_CACHE_DIR", target_dir().join("zigbuild/zig-global"))
-                .env("ZIG_LOCAL_CACHE_DIR", target_dir().join("zigbuild/zig-local"));
-        }
+/// A module-definition file exporting the FMI functions the C header declares, written under
+/// `target/zigbuild/` (the header, `fmu/fmi2/include/fmi2_slave.h`, is generated and checked in).
+fn fmi_def_file() -> Result<PathBuf, DynError> {
+    let header = read_text(&project_root().join("fmu/fmi2/include/fmi2_slave.h"))?;
+    let functions = fmi_functions(&header);
+    if functions.len() < 40 {
+        return Err(format!("fmu/fmi2/include/fmi2_slave.h declares only {} FMI functions", functions.len()).into());
     }
-    let mut names = Vec::new();
-    for platform in platforms {
-        for target in platform.targets {
-            command.args(["--target", target]);
-        }
-        // Each platform's variables concern its own targets only (CARGO_TARGET_<TRIPLE>_*, or
-        // MACOSX_DEPLOYMENT_TARGET, which only Apple targets read).
-        command.envs(platform.env.iter().copied());
-        names.push(platform.folder);
+    let text = format!("EXPORTS\n{}\n", functions.join("\n"));
+    // Named by its content: the name is in RUSTFLAGS, so cargo relinks when the list changes.
+    let path = target_dir().join(format!("zigbuild/fmi2-{:016x}.def", venv::fnv1a(text.as_bytes())));
+    fs::create_dir_all(path.parent().ok_or("no parent")?)?;
+    if fs::read_to_string(&path).ok().as_deref() != Some(text.as_str()) {
+        fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
     }
-    for fmu in FMUS {
-        command.args(["-p", fmu.package]);
-    }
-    println!("xtask: building {} ({builder:?})", names.join(", "));
-    run(&mut command)
+    Ok(path)
+}
+
+/// The `fmi2*` functions a C header declares, sorted, each once.
+fn fmi_functions(header: &str) -> Vec<&str> {
+    let mut names: Vec<&str> = header
+        .match_indices("fmi2")
+        .filter_map(|(at, _)| {
+            let rest = &header[at..];
+            let name = &rest[..rest.find(|c: char| !c.is_ascii_alphanumeric() && c != '_')?];
+            let after_word = !header[..at].ends_with(|c: char| c.is_ascii_alphanumeric() || c == '_');
+            let declared = rest[name.len()..].starts_with('(') && after_word;
+            (declared && name.as_bytes().get(4).is_some_and(u8::is_ascii_uppercase)).then_some(name)
+        })
+        .collect();
+    names.sort_unstable();
+    names.dedup();
+    names
 }
 
 /// What an FMU crate must provide besides its cdylib.
@@ -336,17 +415,47 @@ fn inputs(fmu: &Fmu) -> Result<Inputs, DynError> {
     })
 }
 
+/// Writes a deterministic zip archive of `entries` to `path`, atomically: into a temporary file
+/// in the same folder (`.<name>.partial-<pid>`), synced, then renamed over `path`, so a reader
+/// or an interruption sees the old complete file or the new complete one.
 pub(crate) fn write_zip(path: &Path, entries: &[(String, &[u8])]) -> Result<(), DynError> {
     let options = SimpleFileOptions::default()
         .compression_method(CompressionMethod::Deflated)
         .last_modified_time(DateTime::DEFAULT)
         .unix_permissions(0o644);
-    let mut zip = ZipWriter::new(File::create(path)?);
-    for (name, data) in entries {
-        zip.start_file(name.as_str(), options)?;
-        zip.write_all(data)?;
+    let name = path.file_name().ok_or("no file name")?.to_string_lossy();
+    let partial = path.with_file_name(format!(".{name}{PARTIAL}{}", std::process::id()));
+    let written = (|| -> Result<(), DynError> {
+        let mut zip = ZipWriter::new(File::create(&partial)?);
+        for (name, data) in entries {
+            zip.start_file(name.as_str(), options)?;
+            zip.write_all(data)?;
+        }
+        zip.finish()?.sync_all()?;
+        fs::rename(&partial, path)?;
+        Ok(())
+    })();
+    if written.is_err() {
+        let _ = fs::remove_file(&partial);
     }
-    zip.finish()?.sync_all()?;
+    written
+}
+
+/// The infix of [`write_zip`]'s temporary files.
+const PARTIAL: &str = ".partial-";
+
+/// Removes the temporary files that a killed `package` left in `dir` (those of processes that
+/// are gone; on systems without `/proc`, none).
+fn remove_stale_temporaries(dir: &Path) -> Result<(), DynError> {
+    for entry in fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))? {
+        let path = entry?.path();
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let Some((_, pid)) = name.strip_prefix('.').and_then(|n| n.rsplit_once(PARTIAL)) else { continue };
+        let alive = Path::new("/proc").join(pid).exists() || !Path::new("/proc/self").exists();
+        if pid.parse::<u32>().is_ok() && !alive {
+            fs::remove_file(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        }
+    }
     Ok(())
 }
 
@@ -356,4 +465,57 @@ fn read(path: &Path) -> Result<Vec<u8>, DynError> {
 
 fn read_text(path: &Path) -> Result<String, DynError> {
     fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()).into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_def_file_lists_every_function_the_header_declares() {
+        let header = read_text(&project_root().join("fmu/fmi2/include/fmi2_slave.h")).unwrap();
+        let functions = fmi_functions(&header);
+        assert_eq!(functions.len(), 44, "{functions:?}");
+        for name in ["fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2DoStep", "fmi2GetDirectionalDerivative"] {
+            assert!(functions.contains(&name), "{name}");
+        }
+        // Types and callbacks are not functions.
+        assert!(!functions.iter().any(|f| ["fmi2Status", "fmi2Component", "fmi2CallbackLogger"].contains(f)));
+    }
+
+    #[test]
+    fn the_pe_timestamp_is_zeroed_and_nothing_else_changes() {
+        let mut pe = vec![0u8; 0x100];
+        pe[..2].copy_from_slice(b"MZ");
+        pe[0x3c..0x40].copy_from_slice(&0x80u32.to_le_bytes());
+        pe[0x80..0x84].copy_from_slice(b"PE\0\0");
+        pe[0x88..0x8c].copy_from_slice(&0x6766_5544u32.to_le_bytes());
+        pe[0x8c] = 7;
+        let zeroed = zero_pe_timestamp(pe.clone()).unwrap();
+        assert_eq!(&zeroed[0x88..0x8c], &[0, 0, 0, 0]);
+        assert_eq!(zeroed[..0x88], pe[..0x88]);
+        assert_eq!(zeroed[0x8c..], pe[0x8c..]);
+        assert!(zero_pe_timestamp(b"ELF".to_vec()).is_err());
+        assert!(zero_pe_timestamp(pe[..0x84].to_vec()).is_err());
+    }
+
+    #[test]
+    fn an_interrupted_write_leaves_the_old_file_and_a_finished_one_replaces_it() {
+        let dir = std::env::temp_dir().join(format!("xtask-write-zip-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("A.fmu");
+        write_zip(&path, &[("a".into(), b"old".as_slice())]).unwrap();
+        let old = fs::read(&path).unwrap();
+        // A temporary that a killed run left (a pid that cannot be alive) is removed; the
+        // destination is untouched meanwhile.
+        let stale = dir.join(format!(".A.fmu{PARTIAL}4294967295"));
+        fs::write(&stale, b"half").unwrap();
+        remove_stale_temporaries(&dir).unwrap();
+        assert!(!stale.exists());
+        assert_eq!(fs::read(&path).unwrap(), old);
+        write_zip(&path, &[("a".into(), b"new".as_slice())]).unwrap();
+        assert_ne!(fs::read(&path).unwrap(), old);
+        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1, "no temporary left behind");
+        fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -1,9 +1,11 @@
 //! The project's Python virtual environment, `.venv` at the repository root.
 //!
-//! Created with `python3 -m venv` and filled with `pip install -r tools/requirements.txt`
-//! (fully pinned). A stamp file, `.venv/xtask-requirements.hash`, records a hash of the
-//! requirements it was filled from; when the file changes, the venv is rebuilt from scratch,
-//! so it never holds packages left over from an older pin.
+//! Created with `python3 -m venv` and filled from the fully pinned `tools/requirements.txt`.
+//! A command installs only what it uses ([`Purpose`]): `reproduce` fmpy and matplotlib,
+//! `package` zig and cargo-zigbuild, the tests everything, each as pinned there (the file is
+//! pip's constraints for the smaller sets). A stamp file, `.venv/xtask-requirements.hash`,
+//! records a hash of the requirements and the purposes installed; when the file changes, the
+//! venv is rebuilt from scratch, so it never holds packages left over from an older pin.
 
 use std::fs;
 use std::path::PathBuf;
@@ -13,34 +15,83 @@ use crate::{DynError, project_root, run};
 
 const STAMP: &str = "xtask-requirements.hash";
 
-/// Makes sure `.venv` is current and returns the path of its Python interpreter.
-pub fn ensure() -> Result<PathBuf, DynError> {
+/// What the venv is needed for; each installs its packages at the pinned versions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Purpose {
+    /// `cargo xtask reproduce`: the fmpy master and the plots.
+    Reproduce,
+    /// `cargo xtask package`: zig, the linker of every platform, and cargo-zigbuild.
+    Package,
+    /// The tests, sweeps and tools: all of `tools/requirements.txt`.
+    All,
+}
+
+impl Purpose {
+    fn name(self) -> &'static str {
+        match self {
+            Purpose::Reproduce => "reproduce",
+            Purpose::Package => "package",
+            Purpose::All => "all",
+        }
+    }
+
+    /// The distributions to install, constrained by the pins; none means the whole file.
+    fn packages(self) -> &'static [&'static str] {
+        match self {
+            Purpose::Reproduce => &["FMPy", "matplotlib"],
+            Purpose::Package => &["ziglang", "cargo-zigbuild"],
+            Purpose::All => &[],
+        }
+    }
+}
+
+/// Makes sure `.venv` is current and holds what `purpose` needs; returns its Python interpreter.
+pub fn ensure(purpose: Purpose) -> Result<PathBuf, DynError> {
     let root = project_root();
     let venv = root.join(".venv");
     let python = venv.join("bin/python");
     let requirements = root.join("tools/requirements.txt");
     let text = fs::read(&requirements).map_err(|e| format!("{}: {e}", requirements.display()))?;
-    let hash = format!("{:016x}\n", fnv1a(&text));
+    let hash = format!("{:016x}", fnv1a(&text));
     let stamp = venv.join(STAMP);
-    if python.is_file() && fs::read_to_string(&stamp).is_ok_and(|s| s == hash) {
+    let recorded = fs::read_to_string(&stamp).unwrap_or_default();
+    let mut lines = recorded.lines();
+    let current = python.is_file() && lines.next() == Some(hash.as_str());
+    let installed: Vec<&str> = if current { lines.collect() } else { Vec::new() };
+    if installed.iter().any(|p| *p == purpose.name() || *p == Purpose::All.name()) {
         return Ok(python);
     }
 
-    println!("xtask: creating {} from {}", venv.display(), requirements.display());
-    let python3 = std::env::var_os("PYTHON").unwrap_or_else(|| "python3".into());
-    run(Command::new(&python3).current_dir(&root).args(["-m", "venv", "--clear"]).arg(&venv)).map_err(|e| {
-        format!("{e}\n(creating a venv needs Python 3 with venv and ensurepip, e.g. Debian's python3-venv)")
-    })?;
-    run(Command::new(&python)
-        .current_dir(&root)
-        .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-input", "-r"])
-        .arg(&requirements))?;
-    fs::write(&stamp, hash).map_err(|e| format!("{}: {e}", stamp.display()))?;
+    if !current {
+        println!("xtask: creating {}", venv.display());
+        let python3 = std::env::var_os("PYTHON").unwrap_or_else(|| "python3".into());
+        run(Command::new(&python3).current_dir(&root).args(["-m", "venv", "--clear"]).arg(&venv)).map_err(|e| {
+            format!("{e}\n(creating a venv needs Python 3 with venv and ensurepip, e.g. Debian's python3-venv)")
+        })?;
+    }
+    let mut pip = Command::new(&python);
+    pip.current_dir(&root).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-input"]);
+    if purpose.packages().is_empty() {
+        println!("xtask: installing {} into .venv", requirements.display());
+        pip.arg("-r").arg(&requirements);
+    } else {
+        println!(
+            "xtask: installing {} into .venv (pinned by {})",
+            purpose.packages().join(", "),
+            requirements.display()
+        );
+        pip.arg("-c").arg(&requirements).args(purpose.packages());
+    }
+    run(&mut pip)?;
+    let mut record = vec![hash.as_str()];
+    record.extend(installed);
+    record.push(purpose.name());
+    fs::write(&stamp, record.join("\n") + "\n").map_err(|e| format!("{}: {e}", stamp.display()))?;
     Ok(python)
 }
 
 /// 64-bit FNV-1a: a hash that, unlike std's, is specified and stable across Rust releases.
-fn fnv1a(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
