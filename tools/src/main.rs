@@ -162,10 +162,11 @@ fn reproduce() -> Result<(), DynError> {
         .arg("--out")
         .arg(&results))?;
     println!(
-        "xtask: reproduced in {:.0} s into {}; the FMUs in {} carry {host} only, for this machine: \
-         `cargo xtask package` builds every platform (linux64, win64, win32, darwin64), linked by zig from .venv",
-        started.elapsed().as_secs_f64(),
+        "xtask: reproduce wrote {} in {:.0} s (after cargo built xtask itself); the FMUs in {} carry {host} \
+         only, for this machine: `cargo xtask package` builds every platform (linux64, win64, win32, darwin64), \
+         linked by zig from .venv, no cross compiler needed",
         results.display(),
+        started.elapsed().as_secs_f64(),
         fmu_dir().display()
     );
     Ok(())
