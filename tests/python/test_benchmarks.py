@@ -84,7 +84,7 @@ def test_scaling(project_root, fmu_dir):
 
 def test_size_startup(project_root, fmu_dir):
     for tool in ("gcc", "valgrind", "unzip"):
-        assert shutil.which(tool), f"{tool} is required (.ci/run installs it)"
+        assert shutil.which(tool), f"{tool} is required (cargo xtask setup installs it)"
     _, stderr = run(project_root, "benches/size_startup.sh", "--quick", fmu_dir)
     results = [line.split()[1:] for line in stderr.splitlines() if line.startswith("RESULT ")]
     kinds = {"fmu_size": 2, "startup_ns": 7, "heap": 3}
@@ -97,7 +97,7 @@ def test_size_startup(project_root, fmu_dir):
 
 def test_call_cost(project_root, fmu_dir):
     for tool in ("gcc", "valgrind", "unzip"):
-        assert shutil.which(tool), f"{tool} is required (.ci/run installs it)"
+        assert shutil.which(tool), f"{tool} is required (cargo xtask setup installs it)"
     stdout, _ = run(project_root, "benches/call_cost.sh", fmu_dir)
     lines = re.findall(r"^(\w+): (\d+) instructions per set\+doStep\+get$", stdout, re.M)
     assert {name for name, _ in lines} == {"VcmQuarterCar", "PidController", "AdrcController"}, stdout
@@ -108,7 +108,7 @@ def test_call_cost(project_root, fmu_dir):
 
 def test_call_time(project_root, fmu_dir):
     for tool in ("gcc", "unzip"):
-        assert shutil.which(tool), f"{tool} is required (.ci/run installs it)"
+        assert shutil.which(tool), f"{tool} is required (cargo xtask setup installs it)"
     _, stderr = run(project_root, "benches/call_time.sh", "--quick", fmu_dir)
     rows = {r[2]: [float(v) for v in r[3:]] for r in (line.split() for line in stderr.splitlines())
             if r[:2] == ["RESULT", "call_time"]}
@@ -120,7 +120,7 @@ def test_call_time(project_root, fmu_dir):
 
 def test_call_cost_split(project_root):
     for tool in ("gcc", "valgrind", "callgrind_annotate"):
-        assert shutil.which(tool), f"{tool} is required (.ci/run installs valgrind)"
+        assert shutil.which(tool), f"{tool} is required (cargo xtask setup installs valgrind)"
     stdout, _ = run(project_root, "benches/call_cost_split.sh")
     lines = re.findall(r"^(\w+): (\d+) instructions per set\+doStep\+get: model (\d+), layer (-?\d+)$", stdout, re.M)
     assert {name for name, *_ in lines} == {"VcmQuarterCar", "PidController", "AdrcController"}, stdout
@@ -131,7 +131,7 @@ def test_call_cost_split(project_root):
 
 def test_adrc_histogram(project_root):
     for tool in ("valgrind",):
-        assert shutil.which(tool), f"{tool} is required (.ci/run installs it)"
+        assert shutil.which(tool), f"{tool} is required (cargo xtask setup installs it)"
     stdout, _ = run(project_root, "benches/adrc_histogram.sh")
     for scenario in ("step", "bump", "cam", "iso"):
         row = re.search(rf"^\| {scenario} \| (\d+) \| (\d+) \| (\d+) \| (\d+) \| (\d+) \|", stdout, re.M)

@@ -63,7 +63,7 @@ def test_c_host_runs_and_restores_the_loop_like_fmpy(host, fmus, fmu_dir, contro
 @pytest.mark.parametrize("controller", ["AdrcController", "PidController"])
 def test_the_closed_loop_with_fmu_states_is_clean_under_valgrind_memcheck(host, fmus, controller):
     valgrind = shutil.which("valgrind")
-    assert valgrind, "valgrind is required (apt-get install valgrind; .ci/run installs it)"
+    assert valgrind, "valgrind is required (cargo xtask setup installs it)"
     run = subprocess.run(
         [valgrind, "--error-exitcode=99", "--leak-check=full", "--errors-for-leak-kinds=definite,indirect",
          "--show-leak-kinds=definite,indirect", *command(host, fmus, controller)],

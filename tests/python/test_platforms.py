@@ -51,7 +51,7 @@ def binary(fmu_dir: Path, name: str, platform: str, out: Path) -> Path:
 
 def objdump(*args: str) -> str:
     tool = shutil.which("objdump")
-    assert tool, "objdump (binutils) is needed; .ci/run installs it"
+    assert tool, "objdump (binutils) is needed; cargo xtask setup installs it"
     return subprocess.run([tool, *args], capture_output=True, text=True, check=True).stdout
 
 
@@ -195,7 +195,7 @@ def unzipped(fmu_dir, tmp_path_factory):
 def wine(tmp_path_factory):
     """`wine` with a fresh, temporary prefix (its first start takes a few seconds)."""
     program = shutil.which("wine64") or shutil.which("wine") or shutil.which("/usr/lib/wine/wine64")
-    assert program, "wine is needed (Debian's wine64 and wine; .ci/run installs them)"
+    assert program, "wine is needed (Debian's wine64 and wine; cargo xtask setup installs them)"
     env = dict(os.environ, WINEPREFIX=str(tmp_path_factory.mktemp("wineprefix")), WINEDEBUG="-all",
                WINEDLLOVERRIDES="mscoree,mshtml=")
     return program, env

@@ -174,9 +174,9 @@ fn reproduce() -> Result<(), DynError> {
 
 /// What the tests need from the machine: the rustup targets and the system packages.
 fn setup_for_tests() -> Result<(), DynError> {
+    setup::system_packages(setup::TEST_REQUIREMENTS)?;
     let targets: Vec<&str> = [nostd::TARGET].into_iter().chain(package::cross_targets()).collect();
-    setup::rustup_targets(&targets)?;
-    setup::system_packages(setup::TEST_REQUIREMENTS)
+    setup::rustup_targets(&targets)
 }
 
 fn test() -> Result<(), DynError> {
