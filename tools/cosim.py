@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
 
 SAMPLE_TIME = 0.001
 PLANT_OUTPUTS = (
@@ -59,7 +60,8 @@ CONTROLLERS = {"ADRC": "AdrcController", "PID": "PidController"}
 
 
 class Fmu:
-    """One instantiated, initialised co-simulation FMU, addressed by variable names."""
+    """One instantiated, initialised co-simulation FMU, FMI 2.0 or FMI 3.0 (from its model
+    description), addressed by variable names."""
 
     def __init__(self, path: Path, instance_name: str, start_values: dict | None = None,
                  unpacked: tuple | None = None):
@@ -68,15 +70,19 @@ class Fmu:
         md, unzip_dir = unpacked or (read_model_description(str(path)), extract(str(path)))
         self.model_description, self.unzip_dir = md, unzip_dir
         self.variables = {v.name: v for v in self.model_description.modelVariables}
-        self.slave = FMU2Slave(
-            guid=self.model_description.guid,
+        self.fmi3 = self.model_description.fmiVersion.startswith("3")
+        self.slave = (FMU3Slave if self.fmi3 else FMU2Slave)(
+            guid=self.model_description.guid,  # fmpy's name for FMI 3.0's instantiationToken too
             unzipDirectory=self.unzip_dir,
             modelIdentifier=self.model_description.coSimulation.modelIdentifier,
             instanceName=instance_name,
         )
         self.slave.instantiate()
-        self.slave.setupExperiment(startTime=0.0)
-        self.slave.enterInitializationMode()
+        if self.fmi3:
+            self.slave.enterInitializationMode(startTime=0.0)
+        else:
+            self.slave.setupExperiment(startTime=0.0)
+            self.slave.enterInitializationMode()
         for name, value in (start_values or {}).items():
             self.set(**{name: value})
         self.slave.exitInitializationMode()
@@ -85,15 +91,18 @@ class Fmu:
         return self.variables[name].valueReference
 
     def get(self, *names: str) -> list[float]:
-        return self.slave.getReal([self.vr(n) for n in names])
+        vrs = [self.vr(n) for n in names]
+        return self.slave.getFloat64(vrs) if self.fmi3 else self.slave.getReal(vrs)
 
     def set(self, **values) -> None:
         for name, value in values.items():
             kind = self.variables[name].type
             if kind == "Boolean":
                 self.slave.setBoolean([self.vr(name)], [bool(value)])
-            elif kind == "Integer":
-                self.slave.setInteger([self.vr(name)], [int(value)])
+            elif kind in ("Integer", "Int32"):
+                (self.slave.setInt32 if self.fmi3 else self.slave.setInteger)([self.vr(name)], [int(value)])
+            elif self.fmi3:
+                self.slave.setFloat64([self.vr(name)], [float(value)])
             else:
                 self.slave.setReal([self.vr(name)], [float(value)])
 

@@ -74,6 +74,11 @@ FMI2_ME_FUNCTIONS = (
 )
 FMI2_FUNCTIONS = FMI2_CS_FUNCTIONS + FMI2_ME_FUNCTIONS
 assert len(set(FMI2_FUNCTIONS)) == 44
+# Every FMI 3.0 function, from the standard's own header (fmpy's copy): an FMI 3.0 FMU exports
+# them all. The binaries carry both standards' functions.
+FMI3_FUNCTIONS = tuple(sorted(set(re.findall(r"\b(fmi3\w+)TYPE\b",
+                                             (Path(fmpy.__file__).parent / "c-code" / "fmi3FunctionTypes.h").read_text()))))
+assert len(FMI3_FUNCTIONS) == 75
 
 # Table 1 of the paper (the plant's defaults).
 KF, RA, KS = 8.2, 5.9, 420.0

@@ -3,7 +3,7 @@
 - linux64: no GLIBC symbol version above 2.17 (objdump -T), only the C runtime as dependencies.
   (Every other test in tests/python runs against this packaged .so.)
 - win64, win32: the import tables name only Windows system DLLs, the export tables exactly the
-  44 FMI 2.0 functions (objdump -p). win64 also runs: tests/c/closed_loop.c,
+  44 FMI 2.0 and 75 FMI 3.0 functions (objdump -p). win64 also runs: tests/c/closed_loop.c,
   compiled by zig for x86_64-windows-gnu, runs the ADRC step and the PID bump under Wine through the packaged
   DLLs, and its whole trace is compared bit for bit with the same host built with gcc on the
   packaged linux64 .so. win32 is read only (Debian's 64-bit Wine does not run 32-bit programs).
@@ -26,7 +26,10 @@ import pytest
 from fmpy import extract, read_model_description
 
 from cosim import SCENARIOS, run_closed_loop
-from test_fmu_compliance import FMI2_FUNCTIONS
+from test_fmu_compliance import FMI2_FUNCTIONS, FMI3_FUNCTIONS
+
+# What each binary exports: the functions of both standards (one binary serves both FMUs).
+FMI_FUNCTIONS = FMI2_FUNCTIONS + FMI3_FUNCTIONS
 
 FMUS = ("AdrcController", "PidController", "VcmQuarterCar", "RoadProfile")
 # FMI 2.0 platform folder -> file extension, as `cargo xtask package` builds them.
@@ -92,13 +95,13 @@ LAYER_HOOKS = {"__fmi2_slave_factory_v1", "__FMI2_SLAVE_HOT_CALLS_V1"}
 
 
 @pytest.mark.parametrize("name", FMUS)
-def test_linux64_exports_only_the_fmi2_functions_and_the_layer_hooks(fmu_dir, tmp_path, name):
+def test_linux64_exports_only_the_fmi_functions_and_the_layer_hooks(fmu_dir, tmp_path, name):
     so = binary(fmu_dir, name, "linux64", tmp_path)
     table = objdump("-T", str(so))
     # Lines "<address> g <flags> <section> <size> <version> <name>" for defined globals.
     exported = {line.split()[-1] for line in table.splitlines()
                 if re.match(r"^[0-9a-f]+ g ", line) and "*UND*" not in line}
-    assert exported == set(FMI2_FUNCTIONS) | LAYER_HOOKS, sorted(exported ^ (set(FMI2_FUNCTIONS) | LAYER_HOOKS))
+    assert exported == set(FMI_FUNCTIONS) | LAYER_HOOKS, sorted(exported ^ (set(FMI_FUNCTIONS) | LAYER_HOOKS))
 
 
 # --- win64 and win32: the tables -------------------------------------------------------------
@@ -114,7 +117,7 @@ def pe_imports_and_exports(dll: Path) -> tuple[set[str], set[str]]:
 
 @pytest.mark.parametrize("platform", ["win64", "win32"])
 @pytest.mark.parametrize("name", FMUS)
-def test_windows_dll_imports_only_system_dlls_and_exports_fmi2(fmu_dir, tmp_path, name, platform):
+def test_windows_dll_imports_only_system_dlls_and_exports_the_fmi_functions(fmu_dir, tmp_path, name, platform):
     dll = binary(fmu_dir, name, platform, tmp_path)
     head = objdump("-f", str(dll))
     assert ("pei-x86-64" if platform == "win64" else "pei-i386") in head, head
@@ -123,11 +126,11 @@ def test_windows_dll_imports_only_system_dlls_and_exports_fmi2(fmu_dir, tmp_path
     foreign = {d for d in imports if d.lower() not in WINDOWS_SYSTEM_DLLS and not d.lower().startswith("api-ms-win-")}
     assert foreign == set(), f"{name}.dll ({platform}) imports non-system DLLs {foreign}"
     assert not [d for d in imports if FORBIDDEN_DLL.match(d)]
-    # Exactly the FMI 2.0 functions, by their undecorated names: zig would export every global
-    # symbol (about 1950) without the .def file `cargo xtask package` gives it.
-    assert exports == set(FMI2_FUNCTIONS), (
-        f"{name}.dll ({platform}): missing {sorted(set(FMI2_FUNCTIONS) - exports)}, "
-        f"{len(exports - set(FMI2_FUNCTIONS))} others such as {sorted(exports - set(FMI2_FUNCTIONS))[:3]}")
+    # Exactly the FMI 2.0 and 3.0 functions, by their undecorated names: zig would export every
+    # global symbol (about 1950) without the .def file `cargo xtask package` gives it.
+    assert exports == set(FMI_FUNCTIONS), (
+        f"{name}.dll ({platform}): missing {sorted(set(FMI_FUNCTIONS) - exports)}, "
+        f"{len(exports - set(FMI_FUNCTIONS))} others such as {sorted(exports - set(FMI_FUNCTIONS))[:3]}")
 
 
 @pytest.mark.parametrize("platform", ["win64", "win32"])
@@ -367,7 +370,7 @@ STD_EMPTY_PANIC = re.compile(r"__RNvNtCs[0-9A-Za-z_]+_3std9panicking11EMPTY_PANI
 
 
 @pytest.mark.parametrize("name", FMUS)
-def test_darwin64_is_universal_with_fmi2_exports_and_system_dependencies_only(fmu_dir, name):
+def test_darwin64_is_universal_with_fmi_exports_and_system_dependencies_only(fmu_dir, name):
     with zipfile.ZipFile(fmu_dir / f"{name}.fmu") as z:
         slices = macho_slices(z.read(f"binaries/darwin64/{name}.dylib"))
     assert sorted(slices) == ["arm64", "x86_64"]
@@ -376,7 +379,7 @@ def test_darwin64_is_universal_with_fmi2_exports_and_system_dependencies_only(fm
         # Mach-O C symbols carry a leading underscore. The export trie, not the symbol table, is
         # what dyld resolves against; without fat LTO it held about 2000 Rust symbols.
         assert info["trie"] is not None, arch
-        fmi = {"_" + f for f in FMI2_FUNCTIONS}
+        fmi = {"_" + f for f in FMI_FUNCTIONS}
         missing = sorted(fmi - info["trie"])
         assert missing == [], f"{name}.dylib ({arch}) does not export {missing}"
         others = sorted(s for s in info["trie"] - fmi - DARWIN_OTHER_EXPORTS if not STD_EMPTY_PANIC.fullmatch(s))

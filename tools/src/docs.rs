@@ -70,6 +70,11 @@ fn parse(xml: &str) -> Result<ModelDescription, DynError> {
                     v.type_attrs = attributes(&element)?;
                 }
             }
+            // FMI 3.0: one element per variable, named by its type, with every attribute on it.
+            name @ ("Float64" | "Float32" | "Int32" | "Int64" | "Boolean" | "String") => {
+                let attrs = attributes(&element)?;
+                md.variables.push(Variable { type_name: name.to_owned(), type_attrs: attrs.clone(), attrs });
+            }
             _ => {}
         }
     }
@@ -89,11 +94,17 @@ pub fn index_html(id: &str, model_description: &str, fragment: &str) -> Result<S
     }
     let get = |attrs: &Attrs, key: &str| escape(attrs.get(key).map(String::as_str).unwrap_or("")).into_owned();
     let name = get(&md.root, "modelName");
+    let fmi3 = md.root.get("fmiVersion").is_some_and(|v| v.starts_with('3'));
+    let (title, identity) = if fmi3 {
+        ("FMI 3.0 FMU (Co-Simulation)", "instantiationToken")
+    } else {
+        ("FMI 2.0 FMU (Model Exchange and Co-Simulation)", "guid")
+    };
     let mut page = String::new();
     // Writing to a String cannot fail: the `fmt::Result`s below are ignored on purpose.
     let _ = write!(
         page,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{name}: FMI 2.0 FMU (Model Exchange and Co-Simulation)</title>\n\
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{name}: {title}</title>\n\
          <style>\nbody {{ font-family: sans-serif; max-width: 60em; margin: 2em auto; padding: 0 1em; }}\n\
          table {{ border-collapse: collapse; }}\nth, td {{ border: 1px solid #999; padding: 0.2em 0.5em; text-align: left; }}\n\
          code {{ font-family: monospace; }}\n</style>\n</head>\n<body>\n<h1>{name}</h1>\n<p>{}</p>\n",
@@ -105,7 +116,7 @@ pub fn index_html(id: &str, model_description: &str, fragment: &str) -> Result<S
         let _ = writeln!(page, "<tr><th>{key}</th><td><code>{value}</code></td></tr>");
     };
     row("modelIdentifier", escape(id).into_owned());
-    for key in ["guid", "fmiVersion", "generationTool"] {
+    for key in [identity, "fmiVersion", "generationTool"] {
         row(key, get(&md.root, key));
     }
     page.push_str("</table>\n<h2>Default experiment</h2>\n");
@@ -180,6 +191,32 @@ mod tests {
         assert!(page.contains(
             "<tr><td><code>k</code></td><td>parameter</td><td>fixed</td><td>Real</td><td></td><td>2</td><td>gain</td></tr>"
         ));
+    }
+
+    #[test]
+    fn an_fmi3_page_shows_the_token_and_the_typed_variables() {
+        const XML3: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="Gain" instantiationToken="{tok}" description="d">
+  <CoSimulation modelIdentifier="Gain"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="2" causality="independent" variability="continuous"/>
+    <Float64 name="u" valueReference="0" causality="input" variability="continuous" unit="m" start="0"/>
+    <Boolean name="b" valueReference="1" causality="parameter" variability="fixed" start="true"/>
+  </ModelVariables>
+</fmiModelDescription>
+"#;
+        let page = index_html("Gain", XML3, "").unwrap();
+        assert!(page.contains("<title>Gain: FMI 3.0 FMU (Co-Simulation)</title>"));
+        assert!(page.contains("<tr><th>instantiationToken</th><td><code>{tok}</code></td></tr>"));
+        assert!(page.contains(
+            "<tr><td><code>u</code></td><td>input</td><td>continuous</td><td>Float64</td><td>m</td><td>0</td><td></td></tr>"
+        ));
+        assert!(
+            page.contains(
+                "<td><code>b</code></td><td>parameter</td><td>fixed</td><td>Boolean</td><td></td><td>true</td>"
+            )
+        );
+        assert!(page.contains("<td><code>time</code></td><td>independent</td>"));
     }
 
     #[test]

@@ -51,6 +51,9 @@ pub struct Platform {
     /// `--target` as given to cargo-zigbuild (a glibc version may follow the triple); none for
     /// the host build. Several are the slices of one universal (fat) Mach-O binary.
     targets: &'static [&'static str],
+    /// The FMI 3.0 platform tuple of each target, in the same order: FMI 3.0 keeps one binary
+    /// per architecture (`binaries/<tuple>/<id>.<extension>`), so the darwin slices stay apart.
+    fmi3: &'static [&'static str],
     /// Cargo's file name is `<prefix><package>.<extension>`.
     prefix: &'static str,
     pub extension: &'static str,
@@ -65,6 +68,7 @@ pub const PLATFORMS: [Platform; 4] = [
         folder: "linux64",
         // glibc 2.17 (CentOS 7, 2012): zig links against that version's symbol set.
         targets: &["x86_64-unknown-linux-gnu.2.17"],
+        fmi3: &["x86_64-linux"],
         prefix: "lib",
         extension: "so",
         exports: Exports::Rustc,
@@ -75,6 +79,7 @@ pub const PLATFORMS: [Platform; 4] = [
         // zig links against its own mingw-w64 import libraries and the Universal CRT; Rust's
         // std is linked statically, so the DLL imports only system DLLs (tested).
         targets: &["x86_64-pc-windows-gnu"],
+        fmi3: &["x86_64-windows"],
         prefix: "",
         extension: "dll",
         exports: Exports::DefFile,
@@ -83,6 +88,7 @@ pub const PLATFORMS: [Platform; 4] = [
     Platform {
         folder: "win32",
         targets: &["i686-pc-windows-gnu"],
+        fmi3: &["x86-windows"],
         prefix: "",
         extension: "dll",
         exports: Exports::DefFile,
@@ -95,6 +101,7 @@ pub const PLATFORMS: [Platform; 4] = [
         // pairs the slices of different packages when it builds several at once (seen here:
         // AdrcController.dylib's arm64 slice was VcmQuarterCar's).
         targets: &["x86_64-apple-darwin", "aarch64-apple-darwin"],
+        fmi3: &["x86_64-darwin", "aarch64-darwin"],
         prefix: "lib",
         extension: "dylib",
         exports: Exports::FatLto,
@@ -106,21 +113,24 @@ pub const PLATFORMS: [Platform; 4] = [
 
 /// `--host-only`: this machine's own build, with its own linker.
 const HOST: Option<Platform> = {
-    let (folder, prefix, extension) = if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
-        ("linux64", "lib", "so")
-    } else if cfg!(all(target_os = "windows", target_arch = "x86_64")) {
-        ("win64", "", "dll")
-    } else if cfg!(all(target_os = "windows", target_arch = "x86")) {
-        ("win32", "", "dll")
-    } else if cfg!(target_os = "macos") {
-        ("darwin64", "lib", "dylib")
-    } else {
-        ("", "", "")
-    };
+    let (folder, fmi3, prefix, extension): (_, &[&str], _, _) =
+        if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+            ("linux64", &["x86_64-linux"], "lib", "so")
+        } else if cfg!(all(target_os = "windows", target_arch = "x86_64")) {
+            ("win64", &["x86_64-windows"], "", "dll")
+        } else if cfg!(all(target_os = "windows", target_arch = "x86")) {
+            ("win32", &["x86-windows"], "", "dll")
+        } else if cfg!(all(target_os = "macos", target_arch = "x86_64")) {
+            ("darwin64", &["x86_64-darwin"], "lib", "dylib")
+        } else if cfg!(all(target_os = "macos", target_arch = "aarch64")) {
+            ("darwin64", &["aarch64-darwin"], "lib", "dylib")
+        } else {
+            ("", &[], "", "")
+        };
     if folder.is_empty() {
         None
     } else {
-        Some(Platform { folder, targets: &[], prefix, extension, exports: Exports::Rustc, env: &[] })
+        Some(Platform { folder, targets: &[], fmi3, prefix, extension, exports: Exports::Rustc, env: &[] })
     }
 };
 
@@ -182,6 +192,28 @@ pub fn package(host_only: bool, out_dir: &Path) -> Result<Vec<PathBuf>, DynError
         written.push(path);
     }
     crate::ssp::package(out_dir)?;
+    // FMI 3.0: the same binaries (they export both standards' functions), one per architecture.
+    let fmi3_dir = out_dir.join("fmi3");
+    fs::create_dir_all(&fmi3_dir).map_err(|e| format!("{}: {e}", fmi3_dir.display()))?;
+    remove_stale_temporaries(&fmi3_dir)?;
+    for fmu in FMUS.iter() {
+        let input = inputs_fmi3(fmu)?;
+        let mut binaries = Vec::new();
+        for platform in &platforms {
+            binaries.extend(platform.fmi3_binaries(fmu)?);
+        }
+        let index = docs::index_html(fmu.id, &input.model_description, &input.fragment)
+            .map_err(|e| format!("{}: {e}", input.model_description_path.display()))?;
+        let mut entries: Vec<(String, &[u8])> =
+            vec![("modelDescription.xml".into(), input.model_description.as_bytes())];
+        entries.extend(binaries.iter().map(|(name, data)| (name.clone(), data.as_slice())));
+        entries.push(("documentation/index.html".into(), index.as_bytes()));
+        entries.push(("documentation/licenses/LICENSE".into(), &licence));
+        entries.extend(input.reference.iter().map(|(name, data)| (format!("documentation/{name}"), data.as_slice())));
+        let path = fmi3_dir.join(format!("{}.fmu", fmu.id));
+        write_zip(&path, &entries).map_err(|e| format!("{}: {e}", path.display()))?;
+        println!("{}", path.display());
+    }
     let folders: Vec<&str> = platforms.iter().map(|p| p.folder).collect();
     println!("xtask: packaged {} in {:.0} s", folders.join(", "), started.elapsed().as_secs_f64());
     Ok(written)
@@ -210,6 +242,27 @@ impl Platform {
         } else {
             Ok(binary)
         }
+    }
+}
+
+impl Platform {
+    /// The FMI 3.0 entries of `fmu`: `(binaries/<tuple>/<id>.<extension>, binary)` per target.
+    fn fmi3_binaries(&self, fmu: &Fmu) -> Result<Vec<(String, Vec<u8>)>, DynError> {
+        let file = format!("{}{}.{}", self.prefix, fmu.package, self.extension);
+        let out = |triple: &str| target_dir().join(triple).join("release").join(&file);
+        let entry = |tuple: &str| format!("binaries/{tuple}/{}.{}", fmu.id, self.extension);
+        let built: Vec<(&str, PathBuf)> = match self.targets {
+            [] => self.fmi3.iter().map(|t| (*t, out(""))).collect(),
+            targets => self.fmi3.iter().zip(targets).map(|(t, target)| (*t, out(rust_target(target)))).collect(),
+        };
+        built
+            .into_iter()
+            .map(|(tuple, path)| {
+                let binary = read(&path)?;
+                let binary = if self.extension == "dll" { zero_pe_timestamp(binary)? } else { binary };
+                Ok((entry(tuple), binary))
+            })
+            .collect()
     }
 }
 
@@ -336,13 +389,16 @@ fn zigbuild() -> Result<impl Fn(&[&str]) -> Command, DynError> {
     })
 }
 
-/// A module-definition file exporting the FMI functions the C header declares, written under
+/// A module-definition file exporting the FMI 2.0 and 3.0 functions the C header declares, written under
 /// `target/zigbuild/` (the header, `fmu/fmi2/include/fmi2_slave.h`, is generated and checked in).
 fn fmi_def_file() -> Result<PathBuf, DynError> {
     let header = read_text(&project_root().join("fmu/fmi2/include/fmi2_slave.h"))?;
     let functions = fmi_functions(&header);
     if functions.len() < 40 {
         return Err(format!("fmu/fmi2/include/fmi2_slave.h declares only {} FMI functions", functions.len()).into());
+    }
+    if !functions.iter().any(|f| f.starts_with("fmi3")) {
+        return Err("fmu/fmi2/include/fmi2_slave.h declares no FMI 3.0 function".into());
     }
     let text = format!("EXPORTS\n{}\n", functions.join("\n"));
     // Named by its content: the name is in RUSTFLAGS, so cargo relinks when the list changes.
@@ -354,10 +410,11 @@ fn fmi_def_file() -> Result<PathBuf, DynError> {
     Ok(path)
 }
 
-/// The `fmi2*` functions a C header declares, sorted, each once.
+/// The `fmi2*` and `fmi3*` functions a C header declares, sorted, each once.
 fn fmi_functions(header: &str) -> Vec<&str> {
     let mut names: Vec<&str> = header
-        .match_indices("fmi2")
+        .match_indices("fmi")
+        .filter(|(at, _)| header[at + 3..].starts_with(['2', '3']))
         .filter_map(|(at, _)| {
             let rest = &header[at..];
             let name = &rest[..rest.find(|c: char| !c.is_ascii_alphanumeric() && c != '_')?];
@@ -383,8 +440,17 @@ struct Inputs {
 }
 
 fn inputs(fmu: &Fmu) -> Result<Inputs, DynError> {
+    inputs_from(fmu, &project_root().join("modelDescription"))
+}
+
+/// As [`inputs`], with the FMI 3.0 model description (`modelDescription/fmi3/`).
+fn inputs_fmi3(fmu: &Fmu) -> Result<Inputs, DynError> {
+    inputs_from(fmu, &project_root().join("modelDescription/fmi3"))
+}
+
+fn inputs_from(fmu: &Fmu, descriptions: &Path) -> Result<Inputs, DynError> {
     let root = project_root();
-    let model_description_path = root.join("modelDescription").join(format!("{}.xml", fmu.id));
+    let model_description_path = descriptions.join(format!("{}.xml", fmu.id));
     let fragment_path = root.join(fmu.dir).join("documentation.html");
     let missing =
         |path: &Path, what: &str| -> DynError { format!("{}: {what} of {} is missing", path.display(), fmu.id).into() };
@@ -475,12 +541,14 @@ mod tests {
     fn the_def_file_lists_every_function_the_header_declares() {
         let header = read_text(&project_root().join("fmu/fmi2/include/fmi2_slave.h")).unwrap();
         let functions = fmi_functions(&header);
-        assert_eq!(functions.len(), 44, "{functions:?}");
-        for name in ["fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2DoStep", "fmi2GetDirectionalDerivative"] {
+        // The 44 of FMI 2.0 and the 75 of FMI 3.0.
+        assert_eq!(functions.iter().filter(|f| f.starts_with("fmi2")).count(), 44, "{functions:?}");
+        assert_eq!(functions.iter().filter(|f| f.starts_with("fmi3")).count(), 75, "{functions:?}");
+        for name in ["fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2DoStep", "fmi3GetVersion", "fmi3GetFloat64"] {
             assert!(functions.contains(&name), "{name}");
         }
         // Types and callbacks are not functions.
-        assert!(!functions.iter().any(|f| ["fmi2Status", "fmi2Component", "fmi2CallbackLogger"].contains(f)));
+        assert!(!functions.iter().any(|f| ["fmi2Status", "fmi2Component", "fmi3Instance", "fmi3Status"].contains(f)));
     }
 
     #[test]

@@ -45,6 +45,14 @@ impl State {
     }
 }
 
+/// The FMI standard an instance was created through: its C functions, and so the names its
+/// messages use. The model, the variables and the calling-sequence checks are the same.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Standard {
+    Fmi2,
+    Fmi3,
+}
+
 /// The interface an instance was created for (`fmuType` of `fmi2Instantiate`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Interface {
@@ -199,6 +207,52 @@ impl Function {
             | GetContinuousStates
             | GetNominalsOfContinuousStates => Some(Interface::ModelExchange),
             _ => None,
+        }
+    }
+
+    /// The function's name in `standard`: the FMI 3.0 function that does what this one does
+    /// (`fmi2SetupExperiment`'s part is done by `fmi3EnterInitializationMode`, `fmi2GetReal`'s by
+    /// `fmi3GetFloat64`). Functions FMI 3.0 does not have keep their FMI 2.0 name; an FMI 3.0
+    /// instance never calls them.
+    pub const fn c_name_in(self, standard: Standard) -> &'static str {
+        use Function::*;
+        match standard {
+            Standard::Fmi2 => self.c_name(),
+            Standard::Fmi3 => match self {
+                SetDebugLogging => "fmi3SetDebugLogging",
+                SetupExperiment | EnterInitializationMode => "fmi3EnterInitializationMode",
+                ExitInitializationMode => "fmi3ExitInitializationMode",
+                Terminate => "fmi3Terminate",
+                Reset => "fmi3Reset",
+                GetReal => "fmi3GetFloat64",
+                GetInteger => "fmi3GetInt32",
+                GetBoolean => "fmi3GetBoolean",
+                GetString => "fmi3GetString",
+                SetReal => "fmi3SetFloat64",
+                SetInteger => "fmi3SetInt32",
+                SetBoolean => "fmi3SetBoolean",
+                SetString => "fmi3SetString",
+                GetFmuState => "fmi3GetFMUState",
+                SetFmuState => "fmi3SetFMUState",
+                FreeFmuState => "fmi3FreeFMUState",
+                SerializedFmuStateSize => "fmi3SerializedFMUStateSize",
+                SerializeFmuState => "fmi3SerializeFMUState",
+                DeSerializeFmuState => "fmi3DeserializeFMUState",
+                GetDirectionalDerivative => "fmi3GetDirectionalDerivative",
+                GetRealOutputDerivatives => "fmi3GetOutputDerivatives",
+                DoStep => "fmi3DoStep",
+                EnterEventMode => "fmi3EnterEventMode",
+                NewDiscreteStates => "fmi3UpdateDiscreteStates",
+                EnterContinuousTimeMode => "fmi3EnterContinuousTimeMode",
+                CompletedIntegratorStep => "fmi3CompletedIntegratorStep",
+                SetTime => "fmi3SetTime",
+                SetContinuousStates => "fmi3SetContinuousStates",
+                GetDerivatives => "fmi3GetContinuousStateDerivatives",
+                GetEventIndicators => "fmi3GetEventIndicators",
+                GetContinuousStates => "fmi3GetContinuousStates",
+                GetNominalsOfContinuousStates => "fmi3GetNominalsOfContinuousStates",
+                other => other.c_name(),
+            },
         }
     }
 

@@ -10,8 +10,8 @@ use crate::logging::Category;
 use crate::slave::{Slave, guid};
 use crate::var::{Causality, Initial, Var, format_real};
 
-type Attrs<'a> = Vec<(&'a str, String)>;
-type Xml = Writer<Vec<u8>>;
+pub(crate) type Attrs<'a> = Vec<(&'a str, String)>;
+pub(crate) type Xml = Writer<Vec<u8>>;
 
 /// The modelDescription.xml text of slave `S`.
 ///
@@ -30,7 +30,7 @@ pub fn model_description<S: Slave>(generation_tool: &str) -> String {
     text
 }
 
-fn check_table<S>(vars: &[Var<S>], states: &[(&str, &str)]) -> Result<(), String> {
+pub(crate) fn check_table<S>(vars: &[Var<S>], states: &[(&str, &str)]) -> Result<(), String> {
     let is_state = |name: &str| states.iter().any(|&(x, _)| x == name);
     for &(x, dx) in states {
         for name in [x, dx] {
@@ -94,22 +94,28 @@ fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()
         }
         write_co_simulation::<S>(w)?;
         write_units(w, S::VARIABLES)?;
-        element(w, "LogCategories", vec![], |w| {
-            for c in Category::ALL {
-                empty(w, "Category", vec![("name", c.name().into()), ("description", c.description().into())])?;
-            }
-            let all = "All categories above";
-            empty(w, "Category", vec![("name", Category::LOG_ALL.into()), ("description", all.into())])
-        })?;
-        let e = S::DEFAULT_EXPERIMENT;
-        let mut experiment: Attrs =
-            vec![("startTime", format_real(e.start_time)), ("stopTime", format_real(e.stop_time))];
-        experiment.extend(e.tolerance.map(|t| ("tolerance", format_real(t))));
-        experiment.push(("stepSize", format_real(e.step_size)));
-        empty(w, "DefaultExperiment", experiment)?;
+        write_log_categories_and_experiment::<S>(w, "fmi2")?;
         write_variables::<S>(w)?;
         write_structure(w, S::VARIABLES, S::CONTINUOUS_STATES)
     })
+}
+
+/// `<LogCategories>` and `<DefaultExperiment>`, the same in FMI 2.0 and 3.0 but for the status
+/// names in the descriptions (`fmi2Error` or, with `prefix` "fmi3", `fmi3Error`).
+pub(crate) fn write_log_categories_and_experiment<S: Slave>(w: &mut Xml, prefix: &str) -> io::Result<()> {
+    element(w, "LogCategories", vec![], |w| {
+        for c in Category::ALL {
+            let description = c.description().replace("fmi2", prefix);
+            empty(w, "Category", vec![("name", c.name().into()), ("description", description)])?;
+        }
+        let all = "All categories above";
+        empty(w, "Category", vec![("name", Category::LOG_ALL.into()), ("description", all.into())])
+    })?;
+    let e = S::DEFAULT_EXPERIMENT;
+    let mut experiment: Attrs = vec![("startTime", format_real(e.start_time)), ("stopTime", format_real(e.stop_time))];
+    experiment.extend(e.tolerance.map(|t| ("tolerance", format_real(t))));
+    experiment.push(("stepSize", format_real(e.step_size)));
+    empty(w, "DefaultExperiment", experiment)
 }
 
 fn write_co_simulation<S: Slave>(w: &mut Xml) -> io::Result<()> {
@@ -183,7 +189,7 @@ fn base_unit(unit: &str) -> Option<[i8; 8]> {
 }
 
 /// Every unit used, in order of first use; units outside the table are declared without a BaseUnit.
-fn write_units<S>(w: &mut Xml, vars: &[Var<S>]) -> io::Result<()> {
+pub(crate) fn write_units<S>(w: &mut Xml, vars: &[Var<S>]) -> io::Result<()> {
     let mut units: Vec<&str> = Vec::new();
     for unit in vars.iter().filter_map(Var::get_unit) {
         if !units.contains(&unit) {
@@ -313,13 +319,18 @@ fn write_unknown<S>(
     )
 }
 
-fn element(w: &mut Xml, name: &str, attrs: Attrs, inner: impl FnOnce(&mut Xml) -> io::Result<()>) -> io::Result<()> {
+pub(crate) fn element(
+    w: &mut Xml,
+    name: &str,
+    attrs: Attrs,
+    inner: impl FnOnce(&mut Xml) -> io::Result<()>,
+) -> io::Result<()> {
     let attrs = attrs.iter().map(|(k, v)| (*k, v.as_str()));
     w.create_element(name).with_attributes(attrs).write_inner_content(inner)?;
     Ok(())
 }
 
-fn empty(w: &mut Xml, name: &str, attrs: Attrs) -> io::Result<()> {
+pub(crate) fn empty(w: &mut Xml, name: &str, attrs: Attrs) -> io::Result<()> {
     let attrs = attrs.iter().map(|(k, v)| (*k, v.as_str()));
     w.create_element(name).with_attributes(attrs).write_empty()?;
     Ok(())

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::{Slave, model_description};
+use crate::{Slave, model_description, model_description_fmi3};
 
 /// The environment variable that makes the freshness tests rewrite the files instead of failing.
 pub const UPDATE_VAR: &str = "UPDATE_GENERATED";
@@ -28,8 +28,11 @@ pub fn ensure_file_contents(path: &Path, contents: &str) {
     }
 }
 
-/// Keeps `<dir>/<MODEL_NAME>.xml` equal to the model description generated from `S`.
+/// Keeps `<dir>/<MODEL_NAME>.xml` and `<dir>/fmi3/<MODEL_NAME>.xml` equal to the FMI 2.0 and
+/// FMI 3.0 model descriptions generated from `S`.
 pub fn ensure_model_description_current<S: Slave>(dir: &Path) {
     let path = dir.join(format!("{}.xml", S::MODEL_NAME));
     ensure_file_contents(&path, &model_description::<S>(GENERATION_TOOL));
+    let path = dir.join("fmi3").join(format!("{}.xml", S::MODEL_NAME));
+    ensure_file_contents(&path, &model_description_fmi3::<S>(GENERATION_TOOL));
 }

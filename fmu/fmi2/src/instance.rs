@@ -7,11 +7,11 @@
 
 use std::fmt;
 
-use crate::calls::{Function, Interface, Mode, State, Status, StatusKind};
+use crate::calls::{Function, Interface, Mode, Standard, State, Status, StatusKind};
 use crate::fmu_state::format::{self, FmiPart, StateWriter};
 use crate::fmu_state::{StateFields, store};
 use crate::logging::{Category, Logger, Message};
-use crate::slave::{Slave, guid};
+use crate::slave::{Slave, guid, instantiation_token};
 use crate::var::{CBool, Scalar, Var, VarType, Variability};
 
 /// Why `fmi2DoStep`'s arguments are refused.
@@ -79,6 +79,8 @@ pub struct Instance<S: Slave> {
     pub(crate) time: f64,
     /// Owner of the FMU states this instance made; they are freed with it.
     owner: store::Owner,
+    /// The standard whose functions created and call this instance (the names in messages).
+    standard: Standard,
 }
 
 impl<S: Slave> Drop for Instance<S> {
@@ -93,8 +95,14 @@ impl<S: Slave> Instance<S> {
         Self::of(Interface::CoSimulation, logger)
     }
 
+    #[cfg(test)]
     pub fn of(interface: Interface, logger: Logger) -> Self {
+        Self::of_standard(Standard::Fmi2, interface, logger)
+    }
+
+    pub fn of_standard(standard: Standard, interface: Interface, logger: Logger) -> Self {
         Self {
+            standard,
             slave: S::new(),
             mode: Mode::new(State::Instantiated, interface, logger.is_enabled(Category::Calls)),
             logger,
@@ -107,6 +115,12 @@ impl<S: Slave> Instance<S> {
 
     pub(crate) fn state(&self) -> State {
         self.mode.state()
+    }
+
+    /// What ties this instance to its model description and its FMU states: the GUID (FMI 2.0)
+    /// or the instantiation token (FMI 3.0).
+    fn identity(&self) -> String {
+        token::<S>(self.standard)
     }
 
     /// The interface the instance was created for (fixed for its life).
@@ -149,7 +163,7 @@ impl<S: Slave> Instance<S> {
 
     #[inline(never)]
     fn log_call(&self, f: Function, args: impl fmt::Display) {
-        let mut message = Message::of(format_args!("{}({args})", f.c_name()));
+        let mut message = Message::of(format_args!("{}({args})", f.c_name_in(self.standard)));
         self.logger.log(Status::Ok, Category::Calls, &mut message);
     }
 
@@ -160,7 +174,7 @@ impl<S: Slave> Instance<S> {
             self.set_state(State::Error);
         }
         let category = if failure.status >= Status::Error { Category::StatusError } else { Category::StatusWarning };
-        let mut message = Message::of(format_args!("{}: {}", f.c_name(), failure.message));
+        let mut message = Message::of(format_args!("{}: {}", f.c_name_in(self.standard), failure.message));
         self.logger.log(failure.status, category, &mut message);
         failure.status
     }
@@ -359,7 +373,7 @@ impl<S: Slave> Instance<S> {
         }
         let fmi =
             FmiPart { state: self.state(), interface: self.interface(), start_time: self.start_time, time: self.time };
-        let mut writer = StateWriter::new(&guid::<S>(), S::MODEL_NAME, &fmi);
+        let mut writer = StateWriter::new(&self.identity(), S::MODEL_NAME, &fmi);
         for var in S::VARIABLES.iter().filter(|v| v.is_settable()) {
             writer.field(var.name(), var.value(&self.slave));
         }
@@ -370,7 +384,7 @@ impl<S: Slave> Instance<S> {
 
     /// Rebuilds a slave from a serialized state without touching this instance.
     fn rebuild(&self, bytes: &[u8]) -> Result<(S, FmiPart), String> {
-        let snapshot = format::decode(bytes, &guid::<S>())?;
+        let snapshot = format::decode(bytes, &self.identity())?;
         let fmi = snapshot.fmi;
         if fmi.interface != self.interface() {
             return Err(format!(
@@ -588,6 +602,13 @@ pub trait Component: crate::model_exchange::ModelExchangeCalls + Send {
     fn unsupported(&mut self, f: Function) -> Status;
     /// Rejects a call whose arguments the boundary found invalid (NULL pointer, bad enum).
     fn reject(&mut self, f: Function, message: &str) -> Status;
+    /// Logs `name: message` and returns `Error`, changing nothing: a function of a standard's
+    /// face that the core has no counterpart of (one that FMU does not offer).
+    fn reject_named(&mut self, name: &str, message: &str) -> Status;
+    /// The current time: the last communication point (Co-Simulation) or `fmi2SetTime`'s.
+    fn current_time(&self) -> f64;
+    /// The number of variables in the model's table (FMI 3.0's `time` has the next value reference).
+    fn variable_count(&self) -> usize;
     /// The call panicked: log and poison.
     fn poison(&mut self, f: Function, message: &str);
     /// `fmi2GetFMUstate`: saves into the live state `reuse` if given, else into a new one.
@@ -746,9 +767,23 @@ impl<S: Slave> Component for Instance<S> {
         Self::status(self.call(f, no_args, |_| Err(Failure::rejected(message))))
     }
 
+    fn reject_named(&mut self, name: &str, message: &str) -> Status {
+        let mut message = Message::of(format_args!("{name}: {message}"));
+        self.logger.log(Status::Error, Category::StatusError, &mut message);
+        Status::Error
+    }
+
+    fn current_time(&self) -> f64 {
+        self.time
+    }
+
+    fn variable_count(&self) -> usize {
+        S::VARIABLES.len()
+    }
+
     fn poison(&mut self, f: Function, message: &str) {
         self.set_state(State::Error);
-        let mut message = Message::of(format_args!("{}: panic: {message}", f.c_name()));
+        let mut message = Message::of(format_args!("{}: panic: {message}", f.c_name_in(self.standard)));
         self.logger.log(Status::Error, Category::StatusError, &mut message);
     }
 
@@ -848,13 +883,24 @@ fn no_strings<S: Slave>(this: &mut Instance<S>, f: Function, vrs: &[u32]) -> Sta
     ))
 }
 
+/// The GUID (FMI 2.0) or instantiation token (FMI 3.0) of slave `S`.
+fn token<S: Slave>(standard: Standard) -> String {
+    match standard {
+        Standard::Fmi2 => guid::<S>(),
+        Standard::Fmi3 => instantiation_token::<S>(),
+    }
+}
+
 /// Creates instances of one slave type; `export_slave!` provides the one for the FMU.
 pub trait Factory: Sync {
-    fn guid(&self) -> String;
-    /// Checks the GUID and the interface and creates a fresh instance in state Instantiated.
+    /// The GUID (FMI 2.0) or the instantiation token (FMI 3.0).
+    fn token(&self, standard: Standard) -> String;
+    /// Checks the GUID or token and the interface and creates a fresh instance in state
+    /// Instantiated.
     fn instantiate(
         &self,
-        guid: &str,
+        standard: Standard,
+        token: &str,
         interface: Interface,
         logger: Logger,
     ) -> Result<Box<dyn Component>, (Logger, String)>;
@@ -874,24 +920,35 @@ impl<S> fmt::Debug for FactoryOf<S> {
 }
 
 impl<S: Slave> Factory for FactoryOf<S> {
-    fn guid(&self) -> String {
-        guid::<S>()
+    fn token(&self, standard: Standard) -> String {
+        token::<S>(standard)
     }
 
     fn instantiate(
         &self,
-        guid: &str,
+        standard: Standard,
+        token: &str,
         interface: Interface,
         logger: Logger,
     ) -> Result<Box<dyn Component>, (Logger, String)> {
-        let expected = self.guid();
-        if guid != expected {
-            return Err((logger, format!("Wrong GUID {guid}. Expected {expected}.")));
+        let expected = self.token(standard);
+        if token != expected {
+            return Err((
+                logger,
+                match standard {
+                    Standard::Fmi2 => format!("Wrong GUID {token}. Expected {expected}."),
+                    Standard::Fmi3 => format!("Wrong instantiationToken {token}. Expected {expected}."),
+                },
+            ));
         }
         if interface == Interface::ModelExchange && !S::MODEL_EXCHANGE {
-            return Err((logger, "fmuType fmi2ModelExchange is not supported: this FMU is co-simulation only".into()));
+            let what = match standard {
+                Standard::Fmi2 => "fmuType fmi2ModelExchange",
+                Standard::Fmi3 => "fmi3InstantiateModelExchange",
+            };
+            return Err((logger, format!("{what} is not supported: this FMU is co-simulation only")));
         }
-        Ok(Box::new(Instance::<S>::of(interface, logger)))
+        Ok(Box::new(Instance::<S>::of_standard(standard, interface, logger)))
     }
 }
 
@@ -1115,13 +1172,22 @@ pub(crate) mod tests {
 
     #[test]
     fn factory_checks_the_guid() {
-        let logger = Logger::new(Box::new(|_, _, _| {}), false);
-        let Err((_, message)) = FactoryOf::<Toy>::NEW.instantiate("{nope}", Interface::CoSimulation, logger) else {
+        let factory = FactoryOf::<Toy>::NEW;
+        let quiet = || Logger::new(Box::new(|_, _, _| {}), false);
+        let Err((_, message)) = factory.instantiate(Standard::Fmi2, "{nope}", Interface::CoSimulation, quiet()) else {
             panic!()
         };
         assert!(message.starts_with("Wrong GUID {nope}"));
-        let logger = Logger::new(Box::new(|_, _, _| {}), false);
-        assert!(FactoryOf::<Toy>::NEW.instantiate(&guid::<Toy>(), Interface::CoSimulation, logger).is_ok());
+        assert!(factory.instantiate(Standard::Fmi2, &guid::<Toy>(), Interface::CoSimulation, quiet()).is_ok());
+        // FMI 3.0 takes the instantiation token, which is not the GUID.
+        let token = instantiation_token::<Toy>();
+        assert_ne!(token, guid::<Toy>());
+        assert!(factory.instantiate(Standard::Fmi3, &token, Interface::CoSimulation, quiet()).is_ok());
+        let Err((_, message)) = factory.instantiate(Standard::Fmi3, &guid::<Toy>(), Interface::CoSimulation, quiet())
+        else {
+            panic!()
+        };
+        assert!(message.starts_with("Wrong instantiationToken"), "{message}");
     }
 
     fn run(i: &mut Instance<Toy>, from: usize, to: usize) -> Vec<(f64, i32)> {

@@ -83,6 +83,7 @@
 
 mod calls;
 mod describe;
+mod describe3;
 mod fast_access;
 #[allow(unsafe_code)]
 pub mod ffi;
@@ -95,8 +96,9 @@ mod slave;
 mod var;
 
 pub use describe::model_description;
+pub use describe3::{model_description_fmi3, time_value_reference};
 pub use fmu_state::StateFields;
-pub use slave::{DefaultExperiment, ModelError, Slave, guid};
+pub use slave::{DefaultExperiment, ModelError, Slave, guid, instantiation_token};
 pub use var::{Causality, Initial, Var, VarType, Variability};
 
 /// Items `export_slave!` expands to; not a stable API.

@@ -132,7 +132,17 @@ pub trait Slave: Sized + Send + 'static {
 /// The GUID: an FNV-1a 128-bit hash of the model name and every variable's interface
 /// attributes, so binary and XML agree by construction and any interface change changes it.
 pub fn guid<S: Slave>() -> String {
-    let mut text = String::from(S::MODEL_NAME);
+    interface_hash::<S>(String::from(S::MODEL_NAME))
+}
+
+/// The FMI 3.0 `instantiationToken`: the GUID's hash over the same interface, with the
+/// standard in front, so it differs from the FMI 2.0 GUID (an FMI 2.0 state or instance is never
+/// mistaken for an FMI 3.0 one) and changes with any interface change as the GUID does.
+pub fn instantiation_token<S: Slave>() -> String {
+    interface_hash::<S>(format!("FMI 3.0\n{}", S::MODEL_NAME))
+}
+
+fn interface_hash<S: Slave>(mut text: String) -> String {
     for (vr, v) in S::VARIABLES.iter().enumerate() {
         text.push_str(&format!(
             "\n{vr}:{}:{}:{}:{}:{}",

@@ -15,7 +15,7 @@ use std::ptr;
 use super::boundary::{Callbacks, NULL_ARRAY, catch, factory, slice, slice_mut, status_kind, string, with_instance};
 use super::hot::hot_calls;
 use super::types::*;
-use crate::calls::{Function, Interface, Status};
+use crate::calls::{Function, Interface, Standard, Status};
 use crate::logging::{Category, Logger, Message};
 use crate::var::CBool;
 
@@ -88,7 +88,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             return fail("fmuGUID is NULL");
         };
         let logger = Logger::new(Box::new(move |s, c, m| callbacks.log(s, c, m)), loggingOn != 0);
-        match factory().instantiate(&guid, interface, logger) {
+        match factory().instantiate(Standard::Fmi2, &guid, interface, logger) {
             Ok(instance) => Box::into_raw(Box::new(instance)).cast(),
             Err((logger, message)) => {
                 logger.log(

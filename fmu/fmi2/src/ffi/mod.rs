@@ -10,6 +10,7 @@
 
 pub mod boundary;
 pub mod export;
+pub mod fmi3;
 pub mod hot;
 pub mod model_exchange;
 #[cfg(feature = "testing")]

@@ -90,7 +90,7 @@ impl TestInstance {
     /// Instantiates a co-simulation instance of this binary's FMU; panics if that fails.
     pub fn new(name: &str) -> Self {
         let log = Box::<Log>::default();
-        let guid = CString::new(super::boundary::factory().guid()).unwrap_or_default();
+        let guid = CString::new(super::boundary::factory().token(crate::calls::Standard::Fmi2)).unwrap_or_default();
         let name = CString::new(name).unwrap_or_default();
         type Fixed = unsafe extern "C" fn(
             fmi2ComponentEnvironment,

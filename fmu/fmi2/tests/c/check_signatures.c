@@ -1,6 +1,6 @@
 /* Compile-time check that every function in include/fmi2_slave.h has exactly the FMI 2.0
- * signature: each one is assigned to a pointer of the official fmi2XxxTYPE from
- * fmi2FunctionTypes.h, and fmi2Functions.h re-declares them all (a conflicting prototype is an
+ * or FMI 3.0 signature: each one is assigned to a pointer of the official fmi2XxxTYPE or fmi3XxxTYPE from
+ * fmi2FunctionTypes.h or fmi3FunctionTypes.h, and fmi2Functions.h and fmi3Functions.h re-declare them all (a conflicting prototype is an
  * error). Run from the repository root, with fmpy's copy of the official headers:
  *
  *   gcc -std=c99 -Wall -Werror -fsyntax-only \
@@ -8,9 +8,85 @@
  *       -I fmu/fmi2/include fmu/fmi2/tests/c/check_signatures.c
  */
 #include "fmi2Functions.h"
+#include "fmi3Functions.h"
 #include "fmi2_slave.h"
 
 int main(void) {
+    fmi3ActivateModelPartitionTYPE                 *p_fmi3ActivateModelPartition = fmi3ActivateModelPartition;
+    fmi3CompletedIntegratorStepTYPE                *p_fmi3CompletedIntegratorStep = fmi3CompletedIntegratorStep;
+    fmi3DeserializeFMUStateTYPE                    *p_fmi3DeserializeFMUState = fmi3DeserializeFMUState;
+    fmi3DoStepTYPE                                 *p_fmi3DoStep = fmi3DoStep;
+    fmi3EnterConfigurationModeTYPE                 *p_fmi3EnterConfigurationMode = fmi3EnterConfigurationMode;
+    fmi3EnterContinuousTimeModeTYPE                *p_fmi3EnterContinuousTimeMode = fmi3EnterContinuousTimeMode;
+    fmi3EnterEventModeTYPE                         *p_fmi3EnterEventMode = fmi3EnterEventMode;
+    fmi3EnterInitializationModeTYPE                *p_fmi3EnterInitializationMode = fmi3EnterInitializationMode;
+    fmi3EnterStepModeTYPE                          *p_fmi3EnterStepMode = fmi3EnterStepMode;
+    fmi3EvaluateDiscreteStatesTYPE                 *p_fmi3EvaluateDiscreteStates = fmi3EvaluateDiscreteStates;
+    fmi3ExitConfigurationModeTYPE                  *p_fmi3ExitConfigurationMode = fmi3ExitConfigurationMode;
+    fmi3ExitInitializationModeTYPE                 *p_fmi3ExitInitializationMode = fmi3ExitInitializationMode;
+    fmi3FreeFMUStateTYPE                           *p_fmi3FreeFMUState = fmi3FreeFMUState;
+    fmi3FreeInstanceTYPE                           *p_fmi3FreeInstance = fmi3FreeInstance;
+    fmi3GetAdjointDerivativeTYPE                   *p_fmi3GetAdjointDerivative = fmi3GetAdjointDerivative;
+    fmi3GetBinaryTYPE                              *p_fmi3GetBinary = fmi3GetBinary;
+    fmi3GetBooleanTYPE                             *p_fmi3GetBoolean = fmi3GetBoolean;
+    fmi3GetClockTYPE                               *p_fmi3GetClock = fmi3GetClock;
+    fmi3GetContinuousStateDerivativesTYPE          *p_fmi3GetContinuousStateDerivatives = fmi3GetContinuousStateDerivatives;
+    fmi3GetContinuousStatesTYPE                    *p_fmi3GetContinuousStates = fmi3GetContinuousStates;
+    fmi3GetDirectionalDerivativeTYPE               *p_fmi3GetDirectionalDerivative = fmi3GetDirectionalDerivative;
+    fmi3GetEventIndicatorsTYPE                     *p_fmi3GetEventIndicators = fmi3GetEventIndicators;
+    fmi3GetFMUStateTYPE                            *p_fmi3GetFMUState = fmi3GetFMUState;
+    fmi3GetFloat32TYPE                             *p_fmi3GetFloat32 = fmi3GetFloat32;
+    fmi3GetFloat64TYPE                             *p_fmi3GetFloat64 = fmi3GetFloat64;
+    fmi3GetInt16TYPE                               *p_fmi3GetInt16 = fmi3GetInt16;
+    fmi3GetInt32TYPE                               *p_fmi3GetInt32 = fmi3GetInt32;
+    fmi3GetInt64TYPE                               *p_fmi3GetInt64 = fmi3GetInt64;
+    fmi3GetInt8TYPE                                *p_fmi3GetInt8 = fmi3GetInt8;
+    fmi3GetIntervalDecimalTYPE                     *p_fmi3GetIntervalDecimal = fmi3GetIntervalDecimal;
+    fmi3GetIntervalFractionTYPE                    *p_fmi3GetIntervalFraction = fmi3GetIntervalFraction;
+    fmi3GetNominalsOfContinuousStatesTYPE          *p_fmi3GetNominalsOfContinuousStates = fmi3GetNominalsOfContinuousStates;
+    fmi3GetNumberOfContinuousStatesTYPE            *p_fmi3GetNumberOfContinuousStates = fmi3GetNumberOfContinuousStates;
+    fmi3GetNumberOfEventIndicatorsTYPE             *p_fmi3GetNumberOfEventIndicators = fmi3GetNumberOfEventIndicators;
+    fmi3GetNumberOfVariableDependenciesTYPE        *p_fmi3GetNumberOfVariableDependencies = fmi3GetNumberOfVariableDependencies;
+    fmi3GetOutputDerivativesTYPE                   *p_fmi3GetOutputDerivatives = fmi3GetOutputDerivatives;
+    fmi3GetShiftDecimalTYPE                        *p_fmi3GetShiftDecimal = fmi3GetShiftDecimal;
+    fmi3GetShiftFractionTYPE                       *p_fmi3GetShiftFraction = fmi3GetShiftFraction;
+    fmi3GetStringTYPE                              *p_fmi3GetString = fmi3GetString;
+    fmi3GetUInt16TYPE                              *p_fmi3GetUInt16 = fmi3GetUInt16;
+    fmi3GetUInt32TYPE                              *p_fmi3GetUInt32 = fmi3GetUInt32;
+    fmi3GetUInt64TYPE                              *p_fmi3GetUInt64 = fmi3GetUInt64;
+    fmi3GetUInt8TYPE                               *p_fmi3GetUInt8 = fmi3GetUInt8;
+    fmi3GetVariableDependenciesTYPE                *p_fmi3GetVariableDependencies = fmi3GetVariableDependencies;
+    fmi3GetVersionTYPE                             *p_fmi3GetVersion = fmi3GetVersion;
+    fmi3InstantiateCoSimulationTYPE                *p_fmi3InstantiateCoSimulation = fmi3InstantiateCoSimulation;
+    fmi3InstantiateModelExchangeTYPE               *p_fmi3InstantiateModelExchange = fmi3InstantiateModelExchange;
+    fmi3InstantiateScheduledExecutionTYPE          *p_fmi3InstantiateScheduledExecution = fmi3InstantiateScheduledExecution;
+    fmi3ResetTYPE                                  *p_fmi3Reset = fmi3Reset;
+    fmi3SerializeFMUStateTYPE                      *p_fmi3SerializeFMUState = fmi3SerializeFMUState;
+    fmi3SerializedFMUStateSizeTYPE                 *p_fmi3SerializedFMUStateSize = fmi3SerializedFMUStateSize;
+    fmi3SetBinaryTYPE                              *p_fmi3SetBinary = fmi3SetBinary;
+    fmi3SetBooleanTYPE                             *p_fmi3SetBoolean = fmi3SetBoolean;
+    fmi3SetClockTYPE                               *p_fmi3SetClock = fmi3SetClock;
+    fmi3SetContinuousStatesTYPE                    *p_fmi3SetContinuousStates = fmi3SetContinuousStates;
+    fmi3SetDebugLoggingTYPE                        *p_fmi3SetDebugLogging = fmi3SetDebugLogging;
+    fmi3SetFMUStateTYPE                            *p_fmi3SetFMUState = fmi3SetFMUState;
+    fmi3SetFloat32TYPE                             *p_fmi3SetFloat32 = fmi3SetFloat32;
+    fmi3SetFloat64TYPE                             *p_fmi3SetFloat64 = fmi3SetFloat64;
+    fmi3SetInt16TYPE                               *p_fmi3SetInt16 = fmi3SetInt16;
+    fmi3SetInt32TYPE                               *p_fmi3SetInt32 = fmi3SetInt32;
+    fmi3SetInt64TYPE                               *p_fmi3SetInt64 = fmi3SetInt64;
+    fmi3SetInt8TYPE                                *p_fmi3SetInt8 = fmi3SetInt8;
+    fmi3SetIntervalDecimalTYPE                     *p_fmi3SetIntervalDecimal = fmi3SetIntervalDecimal;
+    fmi3SetIntervalFractionTYPE                    *p_fmi3SetIntervalFraction = fmi3SetIntervalFraction;
+    fmi3SetShiftDecimalTYPE                        *p_fmi3SetShiftDecimal = fmi3SetShiftDecimal;
+    fmi3SetShiftFractionTYPE                       *p_fmi3SetShiftFraction = fmi3SetShiftFraction;
+    fmi3SetStringTYPE                              *p_fmi3SetString = fmi3SetString;
+    fmi3SetTimeTYPE                                *p_fmi3SetTime = fmi3SetTime;
+    fmi3SetUInt16TYPE                              *p_fmi3SetUInt16 = fmi3SetUInt16;
+    fmi3SetUInt32TYPE                              *p_fmi3SetUInt32 = fmi3SetUInt32;
+    fmi3SetUInt64TYPE                              *p_fmi3SetUInt64 = fmi3SetUInt64;
+    fmi3SetUInt8TYPE                               *p_fmi3SetUInt8 = fmi3SetUInt8;
+    fmi3TerminateTYPE                              *p_fmi3Terminate = fmi3Terminate;
+    fmi3UpdateDiscreteStatesTYPE                   *p_fmi3UpdateDiscreteStates = fmi3UpdateDiscreteStates;
     fmi2CancelStepTYPE                             *p_fmi2CancelStep = fmi2CancelStep;
     fmi2DeSerializeFMUstateTYPE                    *p_fmi2DeSerializeFMUstate = fmi2DeSerializeFMUstate;
     fmi2DoStepTYPE                                 *p_fmi2DoStep = fmi2DoStep;
@@ -101,5 +177,80 @@ int main(void) {
     (void)p_fmi2GetNominalsOfContinuousStates;
     (void)p_fmi2SetupExperiment;
     (void)p_fmi2Terminate;
+    (void)p_fmi3ActivateModelPartition;
+    (void)p_fmi3CompletedIntegratorStep;
+    (void)p_fmi3DeserializeFMUState;
+    (void)p_fmi3DoStep;
+    (void)p_fmi3EnterConfigurationMode;
+    (void)p_fmi3EnterContinuousTimeMode;
+    (void)p_fmi3EnterEventMode;
+    (void)p_fmi3EnterInitializationMode;
+    (void)p_fmi3EnterStepMode;
+    (void)p_fmi3EvaluateDiscreteStates;
+    (void)p_fmi3ExitConfigurationMode;
+    (void)p_fmi3ExitInitializationMode;
+    (void)p_fmi3FreeFMUState;
+    (void)p_fmi3FreeInstance;
+    (void)p_fmi3GetAdjointDerivative;
+    (void)p_fmi3GetBinary;
+    (void)p_fmi3GetBoolean;
+    (void)p_fmi3GetClock;
+    (void)p_fmi3GetContinuousStateDerivatives;
+    (void)p_fmi3GetContinuousStates;
+    (void)p_fmi3GetDirectionalDerivative;
+    (void)p_fmi3GetEventIndicators;
+    (void)p_fmi3GetFMUState;
+    (void)p_fmi3GetFloat32;
+    (void)p_fmi3GetFloat64;
+    (void)p_fmi3GetInt16;
+    (void)p_fmi3GetInt32;
+    (void)p_fmi3GetInt64;
+    (void)p_fmi3GetInt8;
+    (void)p_fmi3GetIntervalDecimal;
+    (void)p_fmi3GetIntervalFraction;
+    (void)p_fmi3GetNominalsOfContinuousStates;
+    (void)p_fmi3GetNumberOfContinuousStates;
+    (void)p_fmi3GetNumberOfEventIndicators;
+    (void)p_fmi3GetNumberOfVariableDependencies;
+    (void)p_fmi3GetOutputDerivatives;
+    (void)p_fmi3GetShiftDecimal;
+    (void)p_fmi3GetShiftFraction;
+    (void)p_fmi3GetString;
+    (void)p_fmi3GetUInt16;
+    (void)p_fmi3GetUInt32;
+    (void)p_fmi3GetUInt64;
+    (void)p_fmi3GetUInt8;
+    (void)p_fmi3GetVariableDependencies;
+    (void)p_fmi3GetVersion;
+    (void)p_fmi3InstantiateCoSimulation;
+    (void)p_fmi3InstantiateModelExchange;
+    (void)p_fmi3InstantiateScheduledExecution;
+    (void)p_fmi3Reset;
+    (void)p_fmi3SerializeFMUState;
+    (void)p_fmi3SerializedFMUStateSize;
+    (void)p_fmi3SetBinary;
+    (void)p_fmi3SetBoolean;
+    (void)p_fmi3SetClock;
+    (void)p_fmi3SetContinuousStates;
+    (void)p_fmi3SetDebugLogging;
+    (void)p_fmi3SetFMUState;
+    (void)p_fmi3SetFloat32;
+    (void)p_fmi3SetFloat64;
+    (void)p_fmi3SetInt16;
+    (void)p_fmi3SetInt32;
+    (void)p_fmi3SetInt64;
+    (void)p_fmi3SetInt8;
+    (void)p_fmi3SetIntervalDecimal;
+    (void)p_fmi3SetIntervalFraction;
+    (void)p_fmi3SetShiftDecimal;
+    (void)p_fmi3SetShiftFraction;
+    (void)p_fmi3SetString;
+    (void)p_fmi3SetTime;
+    (void)p_fmi3SetUInt16;
+    (void)p_fmi3SetUInt32;
+    (void)p_fmi3SetUInt64;
+    (void)p_fmi3SetUInt8;
+    (void)p_fmi3Terminate;
+    (void)p_fmi3UpdateDiscreteStates;
     return 0;
 }

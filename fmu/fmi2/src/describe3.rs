@@ -1,0 +1,191 @@
+//! The FMI 3.0 `modelDescription.xml`, from the same variable table as the FMI 2.0 one
+//! ([`crate::describe`], whose checks, units, log categories and default experiment it shares):
+//! byte-stable, attributes in a fixed order.
+//!
+//! What differs from FMI 2.0: the root carries `instantiationToken` instead of `guid`; a
+//! variable is one element named by its type (`Float64`, `Int32`, `Boolean`) with the type's
+//! attributes on it; `time` is declared as the independent variable (value reference = the
+//! number of model variables, after theirs); `<ModelStructure>` names unknowns and
+//! dependencies by value reference. Offered: Co-Simulation without event mode, with FMU state
+//! and, where the model has them, directional derivatives.
+
+use std::io;
+
+use quick_xml::Writer;
+use quick_xml::events::{BytesDecl, Event};
+
+use crate::describe::{Attrs, Xml, check_table, element, empty, write_log_categories_and_experiment, write_units};
+use crate::slave::{Slave, instantiation_token};
+use crate::var::{Causality, Initial, Var, VarType};
+
+/// The FMI 3.0 modelDescription.xml text of slave `S`; panics on an invalid variable table, as
+/// [`crate::model_description`] does.
+pub fn model_description_fmi3<S: Slave>(generation_tool: &str) -> String {
+    if let Err(message) = check_table(S::VARIABLES, S::CONTINUOUS_STATES) {
+        panic!("{}: invalid variable table: {message}", S::MODEL_NAME);
+    }
+    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+    write_document::<S>(&mut w, generation_tool).expect("writing to a Vec cannot fail");
+    let mut text = String::from_utf8(w.into_inner()).expect("the writer emits UTF-8");
+    text.push('\n');
+    text
+}
+
+/// The value reference of `time`, the independent variable: the one after the model's.
+pub fn time_value_reference<S: Slave>() -> u32 {
+    S::VARIABLES.len() as u32
+}
+
+fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()> {
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+    let root: Attrs = vec![
+        ("fmiVersion", "3.0".into()),
+        ("modelName", S::MODEL_NAME.into()),
+        ("instantiationToken", instantiation_token::<S>()),
+        ("description", S::DESCRIPTION.into()),
+        ("generationTool", generation_tool.into()),
+        ("variableNamingConvention", "flat".into()),
+    ];
+    element(w, "fmiModelDescription", root, |w| {
+        let flag = |b: bool| b.to_string();
+        empty(
+            w,
+            "CoSimulation",
+            vec![
+                ("modelIdentifier", S::MODEL_NAME.into()),
+                ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
+                ("canGetAndSetFMUState", flag(true)),
+                ("canSerializeFMUState", flag(true)),
+                ("providesDirectionalDerivatives", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)),
+                ("canHandleVariableCommunicationStepSize", flag(S::CAN_HANDLE_VARIABLE_COMMUNICATION_STEP_SIZE)),
+                ("hasEventMode", flag(false)),
+            ],
+        )?;
+        write_units(w, S::VARIABLES)?;
+        write_log_categories_and_experiment::<S>(w, "fmi3")?;
+        write_variables::<S>(w)?;
+        write_structure(w, S::VARIABLES)
+    })
+}
+
+/// The FMI 3.0 element name of a variable type.
+fn type_name(t: VarType) -> &'static str {
+    match t {
+        VarType::Real => "Float64",
+        VarType::Integer => "Int32",
+        VarType::Boolean => "Boolean",
+    }
+}
+
+fn write_variables<S: Slave>(w: &mut Xml) -> io::Result<()> {
+    let fresh = S::new();
+    element(w, "ModelVariables", vec![], |w| {
+        empty(
+            w,
+            "Float64",
+            vec![
+                ("name", "time".into()),
+                ("valueReference", time_value_reference::<S>().to_string()),
+                ("description", "Simulation time".into()),
+                ("causality", "independent".into()),
+                ("variability", "continuous".into()),
+            ],
+        )?;
+        for (vr, v) in S::VARIABLES.iter().enumerate() {
+            let mut attrs: Attrs = vec![("name", v.name().into()), ("valueReference", vr.to_string())];
+            attrs.extend(v.description().map(|d| ("description", d.into())));
+            attrs.push(("causality", v.causality().as_str().into()));
+            attrs.push(("variability", v.get_variability().as_str().into()));
+            if v.initial_is_explicit() {
+                attrs.extend(v.get_initial().map(|i| ("initial", i.as_str().into())));
+            }
+            attrs.extend(v.get_unit().map(|u| ("unit", u.into())));
+            attrs.extend(v.get_min().map(|m| ("min", crate::var::format_real(m))));
+            attrs.extend(v.get_max().map(|m| ("max", crate::var::format_real(m))));
+            if v.has_start() {
+                attrs.push(("start", v.start_text(&fresh)));
+            }
+            empty(w, type_name(v.var_type()), attrs)?;
+        }
+        Ok(())
+    })
+}
+
+/// `<Output>` for every output, `<InitialUnknown>` for the outputs with initial approx or
+/// calculated and the calculated parameters. In Co-Simulation the knowns are the inputs (and,
+/// in Initialization Mode, the exact parameters as well): dependencies on continuous states
+/// are Model Exchange's and left out.
+fn write_structure<S>(w: &mut Xml, vars: &[Var<S>]) -> io::Result<()> {
+    let known_while_running = |k: &Var<S>| k.causality() == Causality::Input;
+    let known_at_init = |k: &Var<S>| k.causality() == Causality::Input || k.get_initial() == Some(Initial::Exact);
+    element(w, "ModelStructure", vec![], |w| {
+        for (vr, v) in vars.iter().enumerate().filter(|(_, v)| v.causality() == Causality::Output) {
+            write_unknown(w, "Output", vars, vr, v, known_while_running)?;
+        }
+        for (vr, v) in vars.iter().enumerate() {
+            let initial_unknown = match v.causality() {
+                Causality::Output => matches!(v.get_initial(), Some(Initial::Approx | Initial::Calculated)),
+                Causality::CalculatedParameter => true,
+                _ => false,
+            };
+            if initial_unknown {
+                write_unknown(w, "InitialUnknown", vars, vr, v, known_at_init)?;
+            }
+        }
+        Ok(())
+    })
+}
+
+fn write_unknown<S>(
+    w: &mut Xml,
+    element_name: &str,
+    vars: &[Var<S>],
+    vr: usize,
+    v: &Var<S>,
+    known: impl Fn(&Var<S>) -> bool,
+) -> io::Result<()> {
+    let deps: Vec<String> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, k)| v.dependencies().contains(&k.name()) && known(k))
+        .map(|(j, _)| j.to_string())
+        .collect();
+    let kinds = vec!["dependent"; deps.len()];
+    empty(
+        w,
+        element_name,
+        vec![
+            ("valueReference", vr.to_string()),
+            ("dependencies", deps.join(" ")),
+            ("dependenciesKind", kinds.join(" ")),
+        ],
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::instance::tests::Toy;
+
+    #[test]
+    fn toy_description_has_the_fmi3_shape() {
+        let xml = model_description_fmi3::<Toy>("test");
+        assert!(xml.starts_with(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"3.0\" modelName=\"Toy\""
+        ));
+        assert!(xml.contains(&format!("instantiationToken=\"{}\"", instantiation_token::<Toy>())));
+        assert!(!xml.contains("guid="));
+        let time = time_value_reference::<Toy>();
+        assert!(xml.contains(&format!(
+            "<Float64 name=\"time\" valueReference=\"{time}\" description=\"Simulation time\" causality=\"independent\""
+        )));
+        assert!(xml.contains(
+            "<Float64 name=\"u\" valueReference=\"0\" causality=\"input\" variability=\"continuous\" unit=\"m\" start=\"0\"/>"
+        ));
+        assert!(xml.contains("<Boolean "));
+        assert!(xml.contains("hasEventMode=\"false\""));
+        assert!(xml.contains("<Output valueReference=\"1\" dependencies=\"\" dependenciesKind=\"\"/>"), "{xml}");
+        assert!(!xml.contains("<ModelExchange") && !xml.contains("<ScalarVariable"));
+        assert_eq!(xml, model_description_fmi3::<Toy>("test"), "byte-stable");
+    }
+}

@@ -1,0 +1,1355 @@
+//! Every FMI 3.0 function, with its exact C signature (checked against `fmi3FunctionTypes.h` by
+//! `tests/c/check_signatures.c`). FMI 3.0 requires an FMU to export all of them; what this
+//! layer offers through FMI 3.0 is Co-Simulation without event mode, with FMU state and (where
+//! the model has them) directional derivatives. Every other function returns `fmi3Error` with a
+//! message naming the capability flag that is false. Each body converts arguments and delegates
+//! to the same safe core as the FMI 2.0 functions ([`crate::instance`]), through `boundary`.
+//!
+//! # Safety (shared by every function)
+//! The caller is an FMI 3.0 importer: `instance` is NULL or a live instance from
+//! `fmi3InstantiateCoSimulation`, not called concurrently; arrays are NULL or hold the stated
+//! number of elements; strings are NULL or NUL-terminated. What can be checked (NULL, lengths,
+//! value references) is checked; the rest is the importer's side of the contract.
+#![allow(clippy::missing_safety_doc, clippy::too_many_arguments)] // stated once above; FMI's signatures
+
+use std::ffi::{CStr, CString, c_char};
+use std::ptr;
+
+use super::types::*;
+use crate::calls::{Function, Interface, Standard, Status};
+use crate::ffi::boundary::{NULL_ARRAY, catch, factory, slice, slice_mut, string, with_instance};
+use crate::instance::Component;
+use crate::logging::{Category, Logger, Message};
+use crate::var::CBool;
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetVersion() -> *const c_char {
+    c"3.0".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetDebugLogging(
+    instance: fmi3Instance,
+    loggingOn: fmi3Boolean,
+    nCategories: usize,
+    categories: *const fmi3String,
+) -> fmi3Status {
+    let f = Function::SetDebugLogging;
+    // SAFETY: `categories` holds `nCategories` strings (FMI 3.0 §2.2.4); each is checked for NULL.
+    unsafe {
+        with_instance(instance, f, |i| {
+            let names: Option<Vec<String>> =
+                slice(categories, nCategories).and_then(|all| all.iter().map(|&name| string(name)).collect());
+            match names {
+                Some(names) => i.set_debug_logging(loggingOn, &names.iter().map(String::as_str).collect::<Vec<_>>()),
+                None => i.reject(f, "categories (or one of its strings) is NULL"),
+            }
+        })
+    }
+}
+
+/// The importer's logger, copied at instantiation: FMI 3.0 passes no instance name to it.
+struct LogMessage {
+    callback: fmi3LogMessageCallback,
+    environment: fmi3InstanceEnvironment,
+}
+
+// SAFETY: FMI 3.0 lets an instance be called from another thread than the one that created it,
+// so the importer's callback must accept that; `environment` is only handed back, never read.
+unsafe impl Send for LogMessage {}
+
+impl LogMessage {
+    fn log(&self, status: Status, category: &CStr, message: &CStr) {
+        if let Some(callback) = self.callback {
+            // SAFETY: the importer's non-NULL callback with the FMI 3.0 signature; the strings
+            // are NUL-terminated and outlive the call.
+            unsafe { callback(self.environment, status as fmi3Status, category.as_ptr(), message.as_ptr()) }
+        }
+    }
+}
+
+/// Checks what the three `fmi3Instantiate*` functions share and creates the instance.
+///
+/// # Safety
+/// The strings are NULL or NUL-terminated.
+unsafe fn instantiate(
+    function: &str,
+    interface: Interface,
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
+    loggingOn: bool,
+    log: LogMessage,
+    refuse: Option<String>,
+) -> fmi3Instance {
+    let fail = |log: &LogMessage, message: &str| {
+        let message = CString::new(format!("{function}: {message}").replace('\0', "\\0")).unwrap_or_default();
+        log.log(Status::Error, Category::StatusError.c_name(), &message);
+        ptr::null_mut()
+    };
+    if let Some(reason) = refuse {
+        return fail(&log, &reason);
+    }
+    // SAFETY: NULL or NUL-terminated, guaranteed by the caller.
+    match unsafe { string(instanceName) }.as_deref() {
+        None => return fail(&log, "instanceName is NULL"),
+        Some("") => return fail(&log, "instanceName is empty (FMI 3.0 requires a non-empty name)"),
+        Some(_) => {}
+    }
+    // SAFETY: as above.
+    let Some(token) = (unsafe { string(instantiationToken) }) else {
+        return fail(&log, "instantiationToken is NULL");
+    };
+    let logger = Logger::new(Box::new(move |s, c, m| log.log(s, c.c_name(), m)), loggingOn);
+    match factory().instantiate(Standard::Fmi3, &token, interface, logger) {
+        Ok(instance) => Box::into_raw(Box::new(instance)).cast(),
+        Err((logger, message)) => {
+            logger.log(Status::Error, Category::StatusError, &mut Message::of(format_args!("{function}: {message}")));
+            ptr::null_mut()
+        }
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3InstantiateModelExchange(
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
+    resourcePath: fmi3String,
+    visible: fmi3Boolean,
+    loggingOn: fmi3Boolean,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    let _ = (resourcePath, visible);
+    let log = LogMessage { callback: logMessage, environment: instanceEnvironment };
+    let refuse = "Model Exchange is not offered through FMI 3.0 (no <ModelExchange> in modelDescription.xml); \
+                  the FMI 2.0 FMU of this model offers it";
+    // SAFETY: the strings are NULL or NUL-terminated (FMI 3.0 §2.3.1).
+    catch(ptr::null_mut(), || unsafe {
+        instantiate(
+            "fmi3InstantiateModelExchange",
+            Interface::ModelExchange,
+            instanceName,
+            instantiationToken,
+            loggingOn,
+            log,
+            Some(refuse.into()),
+        )
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
+    resourcePath: fmi3String,
+    visible: fmi3Boolean,
+    loggingOn: fmi3Boolean,
+    eventModeUsed: fmi3Boolean,
+    earlyReturnAllowed: fmi3Boolean,
+    requiredIntermediateVariables: *const fmi3ValueReference,
+    nRequiredIntermediateVariables: usize,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: fmi3LogMessageCallback,
+    intermediateUpdate: fmi3IntermediateUpdateCallback,
+) -> fmi3Instance {
+    // No resources, no UI. The FMU never returns early and has no intermediate variables, so
+    // `earlyReturnAllowed` and the intermediate-update callback change nothing.
+    let _ = (resourcePath, visible, earlyReturnAllowed, requiredIntermediateVariables, intermediateUpdate);
+    let log = LogMessage { callback: logMessage, environment: instanceEnvironment };
+    let refuse = if eventModeUsed {
+        Some("eventModeUsed is true, but this FMU has no event mode (hasEventMode=false)".to_owned())
+    } else if nRequiredIntermediateVariables > 0 {
+        Some(format!(
+            "{nRequiredIntermediateVariables} required intermediate variables: this FMU has none \
+             (providesIntermediateUpdate=false)"
+        ))
+    } else {
+        None
+    };
+    // SAFETY: the strings are NULL or NUL-terminated (FMI 3.0 §2.3.1).
+    catch(ptr::null_mut(), || unsafe {
+        instantiate(
+            "fmi3InstantiateCoSimulation",
+            Interface::CoSimulation,
+            instanceName,
+            instantiationToken,
+            loggingOn,
+            log,
+            refuse,
+        )
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
+    resourcePath: fmi3String,
+    visible: fmi3Boolean,
+    loggingOn: fmi3Boolean,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: fmi3LogMessageCallback,
+    clockUpdate: fmi3ClockUpdateCallback,
+    lockPreemption: fmi3LockPreemptionCallback,
+    unlockPreemption: fmi3UnlockPreemptionCallback,
+) -> fmi3Instance {
+    let _ = (resourcePath, visible, clockUpdate, lockPreemption, unlockPreemption);
+    let log = LogMessage { callback: logMessage, environment: instanceEnvironment };
+    let refuse = "Scheduled Execution is not offered (no <ScheduledExecution> in modelDescription.xml)";
+    // SAFETY: the strings are NULL or NUL-terminated (FMI 3.0 §2.3.1).
+    catch(ptr::null_mut(), || unsafe {
+        instantiate(
+            "fmi3InstantiateScheduledExecution",
+            Interface::CoSimulation,
+            instanceName,
+            instantiationToken,
+            loggingOn,
+            log,
+            Some(refuse.into()),
+        )
+    })
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
+    if instance.is_null() {
+        return;
+    }
+    // SAFETY: a non-NULL `instance` came from `Box::into_raw` in `instantiate` and is freed once.
+    catch((), || drop(unsafe { Box::from_raw(instance.cast::<crate::ffi::boundary::Handle>()) }));
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterInitializationMode(
+    instance: fmi3Instance,
+    toleranceDefined: fmi3Boolean,
+    tolerance: fmi3Float64,
+    startTime: fmi3Float64,
+    stopTimeDefined: fmi3Boolean,
+    stopTime: fmi3Float64,
+) -> fmi3Status {
+    // FMI 3.0 passes the experiment here; the core takes it as FMI 2.0's fmi2SetupExperiment
+    // and fmi2EnterInitializationMode, both named fmi3EnterInitializationMode in messages.
+    // SAFETY: `instance` is NULL or from `fmi3InstantiateCoSimulation`.
+    unsafe {
+        with_instance(instance, Function::EnterInitializationMode, |i| {
+            let tolerance = toleranceDefined.then_some(tolerance);
+            match i.setup_experiment(tolerance, startTime, stopTimeDefined.then_some(stopTime)) {
+                Status::Ok => i.enter_initialization_mode(),
+                failed => failed,
+            }
+        })
+    }
+}
+
+/// A function taking only the instance, delegated to the core.
+///
+/// # Safety
+/// `instance` is NULL or from `fmi3InstantiateCoSimulation`.
+unsafe fn simple(instance: fmi3Instance, f: Function, body: fn(&mut dyn Component) -> Status) -> fmi3Status {
+    // SAFETY: guaranteed by the caller.
+    unsafe { with_instance(instance, f, body) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status {
+    // SAFETY: see the module's safety section.
+    unsafe { simple(instance, Function::ExitInitializationMode, |i| i.exit_initialization_mode()) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
+    // SAFETY: see the module's safety section.
+    unsafe { simple(instance, Function::Terminate, |i| i.terminate()) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
+    // SAFETY: see the module's safety section.
+    unsafe { simple(instance, Function::Reset, |i| i.reset()) }
+}
+
+/// A function this FMU does not offer through FMI 3.0: `fmi3Error` with the reason.
+///
+/// # Safety
+/// `instance` is NULL or from `fmi3InstantiateCoSimulation`.
+unsafe fn not_offered(instance: fmi3Instance, name: &'static str, reason: &'static str) -> fmi3Status {
+    // SAFETY: guaranteed by the caller.
+    unsafe { with_instance(instance, Function::SetDebugLogging, |i| i.reject_named(name, reason)) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3EnterEventMode", "not supported (hasEventMode=false)") }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status {
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3EnterStepMode", "not supported (hasEventMode=false, so never in Event Mode)") }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterConfigurationMode(instance: fmi3Instance) -> fmi3Status {
+    // SAFETY: see the module's safety section.
+    unsafe {
+        not_offered(instance, "fmi3EnterConfigurationMode", "not supported (this FMU has no structural parameters)")
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3ExitConfigurationMode(instance: fmi3Instance) -> fmi3Status {
+    // SAFETY: see the module's safety section.
+    unsafe {
+        not_offered(instance, "fmi3ExitConfigurationMode", "not supported (this FMU has no structural parameters)")
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(instance: fmi3Instance) -> fmi3Status {
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3EvaluateDiscreteStates", "not supported (no Model Exchange, no event mode)") }
+}
+
+// --- variables -------------------------------------------------------------------------------
+
+/// `nValues` must be `nValueReferences`: every variable is a scalar.
+fn scalar_count(n_vr: usize, n_values: usize) -> Result<(), String> {
+    if n_values == n_vr {
+        Ok(())
+    } else {
+        Err(format!("nValues = {n_values}, but nValueReferences = {n_vr} and this FMU has no array variables"))
+    }
+}
+
+/// `fmi3GetFloat64`: the model's variables, and `time`, the independent variable, whose value
+/// reference follows theirs.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetFloat64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Float64,
+    nValues: usize,
+) -> fmi3Status {
+    let f = Function::GetReal;
+    // SAFETY: `valueReferences` holds `nValueReferences` elements and `values` `nValues`; each is
+    // NULL only if its length is 0.
+    unsafe {
+        with_instance(instance, f, |i| {
+            if let Err(message) = scalar_count(nValueReferences, nValues) {
+                return i.reject(f, &message);
+            }
+            match (slice(valueReferences, nValueReferences), slice_mut(values, nValues)) {
+                (Some(vrs), Some(values)) => get_float64(i, vrs, values),
+                _ => i.reject(f, NULL_ARRAY),
+            }
+        })
+    }
+}
+
+/// Reads through the core; `time` (value reference = the number of model variables) is read
+/// beside it, where FMI 3.0 allows getting variables.
+fn get_float64(i: &mut dyn Component, vrs: &[u32], values: &mut [f64]) -> Status {
+    let time = i.variable_count() as u32;
+    if !vrs.contains(&time) {
+        return i.get_real(vrs, values);
+    }
+    for (value, &vr) in values.iter_mut().zip(vrs) {
+        // For `time`, an empty get runs the calling-sequence check that a get of it must pass.
+        let status = if vr == time {
+            i.get_real(&[], &mut [])
+        } else {
+            i.get_real(std::slice::from_ref(&vr), std::slice::from_mut(value))
+        };
+        if status != Status::Ok {
+            return status;
+        }
+        if vr == time {
+            *value = i.current_time();
+        }
+    }
+    Status::Ok
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetFloat64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Float64,
+    nValues: usize,
+) -> fmi3Status {
+    let f = Function::SetReal;
+    // SAFETY: as `fmi3GetFloat64`, `values` read only.
+    unsafe {
+        with_instance(instance, f, |i| {
+            if let Err(message) = scalar_count(nValueReferences, nValues) {
+                return i.reject(f, &message);
+            }
+            match (slice(valueReferences, nValueReferences), slice(values, nValues)) {
+                (Some(vrs), Some(values)) => i.set_real(vrs, values),
+                _ => i.reject(f, NULL_ARRAY),
+            }
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetInt32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Int32,
+    nValues: usize,
+) -> fmi3Status {
+    let f = Function::GetInteger;
+    // SAFETY: as `fmi3GetFloat64`.
+    unsafe {
+        with_instance(instance, f, |i| {
+            if let Err(message) = scalar_count(nValueReferences, nValues) {
+                return i.reject(f, &message);
+            }
+            match (slice(valueReferences, nValueReferences), slice_mut(values, nValues)) {
+                (Some(vrs), Some(values)) => i.get_integer(vrs, values),
+                _ => i.reject(f, NULL_ARRAY),
+            }
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetInt32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Int32,
+    nValues: usize,
+) -> fmi3Status {
+    let f = Function::SetInteger;
+    // SAFETY: as `fmi3GetFloat64`, `values` read only.
+    unsafe {
+        with_instance(instance, f, |i| {
+            if let Err(message) = scalar_count(nValueReferences, nValues) {
+                return i.reject(f, &message);
+            }
+            match (slice(valueReferences, nValueReferences), slice(values, nValues)) {
+                (Some(vrs), Some(values)) => i.set_integer(vrs, values),
+                _ => i.reject(f, NULL_ARRAY),
+            }
+        })
+    }
+}
+
+/// Booleans pass through the core's `fmi2Boolean` form in chunks on the stack (no allocation).
+const CHUNK: usize = 32;
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetBoolean(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Boolean,
+    nValues: usize,
+) -> fmi3Status {
+    let f = Function::GetBoolean;
+    // SAFETY: as `fmi3GetFloat64`; only `true` or `false` is written to `values`.
+    unsafe {
+        with_instance(instance, f, |i| {
+            if let Err(message) = scalar_count(nValueReferences, nValues) {
+                return i.reject(f, &message);
+            }
+            let (Some(vrs), Some(values)) = (slice(valueReferences, nValueReferences), slice_mut(values, nValues))
+            else {
+                return i.reject(f, NULL_ARRAY);
+            };
+            if vrs.is_empty() {
+                return i.get_boolean(&[], &mut []);
+            }
+            for (vrs, values) in vrs.chunks(CHUNK).zip(values.chunks_mut(CHUNK)) {
+                let mut buffer = [CBool(0); CHUNK];
+                let status = i.get_boolean(vrs, &mut buffer[..vrs.len()]);
+                if status != Status::Ok {
+                    return status;
+                }
+                for (value, b) in values.iter_mut().zip(&buffer) {
+                    *value = b.0 != 0;
+                }
+            }
+            Status::Ok
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetBoolean(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Boolean,
+    nValues: usize,
+) -> fmi3Status {
+    let f = Function::SetBoolean;
+    // SAFETY: as `fmi3GetFloat64`; `values` is read as bytes (`bool` is one byte), so a byte
+    // other than 0 or 1 from C is read as true instead of becoming an invalid `bool`.
+    unsafe {
+        with_instance(instance, f, |i| {
+            if let Err(message) = scalar_count(nValueReferences, nValues) {
+                return i.reject(f, &message);
+            }
+            let (Some(vrs), Some(values)) =
+                (slice(valueReferences, nValueReferences), slice(values.cast::<u8>(), nValues))
+            else {
+                return i.reject(f, NULL_ARRAY);
+            };
+            if vrs.len() > CHUNK {
+                // All or nothing: the core checks every value before it writes one, so a batch
+                // longer than a chunk goes through it at once.
+                let all: Vec<CBool> = values.iter().map(|&b| CBool((b != 0).into())).collect();
+                return i.set_boolean(vrs, &all);
+            }
+            let mut buffer = [CBool(0); CHUNK];
+            for (b, &value) in buffer.iter_mut().zip(values) {
+                *b = CBool((value != 0).into());
+            }
+            i.set_boolean(vrs, &buffer[..vrs.len()])
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetString(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3String,
+    nValues: usize,
+) -> fmi3Status {
+    let f = Function::GetString;
+    let _ = values;
+    // SAFETY: `valueReferences` holds `nValueReferences` elements; nothing is written.
+    unsafe {
+        with_instance(instance, f, |i| {
+            match (scalar_count(nValueReferences, nValues), slice(valueReferences, nValueReferences)) {
+                (Err(message), _) => i.reject(f, &message),
+                (Ok(()), Some(vrs)) => i.get_string(vrs),
+                (Ok(()), None) => i.reject(f, NULL_ARRAY),
+            }
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetString(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3String,
+    nValues: usize,
+) -> fmi3Status {
+    let f = Function::SetString;
+    let _ = values;
+    // SAFETY: `valueReferences` holds `nValueReferences` elements; `values` is not read.
+    unsafe {
+        with_instance(instance, f, |i| {
+            match (scalar_count(nValueReferences, nValues), slice(valueReferences, nValueReferences)) {
+                (Err(message), _) => i.reject(f, &message),
+                (Ok(()), Some(vrs)) => i.set_string(vrs),
+                (Ok(()), None) => i.reject(f, NULL_ARRAY),
+            }
+        })
+    }
+}
+
+/// The get and set functions of types the model declares no variable of: nothing to read or
+/// write, so only an empty call succeeds.
+///
+/// # Safety
+/// `instance` is NULL or from `fmi3InstantiateCoSimulation`; `valueReferences` is NULL or holds
+/// `nValueReferences` elements.
+unsafe fn no_variables_of_type(
+    instance: fmi3Instance,
+    name: &'static str,
+    type_name: &'static str,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+) -> fmi3Status {
+    // SAFETY: guaranteed by the caller.
+    unsafe {
+        with_instance(instance, Function::SetDebugLogging, |i| match slice(valueReferences, nValueReferences) {
+            Some([]) => Status::Ok,
+            Some([vr, ..]) => i.reject_named(
+                name,
+                &format!("value reference {vr} is not a {type_name} variable (this model declares none)"),
+            ),
+            None => i.reject_named(name, NULL_ARRAY),
+        })
+    }
+}
+
+// Written out, not generated by a macro: cbindgen reads the source as written.
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetFloat32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Float32,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; nothing is written.
+    unsafe { no_variables_of_type(instance, "fmi3GetFloat32", "Float32", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetFloat32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Float32,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; `values` is not read.
+    unsafe { no_variables_of_type(instance, "fmi3SetFloat32", "Float32", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetInt8(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Int8,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; nothing is written.
+    unsafe { no_variables_of_type(instance, "fmi3GetInt8", "Int8", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetInt8(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Int8,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; `values` is not read.
+    unsafe { no_variables_of_type(instance, "fmi3SetInt8", "Int8", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetUInt8(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3UInt8,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; nothing is written.
+    unsafe { no_variables_of_type(instance, "fmi3GetUInt8", "UInt8", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetUInt8(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3UInt8,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; `values` is not read.
+    unsafe { no_variables_of_type(instance, "fmi3SetUInt8", "UInt8", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetInt16(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Int16,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; nothing is written.
+    unsafe { no_variables_of_type(instance, "fmi3GetInt16", "Int16", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetInt16(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Int16,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; `values` is not read.
+    unsafe { no_variables_of_type(instance, "fmi3SetInt16", "Int16", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetUInt16(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3UInt16,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; nothing is written.
+    unsafe { no_variables_of_type(instance, "fmi3GetUInt16", "UInt16", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetUInt16(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3UInt16,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; `values` is not read.
+    unsafe { no_variables_of_type(instance, "fmi3SetUInt16", "UInt16", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetUInt32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3UInt32,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; nothing is written.
+    unsafe { no_variables_of_type(instance, "fmi3GetUInt32", "UInt32", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetUInt32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3UInt32,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; `values` is not read.
+    unsafe { no_variables_of_type(instance, "fmi3SetUInt32", "UInt32", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetInt64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Int64,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; nothing is written.
+    unsafe { no_variables_of_type(instance, "fmi3GetInt64", "Int64", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetInt64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Int64,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; `values` is not read.
+    unsafe { no_variables_of_type(instance, "fmi3SetInt64", "Int64", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetUInt64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3UInt64,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; nothing is written.
+    unsafe { no_variables_of_type(instance, "fmi3GetUInt64", "UInt64", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetUInt64(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3UInt64,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (values, nValues);
+    // SAFETY: see the module's safety section; `values` is not read.
+    unsafe { no_variables_of_type(instance, "fmi3SetUInt64", "UInt64", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetBinary(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    valueSizes: *mut usize,
+    values: *mut fmi3Binary,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (valueSizes, values, nValues);
+    // SAFETY: see the module's safety section; nothing is written.
+    unsafe { no_variables_of_type(instance, "fmi3GetBinary", "Binary", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetBinary(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    valueSizes: *const usize,
+    values: *const fmi3Binary,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (valueSizes, values, nValues);
+    // SAFETY: see the module's safety section; nothing is read.
+    unsafe { no_variables_of_type(instance, "fmi3SetBinary", "Binary", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetClock(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Clock,
+) -> fmi3Status {
+    let _ = values;
+    // SAFETY: see the module's safety section; nothing is written.
+    unsafe { no_variables_of_type(instance, "fmi3GetClock", "Clock", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetClock(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Clock,
+) -> fmi3Status {
+    let _ = values;
+    // SAFETY: see the module's safety section; nothing is read.
+    unsafe { no_variables_of_type(instance, "fmi3SetClock", "Clock", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetIntervalDecimal(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    intervals: *mut fmi3Float64,
+    qualifiers: *mut fmi3IntervalQualifier,
+) -> fmi3Status {
+    let _ = (intervals, qualifiers);
+    // SAFETY: see the module's safety section; nothing is read or written.
+    unsafe { no_variables_of_type(instance, "fmi3GetIntervalDecimal", "Clock", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetIntervalFraction(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    counters: *mut fmi3UInt64,
+    resolutions: *mut fmi3UInt64,
+    qualifiers: *mut fmi3IntervalQualifier,
+) -> fmi3Status {
+    let _ = (counters, resolutions, qualifiers);
+    // SAFETY: see the module's safety section; nothing is read or written.
+    unsafe { no_variables_of_type(instance, "fmi3GetIntervalFraction", "Clock", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetShiftDecimal(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    shifts: *mut fmi3Float64,
+) -> fmi3Status {
+    let _ = shifts;
+    // SAFETY: see the module's safety section; nothing is read or written.
+    unsafe { no_variables_of_type(instance, "fmi3GetShiftDecimal", "Clock", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetShiftFraction(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    counters: *mut fmi3UInt64,
+    resolutions: *mut fmi3UInt64,
+) -> fmi3Status {
+    let _ = (counters, resolutions);
+    // SAFETY: see the module's safety section; nothing is read or written.
+    unsafe { no_variables_of_type(instance, "fmi3GetShiftFraction", "Clock", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetIntervalDecimal(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    intervals: *const fmi3Float64,
+) -> fmi3Status {
+    let _ = intervals;
+    // SAFETY: see the module's safety section; nothing is read or written.
+    unsafe { no_variables_of_type(instance, "fmi3SetIntervalDecimal", "Clock", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetIntervalFraction(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    counters: *const fmi3UInt64,
+    resolutions: *const fmi3UInt64,
+) -> fmi3Status {
+    let _ = (counters, resolutions);
+    // SAFETY: see the module's safety section; nothing is read or written.
+    unsafe { no_variables_of_type(instance, "fmi3SetIntervalFraction", "Clock", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetShiftDecimal(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    shifts: *const fmi3Float64,
+) -> fmi3Status {
+    let _ = shifts;
+    // SAFETY: see the module's safety section; nothing is read or written.
+    unsafe { no_variables_of_type(instance, "fmi3SetShiftDecimal", "Clock", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetShiftFraction(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    counters: *const fmi3UInt64,
+    resolutions: *const fmi3UInt64,
+) -> fmi3Status {
+    let _ = (counters, resolutions);
+    // SAFETY: see the module's safety section; nothing is read or written.
+    unsafe { no_variables_of_type(instance, "fmi3SetShiftFraction", "Clock", valueReferences, nValueReferences) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
+    instance: fmi3Instance,
+    valueReference: fmi3ValueReference,
+    nDependencies: *mut usize,
+) -> fmi3Status {
+    let _ = (valueReference, nDependencies);
+    // SAFETY: see the module's safety section.
+    unsafe {
+        not_offered(
+            instance,
+            "fmi3GetNumberOfVariableDependencies",
+            "not supported (providesPerElementDependencies=false; the dependencies are in modelDescription.xml)",
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetVariableDependencies(
+    instance: fmi3Instance,
+    dependent: fmi3ValueReference,
+    elementIndicesOfDependent: *mut usize,
+    independents: *mut fmi3ValueReference,
+    elementIndicesOfIndependents: *mut usize,
+    dependencyKinds: *mut fmi3DependencyKind,
+    nDependencies: usize,
+) -> fmi3Status {
+    let _ = (dependent, elementIndicesOfDependent, independents, elementIndicesOfIndependents, dependencyKinds);
+    let _ = nDependencies;
+    // SAFETY: see the module's safety section.
+    unsafe {
+        not_offered(
+            instance,
+            "fmi3GetVariableDependencies",
+            "not supported (providesPerElementDependencies=false; the dependencies are in modelDescription.xml)",
+        )
+    }
+}
+
+// --- FMU state -------------------------------------------------------------------------------
+
+/// An FMU state handle as the safe core sees it: an opaque number, `None` for NULL.
+fn handle(state: fmi3FMUState) -> Option<usize> {
+    (!state.is_null()).then_some(state as usize)
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
+    let f = Function::GetFmuState;
+    // SAFETY: `FMUState` is NULL or points to the importer's `fmi3FMUState` variable, NULL or a
+    // state of this FMU (FMI 3.0 §2.2.11); the value is only looked up, never dereferenced.
+    unsafe {
+        with_instance(instance, f, |i| match FMUState.as_mut() {
+            None => i.reject(f, "FMUState is NULL (it must point to an fmi3FMUState variable)"),
+            Some(slot) => match i.get_fmu_state(handle(*slot)) {
+                Ok(state) => {
+                    *slot = state as fmi3FMUState;
+                    Status::Ok
+                }
+                Err(status) => status,
+            },
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
+    let f = Function::SetFmuState;
+    // SAFETY: `FMUState` is only looked up.
+    unsafe {
+        with_instance(instance, f, |i| match handle(FMUState) {
+            Some(state) => i.set_fmu_state(state),
+            None => i.reject(f, "FMUState is NULL"),
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
+    let f = Function::FreeFmuState;
+    // SAFETY: `FMUState` is NULL or points to the importer's `fmi3FMUState` variable.
+    unsafe {
+        with_instance(instance, f, |i| match FMUState.as_mut() {
+            None => i.reject(f, "FMUState is NULL (it must point to an fmi3FMUState variable)"),
+            // Freeing a NULL state does nothing.
+            Some(slot) => match handle(*slot) {
+                None => Status::Ok,
+                Some(state) => {
+                    let status = i.free_fmu_state(state);
+                    if status == Status::Ok {
+                        *slot = ptr::null_mut();
+                    }
+                    status
+                }
+            },
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
+    instance: fmi3Instance,
+    FMUState: fmi3FMUState,
+    size: *mut usize,
+) -> fmi3Status {
+    let f = Function::SerializedFmuStateSize;
+    // SAFETY: `size` is NULL or writable; `FMUState` is only looked up.
+    unsafe {
+        with_instance(instance, f, |i| match (handle(FMUState), size.as_mut()) {
+            (Some(state), Some(size)) => match i.serialized_fmu_state_size(state) {
+                Ok(n) => {
+                    *size = n;
+                    Status::Ok
+                }
+                Err(status) => status,
+            },
+            (None, _) => i.reject(f, "FMUState is NULL"),
+            (_, None) => i.reject(f, "size is NULL"),
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SerializeFMUState(
+    instance: fmi3Instance,
+    FMUState: fmi3FMUState,
+    serializedState: *mut fmi3Byte,
+    size: usize,
+) -> fmi3Status {
+    let f = Function::SerializeFmuState;
+    // SAFETY: `serializedState` is NULL or holds `size` writable bytes.
+    unsafe {
+        with_instance(instance, f, |i| match (handle(FMUState), slice_mut(serializedState, size)) {
+            (Some(state), Some(out)) => i.serialize_fmu_state(state, out),
+            (None, _) => i.reject(f, "FMUState is NULL"),
+            (_, None) => i.reject(f, NULL_ARRAY),
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3DeserializeFMUState(
+    instance: fmi3Instance,
+    serializedState: *const fmi3Byte,
+    size: usize,
+    FMUState: *mut fmi3FMUState,
+) -> fmi3Status {
+    let f = Function::DeSerializeFmuState;
+    // SAFETY: `serializedState` is NULL or holds `size` bytes; `FMUState` is NULL or writable.
+    unsafe {
+        with_instance(instance, f, |i| match (slice(serializedState, size), FMUState.as_mut()) {
+            (Some(bytes), Some(slot)) => match i.deserialize_fmu_state(bytes) {
+                Ok(state) => {
+                    *slot = state as fmi3FMUState;
+                    Status::Ok
+                }
+                Err(status) => status,
+            },
+            (None, _) => i.reject(f, NULL_ARRAY),
+            (_, None) => i.reject(f, "FMUState is NULL (it must point to an fmi3FMUState variable)"),
+        })
+    }
+}
+
+// --- derivatives -----------------------------------------------------------------------------
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
+    instance: fmi3Instance,
+    unknowns: *const fmi3ValueReference,
+    nUnknowns: usize,
+    knowns: *const fmi3ValueReference,
+    nKnowns: usize,
+    seed: *const fmi3Float64,
+    nSeed: usize,
+    sensitivity: *mut fmi3Float64,
+    nSensitivity: usize,
+) -> fmi3Status {
+    let f = Function::GetDirectionalDerivative;
+    // SAFETY: each array is NULL or holds its stated number of elements.
+    unsafe {
+        with_instance(instance, f, |i| {
+            match (
+                slice(unknowns, nUnknowns),
+                slice(knowns, nKnowns),
+                slice(seed, nSeed),
+                slice_mut(sensitivity, nSensitivity),
+            ) {
+                (Some(unknowns), Some(knowns), Some(seed), Some(sensitivity)) => {
+                    i.get_directional_derivative(unknowns, knowns, seed, sensitivity)
+                }
+                _ => i.reject(f, NULL_ARRAY),
+            }
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetAdjointDerivative(
+    instance: fmi3Instance,
+    unknowns: *const fmi3ValueReference,
+    nUnknowns: usize,
+    knowns: *const fmi3ValueReference,
+    nKnowns: usize,
+    seed: *const fmi3Float64,
+    nSeed: usize,
+    sensitivity: *mut fmi3Float64,
+    nSensitivity: usize,
+) -> fmi3Status {
+    let _ = (unknowns, nUnknowns, knowns, nKnowns, seed, nSeed, sensitivity, nSensitivity);
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3GetAdjointDerivative", "not supported (providesAdjointDerivatives=false)") }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetOutputDerivatives(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    orders: *const fmi3Int32,
+    values: *mut fmi3Float64,
+    nValues: usize,
+) -> fmi3Status {
+    let _ = (valueReferences, nValueReferences, orders, values, nValues);
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3GetOutputDerivatives", "not supported (maxOutputDerivativeOrder=0)") }
+}
+
+// --- Co-Simulation ---------------------------------------------------------------------------
+
+/// `fmi3DoStep`: the same step as `fmi2DoStep`. The FMU never asks for event handling, never
+/// terminates the simulation and never returns early; `lastSuccessfulTime` is where it stands
+/// after the call (the end of the step, or its start if the step failed).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3DoStep(
+    instance: fmi3Instance,
+    currentCommunicationPoint: fmi3Float64,
+    communicationStepSize: fmi3Float64,
+    noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
+    eventHandlingNeeded: *mut fmi3Boolean,
+    terminateSimulation: *mut fmi3Boolean,
+    earlyReturn: *mut fmi3Boolean,
+    lastSuccessfulTime: *mut fmi3Float64,
+) -> fmi3Status {
+    // A promise the master makes about fmi3SetFMUState; states here stay valid either way.
+    let _ = noSetFMUStatePriorToCurrentPoint;
+    let f = Function::DoStep;
+    // SAFETY: the four out-pointers are NULL or writable (FMI 3.0 §4.2.1); all are checked.
+    unsafe {
+        with_instance(instance, f, |i| {
+            let (Some(event), Some(terminate), Some(early), Some(last)) = (
+                eventHandlingNeeded.as_mut(),
+                terminateSimulation.as_mut(),
+                earlyReturn.as_mut(),
+                lastSuccessfulTime.as_mut(),
+            ) else {
+                return i.reject(
+                    f,
+                    "eventHandlingNeeded, terminateSimulation, earlyReturn and lastSuccessfulTime must not be NULL",
+                );
+            };
+            let status = i.do_step(currentCommunicationPoint, communicationStepSize);
+            (*event, *terminate, *early) = (false, false, false);
+            *last = i.current_time();
+            status
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3ActivateModelPartition(
+    instance: fmi3Instance,
+    clockReference: fmi3ValueReference,
+    activationTime: fmi3Float64,
+) -> fmi3Status {
+    let _ = (clockReference, activationTime);
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3ActivateModelPartition", "not supported (no Scheduled Execution)") }
+}
+
+// --- Model Exchange (not offered through FMI 3.0 yet) ----------------------------------------
+
+const NO_ME: &str = "not supported (no Model Exchange through FMI 3.0)";
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
+    instance: fmi3Instance,
+    discreteStatesNeedUpdate: *mut fmi3Boolean,
+    terminateSimulation: *mut fmi3Boolean,
+    nominalsOfContinuousStatesChanged: *mut fmi3Boolean,
+    valuesOfContinuousStatesChanged: *mut fmi3Boolean,
+    nextEventTimeDefined: *mut fmi3Boolean,
+    nextEventTime: *mut fmi3Float64,
+) -> fmi3Status {
+    let _ = (discreteStatesNeedUpdate, terminateSimulation, nominalsOfContinuousStatesChanged);
+    let _ = (valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime);
+    // SAFETY: see the module's safety section.
+    unsafe {
+        not_offered(instance, "fmi3UpdateDiscreteStates", "not supported (hasEventMode=false, no Model Exchange)")
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3EnterContinuousTimeMode", NO_ME) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
+    instance: fmi3Instance,
+    noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
+    enterEventMode: *mut fmi3Boolean,
+    terminateSimulation: *mut fmi3Boolean,
+) -> fmi3Status {
+    let _ = (noSetFMUStatePriorToCurrentPoint, enterEventMode, terminateSimulation);
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3CompletedIntegratorStep", NO_ME) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
+    let _ = time;
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3SetTime", NO_ME) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetContinuousStates(
+    instance: fmi3Instance,
+    continuousStates: *const fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status {
+    let _ = (continuousStates, nContinuousStates);
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3SetContinuousStates", NO_ME) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
+    instance: fmi3Instance,
+    derivatives: *mut fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status {
+    let _ = (derivatives, nContinuousStates);
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3GetContinuousStateDerivatives", NO_ME) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetEventIndicators(
+    instance: fmi3Instance,
+    eventIndicators: *mut fmi3Float64,
+    nEventIndicators: usize,
+) -> fmi3Status {
+    let _ = (eventIndicators, nEventIndicators);
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3GetEventIndicators", NO_ME) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetContinuousStates(
+    instance: fmi3Instance,
+    continuousStates: *mut fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status {
+    let _ = (continuousStates, nContinuousStates);
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3GetContinuousStates", NO_ME) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
+    instance: fmi3Instance,
+    nominals: *mut fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status {
+    let _ = (nominals, nContinuousStates);
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3GetNominalsOfContinuousStates", NO_ME) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
+    instance: fmi3Instance,
+    nEventIndicators: *mut usize,
+) -> fmi3Status {
+    let _ = nEventIndicators;
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3GetNumberOfEventIndicators", NO_ME) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
+    instance: fmi3Instance,
+    nContinuousStates: *mut usize,
+) -> fmi3Status {
+    let _ = nContinuousStates;
+    // SAFETY: see the module's safety section.
+    unsafe { not_offered(instance, "fmi3GetNumberOfContinuousStates", NO_ME) }
+}

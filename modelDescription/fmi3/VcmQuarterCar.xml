@@ -1,0 +1,101 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="VcmQuarterCar" instantiationToken="{aea3e331-3a64-b67c-0cc5-f2df55c159e7}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
+  <CoSimulation modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" canHandleVariableCommunicationStepSize="true" hasEventMode="false"/>
+  <UnitDefinitions>
+    <Unit name="V">
+      <BaseUnit kg="1" m="2" s="-3" A="-1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="A">
+      <BaseUnit A="1"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="H">
+      <BaseUnit kg="1" m="2" s="-2" A="-2"/>
+    </Unit>
+    <Unit name="Ohm">
+      <BaseUnit kg="1" m="2" s="-3" A="-2"/>
+    </Unit>
+    <Unit name="N/A">
+      <BaseUnit kg="1" m="1" s="-2" A="-1"/>
+    </Unit>
+    <Unit name="V.s/m">
+      <BaseUnit kg="1" m="1" s="-2" A="-1"/>
+    </Unit>
+    <Unit name="A/s"/>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusError" description="Messages of calls that return fmi3Error (always sent)"/>
+    <Category name="logStatusWarning" description="Messages of calls that return fmi3Warning or fmi3Discard"/>
+    <Category name="logCalls" description="Every FMI function call with its arguments"/>
+    <Category name="logAll" description="All categories above"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="23" description="Simulation time" causality="independent" variability="continuous"/>
+    <Float64 name="voltage" valueReference="0" description="coil voltage va, held over the communication step" causality="input" variability="continuous" unit="V" start="0"/>
+    <Float64 name="road_height" valueReference="1" description="road height under the tyre xr, held over the communication step" causality="input" variability="continuous" unit="m" start="0"/>
+    <Float64 name="body_displacement" valueReference="2" description="body displacement x from static equilibrium" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="body_velocity" valueReference="3" description="body velocity x&apos;" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="body_acceleration" valueReference="4" description="body acceleration x&apos;&apos;" causality="output" variability="continuous" unit="m/s2"/>
+    <Float64 name="wheel_displacement" valueReference="5" description="wheel displacement xw from static equilibrium" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="wheel_velocity" valueReference="6" description="wheel velocity xw&apos;" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="suspension_deflection" valueReference="7" description="suspension deflection xw - x" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="tire_deflection" valueReference="8" description="tyre deflection xr - xw (direct feedthrough of road_height)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="coil_current" valueReference="9" description="coil current ia" causality="output" variability="continuous" unit="A"/>
+    <Float64 name="actuator_force" valueReference="10" description="motor force kF*ia on the body, upward positive (its reaction acts on the wheel)" causality="output" variability="continuous" unit="N"/>
+    <Float64 name="body_mass" valueReference="11" description="sprung mass mb" causality="parameter" variability="fixed" unit="kg" start="5.6"/>
+    <Float64 name="wheel_mass" valueReference="12" description="unsprung mass mw" causality="parameter" variability="fixed" unit="kg" start="1.6"/>
+    <Float64 name="spring_stiffness" valueReference="13" description="suspension spring stiffness Ks" causality="parameter" variability="fixed" unit="N/m" start="420"/>
+    <Float64 name="damping" valueReference="14" description="suspension damping Cs" causality="parameter" variability="fixed" unit="N.s/m" start="40"/>
+    <Float64 name="tire_stiffness" valueReference="15" description="tyre stiffness Kt" causality="parameter" variability="fixed" unit="N/m" start="48000"/>
+    <Float64 name="coil_inductance" valueReference="16" description="coil inductance La" causality="parameter" variability="fixed" unit="H" start="0.0042"/>
+    <Float64 name="coil_resistance" valueReference="17" description="coil resistance Ra" causality="parameter" variability="fixed" unit="Ohm" start="5.9"/>
+    <Float64 name="force_constant" valueReference="18" description="motor force constant kF" causality="parameter" variability="fixed" unit="N/A" start="8.2"/>
+    <Float64 name="back_emf_constant" valueReference="19" description="back-EMF constant kb" causality="parameter" variability="fixed" unit="V.s/m" start="8.2"/>
+    <Boolean name="paper_back_emf_sign" valueReference="20" description="use the paper&apos;s ve = kb*(xw&apos; - x&apos;), which creates energy, instead of ve = kb*(x&apos; - xw&apos;)" causality="parameter" variability="fixed" start="false"/>
+    <Float64 name="wheel_acceleration" valueReference="21" description="wheel acceleration xw&apos;&apos;" causality="output" variability="continuous" unit="m/s2"/>
+    <Float64 name="coil_current_rate" valueReference="22" description="rate of the coil current ia&apos; (a state derivative in Model Exchange)" causality="local" variability="continuous" unit="A/s"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="2" dependencies="" dependenciesKind=""/>
+    <Output valueReference="3" dependencies="" dependenciesKind=""/>
+    <Output valueReference="4" dependencies="" dependenciesKind=""/>
+    <Output valueReference="5" dependencies="" dependenciesKind=""/>
+    <Output valueReference="6" dependencies="" dependenciesKind=""/>
+    <Output valueReference="7" dependencies="" dependenciesKind=""/>
+    <Output valueReference="8" dependencies="1" dependenciesKind="dependent"/>
+    <Output valueReference="9" dependencies="" dependenciesKind=""/>
+    <Output valueReference="10" dependencies="" dependenciesKind=""/>
+    <Output valueReference="21" dependencies="1" dependenciesKind="dependent"/>
+    <InitialUnknown valueReference="2" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="3" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="4" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="5" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="6" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="7" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="8" dependencies="1" dependenciesKind="dependent"/>
+    <InitialUnknown valueReference="9" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="10" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="21" dependencies="1" dependenciesKind="dependent"/>
+  </ModelStructure>
+</fmiModelDescription>

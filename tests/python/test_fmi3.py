@@ -1,0 +1,264 @@
+"""The FMI 3.0 FMUs (`target/fmu/fmi3/*.fmu`): Co-Simulation without event mode, with FMU state.
+
+They carry the same binaries as the FMI 2.0 FMUs (each exports both standards' functions), one
+per FMI 3.0 platform tuple, and a model description generated from the same variable table.
+What is checked here, through fmpy's FMI 3.0 importer and fmutool:
+
+- validators: `fmpy validate` and `fmutool -check` find nothing;
+- the archive: a binary for every platform tuple, the model description checked in;
+- results: fmpy's `simulate_fmu` of each FMU equals the FMI 2.0 FMU's bit for bit, and the
+  closed loop of FMI 3.0 FMUs equals the FMI 2.0 loop bit for bit (Gauss-Seidel and Jacobi);
+- FMU state: saved, serialized, restored into a fresh instance, the run continues bit for bit;
+  a corrupt blob is rejected with a message;
+- bad calls: unknown value references, NaN, an illegal sequence, a wrong token, event mode
+  asked for: an error status with a message naming the FMI 3.0 function, never a crash.
+"""
+import ctypes
+import math
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave, fmi3LogMessageCallback
+from fmpy.validation import validate_fmu
+
+from cosim import SCENARIOS, run_closed_loop
+
+FMUS = ("AdrcController", "PidController", "VcmQuarterCar", "RoadProfile")
+TUPLES = {"x86_64-linux": "so", "x86_64-windows": "dll", "x86-windows": "dll", "x86_64-darwin": "dylib",
+          "aarch64-darwin": "dylib"}
+
+
+@pytest.fixture(scope="session")
+def fmi3_dir(fmu_dir) -> Path:
+    folder = fmu_dir / "fmi3"
+    missing = [n for n in FMUS if not (folder / f"{n}.fmu").is_file()]
+    if missing:
+        pytest.fail(f"FMI 3.0 FMUs {missing} not found in {folder}: run `cargo xtask package` first")
+    return folder
+
+
+# --- validators and the archive --------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_fmpy_validate_finds_no_problems(fmi3_dir, name):
+    problems = validate_fmu(str(fmi3_dir / f"{name}.fmu"))
+    assert problems == [], "\n".join(problems)
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_fmutool_check_passes(fmi3_dir, name):
+    fmutool = Path(sys.executable).parent / "fmutool"
+    proc = subprocess.run([str(fmutool), "-input", str(fmi3_dir / f"{name}.fmu"), "-check"], capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "compliant with FMI-3.0" in proc.stdout + proc.stderr, proc.stdout + proc.stderr
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_archive_has_every_platform_and_the_checked_in_description(fmi3_dir, project_root, name):
+    with zipfile.ZipFile(fmi3_dir / f"{name}.fmu") as z:
+        names = set(z.namelist())
+        assert z.testzip() is None
+        description = z.read("modelDescription.xml").decode()
+    for platform, extension in TUPLES.items():
+        assert f"binaries/{platform}/{name}.{extension}" in names, platform
+    assert description == (project_root / "modelDescription" / "fmi3" / f"{name}.xml").read_text()
+    md = read_model_description(str(fmi3_dir / f"{name}.fmu"))
+    assert md.fmiVersion == "3.0" and md.coSimulation is not None and md.modelExchange is None
+    # The token is not the FMI 2.0 GUID: a state or instance of one standard is never the other's.
+    assert md.guid != read_model_description(str(fmi3_dir.parent / f"{name}.fmu")).guid
+    # Exactly one independent variable, time, after the model's value references.
+    independent = [v for v in md.modelVariables if v.causality == "independent"]
+    assert [(v.name, v.type) for v in independent] == [("time", "Float64")]
+    assert independent[0].valueReference == len(md.modelVariables) - 1
+
+
+# --- results ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_simulate_fmu_equals_the_fmi2_fmu_bit_for_bit(fmi3_dir, name):
+    """fmpy's own master on each FMU alone, default experiment, with the constant inputs of the
+    reference results (the controllers' 20 mm reference, the plant's 1 V)."""
+    start = {"AdrcController": {"reference": 0.02}, "PidController": {"reference": 0.02},
+             "VcmQuarterCar": {"voltage": 1.0}, "RoadProfile": {}}[name]
+    fmi3 = simulate_fmu(str(fmi3_dir / f"{name}.fmu"), fmi_type="CoSimulation", start_values=start)
+    fmi2 = simulate_fmu(str(fmi3_dir.parent / f"{name}.fmu"), fmi_type="CoSimulation", start_values=start)
+    assert fmi3.dtype.names == fmi2.dtype.names
+    assert len(fmi3) == len(fmi2) > 100
+    for column in fmi2.dtype.names:
+        assert np.array_equal(fmi3[column], fmi2[column]), column
+    # Something moved: the default experiment is not a run of zeros.
+    outputs = [c for c in fmi2.dtype.names if c != "time"]
+    assert any(np.ptp(fmi2[c]) > 0 for c in outputs), outputs
+
+
+@pytest.mark.parametrize("master", ["gauss-seidel", "jacobi"])
+@pytest.mark.parametrize("controller, scenario", [("ADRC", "step"), ("PID", "bump"), ("ADRC", "bump")])
+def test_the_fmi3_closed_loop_equals_the_fmi2_loop_bit_for_bit(fmi3_dir, controller, scenario, master):
+    fmi3 = run_closed_loop(fmi3_dir, controller, SCENARIOS[scenario], master=master)
+    fmi2 = run_closed_loop(fmi3_dir.parent, controller, SCENARIOS[scenario], master=master)
+    assert np.array_equal(fmi3.voltage, fmi2.voltage)
+    assert np.array_equal(fmi3.road_height, fmi2.road_height)
+    for name, values in fmi2.plant.items():
+        assert np.array_equal(fmi3.plant[name], values), name
+    assert np.max(np.abs(fmi2.plant["body_displacement"])) > 1e-4
+
+
+# --- one instance by hand --------------------------------------------------------------------
+
+
+class Messages:
+    """The logMessage callback: (status, category, message) of every message."""
+
+    def __init__(self):
+        self.seen = []
+        self.callback = fmi3LogMessageCallback(self._log)
+
+    def _log(self, environment, status, category, message):
+        self.seen.append((status, category.decode(), message.decode()))
+
+    def last(self) -> str:
+        return self.seen[-1][2] if self.seen else ""
+
+
+@pytest.fixture
+def plant(fmi3_dir, tmp_path):
+    """An instantiated (not initialised) VcmQuarterCar through FMI 3.0, with its messages."""
+    path = fmi3_dir / "VcmQuarterCar.fmu"
+    md = read_model_description(str(path))
+    unzipped = extract(str(path), unzipdir=str(tmp_path / "plant"))
+    messages = Messages()
+    slave = FMU3Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="VcmQuarterCar", instanceName="plant")
+    slave.instantiate(logMessage=messages.callback)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    yield slave, vr, messages, md, unzipped
+    slave.freeInstance()
+
+
+def raw_status(slave, function, *args) -> int:
+    """Calls an fmi3 function of `slave` directly and returns its status (fmpy raises on errors)."""
+    return getattr(slave.dll, function)(slave.component, *args)
+
+
+def drive(slave, vr, steps, start=0, h=0.001):
+    """`steps` steps of a fixed voltage and road; returns body displacement after each."""
+    out = []
+    for k in range(start, start + steps):
+        slave.setFloat64([vr["voltage"], vr["road_height"]], [2.0, 0.01 * math.sin(10 * k * h)])
+        slave.doStep(k * h, h)
+        out.append(slave.getFloat64([vr["body_displacement"], vr["coil_current"]]))
+    return out
+
+
+def test_a_state_restored_in_a_fresh_instance_continues_bit_for_bit(plant, fmi3_dir, tmp_path):
+    slave, vr, messages, md, unzipped = plant
+    slave.enterInitializationMode(startTime=0.0)
+    slave.exitInitializationMode()
+    drive(slave, vr, 300)
+    state = slave.getFMUState()
+    blob = slave.serializeFMUState(state)
+    slave.freeFMUState(state)
+    expected = drive(slave, vr, 300, start=300)
+    # `time` follows the communication points.
+    assert slave.getFloat64([vr["time"]]) == [pytest.approx(0.6, abs=1e-12)]
+    other = FMU3Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="VcmQuarterCar", instanceName="again")
+    other.instantiate()
+    try:
+        restored = other.deserializeFMUState(blob)
+        other.setFMUState(restored)
+        other.freeFMUState(restored)
+        assert drive(other, vr, 300, start=300) == expected
+    finally:
+        other.freeInstance()
+    assert blob[:8] == b"FMI2SLVS" and md.guid.encode() in blob
+
+
+def test_a_corrupt_state_is_rejected_with_a_message(plant):
+    slave, vr, messages, md, unzipped = plant
+    slave.enterInitializationMode(startTime=0.0)
+    slave.exitInitializationMode()
+    blob = bytearray(slave.serializeFMUState(slave.getFMUState()))
+    blob[len(blob) // 2] ^= 0xFF
+    state = ctypes.c_void_p()
+    buffer = (ctypes.c_uint8 * len(blob)).from_buffer(blob)
+    status = raw_status(slave, "fmi3DeserializeFMUState", buffer, ctypes.c_size_t(len(blob)), ctypes.byref(state))
+    assert status == 3 and not state.value
+    assert messages.last().startswith("fmi3DeserializeFMUState: cannot deserialize this FMU state"), messages.seen
+
+
+def test_an_fmi2_state_does_not_restore_into_an_fmi3_instance(plant, fmi3_dir, tmp_path):
+    slave, vr, messages, md, unzipped = plant
+    path2 = fmi3_dir.parent / "VcmQuarterCar.fmu"
+    md2 = read_model_description(str(path2))
+    two = FMU2Slave(guid=md2.guid, unzipDirectory=extract(str(path2), unzipdir=str(tmp_path / "two")),
+                    modelIdentifier="VcmQuarterCar", instanceName="two")
+    two.instantiate()
+    blob = bytearray(two.serializeFMUstate(two.getFMUstate()))
+    two.freeInstance()
+    state = ctypes.c_void_p()
+    buffer = (ctypes.c_uint8 * len(blob)).from_buffer(blob)
+    status = raw_status(slave, "fmi3DeserializeFMUState", buffer, ctypes.c_size_t(len(blob)), ctypes.byref(state))
+    assert status == 3 and not state.value
+    assert md2.guid in messages.last() and md.guid in messages.last(), messages.seen
+
+
+def test_bad_calls_return_error_with_a_message_and_change_nothing(plant):
+    slave, vr, messages, md, unzipped = plant
+    VRs = ctypes.c_uint32 * 1
+    F64 = ctypes.c_double * 1
+    # doStep before initialisation: an illegal call sequence.
+    flags = [ctypes.c_bool() for _ in range(3)]
+    last = ctypes.c_double()
+    status = raw_status(slave, "fmi3DoStep", ctypes.c_double(0.0), ctypes.c_double(0.001), ctypes.c_bool(True),
+                        *[ctypes.byref(f) for f in flags], ctypes.byref(last))
+    assert status == 3
+    assert messages.last() == "fmi3DoStep: Illegal call sequence (state Instantiated).", messages.seen
+    slave.enterInitializationMode(startTime=0.0)
+    slave.exitInitializationMode()
+    # An unknown value reference, and a NaN input.
+    assert raw_status(slave, "fmi3GetFloat64", VRs(9999), ctypes.c_size_t(1), F64(), ctypes.c_size_t(1)) == 3
+    assert messages.last().startswith("fmi3GetFloat64: "), messages.seen
+    before = slave.getFloat64([vr["voltage"]])
+    assert raw_status(slave, "fmi3SetFloat64", VRs(vr["voltage"]), ctypes.c_size_t(1), F64(float("nan")),
+                      ctypes.c_size_t(1)) == 3
+    assert messages.last().startswith("fmi3SetFloat64: "), messages.seen
+    assert slave.getFloat64([vr["voltage"]]) == before
+    # nValues must equal nValueReferences (no arrays).
+    assert raw_status(slave, "fmi3GetFloat64", VRs(vr["voltage"]), ctypes.c_size_t(1), (ctypes.c_double * 2)(),
+                      ctypes.c_size_t(2)) == 3
+    assert "no array variables" in messages.last()
+    # A type the model has no variable of, and a function it does not offer.
+    assert raw_status(slave, "fmi3GetInt8", VRs(0), ctypes.c_size_t(1), (ctypes.c_int8 * 1)(), ctypes.c_size_t(1)) == 3
+    assert messages.last() == "fmi3GetInt8: value reference 0 is not a Int8 variable (this model declares none)"
+    assert raw_status(slave, "fmi3EnterEventMode") == 3
+    assert messages.last() == "fmi3EnterEventMode: not supported (hasEventMode=false)"
+    # A communication point that does not continue the last step.
+    status = raw_status(slave, "fmi3DoStep", ctypes.c_double(0.5), ctypes.c_double(0.001), ctypes.c_bool(True),
+                        *[ctypes.byref(f) for f in flags], ctypes.byref(last))
+    assert status == 3 and "does not match the end of the previous step" in messages.last()
+    # The instance still works.
+    assert len(drive(slave, vr, 3)) == 3
+
+
+def test_instantiation_checks_the_token_and_refuses_event_mode(fmi3_dir, tmp_path):
+    path = fmi3_dir / "AdrcController.fmu"
+    md = read_model_description(str(path))
+    unzipped = extract(str(path), unzipdir=str(tmp_path / "adrc"))
+    guid2 = read_model_description(str(fmi3_dir.parent / "AdrcController.fmu")).guid
+    for token, kwargs, expected in [
+        (guid2, {}, "fmi3InstantiateCoSimulation: Wrong instantiationToken"),
+        (md.guid, {"eventModeUsed": True}, "fmi3InstantiateCoSimulation: eventModeUsed is true"),
+    ]:
+        messages = Messages()
+        slave = FMU3Slave(guid=token, unzipDirectory=unzipped, modelIdentifier="AdrcController", instanceName="x")
+        with pytest.raises(Exception, match="Failed to instantiate"):
+            slave.instantiate(logMessage=messages.callback, **kwargs)
+        assert messages.last().startswith(expected), messages.seen
