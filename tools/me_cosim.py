@@ -71,6 +71,7 @@ class MeFmu(Fmu):
         self.model_description = read_model_description(str(path))
         self.unzip_dir = extract(str(path))
         self.variables = {v.name: v for v in self.model_description.modelVariables}
+        self.fmi3 = False  # FMI 2.0's Model Exchange (`cosim.Fmu`'s get/set read this)
         self.slave = FMU2Model(
             guid=self.model_description.guid,
             unzipDirectory=self.unzip_dir,

@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="AdrcController" instantiationToken="{3c570572-99cd-2ccf-1b76-c5fd1f1688ab}" description="Han&apos;s nonlinear ADRC (tracking differentiator, extended state observer, nonlinear state-error feedback) for a voice-coil-motor active suspension, Pan, Luo, Wu, Actuators 2022, 11, 351" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
+  <ModelExchange modelIdentifier="AdrcController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="AdrcController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" canHandleVariableCommunicationStepSize="true" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="m">

@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="VcmQuarterCar" instantiationToken="{aea3e331-3a64-b67c-0cc5-f2df55c159e7}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
+  <ModelExchange modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" canHandleVariableCommunicationStepSize="true" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="V">
@@ -55,10 +56,10 @@
     <Float64 name="voltage" valueReference="0" description="coil voltage va, held over the communication step" causality="input" variability="continuous" unit="V" start="0"/>
     <Float64 name="road_height" valueReference="1" description="road height under the tyre xr, held over the communication step" causality="input" variability="continuous" unit="m" start="0"/>
     <Float64 name="body_displacement" valueReference="2" description="body displacement x from static equilibrium" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="body_velocity" valueReference="3" description="body velocity x&apos;" causality="output" variability="continuous" unit="m/s"/>
-    <Float64 name="body_acceleration" valueReference="4" description="body acceleration x&apos;&apos;" causality="output" variability="continuous" unit="m/s2"/>
+    <Float64 name="body_velocity" valueReference="3" description="body velocity x&apos;" causality="output" variability="continuous" unit="m/s" derivative="2"/>
+    <Float64 name="body_acceleration" valueReference="4" description="body acceleration x&apos;&apos;" causality="output" variability="continuous" unit="m/s2" derivative="3"/>
     <Float64 name="wheel_displacement" valueReference="5" description="wheel displacement xw from static equilibrium" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="wheel_velocity" valueReference="6" description="wheel velocity xw&apos;" causality="output" variability="continuous" unit="m/s"/>
+    <Float64 name="wheel_velocity" valueReference="6" description="wheel velocity xw&apos;" causality="output" variability="continuous" unit="m/s" derivative="5"/>
     <Float64 name="suspension_deflection" valueReference="7" description="suspension deflection xw - x" causality="output" variability="continuous" unit="m"/>
     <Float64 name="tire_deflection" valueReference="8" description="tyre deflection xr - xw (direct feedthrough of road_height)" causality="output" variability="continuous" unit="m"/>
     <Float64 name="coil_current" valueReference="9" description="coil current ia" causality="output" variability="continuous" unit="A"/>
@@ -73,29 +74,35 @@
     <Float64 name="force_constant" valueReference="18" description="motor force constant kF" causality="parameter" variability="fixed" unit="N/A" start="8.2"/>
     <Float64 name="back_emf_constant" valueReference="19" description="back-EMF constant kb" causality="parameter" variability="fixed" unit="V.s/m" start="8.2"/>
     <Boolean name="paper_back_emf_sign" valueReference="20" description="use the paper&apos;s ve = kb*(xw&apos; - x&apos;), which creates energy, instead of ve = kb*(x&apos; - xw&apos;)" causality="parameter" variability="fixed" start="false"/>
-    <Float64 name="wheel_acceleration" valueReference="21" description="wheel acceleration xw&apos;&apos;" causality="output" variability="continuous" unit="m/s2"/>
-    <Float64 name="coil_current_rate" valueReference="22" description="rate of the coil current ia&apos; (a state derivative in Model Exchange)" causality="local" variability="continuous" unit="A/s"/>
+    <Float64 name="wheel_acceleration" valueReference="21" description="wheel acceleration xw&apos;&apos;" causality="output" variability="continuous" unit="m/s2" derivative="6"/>
+    <Float64 name="coil_current_rate" valueReference="22" description="rate of the coil current ia&apos; (a state derivative in Model Exchange)" causality="local" variability="continuous" unit="A/s" derivative="9"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="2" dependencies="" dependenciesKind=""/>
-    <Output valueReference="3" dependencies="" dependenciesKind=""/>
-    <Output valueReference="4" dependencies="" dependenciesKind=""/>
-    <Output valueReference="5" dependencies="" dependenciesKind=""/>
-    <Output valueReference="6" dependencies="" dependenciesKind=""/>
-    <Output valueReference="7" dependencies="" dependenciesKind=""/>
-    <Output valueReference="8" dependencies="1" dependenciesKind="dependent"/>
-    <Output valueReference="9" dependencies="" dependenciesKind=""/>
-    <Output valueReference="10" dependencies="" dependenciesKind=""/>
-    <Output valueReference="21" dependencies="1" dependenciesKind="dependent"/>
+    <Output valueReference="2" dependencies="2" dependenciesKind="dependent"/>
+    <Output valueReference="3" dependencies="3" dependenciesKind="dependent"/>
+    <Output valueReference="4" dependencies="2 3 5 6 9" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    <Output valueReference="5" dependencies="5" dependenciesKind="dependent"/>
+    <Output valueReference="6" dependencies="6" dependenciesKind="dependent"/>
+    <Output valueReference="7" dependencies="2 5" dependenciesKind="dependent dependent"/>
+    <Output valueReference="8" dependencies="1 5" dependenciesKind="dependent dependent"/>
+    <Output valueReference="9" dependencies="9" dependenciesKind="dependent"/>
+    <Output valueReference="10" dependencies="9" dependenciesKind="dependent"/>
+    <Output valueReference="21" dependencies="1 2 3 5 6 9" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="3" dependencies="3" dependenciesKind="dependent"/>
+    <ContinuousStateDerivative valueReference="4" dependencies="2 3 5 6 9" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="6" dependencies="6" dependenciesKind="dependent"/>
+    <ContinuousStateDerivative valueReference="21" dependencies="1 2 3 5 6 9" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="22" dependencies="0 3 6 9" dependenciesKind="dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="2" dependencies="" dependenciesKind=""/>
-    <InitialUnknown valueReference="3" dependencies="" dependenciesKind=""/>
-    <InitialUnknown valueReference="4" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="3"/>
+    <InitialUnknown valueReference="4"/>
     <InitialUnknown valueReference="5" dependencies="" dependenciesKind=""/>
-    <InitialUnknown valueReference="6" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="6"/>
     <InitialUnknown valueReference="7" dependencies="" dependenciesKind=""/>
     <InitialUnknown valueReference="8" dependencies="1" dependenciesKind="dependent"/>
     <InitialUnknown valueReference="9" dependencies="" dependenciesKind=""/>
     <InitialUnknown valueReference="10" dependencies="" dependenciesKind=""/>
-    <InitialUnknown valueReference="21" dependencies="1" dependenciesKind="dependent"/>
+    <InitialUnknown valueReference="21"/>
+    <InitialUnknown valueReference="22"/>
   </ModelStructure>
 </fmiModelDescription>

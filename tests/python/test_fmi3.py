@@ -14,6 +14,7 @@ What is checked here, through fmpy's FMI 3.0 importer and fmutool:
   asked for: an error status with a message naming the FMI 3.0 function, never a crash.
 """
 import ctypes
+import json
 import math
 import subprocess
 import sys
@@ -71,7 +72,7 @@ def test_archive_has_every_platform_and_the_checked_in_description(fmi3_dir, pro
         assert f"binaries/{platform}/{name}.{extension}" in names, platform
     assert description == (project_root / "modelDescription" / "fmi3" / f"{name}.xml").read_text()
     md = read_model_description(str(fmi3_dir / f"{name}.fmu"))
-    assert md.fmiVersion == "3.0" and md.coSimulation is not None and md.modelExchange is None
+    assert md.fmiVersion == "3.0" and md.coSimulation is not None and md.modelExchange is not None
     # The token is not the FMI 2.0 GUID: a state or instance of one standard is never the other's.
     assert md.guid != read_model_description(str(fmi3_dir.parent / f"{name}.fmu")).guid
     # Exactly one independent variable, time, after the model's value references.
@@ -178,7 +179,8 @@ def test_a_state_restored_in_a_fresh_instance_continues_bit_for_bit(plant, fmi3_
         assert drive(other, vr, 300, start=300) == expected
     finally:
         other.freeInstance()
-    assert blob[:8] == b"FMI2SLVS" and md.guid.encode() in blob
+    # The header names the standard; the instantiation token follows.
+    assert blob[:8] == b"FMI3SLVS" and md.guid.encode() in blob
 
 
 def test_a_corrupt_state_is_rejected_with_a_message(plant):
@@ -207,7 +209,8 @@ def test_an_fmi2_state_does_not_restore_into_an_fmi3_instance(plant, fmi3_dir, t
     buffer = (ctypes.c_uint8 * len(blob)).from_buffer(blob)
     status = raw_status(slave, "fmi3DeserializeFMUState", buffer, ctypes.c_size_t(len(blob)), ctypes.byref(state))
     assert status == 3 and not state.value
-    assert md2.guid in messages.last() and md.guid in messages.last(), messages.seen
+    assert messages.last() == ("fmi3DeserializeFMUState: cannot deserialize this FMU state: it is a state of an "
+                               "FMI 2.0 instance and this one is FMI 3.0"), messages.seen
 
 
 def test_bad_calls_return_error_with_a_message_and_change_nothing(plant):
@@ -239,7 +242,11 @@ def test_bad_calls_return_error_with_a_message_and_change_nothing(plant):
     assert raw_status(slave, "fmi3GetInt8", VRs(0), ctypes.c_size_t(1), (ctypes.c_int8 * 1)(), ctypes.c_size_t(1)) == 3
     assert messages.last() == "fmi3GetInt8: value reference 0 is not a Int8 variable (this model declares none)"
     assert raw_status(slave, "fmi3EnterEventMode") == 3
-    assert messages.last() == "fmi3EnterEventMode: not supported (hasEventMode=false)"
+    assert messages.last() == "fmi3EnterEventMode: not supported in Co-Simulation (hasEventMode=false)"
+    # A Model Exchange function on a Co-Simulation instance.
+    assert raw_status(slave, "fmi3SetTime", ctypes.c_double(0.0)) == 3
+    assert messages.last() == ("fmi3SetTime: not a function of this instance's interface (fmi3InstantiateCoSimulation; "
+                               "it belongs to fmi3InstantiateModelExchange)"), messages.seen
     # A communication point that does not continue the last step.
     status = raw_status(slave, "fmi3DoStep", ctypes.c_double(0.5), ctypes.c_double(0.001), ctypes.c_bool(True),
                         *[ctypes.byref(f) for f in flags], ctypes.byref(last))
@@ -262,3 +269,131 @@ def test_instantiation_checks_the_token_and_refuses_event_mode(fmi3_dir, tmp_pat
         with pytest.raises(Exception, match="Failed to instantiate"):
             slave.instantiate(logMessage=messages.callback, **kwargs)
         assert messages.last().startswith(expected), messages.seen
+
+
+WORKER = r'''
+import json, math, sys
+from fmpy import extract, read_model_description
+from fmpy.fmi3 import FMU3Slave
+path, mode, state_file, first, last = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4]), int(sys.argv[5])
+md = read_model_description(path)
+vr = {v.name: v.valueReference for v in md.modelVariables}
+slave = FMU3Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName=mode)
+slave.instantiate()
+if mode == "restore":
+    state = slave.deserializeFMUState(bytes.fromhex(open(state_file).read()))
+    slave.setFMUState(state)
+    slave.freeFMUState(state)
+else:
+    slave.enterInitializationMode(startTime=0.0)
+    slave.exitInitializationMode()
+h, trace = 0.001, []
+for k in range(first, last):
+    slave.setFloat64([vr["voltage"], vr["road_height"]], [2.0, 0.01 * math.sin(10 * k * h)])
+    slave.doStep(k * h, h)
+    trace.append([x.hex() for x in slave.getFloat64([vr["body_displacement"], vr["wheel_displacement"], vr["coil_current"]])])
+if mode == "save":
+    open(state_file, "w").write(slave.serializeFMUState(slave.getFMUState()).hex())
+print(json.dumps(trace))
+slave.terminate()
+slave.freeInstance()
+'''
+
+
+def test_a_state_saved_in_one_process_continues_in_another(fmi3_dir, tmp_path):
+    script = tmp_path / "worker.py"
+    script.write_text(WORKER)
+    state = tmp_path / "state.hex"
+    path = str(fmi3_dir / "VcmQuarterCar.fmu")
+
+    def run(mode, first, last):
+        done = subprocess.run([sys.executable, str(script), path, mode, str(state), str(first), str(last)],
+                              capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0, done.stderr
+        return json.loads(done.stdout)
+
+    whole = run("whole", 0, 600)
+    head = run("save", 0, 300)
+    tail = run("restore", 300, 600)
+    assert head == whole[:300]
+    assert tail == whole[300:]
+    assert len({row[0] for row in tail}) > 100  # the state moves
+
+
+# --- Model Exchange --------------------------------------------------------------------------
+
+STATES = ("body_displacement", "body_velocity", "wheel_displacement", "wheel_velocity", "coil_current")
+DERIVATIVES = ("body_velocity", "body_acceleration", "wheel_velocity", "wheel_acceleration", "coil_current_rate")
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_model_exchange_under_cvode_equals_the_fmi2_fmu(fmi3_dir, name):
+    """fmpy's CVode on each FMU through FMI 3.0 and through FMI 2.0, the same inputs and settings:
+    the same equations, events and states, so the same results to the solver's last digits."""
+    start = {"AdrcController": {"reference": 0.02}, "PidController": {"reference": 0.02},
+             "VcmQuarterCar": {"voltage": 1.0}, "RoadProfile": {}}[name]
+    run = lambda path: simulate_fmu(str(path), fmi_type="ModelExchange", start_values=start,
+                                    relative_tolerance=1e-8, output_interval=0.001)
+    fmi3, fmi2 = run(fmi3_dir / f"{name}.fmu"), run(fmi3_dir.parent / f"{name}.fmu")
+    assert fmi3.dtype.names == fmi2.dtype.names and len(fmi3) == len(fmi2) > 100
+    for column in fmi2.dtype.names:
+        scale = max(1.0, float(np.max(np.abs(fmi2[column]))))
+        assert np.max(np.abs(fmi3[column] - fmi2[column])) <= 1e-12 * scale, column
+
+
+def test_the_plant_under_cvode_is_within_tolerance_of_the_exact_step(fmi3_dir):
+    """Model Exchange (CVode, rtol 1e-10) against the plant's exact Co-Simulation step, 1 V held."""
+    path = str(fmi3_dir / "VcmQuarterCar.fmu")
+    me = simulate_fmu(path, fmi_type="ModelExchange", start_values={"voltage": 1.0}, relative_tolerance=1e-10,
+                      output_interval=0.001)
+    cs = simulate_fmu(path, fmi_type="CoSimulation", start_values={"voltage": 1.0}, output_interval=0.001)
+    n = min(len(me), len(cs))
+    assert n > 900 and np.allclose(me["time"][:n], cs["time"][:n])
+    for column in ("body_displacement", "wheel_displacement"):
+        scale = float(np.max(np.abs(cs[column])))
+        assert scale > 1e-5, column
+        assert np.max(np.abs(me[column][:n] - cs[column][:n])) < 1e-6 * scale, column
+
+
+def test_model_exchange_by_hand_gives_the_fmi2_derivatives_and_jacobian(fmi3_dir, tmp_path):
+    """Through fmpy's FMU3Model: states, derivatives and directional derivatives [A B] at one
+    point equal the FMI 2.0 FMU's at the same point."""
+    from fmpy.fmi2 import FMU2Model
+    from fmpy.fmi3 import FMU3Model
+    values = {}
+    for label, path, cls in [("fmi3", fmi3_dir / "VcmQuarterCar.fmu", FMU3Model),
+                             ("fmi2", fmi3_dir.parent / "VcmQuarterCar.fmu", FMU2Model)]:
+        md = read_model_description(str(path))
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        fmu = cls(guid=md.guid, unzipDirectory=extract(str(path), unzipdir=str(tmp_path / label)),
+                  modelIdentifier="VcmQuarterCar", instanceName=label)
+        fmu.instantiate()
+        if label == "fmi3":
+            assert fmu.getNumberOfContinuousStates() == 5
+            fmu.enterInitializationMode(startTime=0.0)
+        else:
+            fmu.setupExperiment(startTime=0.0)
+            fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        if label == "fmi3":
+            fmu.updateDiscreteStates()
+        else:
+            fmu.newDiscreteStates()
+        fmu.enterContinuousTimeMode()
+        fmu.setTime(0.01)
+        x = (ctypes.c_double * 5)(0.001, -0.02, 0.0005, 0.03, 0.4)
+        fmu.setContinuousStates(x, 5)
+        set_real = fmu.setFloat64 if label == "fmi3" else fmu.setReal
+        set_real([vr["voltage"], vr["road_height"]], [3.0, 0.002])
+        dx = (ctypes.c_double * 5)()
+        fmu.getContinuousStateDerivatives(dx, 5) if label == "fmi3" else fmu.getDerivatives(dx, 5)
+        knowns = [vr[n] for n in STATES] + [vr["voltage"], vr["road_height"]]
+        jacobian = [fmu.getDirectionalDerivative([vr[n] for n in DERIVATIVES], knowns,
+                                                 [1.0 if j == k else 0.0 for j in range(7)])
+                    for k in range(7)]
+        values[label] = (list(dx), jacobian)
+        fmu.terminate()
+        fmu.freeInstance()
+    assert values["fmi3"] == values["fmi2"]
+    assert any(abs(d) > 0 for d in values["fmi3"][0])

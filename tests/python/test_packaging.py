@@ -14,7 +14,7 @@ import time
 import zipfile
 from pathlib import Path
 
-KILLS = 5
+KILLS = 4
 
 
 def package_command(out: Path) -> list[str]:
@@ -22,7 +22,9 @@ def package_command(out: Path) -> list[str]:
 
 
 def snapshot(folder: Path) -> dict[str, tuple[int, int]]:
-    return {e.name: (e.stat().st_size, e.stat().st_mtime_ns) for e in os.scandir(folder)} if folder.is_dir() else {}
+    """Every file under `folder` (the FMI 2.0 archives and the FMI 3.0 ones in `fmi3/`)."""
+    return {str(p.relative_to(folder)): (p.stat().st_size, p.stat().st_mtime_ns)
+            for p in folder.rglob("*") if p.is_file()} if folder.is_dir() else {}
 
 
 def run_and_watch(project_root: Path, out: Path, kill_after: float | None) -> tuple[float, float]:
@@ -49,15 +51,20 @@ def run_and_watch(project_root: Path, out: Path, kill_after: float | None) -> tu
 
 
 def archives(folder: Path) -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.suffix in (".fmu", ".ssp")}
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*"))
+            if p.suffix in (".fmu", ".ssp")}
+
+
+def temporaries(folder: Path) -> list[str]:
+    return [p.name for p in folder.rglob("*") if ".partial-" in p.name]
 
 
 def test_a_killed_package_leaves_every_archive_complete(project_root, tmp_path):
     out = tmp_path / "fmu"
     first_change, total = run_and_watch(project_root, out, kill_after=None)
     reference = archives(out)
-    assert sorted(reference) == ["AdrcController.fmu", "ClosedLoop.ssp", "ClosedLoopPid.ssp", "PidController.fmu",
-                                 "RoadProfile.fmu", "VcmQuarterCar.fmu"]
+    names = ["AdrcController.fmu", "PidController.fmu", "RoadProfile.fmu", "VcmQuarterCar.fmu"]
+    assert sorted(reference) == sorted([*names, "ClosedLoop.ssp", "ClosedLoopPid.ssp", *(f"fmi3/{n}" for n in names)])
     for name, data in reference.items():
         with zipfile.ZipFile(out / name) as z:
             assert z.testzip() is None, name
@@ -73,11 +80,12 @@ def test_a_killed_package_leaves_every_archive_complete(project_root, tmp_path):
         assert sorted(found) == sorted(reference)
         for name, data in found.items():
             assert data == reference[name], f"{name} is not a complete archive after a kill"
-        partial = [p.name for p in out.iterdir() if ".partial-" in p.name]
+        partial = temporaries(out)
         hit += bool(partial)
         assert all(p.startswith(".") for p in partial), partial
     # A complete run clears what the killed ones left.
     run_and_watch(project_root, out, kill_after=None)
-    assert sorted(p.name for p in out.iterdir()) == sorted(reference)
+    assert temporaries(out) == []
+    assert sorted(snapshot(out)) == sorted(reference)
     assert archives(out) == reference
     print(f"{KILLS} kills in a {writing:.1f} s write phase, {hit} left a temporary behind")

@@ -180,36 +180,56 @@ fn setup_for_tests() -> Result<(), DynError> {
 }
 
 fn test() -> Result<(), DynError> {
+    let started = Instant::now();
     // Everything the tests need from the machine first, so a missing piece stops the run
     // before any long build.
-    setup_for_tests()?;
-    run(cargo().args(["fmt", "--all", "--check"]))?;
-    run(cargo().args(["clippy", "--quiet", "--workspace", "--all-targets", "--", "-D", "warnings"]))?;
-    nostd::check()?;
-    run(cargo().args(["test", "--workspace"]))?;
-    run(cargo().args(["test", "--quiet", "-p", "vcm_adrc", "--bench", "step_cost"]))?; // each criterion benchmark once
-    let fmus = package::package(false, &fmu_dir())?;
+    timed("setup", setup_for_tests)?;
+    timed("fmt and clippy", || {
+        run(cargo().args(["fmt", "--all", "--check"]))?;
+        run(cargo().args(["clippy", "--quiet", "--workspace", "--all-targets", "--", "-D", "warnings"]))
+    })?;
+    timed("no_std checks", nostd::check)?;
+    timed("Rust tests", || {
+        run(cargo().args(["test", "--workspace"]))?;
+        run(cargo().args(["test", "--quiet", "-p", "vcm_adrc", "--bench", "step_cost"])) // each criterion benchmark once
+    })?;
+    let fmus = timed("package", || package::package(false, &fmu_dir()))?;
     // The packaged FMUs through an independent importer (fmu/host): every function in every
     // state and the bad inputs, regenerating docs/boundary.md, then a short fuzz. Their
     // failures are reported after pytest, so one run shows everything.
     let host = |args: &[&str]| {
         run(cargo().args(["run", "--release", "--quiet", "-p", "fmi2_host", "--"]).args(args).args(&fmus))
     };
-    let matrix = host(&["matrix", "--out", "docs/boundary.md"]);
-    let fuzz = host(&["fuzz", "--sequences", "3000", "--seed", "1"]);
+    let (matrix, fuzz) = timed("fmi2_host", || {
+        Ok::<_, DynError>((
+            host(&["matrix", "--out", "docs/boundary.md"]),
+            host(&["fuzz", "--sequences", "3000", "--seed", "1"]),
+        ))
+    })?;
     let native = build_sweep_cases()?;
-    let python = venv::ensure(venv::Purpose::All)?;
+    let python = timed("venv", || venv::ensure(venv::Purpose::All))?;
     // fmi2_host's outcomes go into COMPATIBILITY.md, which pytest writes at the end.
     let outcome = |r: &Result<(), DynError>| if r.is_ok() { "passed" } else { "failed" };
-    run(Command::new(&python)
-        .current_dir(project_root())
-        .args(["-m", "pytest", "tests/python", "-q"])
-        .env("FMU_DIR", fmu_dir())
-        .env("FMI2_HOST_MATRIX", outcome(&matrix))
-        .env("FMI2_HOST_FUZZ", outcome(&fuzz))
-        .env("SWEEP_NATIVE_BIN", native)
-        .env("PROJECT_ROOT", project_root()))?;
+    timed("pytest", || {
+        run(Command::new(&python)
+            .current_dir(project_root())
+            .args(["-m", "pytest", "tests/python", "-q", "--durations=15"])
+            .env("FMU_DIR", fmu_dir())
+            .env("FMI2_HOST_MATRIX", outcome(&matrix))
+            .env("FMI2_HOST_FUZZ", outcome(&fuzz))
+            .env("SWEEP_NATIVE_BIN", native)
+            .env("PROJECT_ROOT", project_root()))
+    })?;
+    println!("xtask: test took {:.0} s in all", started.elapsed().as_secs_f64());
     matrix.and(fuzz)
+}
+
+/// Runs one phase of `test` and prints how long it took (CI's cost, phase by phase).
+fn timed<T>(phase: &str, body: impl FnOnce() -> Result<T, DynError>) -> Result<T, DynError> {
+    let started = Instant::now();
+    let result = body();
+    println!("xtask: {phase} took {:.0} s", started.elapsed().as_secs_f64());
+    result
 }
 
 /// The native engine of `tools/sweep.py`, built once in release.

@@ -225,10 +225,24 @@ impl Platform {
         format!("binaries/{}/{}.{}", self.folder, fmu.id, self.extension)
     }
 
+    /// Cargo's target directory for `target`: the workspace's, or for a fat-LTO slice its own
+    /// under it (the slices build at the same time, see [`zig_build`]).
+    fn cargo_dir(&self, target: &str) -> PathBuf {
+        match self.exports {
+            Exports::FatLto => target_dir().join(format!("lto-{}", rust_target(target))),
+            _ => target_dir(),
+        }
+    }
+
+    /// Where cargo writes `file` for `triple` (empty: the host build).
+    fn output(&self, triple: &str, file: &str) -> PathBuf {
+        self.cargo_dir(triple).join(triple).join("release").join(file)
+    }
+
     /// The binary as it goes into the FMU: cargo's output, or the slices joined.
     fn binary(&self, fmu: &Fmu) -> Result<Vec<u8>, DynError> {
         let file = format!("{}{}.{}", self.prefix, fmu.package, self.extension);
-        let out = |triple: &str| target_dir().join(triple).join("release").join(&file);
+        let out = |triple: &str| self.output(triple, &file);
         let binary = match self.targets {
             [] => read(&out("")),
             [target] => read(&out(rust_target(target))),
@@ -249,7 +263,7 @@ impl Platform {
     /// The FMI 3.0 entries of `fmu`: `(binaries/<tuple>/<id>.<extension>, binary)` per target.
     fn fmi3_binaries(&self, fmu: &Fmu) -> Result<Vec<(String, Vec<u8>)>, DynError> {
         let file = format!("{}{}.{}", self.prefix, fmu.package, self.extension);
-        let out = |triple: &str| target_dir().join(triple).join("release").join(&file);
+        let out = |triple: &str| self.output(triple, &file);
         let entry = |tuple: &str| format!("binaries/{tuple}/{}.{}", fmu.id, self.extension);
         let built: Vec<(&str, PathBuf)> = match self.targets {
             [] => self.fmi3.iter().map(|t| (*t, out(""))).collect(),
@@ -327,7 +341,7 @@ fn zig_build(platforms: &[&Platform]) -> Result<(), DynError> {
     let zigbuild = zigbuild()?;
     let def = fmi_def_file()?;
     let (lto, plain): (Vec<&Platform>, Vec<&Platform>) = platforms.iter().partition(|p| p.exports == Exports::FatLto);
-    if !plain.is_empty() {
+    let plain_build = (!plain.is_empty()).then(|| {
         let mut command = zigbuild(&["zigbuild", "--release"]);
         for platform in &plain {
             for target in platform.targets {
@@ -344,25 +358,49 @@ fn zig_build(platforms: &[&Platform]) -> Result<(), DynError> {
             command.args(["-p", fmu.package]);
         }
         println!("xtask: building {} (zig)", plain.iter().map(|p| p.folder).collect::<Vec<_>>().join(", "));
-        run(&mut command)?;
-    }
-    for platform in lto {
+        command
+    });
+    // The fat-LTO slices: one chain of `cargo rustc` per target, each in its own target directory
+    // (`cargo_dir`), so the chains and the build above run at the same time: the LTO links are
+    // single-threaded, and on two cores they fill the gaps of the others.
+    let chains: Vec<(&Platform, &str)> =
+        lto.iter().flat_map(|platform| platform.targets.iter().map(move |target| (*platform, *target))).collect();
+    for platform in &lto {
+        let slices = platform.targets.len();
         println!(
-            "xtask: building {} (zig, fat LTO: {} crates x {} slices)",
+            "xtask: building {} (zig, fat LTO: {} crates x {slices} slices, in parallel)",
             platform.folder,
-            FMUS.len(),
-            platform.targets.len()
+            FMUS.len()
         );
-        for target in platform.targets {
-            for fmu in FMUS {
-                let mut command =
-                    zigbuild(&["rustc", "--release", "--lib", "--crate-type", "cdylib", "--target", target]);
-                command.args(["-p", fmu.package]).envs(platform.env.iter().copied());
-                run(&mut command)?;
+    }
+    std::thread::scope(|scope| {
+        let zigbuild = &zigbuild;
+        let lto_chains: Vec<_> = chains
+            .iter()
+            .map(|&(platform, target)| {
+                scope.spawn(move || -> Result<(), String> {
+                    for fmu in FMUS {
+                        let mut command =
+                            zigbuild(&["rustc", "--release", "--lib", "--crate-type", "cdylib", "--target", target]);
+                        command.args(["-p", fmu.package]).envs(platform.env.iter().copied());
+                        command.env("CARGO_TARGET_DIR", platform.cargo_dir(target));
+                        run(&mut command).map_err(|e| e.to_string())?;
+                    }
+                    Ok(())
+                })
+            })
+            .collect();
+        let main = plain_build.map(|mut command| scope.spawn(move || run(&mut command).map_err(|e| e.to_string())));
+        let mut failures = Vec::new();
+        for handle in main.into_iter().chain(lto_chains) {
+            match handle.join() {
+                Ok(Ok(())) => {}
+                Ok(Err(e)) => failures.push(e),
+                Err(_) => failures.push("a build thread panicked".to_owned()),
             }
         }
-    }
-    Ok(())
+        if failures.is_empty() { Ok(()) } else { Err(failures.join("\n").into()) }
+    })
 }
 
 /// A `cargo-zigbuild` command from `.venv`, with zig run as `<venv python> -m ziglang`.

@@ -192,8 +192,6 @@ fmi3Status fmi3Terminate(fmi3Instance instance);
 
 fmi3Status fmi3Reset(fmi3Instance instance);
 
-fmi3Status fmi3EnterEventMode(fmi3Instance instance);
-
 fmi3Status fmi3EnterStepMode(fmi3Instance instance);
 
 fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance);
@@ -485,6 +483,8 @@ fmi3Status fmi3DoStep(fmi3Instance instance,
 fmi3Status fmi3ActivateModelPartition(fmi3Instance instance,
                                       fmi3ValueReference clockReference,
                                       fmi3Float64 activationTime);
+
+fmi3Status fmi3EnterEventMode(fmi3Instance instance);
 
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance,
                                     fmi3Boolean *discreteStatesNeedUpdate,

@@ -61,6 +61,16 @@ pub enum Interface {
 }
 
 impl Interface {
+    /// How messages name the interface in `standard`: FMI 2.0's `fmuType`, FMI 3.0's
+    /// instantiation function.
+    pub const fn c_name_in(self, standard: Standard) -> &'static str {
+        match (standard, self) {
+            (Standard::Fmi2, _) => self.c_name(),
+            (Standard::Fmi3, Self::CoSimulation) => "fmi3InstantiateCoSimulation",
+            (Standard::Fmi3, Self::ModelExchange) => "fmi3InstantiateModelExchange",
+        }
+    }
+
     pub const fn c_name(self) -> &'static str {
         match self {
             Self::CoSimulation => "fmi2CoSimulation",

@@ -6,8 +6,9 @@
 //! variable is one element named by its type (`Float64`, `Int32`, `Boolean`) with the type's
 //! attributes on it; `time` is declared as the independent variable (value reference = the
 //! number of model variables, after theirs); `<ModelStructure>` names unknowns and
-//! dependencies by value reference. Offered: Co-Simulation without event mode, with FMU state
-//! and, where the model has them, directional derivatives.
+//! dependencies by value reference. Offered: Co-Simulation without event mode and (where the
+//! model offers it) Model Exchange, with FMU state and, where the model has them, directional
+//! derivatives.
 
 use std::io;
 
@@ -48,6 +49,21 @@ fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()
     ];
     element(w, "fmiModelDescription", root, |w| {
         let flag = |b: bool| b.to_string();
+        if S::MODEL_EXCHANGE {
+            empty(
+                w,
+                "ModelExchange",
+                vec![
+                    ("modelIdentifier", S::MODEL_NAME.into()),
+                    ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
+                    ("canGetAndSetFMUState", flag(true)),
+                    ("canSerializeFMUState", flag(true)),
+                    ("providesDirectionalDerivatives", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)),
+                    // No iteration inside the FMU: every equation is explicit.
+                    ("needsCompletedIntegratorStep", flag(false)),
+                ],
+            )?;
+        }
         empty(
             w,
             "CoSimulation",
@@ -64,7 +80,7 @@ fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()
         write_units(w, S::VARIABLES)?;
         write_log_categories_and_experiment::<S>(w, "fmi3")?;
         write_variables::<S>(w)?;
-        write_structure(w, S::VARIABLES)
+        write_structure(w, S::VARIABLES, if S::MODEL_EXCHANGE { S::CONTINUOUS_STATES } else { &[] })
     })
 }
 
@@ -105,24 +121,42 @@ fn write_variables<S: Slave>(w: &mut Xml) -> io::Result<()> {
             if v.has_start() {
                 attrs.push(("start", v.start_text(&fresh)));
             }
+            // A state derivative names its state by value reference.
+            if let Some(&(x, _)) = S::CONTINUOUS_STATES.iter().find(|&&(_, dx)| dx == v.name()) {
+                let state = S::VARIABLES.iter().position(|s| s.name() == x).unwrap_or(usize::MAX);
+                attrs.push(("derivative", state.to_string()));
+            }
             empty(w, type_name(v.var_type()), attrs)?;
         }
         Ok(())
     })
 }
 
-/// `<Output>` for every output, `<InitialUnknown>` for the outputs with initial approx or
-/// calculated and the calculated parameters. In Co-Simulation the knowns are the inputs (and,
-/// in Initialization Mode, the exact parameters as well): dependencies on continuous states
-/// are Model Exchange's and left out.
-fn write_structure<S>(w: &mut Xml, vars: &[Var<S>]) -> io::Result<()> {
-    let known_while_running = |k: &Var<S>| k.causality() == Causality::Input;
+/// `<Output>` for every output, `<ContinuousStateDerivative>` for every state derivative (Model
+/// Exchange), `<InitialUnknown>` for the outputs with initial approx or calculated, the state
+/// derivatives and the calculated parameters. The knowns are the inputs and, in Model Exchange,
+/// the continuous states (a Co-Simulation importer has no states to know, as in FMI 2.0's shared
+/// structure); in Initialization Mode the inputs and exact parameters, and a state derivative
+/// depends on all of them (no `dependencies` attribute), as in FMI 2.0.
+fn write_structure<S>(w: &mut Xml, vars: &[Var<S>], states: &[(&str, &str)]) -> io::Result<()> {
+    let is_state = |k: &Var<S>| states.iter().any(|&(x, _)| x == k.name());
+    let is_derivative = |v: &Var<S>| states.iter().any(|&(_, dx)| dx == v.name());
+    let known_while_running = |k: &Var<S>| k.causality() == Causality::Input || is_state(k);
     let known_at_init = |k: &Var<S>| k.causality() == Causality::Input || k.get_initial() == Some(Initial::Exact);
     element(w, "ModelStructure", vec![], |w| {
         for (vr, v) in vars.iter().enumerate().filter(|(_, v)| v.causality() == Causality::Output) {
             write_unknown(w, "Output", vars, vr, v, known_while_running)?;
         }
+        for &(_, dx) in states {
+            if let Some((vr, v)) = vars.iter().enumerate().find(|(_, v)| v.name() == dx) {
+                write_unknown(w, "ContinuousStateDerivative", vars, vr, v, known_while_running)?;
+            }
+        }
         for (vr, v) in vars.iter().enumerate() {
+            if is_derivative(v) {
+                empty(w, "InitialUnknown", vec![("valueReference", vr.to_string())])?;
+                continue;
+            }
             let initial_unknown = match v.causality() {
                 Causality::Output => matches!(v.get_initial(), Some(Initial::Approx | Initial::Calculated)),
                 Causality::CalculatedParameter => true,
@@ -185,7 +219,7 @@ mod tests {
         assert!(xml.contains("<Boolean "));
         assert!(xml.contains("hasEventMode=\"false\""));
         assert!(xml.contains("<Output valueReference=\"1\" dependencies=\"\" dependenciesKind=\"\"/>"), "{xml}");
-        assert!(!xml.contains("<ModelExchange") && !xml.contains("<ScalarVariable"));
+        assert!(!xml.contains("<ScalarVariable"));
         assert_eq!(xml, model_description_fmi3::<Toy>("test"), "byte-stable");
     }
 }

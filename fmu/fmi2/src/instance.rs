@@ -151,7 +151,9 @@ impl<S: Slave> Instance<S> {
             self.log_call(f, Args(args));
         }
         let result = match f.interface() {
-            Some(interface) if interface != self.interface() => Err(wrong_interface(self.interface(), interface)),
+            Some(interface) if interface != self.interface() => {
+                Err(wrong_interface(self.standard, self.interface(), interface))
+            }
             _ if f.is_allowed_in(self.state()) => body(self),
             _ => Err(illegal_call(self.state())),
         };
@@ -373,7 +375,7 @@ impl<S: Slave> Instance<S> {
         }
         let fmi =
             FmiPart { state: self.state(), interface: self.interface(), start_time: self.start_time, time: self.time };
-        let mut writer = StateWriter::new(&self.identity(), S::MODEL_NAME, &fmi);
+        let mut writer = StateWriter::new(self.standard, &self.identity(), S::MODEL_NAME, &fmi);
         for var in S::VARIABLES.iter().filter(|v| v.is_settable()) {
             writer.field(var.name(), var.value(&self.slave));
         }
@@ -384,13 +386,13 @@ impl<S: Slave> Instance<S> {
 
     /// Rebuilds a slave from a serialized state without touching this instance.
     fn rebuild(&self, bytes: &[u8]) -> Result<(S, FmiPart), String> {
-        let snapshot = format::decode(bytes, &self.identity())?;
+        let snapshot = format::decode(bytes, self.standard, &self.identity())?;
         let fmi = snapshot.fmi;
         if fmi.interface != self.interface() {
             return Err(format!(
                 "it is a state of an {} instance and this one is {}",
-                fmi.interface.c_name(),
-                self.interface().c_name()
+                fmi.interface.c_name_in(self.standard),
+                self.interface().c_name_in(self.standard)
             ));
         }
         if !(fmi.start_time.is_finite() && fmi.time.is_finite() && fmi.time >= fmi.start_time) {
@@ -534,8 +536,8 @@ fn not_settable(name: &str, settable: bool, variability: Variability, vr: u32, s
 
 #[cold]
 #[inline(never)]
-fn wrong_interface(this: Interface, other: Interface) -> Failure {
-    let (this, other) = (this.c_name(), other.c_name());
+fn wrong_interface(standard: Standard, this: Interface, other: Interface) -> Failure {
+    let (this, other) = (this.c_name_in(standard), other.c_name_in(standard));
     Failure::rejected(format_args!("not a function of this instance's interface ({this}; it belongs to {other})"))
 }
 
@@ -609,6 +611,10 @@ pub trait Component: crate::model_exchange::ModelExchangeCalls + Send {
     fn current_time(&self) -> f64;
     /// The number of variables in the model's table (FMI 3.0's `time` has the next value reference).
     fn variable_count(&self) -> usize;
+    /// The numbers of continuous states and of event indicators.
+    fn sizes(&self) -> (usize, usize);
+    /// Whether the instance was created for Model Exchange.
+    fn is_model_exchange(&self) -> bool;
     /// The call panicked: log and poison.
     fn poison(&mut self, f: Function, message: &str);
     /// `fmi2GetFMUstate`: saves into the live state `reuse` if given, else into a new one.
@@ -779,6 +785,14 @@ impl<S: Slave> Component for Instance<S> {
 
     fn variable_count(&self) -> usize {
         S::VARIABLES.len()
+    }
+
+    fn sizes(&self) -> (usize, usize) {
+        (S::CONTINUOUS_STATES.len(), S::EVENT_INDICATORS)
+    }
+
+    fn is_model_exchange(&self) -> bool {
+        self.interface() == Interface::ModelExchange
     }
 
     fn poison(&mut self, f: Function, message: &str) {

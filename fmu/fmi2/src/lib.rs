@@ -1,9 +1,14 @@
-//! # fmi2_slave: the FMI 2.0 layer, Co-Simulation and Model Exchange, written once
+//! # fmi2_slave: the FMI layer, written once: FMI 2.0 and FMI 3.0, Co-Simulation and Model Exchange
 //!
 //! An FMU crate declares a variable table and implements [`Slave`]; one line,
 //! `fmi2_slave::export_slave!(MyModel);`, turns it into an FMU binary exporting every FMI 2.0
-//! common, co-simulation and model-exchange function. [`model_description`] writes the matching
-//! `modelDescription.xml`; [`guid`] ties both together. A slave offers Model Exchange by setting
+//! common, co-simulation and model-exchange function and every FMI 3.0 function (FMI 3.0 gets
+//! Co-Simulation without event mode and Model Exchange; clocks, Scheduled Execution and the
+//! other optional parts return `fmi3Error` with a message).
+//! [`model_description`] and [`model_description_fmi3`] write the matching `modelDescription.xml`
+//! of each standard; [`guid`] and [`instantiation_token`] tie binary and XML together. Both
+//! faces (`ffi::export`, `ffi::fmi3`) are thin: they convert arguments and call the same core,
+//! which names functions by the standard of the instance (`calls::Standard`). A slave offers Model Exchange by setting
 //! [`Slave::MODEL_EXCHANGE`] and, if it has continuous states, naming them in
 //! [`Slave::CONTINUOUS_STATES`] with the methods that read, set and differentiate them.
 //!

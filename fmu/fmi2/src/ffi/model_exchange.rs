@@ -91,7 +91,7 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi
 ///
 /// # Safety
 /// `c` is NULL or from `fmi2Instantiate`; `out` is NULL or holds `n` writable elements.
-unsafe fn fill(
+pub(crate) unsafe fn fill(
     c: fmi2Component,
     f: Function,
     out: *mut fmi2Real,

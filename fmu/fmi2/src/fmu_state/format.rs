@@ -6,7 +6,7 @@
 //!
 //! ```text
 //! offset  size  field
-//! 0       8     magic "FMI2SLVS"
+//! 0       8     magic: "FMI2SLVS" (a state of an FMI 2.0 instance) or "FMI3SLVS" (FMI 3.0)
 //! 8       2     format version (u16), currently 1
 //! 10      4     total length in bytes, checksum included (u32)
 //! 14      ...   GUID (text), model name (text)
@@ -31,10 +31,24 @@
 
 use std::fmt;
 
-use crate::calls::{Interface, State};
+use crate::calls::{Interface, Standard, State};
 
-/// The first bytes of every serialized FMU state.
-pub(crate) const MAGIC: [u8; 8] = *b"FMI2SLVS";
+/// The first bytes of every serialized FMU state: they name the standard of the instance that
+/// saved it, whose GUID or instantiation token follows.
+pub(crate) const fn magic(standard: Standard) -> [u8; 8] {
+    match standard {
+        Standard::Fmi2 => *b"FMI2SLVS",
+        Standard::Fmi3 => *b"FMI3SLVS",
+    }
+}
+
+/// The standard's name as messages give it.
+const fn standard_name(standard: Standard) -> &'static str {
+    match standard {
+        Standard::Fmi2 => "FMI 2.0",
+        Standard::Fmi3 => "FMI 3.0",
+    }
+}
 /// The format version this layer writes and reads.
 pub(crate) const FORMAT_VERSION: u16 = 1;
 /// Magic, version, length.
@@ -140,9 +154,9 @@ pub struct StateWriter {
 
 impl StateWriter {
     /// Starts a state with the header, the identity and the FMI part, then the variables section.
-    pub fn new(guid: &str, model_name: &str, fmi: &FmiPart) -> Self {
+    pub fn new(standard: Standard, guid: &str, model_name: &str, fmi: &FmiPart) -> Self {
         let mut w = Self { bytes: Vec::with_capacity(512), count_at: 0, count: 0 };
-        w.bytes.extend_from_slice(&MAGIC);
+        w.bytes.extend_from_slice(&magic(standard));
         w.bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
         w.bytes.extend_from_slice(&0u32.to_le_bytes()); // length, patched in `finish`
         w.text(guid);
@@ -209,15 +223,27 @@ impl StateWriter {
 
 /// Reads a serialized state, checking everything before trusting anything: size, magic,
 /// version, length, checksum, then the structure field by field, then the GUID.
-pub fn decode(bytes: &[u8], expected_guid: &str) -> Result<Snapshot, String> {
+pub fn decode(bytes: &[u8], standard: Standard, expected_guid: &str) -> Result<Snapshot, String> {
     if bytes.is_empty() {
         return Err("the serialized FMU state is empty".into());
     }
     if bytes.len() < HEADER_LEN + CHECKSUM_LEN {
         return Err(format!("the serialized FMU state is {} bytes, too short to be one", bytes.len()));
     }
-    if bytes[..8] != MAGIC {
-        return Err("not a serialized FMU state of this FMU layer (magic number \"FMI2SLVS\" missing)".into());
+    let other = match standard {
+        Standard::Fmi2 => Standard::Fmi3,
+        Standard::Fmi3 => Standard::Fmi2,
+    };
+    if bytes[..8] == magic(other) {
+        return Err(format!(
+            "it is a state of an {} instance and this one is {}",
+            standard_name(other),
+            standard_name(standard)
+        ));
+    }
+    if bytes[..8] != magic(standard) {
+        let expected = String::from_utf8_lossy(&magic(standard)).into_owned();
+        return Err(format!("not a serialized FMU state of this FMU layer (magic number \"{expected}\" missing)"));
     }
     let version = u16::from_le_bytes([bytes[8], bytes[9]]);
     if version != FORMAT_VERSION {
@@ -347,7 +373,7 @@ mod tests {
     fn sample() -> Vec<u8> {
         let fmi =
             FmiPart { state: State::StepComplete, interface: Interface::CoSimulation, start_time: 0.5, time: 0.75 };
-        let mut w = StateWriter::new("{guid}", "Toy", &fmi);
+        let mut w = StateWriter::new(Standard::Fmi2, "{guid}", "Toy", &fmi);
         w.field("u", Value::Real(-1.25));
         w.field("on", Value::Boolean(true));
         w.begin_model_state();
@@ -358,7 +384,7 @@ mod tests {
 
     #[test]
     fn round_trips_every_value_bit_for_bit() {
-        let s = decode(&sample(), "{guid}").unwrap();
+        let s = decode(&sample(), Standard::Fmi2, "{guid}").unwrap();
         assert_eq!(
             s.fmi,
             FmiPart { state: State::StepComplete, interface: Interface::CoSimulation, start_time: 0.5, time: 0.75 }
@@ -383,21 +409,25 @@ mod tests {
     #[test]
     fn every_damage_is_reported() {
         let good = sample();
-        assert!(decode(&[], "{guid}").unwrap_err().contains("empty"));
+        assert!(decode(&[], Standard::Fmi2, "{guid}").unwrap_err().contains("empty"));
         for n in [1, 13, 17, good.len() - 1] {
-            assert!(decode(&good[..n], "{guid}").is_err(), "truncated to {n}");
+            assert!(decode(&good[..n], Standard::Fmi2, "{guid}").is_err(), "truncated to {n}");
         }
         for i in 0..good.len() {
             let mut bad = good.clone();
             bad[i] ^= 0x01;
-            assert!(decode(&bad, "{guid}").is_err(), "byte {i} changed");
+            assert!(decode(&bad, Standard::Fmi2, "{guid}").is_err(), "byte {i} changed");
         }
         let mut v2 = good.clone();
         v2[8] = 2;
-        assert!(decode(&v2, "{guid}").unwrap_err().contains("version 2"));
-        assert!(decode(&good, "{other}").unwrap_err().contains("another FMU"));
+        assert!(decode(&v2, Standard::Fmi2, "{guid}").unwrap_err().contains("version 2"));
+        assert!(decode(&good, Standard::Fmi2, "{other}").unwrap_err().contains("another FMU"));
+        // The magic names the standard: an FMI 2.0 state is refused by an FMI 3.0 instance, and
+        // the reason says so before anything else is read.
+        let error = decode(&good, Standard::Fmi3, "{guid}").unwrap_err();
+        assert_eq!(error, "it is a state of an FMI 2.0 instance and this one is FMI 3.0");
         let mut padded = good.clone();
         padded.push(0);
-        assert!(decode(&padded, "{guid}").unwrap_err().contains("header says"));
+        assert!(decode(&padded, Standard::Fmi2, "{guid}").unwrap_err().contains("header says"));
     }
 }

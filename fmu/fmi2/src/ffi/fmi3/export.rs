@@ -1,7 +1,8 @@
 //! Every FMI 3.0 function, with its exact C signature (checked against `fmi3FunctionTypes.h` by
 //! `tests/c/check_signatures.c`). FMI 3.0 requires an FMU to export all of them; what this
-//! layer offers through FMI 3.0 is Co-Simulation without event mode, with FMU state and (where
-//! the model has them) directional derivatives. Every other function returns `fmi3Error` with a
+//! layer offers through FMI 3.0 is Co-Simulation without event mode and Model Exchange (where
+//! the model offers it, as in FMI 2.0), with FMU state and (where the model has them)
+//! directional derivatives. Every other function returns `fmi3Error` with a
 //! message naming the capability flag that is false. Each body converts arguments and delegates
 //! to the same safe core as the FMI 2.0 functions ([`crate::instance`]), through `boundary`.
 //!
@@ -18,6 +19,7 @@ use std::ptr;
 use super::types::*;
 use crate::calls::{Function, Interface, Standard, Status};
 use crate::ffi::boundary::{NULL_ARRAY, catch, factory, slice, slice_mut, string, with_instance};
+use crate::ffi::model_exchange::fill;
 use crate::instance::Component;
 use crate::logging::{Category, Logger, Message};
 use crate::var::CBool;
@@ -121,8 +123,6 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
 ) -> fmi3Instance {
     let _ = (resourcePath, visible);
     let log = LogMessage { callback: logMessage, environment: instanceEnvironment };
-    let refuse = "Model Exchange is not offered through FMI 3.0 (no <ModelExchange> in modelDescription.xml); \
-                  the FMI 2.0 FMU of this model offers it";
     // SAFETY: the strings are NULL or NUL-terminated (FMI 3.0 §2.3.1).
     catch(ptr::null_mut(), || unsafe {
         instantiate(
@@ -132,7 +132,7 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
             instantiationToken,
             loggingOn,
             log,
-            Some(refuse.into()),
+            None,
         )
     })
 }
@@ -276,12 +276,6 @@ pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
 unsafe fn not_offered(instance: fmi3Instance, name: &'static str, reason: &'static str) -> fmi3Status {
     // SAFETY: guaranteed by the caller.
     unsafe { with_instance(instance, Function::SetDebugLogging, |i| i.reject_named(name, reason)) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
-    // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3EnterEventMode", "not supported (hasEventMode=false)") }
 }
 
 #[unsafe(no_mangle)]
@@ -1232,10 +1226,25 @@ pub unsafe extern "C" fn fmi3ActivateModelPartition(
     unsafe { not_offered(instance, "fmi3ActivateModelPartition", "not supported (no Scheduled Execution)") }
 }
 
-// --- Model Exchange (not offered through FMI 3.0 yet) ----------------------------------------
+// --- Model Exchange -------------------------------------------------------------------------
 
-const NO_ME: &str = "not supported (no Model Exchange through FMI 3.0)";
+/// `fmi3EnterEventMode`: Model Exchange (Co-Simulation has no event mode here).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
+    // SAFETY: see the module's safety section.
+    unsafe {
+        simple(instance, Function::EnterEventMode, |i| {
+            if i.is_model_exchange() {
+                i.enter_event_mode()
+            } else {
+                i.reject_named("fmi3EnterEventMode", "not supported in Co-Simulation (hasEventMode=false)")
+            }
+        })
+    }
+}
 
+/// `fmi3UpdateDiscreteStates`: the Model Exchange event iteration, as `fmi2NewDiscreteStates`
+/// (one pass always suffices: nothing needs another update, no state value or nominal changes).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     instance: fmi3Instance,
@@ -1246,18 +1255,38 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     nextEventTimeDefined: *mut fmi3Boolean,
     nextEventTime: *mut fmi3Float64,
 ) -> fmi3Status {
-    let _ = (discreteStatesNeedUpdate, terminateSimulation, nominalsOfContinuousStatesChanged);
-    let _ = (valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime);
-    // SAFETY: see the module's safety section.
+    let f = Function::NewDiscreteStates;
+    // SAFETY: the six out-pointers are NULL or writable (FMI 3.0 §3.2.2); all are checked.
     unsafe {
-        not_offered(instance, "fmi3UpdateDiscreteStates", "not supported (hasEventMode=false, no Model Exchange)")
+        with_instance(instance, f, |i| {
+            let outs = (
+                discreteStatesNeedUpdate.as_mut(),
+                terminateSimulation.as_mut(),
+                nominalsOfContinuousStatesChanged.as_mut(),
+                valuesOfContinuousStatesChanged.as_mut(),
+                nextEventTimeDefined.as_mut(),
+                nextEventTime.as_mut(),
+            );
+            let (Some(again), Some(terminate), Some(nominals), Some(values), Some(defined), Some(next)) = outs else {
+                return i.reject(f, "an output argument is NULL");
+            };
+            match i.new_discrete_states() {
+                Ok(time) => {
+                    (*again, *terminate, *nominals, *values) = (false, false, false, false);
+                    *defined = time.is_some();
+                    *next = time.unwrap_or(0.0);
+                    Status::Ok
+                }
+                Err(status) => status,
+            }
+        })
     }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3EnterContinuousTimeMode", NO_ME) }
+    unsafe { simple(instance, Function::EnterContinuousTimeMode, |i| i.enter_continuous_time_mode()) }
 }
 
 #[unsafe(no_mangle)]
@@ -1267,16 +1296,27 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
     enterEventMode: *mut fmi3Boolean,
     terminateSimulation: *mut fmi3Boolean,
 ) -> fmi3Status {
-    let _ = (noSetFMUStatePriorToCurrentPoint, enterEventMode, terminateSimulation);
-    // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3CompletedIntegratorStep", NO_ME) }
+    let _ = noSetFMUStatePriorToCurrentPoint; // states stay valid either way
+    let f = Function::CompletedIntegratorStep;
+    // SAFETY: both out-pointers are NULL or writable.
+    unsafe {
+        with_instance(instance, f, |i| match (enterEventMode.as_mut(), terminateSimulation.as_mut()) {
+            (Some(enter), Some(terminate)) => {
+                let status = i.completed_integrator_step();
+                if status == Status::Ok {
+                    (*enter, *terminate) = (false, false);
+                }
+                status
+            }
+            _ => i.reject(f, "enterEventMode or terminateSimulation is NULL"),
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
-    let _ = time;
     // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3SetTime", NO_ME) }
+    unsafe { with_instance(instance, Function::SetTime, |i| i.set_time(time)) }
 }
 
 #[unsafe(no_mangle)]
@@ -1285,9 +1325,14 @@ pub unsafe extern "C" fn fmi3SetContinuousStates(
     continuousStates: *const fmi3Float64,
     nContinuousStates: usize,
 ) -> fmi3Status {
-    let _ = (continuousStates, nContinuousStates);
-    // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3SetContinuousStates", NO_ME) }
+    let f = Function::SetContinuousStates;
+    // SAFETY: `continuousStates` is NULL or holds `nContinuousStates` elements.
+    unsafe {
+        with_instance(instance, f, |i| match slice(continuousStates, nContinuousStates) {
+            Some(x) => i.set_continuous_states(x),
+            None => i.reject(f, NULL_ARRAY),
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -1296,9 +1341,8 @@ pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
     derivatives: *mut fmi3Float64,
     nContinuousStates: usize,
 ) -> fmi3Status {
-    let _ = (derivatives, nContinuousStates);
-    // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3GetContinuousStateDerivatives", NO_ME) }
+    // SAFETY: `derivatives` is NULL or holds `nContinuousStates` writable elements.
+    unsafe { fill(instance, Function::GetDerivatives, derivatives, nContinuousStates, |i, dx| i.get_derivatives(dx)) }
 }
 
 #[unsafe(no_mangle)]
@@ -1307,9 +1351,12 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(
     eventIndicators: *mut fmi3Float64,
     nEventIndicators: usize,
 ) -> fmi3Status {
-    let _ = (eventIndicators, nEventIndicators);
-    // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3GetEventIndicators", NO_ME) }
+    // SAFETY: `eventIndicators` is NULL or holds `nEventIndicators` writable elements.
+    unsafe {
+        fill(instance, Function::GetEventIndicators, eventIndicators, nEventIndicators, |i, z| {
+            i.get_event_indicators(z)
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -1318,9 +1365,12 @@ pub unsafe extern "C" fn fmi3GetContinuousStates(
     continuousStates: *mut fmi3Float64,
     nContinuousStates: usize,
 ) -> fmi3Status {
-    let _ = (continuousStates, nContinuousStates);
-    // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3GetContinuousStates", NO_ME) }
+    // SAFETY: `continuousStates` is NULL or holds `nContinuousStates` writable elements.
+    unsafe {
+        fill(instance, Function::GetContinuousStates, continuousStates, nContinuousStates, |i, x| {
+            i.get_continuous_states(x)
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -1329,9 +1379,31 @@ pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
     nominals: *mut fmi3Float64,
     nContinuousStates: usize,
 ) -> fmi3Status {
-    let _ = (nominals, nContinuousStates);
-    // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3GetNominalsOfContinuousStates", NO_ME) }
+    // SAFETY: `nominals` is NULL or holds `nContinuousStates` writable elements.
+    unsafe {
+        fill(instance, Function::GetNominalsOfContinuousStates, nominals, nContinuousStates, |i, x| {
+            i.get_nominals_of_continuous_states(x)
+        })
+    }
+}
+
+/// `fmi3GetNumberOfEventIndicators` and `fmi3GetNumberOfContinuousStates`: the model's constants,
+/// in any state of a Model Exchange instance.
+///
+/// # Safety
+/// `instance` is NULL or from `fmi3InstantiateModelExchange`; `out` is NULL or writable.
+unsafe fn count(instance: fmi3Instance, name: &'static str, out: *mut usize, states: bool) -> fmi3Status {
+    // SAFETY: guaranteed by the caller.
+    unsafe {
+        with_instance(instance, Function::SetDebugLogging, |i| match out.as_mut() {
+            None => i.reject_named(name, "the output argument is NULL"),
+            Some(out) => {
+                let (continuous_states, event_indicators) = i.sizes();
+                *out = if states { continuous_states } else { event_indicators };
+                Status::Ok
+            }
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -1339,9 +1411,8 @@ pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
     instance: fmi3Instance,
     nEventIndicators: *mut usize,
 ) -> fmi3Status {
-    let _ = nEventIndicators;
     // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3GetNumberOfEventIndicators", NO_ME) }
+    unsafe { count(instance, "fmi3GetNumberOfEventIndicators", nEventIndicators, false) }
 }
 
 #[unsafe(no_mangle)]
@@ -1349,7 +1420,6 @@ pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
     instance: fmi3Instance,
     nContinuousStates: *mut usize,
 ) -> fmi3Status {
-    let _ = nContinuousStates;
     // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3GetNumberOfContinuousStates", NO_ME) }
+    unsafe { count(instance, "fmi3GetNumberOfContinuousStates", nContinuousStates, true) }
 }
