@@ -166,9 +166,10 @@ BOOL WINAPI ProcessPrng(PBYTE data, SIZE_T length) {
 LOOPS = [("AdrcController", "ADRC", "step"), ("PidController", "PID", "bump")]
 
 
-# The Windows C compiler: zig's clang for x86_64-windows-gnu (the ziglang wheel in .venv, the
-# linker of the packaged DLLs too), so no mingw-w64 is needed.
-ZIG_CC_WIN64 = [sys.executable, "-m", "ziglang", "cc", "-target", "x86_64-windows-gnu"]
+# The Windows C compiler: zig's clang for x86_64-windows-gnu, the zig that links the packaged
+# DLLs (`cargo xtask test` passes its Python as ZIG_PYTHON: a zig outside the clone keeps its
+# compiled C runtimes across clones), so no mingw-w64 is needed.
+ZIG_CC_WIN64 = [os.environ.get("ZIG_PYTHON", sys.executable), "-m", "ziglang", "cc", "-target", "x86_64-windows-gnu"]
 
 
 @pytest.fixture(scope="module")

@@ -164,7 +164,7 @@ fn reproduce() -> Result<(), DynError> {
     println!(
         "xtask: reproduce wrote {} in {:.0} s (after cargo built xtask itself); the FMUs in {} carry {host} \
          only, for this machine: `cargo xtask package` builds every platform (linux64, win64, win32, darwin64), \
-         linked by zig from .venv, no cross compiler needed",
+         linked by zig (pinned, installed on first use), no cross compiler needed",
         results.display(),
         started.elapsed().as_secs_f64(),
         fmu_dir().display()
@@ -208,6 +208,7 @@ fn test() -> Result<(), DynError> {
     })?;
     let native = build_sweep_cases()?;
     let python = timed("venv", || venv::ensure(venv::Purpose::All))?;
+    let zig = venv::zig_tools()?; // the Windows test host is compiled by the same zig
     // fmi2_host's outcomes go into COMPATIBILITY.md, which pytest writes at the end.
     let outcome = |r: &Result<(), DynError>| if r.is_ok() { "passed" } else { "failed" };
     timed("pytest", || {
@@ -218,6 +219,7 @@ fn test() -> Result<(), DynError> {
             .env("FMI2_HOST_MATRIX", outcome(&matrix))
             .env("FMI2_HOST_FUZZ", outcome(&fuzz))
             .env("SWEEP_NATIVE_BIN", native)
+            .env("ZIG_PYTHON", &zig)
             .env("PROJECT_ROOT", project_root()))
     })?;
     println!("xtask: test took {:.0} s in all", started.elapsed().as_secs_f64());

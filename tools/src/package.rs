@@ -1,8 +1,9 @@
 //! `cargo xtask package [--host-only] [--out DIR]`: builds the FMU crates for every platform
 //! in [`PLATFORMS`] and zips each FMU into `target/fmu/<Id>.fmu` (or `DIR/<Id>.fmu`).
 //!
-//! Every platform is linked by zig (the `ziglang` wheel, driven by cargo-zigbuild, both in
-//! `.venv`), so no cross compiler or SDK is needed, only the rustup targets, which are added
+//! Every platform is linked by zig (the `ziglang` wheel, driven by cargo-zigbuild, both pinned in
+//! `tools/requirements.txt` and installed in a per-user venv, [`venv::zig_tools`]), so no cross
+//! compiler or SDK is needed, only the rustup targets, which are added
 //! when missing. `--host-only` builds this machine's platform only, with plain
 //! `cargo build --release`: what `cargo xtask reproduce` uses; the tests need the full build.
 //!
@@ -403,9 +404,10 @@ fn zig_build(platforms: &[&Platform]) -> Result<(), DynError> {
     })
 }
 
-/// A `cargo-zigbuild` command from `.venv`, with zig run as `<venv python> -m ziglang`.
+/// A `cargo-zigbuild` command from the zig tools' venv ([`venv::zig_tools`]), with zig run as
+/// `<that venv's python> -m ziglang`.
 fn zigbuild() -> Result<impl Fn(&[&str]) -> Command, DynError> {
-    let python = venv::ensure(venv::Purpose::Package)?;
+    let python = venv::zig_tools()?;
     let bin = python.parent().ok_or("the venv's python has no folder")?.to_path_buf();
     // rustc looks for a macOS SDK through SDKROOT, else through `xcrun`, which it warns about
     // when missing. zig brings its own libSystem stubs and needs no SDK: an empty folder

@@ -1,11 +1,13 @@
 //! The project's Python virtual environment, `.venv` at the repository root.
 //!
 //! Created with `python3 -m venv` and filled from the fully pinned `tools/requirements.txt`.
-//! A command installs only what it uses ([`Purpose`]): `reproduce` fmpy and matplotlib,
-//! `package` zig and cargo-zigbuild, the tests everything, each as pinned there (the file is
+//! A command installs only what it uses ([`Purpose`]): `reproduce` fmpy and matplotlib, the
+//! tests everything, each as pinned there (the file is
 //! pip's constraints for the smaller sets). A stamp file, `.venv/xtask-requirements.hash`,
 //! records a hash of the requirements and the purposes installed; when the file changes, the
-//! venv is rebuilt from scratch, so it never holds packages left over from an older pin.
+//! venv is rebuilt from scratch, so it never holds packages left over from an older pin. zig and
+//! cargo-zigbuild, which `cargo xtask package` links every platform with, live in a venv of their
+//! own outside the clone ([`zig_tools`]).
 
 use std::fs;
 use std::path::PathBuf;
@@ -20,8 +22,6 @@ const STAMP: &str = "xtask-requirements.hash";
 pub enum Purpose {
     /// `cargo xtask reproduce`: the fmpy master and the plots.
     Reproduce,
-    /// `cargo xtask package`: zig, the linker of every platform, and cargo-zigbuild.
-    Package,
     /// The tests, sweeps and tools: all of `tools/requirements.txt`.
     All,
 }
@@ -30,7 +30,6 @@ impl Purpose {
     fn name(self) -> &'static str {
         match self {
             Purpose::Reproduce => "reproduce",
-            Purpose::Package => "package",
             Purpose::All => "all",
         }
     }
@@ -39,7 +38,6 @@ impl Purpose {
     fn packages(self) -> &'static [&'static str] {
         match self {
             Purpose::Reproduce => &["FMPy", "matplotlib"],
-            Purpose::Package => &["ziglang", "cargo-zigbuild"],
             Purpose::All => &[],
         }
     }
@@ -87,6 +85,49 @@ pub fn ensure(purpose: Purpose) -> Result<PathBuf, DynError> {
     record.extend(installed);
     record.push(purpose.name());
     fs::write(&stamp, record.join("\n") + "\n").map_err(|e| format!("{}: {e}", stamp.display()))?;
+    Ok(python)
+}
+
+/// The zig tools' own virtual environment: ziglang and cargo-zigbuild at the versions pinned in
+/// `tools/requirements.txt`, in a per-user cache folder named by those versions
+/// (`$XDG_CACHE_HOME/vcm-adrc/zig-<version>-cargo-zigbuild-<version>`, else under `~/.cache`),
+/// shared by every clone. Why not `.venv`: zig keys its cache of compiled C runtimes (mingw-w64's,
+/// glibc's stubs, libunwind) by the path of its own installation, so a zig in each clone's
+/// `.venv` compiles them again in every fresh clone (seen here: 82 s for the Windows C runtime
+/// alone, which a second compile then takes 0.1 s). Returns the environment's Python, which runs
+/// zig as `python -m ziglang`.
+pub fn zig_tools() -> Result<PathBuf, DynError> {
+    let root = project_root();
+    let requirements = root.join("tools/requirements.txt");
+    let text = fs::read_to_string(&requirements).map_err(|e| format!("{}: {e}", requirements.display()))?;
+    let pin = |name: &str| {
+        text.lines()
+            .find_map(|line| line.trim().strip_prefix(name).and_then(|rest| rest.strip_prefix("==")))
+            .map(str::to_owned)
+            .ok_or_else(|| format!("{} pins no {name}", requirements.display()))
+    };
+    let (zig, zigbuild) = (pin("ziglang")?, pin("cargo-zigbuild")?);
+    let cache = std::env::var_os("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|home| PathBuf::from(home).join(".cache")))
+        .ok_or("neither XDG_CACHE_HOME nor HOME is set: no folder for the zig tools")?;
+    let venv = cache.join("vcm-adrc").join(format!("zig-{zig}-cargo-zigbuild-{zigbuild}"));
+    let python = venv.join("bin/python");
+    let stamp = venv.join(STAMP);
+    if python.is_file() && stamp.is_file() {
+        return Ok(python);
+    }
+    println!("xtask: creating {} (zig {zig}, cargo-zigbuild {zigbuild}; shared by every clone)", venv.display());
+    let python3 = std::env::var_os("PYTHON").unwrap_or_else(|| "python3".into());
+    run(Command::new(&python3).args(["-m", "venv", "--clear"]).arg(&venv)).map_err(|e| {
+        format!("{e}\n(creating a venv needs Python 3 with venv and ensurepip, e.g. Debian's python3-venv)")
+    })?;
+    run(Command::new(&python)
+        .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-input", "-c"])
+        .arg(&requirements)
+        .args(["ziglang", "cargo-zigbuild"]))?;
+    fs::write(&stamp, format!("ziglang=={zig}\ncargo-zigbuild=={zigbuild}\n"))
+        .map_err(|e| format!("{}: {e}", stamp.display()))?;
     Ok(python)
 }
 
