@@ -179,18 +179,7 @@ pub fn package(host_only: bool, out_dir: &Path) -> Result<Vec<PathBuf>, DynError
     for (fmu, input) in FMUS.iter().zip(inputs) {
         let binaries =
             platforms.iter().map(|p| Ok((p.entry(fmu), p.binary(fmu)?))).collect::<Result<Vec<_>, DynError>>()?;
-        let index = docs::index_html(fmu.id, &input.model_description, &input.fragment)
-            .map_err(|e| format!("{}: {e}", input.model_description_path.display()))?;
-        let mut entries: Vec<(String, &[u8])> =
-            vec![("modelDescription.xml".into(), input.model_description.as_bytes())];
-        entries.extend(binaries.iter().map(|(name, data)| (name.clone(), data.as_slice())));
-        entries.push(("documentation/index.html".into(), index.as_bytes()));
-        entries.push(("documentation/licenses/LICENSE".into(), &licence));
-        entries.extend(input.reference.iter().map(|(name, data)| (format!("documentation/{name}"), data.as_slice())));
-        let path = out_dir.join(format!("{}.fmu", fmu.id));
-        write_zip(&path, &entries).map_err(|e| format!("{}: {e}", path.display()))?;
-        println!("{}", path.display());
-        written.push(path);
+        written.push(write_fmu(out_dir, fmu, &input, &binaries, &licence)?);
     }
     crate::ssp::package(out_dir)?;
     // FMI 3.0: the same binaries (they export both standards' functions), one per architecture.
@@ -198,26 +187,37 @@ pub fn package(host_only: bool, out_dir: &Path) -> Result<Vec<PathBuf>, DynError
     fs::create_dir_all(&fmi3_dir).map_err(|e| format!("{}: {e}", fmi3_dir.display()))?;
     remove_stale_temporaries(&fmi3_dir)?;
     for fmu in FMUS.iter() {
-        let input = inputs_fmi3(fmu)?;
         let mut binaries = Vec::new();
         for platform in &platforms {
             binaries.extend(platform.fmi3_binaries(fmu)?);
         }
-        let index = docs::index_html(fmu.id, &input.model_description, &input.fragment)
-            .map_err(|e| format!("{}: {e}", input.model_description_path.display()))?;
-        let mut entries: Vec<(String, &[u8])> =
-            vec![("modelDescription.xml".into(), input.model_description.as_bytes())];
-        entries.extend(binaries.iter().map(|(name, data)| (name.clone(), data.as_slice())));
-        entries.push(("documentation/index.html".into(), index.as_bytes()));
-        entries.push(("documentation/licenses/LICENSE".into(), &licence));
-        entries.extend(input.reference.iter().map(|(name, data)| (format!("documentation/{name}"), data.as_slice())));
-        let path = fmi3_dir.join(format!("{}.fmu", fmu.id));
-        write_zip(&path, &entries).map_err(|e| format!("{}: {e}", path.display()))?;
-        println!("{}", path.display());
+        write_fmu(&fmi3_dir, fmu, &inputs_fmi3(fmu)?, &binaries, &licence)?;
     }
     let folders: Vec<&str> = platforms.iter().map(|p| p.folder).collect();
     println!("xtask: packaged {} in {:.0} s", folders.join(", "), started.elapsed().as_secs_f64());
     Ok(written)
+}
+
+/// Writes `dir/<id>.fmu`: the model description, the binaries (entry name, bytes), the
+/// documentation page, the licence and the reference results; returns its path.
+fn write_fmu(
+    dir: &Path,
+    fmu: &Fmu,
+    input: &Inputs,
+    binaries: &[(String, Vec<u8>)],
+    licence: &[u8],
+) -> Result<PathBuf, DynError> {
+    let index = docs::index_html(fmu.id, &input.model_description, &input.fragment)
+        .map_err(|e| format!("{}: {e}", input.model_description_path.display()))?;
+    let mut entries: Vec<(String, &[u8])> = vec![("modelDescription.xml".into(), input.model_description.as_bytes())];
+    entries.extend(binaries.iter().map(|(name, data)| (name.clone(), data.as_slice())));
+    entries.push(("documentation/index.html".into(), index.as_bytes()));
+    entries.push(("documentation/licenses/LICENSE".into(), licence));
+    entries.extend(input.reference.iter().map(|(name, data)| (format!("documentation/{name}"), data.as_slice())));
+    let path = dir.join(format!("{}.fmu", fmu.id));
+    write_zip(&path, &entries).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("{}", path.display());
+    Ok(path)
 }
 
 impl Platform {

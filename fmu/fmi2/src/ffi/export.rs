@@ -13,6 +13,7 @@ use std::ffi::c_char;
 use std::ptr;
 
 use super::boundary::{Callbacks, NULL_ARRAY, catch, factory, slice, slice_mut, status_kind, string, with_instance};
+use super::fmu_state_calls;
 use super::hot::hot_calls;
 use super::types::*;
 use crate::calls::{Function, Interface, Standard, Status};
@@ -286,57 +287,24 @@ unsafe fn unsupported(c: fmi2Component, f: Function) -> fmi2Status {
     unsafe { with_instance(c, f, |i| i.unsupported(f)) }
 }
 
+const FMI2_STATE: fmu_state_calls::Names = fmu_state_calls::Names { argument: "FMUstate", c_type: "fmi2FMUstate" };
+
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    let f = Function::GetFmuState;
-    // SAFETY: `FMUstate` is NULL or points to the importer's `fmi2FMUstate` variable, NULL or a
-    // state from this FMU (FMI 2.0 §2.1.8); the value is only looked up, never dereferenced.
-    unsafe {
-        with_instance(c, f, |i| match FMUstate.as_mut() {
-            None => i.reject(f, "FMUstate is NULL (it must point to an fmi2FMUstate variable)"),
-            Some(slot) => match i.get_fmu_state(handle(*slot)) {
-                Ok(state) => {
-                    *slot = state as fmi2FMUstate;
-                    Status::Ok
-                }
-                Err(status) => status,
-            },
-        })
-    }
+    // SAFETY: `FMUstate` is NULL or points to the importer's `fmi2FMUstate` variable (FMI 2.0 §2.1.8).
+    unsafe { fmu_state_calls::get(c, FMUstate, FMI2_STATE) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    let f = Function::SetFmuState;
     // SAFETY: `c` is NULL or from `fmi2Instantiate`; `FMUstate` is only looked up.
-    unsafe {
-        with_instance(c, f, |i| match handle(FMUstate) {
-            Some(state) => i.set_fmu_state(state),
-            None => i.reject(f, "FMUstate is NULL"),
-        })
-    }
+    unsafe { fmu_state_calls::set(c, FMUstate, FMI2_STATE) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    let f = Function::FreeFmuState;
     // SAFETY: `FMUstate` is NULL or points to the importer's `fmi2FMUstate` variable.
-    unsafe {
-        with_instance(c, f, |i| match FMUstate.as_mut() {
-            None => i.reject(f, "FMUstate is NULL (it must point to an fmi2FMUstate variable)"),
-            // FMI 2.0: freeing a NULL state does nothing.
-            Some(slot) => match handle(*slot) {
-                None => Status::Ok,
-                Some(state) => {
-                    let status = i.free_fmu_state(state);
-                    if status == Status::Ok {
-                        *slot = ptr::null_mut();
-                    }
-                    status
-                }
-            },
-        })
-    }
+    unsafe { fmu_state_calls::free(c, FMUstate, FMI2_STATE) }
 }
 
 #[unsafe(no_mangle)]
@@ -345,21 +313,8 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     FMUstate: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    let f = Function::SerializedFmuStateSize;
     // SAFETY: `size` is NULL or writable; `FMUstate` is only looked up.
-    unsafe {
-        with_instance(c, f, |i| match (handle(FMUstate), size.as_mut()) {
-            (Some(state), Some(size)) => match i.serialized_fmu_state_size(state) {
-                Ok(n) => {
-                    *size = n;
-                    Status::Ok
-                }
-                Err(status) => status,
-            },
-            (None, _) => i.reject(f, "FMUstate is NULL"),
-            (_, None) => i.reject(f, "size is NULL"),
-        })
-    }
+    unsafe { fmu_state_calls::size(c, FMUstate, size, FMI2_STATE) }
 }
 
 #[unsafe(no_mangle)]
@@ -369,16 +324,9 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    let f = Function::SerializeFmuState;
     // SAFETY: `serializedState` is NULL or holds `size` writable bytes (FMI 2.0 §2.1.8);
     // `fmi2Byte` is `char`, the same size and alignment as `u8`.
-    unsafe {
-        with_instance(c, f, |i| match (handle(FMUstate), slice_mut(serializedState.cast::<u8>(), size)) {
-            (Some(state), Some(out)) => i.serialize_fmu_state(state, out),
-            (None, _) => i.reject(f, "FMUstate is NULL"),
-            (_, None) => i.reject(f, NULL_ARRAY),
-        })
-    }
+    unsafe { fmu_state_calls::serialize(c, FMUstate, serializedState.cast::<u8>(), size, FMI2_STATE) }
 }
 
 #[unsafe(no_mangle)]
@@ -388,26 +336,8 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    let f = Function::DeSerializeFmuState;
     // SAFETY: `serializedState` is NULL or holds `size` bytes; `FMUstate` is NULL or writable.
-    unsafe {
-        with_instance(c, f, |i| match (slice(serializedState.cast::<u8>(), size), FMUstate.as_mut()) {
-            (Some(bytes), Some(slot)) => match i.deserialize_fmu_state(bytes) {
-                Ok(state) => {
-                    *slot = state as fmi2FMUstate;
-                    Status::Ok
-                }
-                Err(status) => status,
-            },
-            (None, _) => i.reject(f, NULL_ARRAY),
-            (_, None) => i.reject(f, "FMUstate is NULL (it must point to an fmi2FMUstate variable)"),
-        })
-    }
-}
-
-/// An FMU state handle as the safe core sees it: an opaque number, `None` for NULL.
-fn handle(state: fmi2FMUstate) -> Option<usize> {
-    (!state.is_null()).then_some(state as usize)
+    unsafe { fmu_state_calls::deserialize(c, serializedState.cast::<u8>(), size, FMUstate, FMI2_STATE) }
 }
 
 #[unsafe(no_mangle)]

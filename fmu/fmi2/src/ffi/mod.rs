@@ -11,6 +11,7 @@
 pub mod boundary;
 pub mod export;
 pub mod fmi3;
+mod fmu_state_calls;
 pub mod hot;
 pub mod model_exchange;
 #[cfg(feature = "testing")]

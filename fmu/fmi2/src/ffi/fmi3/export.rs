@@ -19,6 +19,7 @@ use std::ptr;
 use super::types::*;
 use crate::calls::{Function, Interface, Standard, Status};
 use crate::ffi::boundary::{NULL_ARRAY, catch, factory, slice, slice_mut, string, with_instance};
+use crate::ffi::fmu_state_calls;
 use crate::ffi::model_exchange::fill;
 use crate::instance::Component;
 use crate::logging::{Category, Logger, Message};
@@ -987,62 +988,24 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
 
 // --- FMU state -------------------------------------------------------------------------------
 
-/// An FMU state handle as the safe core sees it: an opaque number, `None` for NULL.
-fn handle(state: fmi3FMUState) -> Option<usize> {
-    (!state.is_null()).then_some(state as usize)
-}
+const FMI3_STATE: fmu_state_calls::Names = fmu_state_calls::Names { argument: "FMUState", c_type: "fmi3FMUState" };
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    let f = Function::GetFmuState;
-    // SAFETY: `FMUState` is NULL or points to the importer's `fmi3FMUState` variable, NULL or a
-    // state of this FMU (FMI 3.0 §2.2.11); the value is only looked up, never dereferenced.
-    unsafe {
-        with_instance(instance, f, |i| match FMUState.as_mut() {
-            None => i.reject(f, "FMUState is NULL (it must point to an fmi3FMUState variable)"),
-            Some(slot) => match i.get_fmu_state(handle(*slot)) {
-                Ok(state) => {
-                    *slot = state as fmi3FMUState;
-                    Status::Ok
-                }
-                Err(status) => status,
-            },
-        })
-    }
+    // SAFETY: `FMUState` is NULL or points to the importer's `fmi3FMUState` variable (FMI 3.0 §2.2.11).
+    unsafe { fmu_state_calls::get(instance, FMUState, FMI3_STATE) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
-    let f = Function::SetFmuState;
     // SAFETY: `FMUState` is only looked up.
-    unsafe {
-        with_instance(instance, f, |i| match handle(FMUState) {
-            Some(state) => i.set_fmu_state(state),
-            None => i.reject(f, "FMUState is NULL"),
-        })
-    }
+    unsafe { fmu_state_calls::set(instance, FMUState, FMI3_STATE) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    let f = Function::FreeFmuState;
     // SAFETY: `FMUState` is NULL or points to the importer's `fmi3FMUState` variable.
-    unsafe {
-        with_instance(instance, f, |i| match FMUState.as_mut() {
-            None => i.reject(f, "FMUState is NULL (it must point to an fmi3FMUState variable)"),
-            // Freeing a NULL state does nothing.
-            Some(slot) => match handle(*slot) {
-                None => Status::Ok,
-                Some(state) => {
-                    let status = i.free_fmu_state(state);
-                    if status == Status::Ok {
-                        *slot = ptr::null_mut();
-                    }
-                    status
-                }
-            },
-        })
-    }
+    unsafe { fmu_state_calls::free(instance, FMUState, FMI3_STATE) }
 }
 
 #[unsafe(no_mangle)]
@@ -1051,21 +1014,8 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     FMUState: fmi3FMUState,
     size: *mut usize,
 ) -> fmi3Status {
-    let f = Function::SerializedFmuStateSize;
     // SAFETY: `size` is NULL or writable; `FMUState` is only looked up.
-    unsafe {
-        with_instance(instance, f, |i| match (handle(FMUState), size.as_mut()) {
-            (Some(state), Some(size)) => match i.serialized_fmu_state_size(state) {
-                Ok(n) => {
-                    *size = n;
-                    Status::Ok
-                }
-                Err(status) => status,
-            },
-            (None, _) => i.reject(f, "FMUState is NULL"),
-            (_, None) => i.reject(f, "size is NULL"),
-        })
-    }
+    unsafe { fmu_state_calls::size(instance, FMUState, size, FMI3_STATE) }
 }
 
 #[unsafe(no_mangle)]
@@ -1075,15 +1025,8 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     serializedState: *mut fmi3Byte,
     size: usize,
 ) -> fmi3Status {
-    let f = Function::SerializeFmuState;
     // SAFETY: `serializedState` is NULL or holds `size` writable bytes.
-    unsafe {
-        with_instance(instance, f, |i| match (handle(FMUState), slice_mut(serializedState, size)) {
-            (Some(state), Some(out)) => i.serialize_fmu_state(state, out),
-            (None, _) => i.reject(f, "FMUState is NULL"),
-            (_, None) => i.reject(f, NULL_ARRAY),
-        })
-    }
+    unsafe { fmu_state_calls::serialize(instance, FMUState, serializedState, size, FMI3_STATE) }
 }
 
 #[unsafe(no_mangle)]
@@ -1093,21 +1036,8 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     size: usize,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
-    let f = Function::DeSerializeFmuState;
     // SAFETY: `serializedState` is NULL or holds `size` bytes; `FMUState` is NULL or writable.
-    unsafe {
-        with_instance(instance, f, |i| match (slice(serializedState, size), FMUState.as_mut()) {
-            (Some(bytes), Some(slot)) => match i.deserialize_fmu_state(bytes) {
-                Ok(state) => {
-                    *slot = state as fmi3FMUState;
-                    Status::Ok
-                }
-                Err(status) => status,
-            },
-            (None, _) => i.reject(f, NULL_ARRAY),
-            (_, None) => i.reject(f, "FMUState is NULL (it must point to an fmi3FMUState variable)"),
-        })
-    }
+    unsafe { fmu_state_calls::deserialize(instance, serializedState, size, FMUState, FMI3_STATE) }
 }
 
 // --- derivatives -----------------------------------------------------------------------------
