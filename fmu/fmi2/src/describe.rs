@@ -19,15 +19,56 @@ pub(crate) type Xml = Writer<Vec<u8>>;
 /// (duplicate names, illegal causality/variability/initial, unknown `depends_on` input),
 /// so an FMU crate's test fails before an importer would.
 pub fn model_description<S: Slave>(generation_tool: &str) -> String {
-    let vars = S::VARIABLES;
-    if let Err(message) = check_table(vars, S::CONTINUOUS_STATES) {
+    render::<S>(|w| write_document::<S>(w, generation_tool))
+}
+
+/// The checked table of `S` written by `write` as an indented XML document; both standards'
+/// model descriptions are made this way.
+pub(crate) fn render<S: Slave>(write: impl FnOnce(&mut Xml) -> io::Result<()>) -> String {
+    if let Err(message) = check_table(S::VARIABLES, S::CONTINUOUS_STATES) {
         panic!("{}: invalid variable table: {message}", S::MODEL_NAME);
     }
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-    write_document::<S>(&mut w, generation_tool).expect("writing to a Vec cannot fail");
+    write(&mut w).expect("writing to a Vec cannot fail");
     let mut text = String::from_utf8(w.into_inner()).expect("the writer emits UTF-8");
     text.push('\n');
     text
+}
+
+/// The position in the table of the state whose derivative `v` is, if it is one.
+pub(crate) fn state_of<S>(v: &Var<S>, vars: &[Var<S>], states: &[(&str, &str)]) -> Option<usize> {
+    let &(x, _) = states.iter().find(|&&(_, dx)| dx == v.name())?;
+    vars.iter().position(|s| s.name() == x)
+}
+
+/// Whether `v` is an unknown of Initialization Mode: a state derivative, an output with initial
+/// approx or calculated, or a calculated parameter (FMI 2.0.4 §2.2.8, FMI 3.0 §2.4.8).
+pub(crate) fn is_initial_unknown<S>(v: &Var<S>, states: &[(&str, &str)]) -> bool {
+    match v.causality() {
+        _ if states.iter().any(|&(_, dx)| dx == v.name()) => true,
+        Causality::Output => matches!(v.get_initial(), Some(Initial::Approx | Initial::Calculated)),
+        Causality::CalculatedParameter => true,
+        _ => false,
+    }
+}
+
+/// The `dependencies` and `dependenciesKind` attributes of unknown `v`: the knowns it depends on
+/// that `known` admits, in table order, each as `number(position)` (FMI 2.0: the 1-based index,
+/// FMI 3.0: the value reference), all of kind "dependent".
+pub(crate) fn dependency_attributes<S>(
+    vars: &[Var<S>],
+    v: &Var<S>,
+    known: impl Fn(&Var<S>) -> bool,
+    number: impl Fn(usize) -> usize,
+) -> [(&'static str, String); 2] {
+    let deps: Vec<String> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, k)| v.dependencies().contains(&k.name()) && known(k))
+        .map(|(j, _)| number(j).to_string())
+        .collect();
+    let kinds = vec!["dependent"; deps.len()];
+    [("dependencies", deps.join(" ")), ("dependenciesKind", kinds.join(" "))]
 }
 
 pub(crate) fn check_table<S>(vars: &[Var<S>], states: &[(&str, &str)]) -> Result<(), String> {
@@ -235,9 +276,8 @@ fn write_variables<S: Slave>(w: &mut Xml) -> io::Result<()> {
                     typed.push(("start", v.start_text(&fresh)));
                 }
                 // A state derivative names its state by 1-based index.
-                if let Some(&(x, _)) = S::CONTINUOUS_STATES.iter().find(|&&(_, dx)| dx == v.name()) {
-                    let state = S::VARIABLES.iter().position(|s| s.name() == x).map_or(0, |i| i + 1);
-                    typed.push(("derivative", state.to_string()));
+                if let Some(state) = state_of(v, S::VARIABLES, S::CONTINUOUS_STATES) {
+                    typed.push(("derivative", (state + 1).to_string()));
                 }
                 empty(w, v.var_type().as_str(), typed)
             })?;
@@ -265,18 +305,7 @@ fn write_structure<S>(w: &mut Xml, vars: &[Var<S>], states: &[(&str, &str)]) -> 
     let outputs: Vec<_> = vars.iter().enumerate().filter(|(_, v)| v.causality() == Causality::Output).collect();
     let derivatives: Vec<_> =
         states.iter().filter_map(|&(_, dx)| vars.iter().enumerate().find(|(_, v)| v.name() == dx)).collect();
-    let initial_unknowns: Vec<_> = vars
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| match v.causality() {
-            _ if is_derivative(v) => true,
-            Causality::Output => {
-                matches!(v.get_initial(), Some(Initial::Approx | Initial::Calculated))
-            }
-            Causality::CalculatedParameter => true,
-            _ => false,
-        })
-        .collect();
+    let initial_unknowns: Vec<_> = vars.iter().enumerate().filter(|(_, v)| is_initial_unknown(v, states)).collect();
     element(w, "ModelStructure", vec![], |w| {
         if !outputs.is_empty() {
             element(w, "Outputs", vec![], |w| outputs.iter().try_for_each(|&(i, v)| unknown(w, i, v)))?;
@@ -301,22 +330,9 @@ fn write_unknown<S>(
     v: &Var<S>,
     known: impl Fn(&Var<S>) -> bool,
 ) -> io::Result<()> {
-    let deps: Vec<String> = vars
-        .iter()
-        .enumerate()
-        .filter(|(_, i)| v.dependencies().contains(&i.name()) && known(i))
-        .map(|(j, _)| (j + 1).to_string())
-        .collect();
-    let kinds = vec!["dependent"; deps.len()];
-    empty(
-        w,
-        "Unknown",
-        vec![
-            ("index", (index + 1).to_string()),
-            ("dependencies", deps.join(" ")),
-            ("dependenciesKind", kinds.join(" ")),
-        ],
-    )
+    let mut attrs: Attrs = vec![("index", (index + 1).to_string())];
+    attrs.extend(dependency_attributes(vars, v, known, |j| j + 1));
+    empty(w, "Unknown", attrs)
 }
 
 pub(crate) fn element(

@@ -12,24 +12,19 @@
 
 use std::io;
 
-use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, Event};
 
-use crate::describe::{Attrs, Xml, check_table, element, empty, write_log_categories_and_experiment, write_units};
+use crate::describe::{
+    Attrs, Xml, dependency_attributes, element, empty, is_initial_unknown, render, state_of,
+    write_log_categories_and_experiment, write_units,
+};
 use crate::slave::{Slave, instantiation_token};
 use crate::var::{Causality, Initial, Var, VarType};
 
 /// The FMI 3.0 modelDescription.xml text of slave `S`; panics on an invalid variable table, as
 /// [`crate::model_description`] does.
 pub fn model_description_fmi3<S: Slave>(generation_tool: &str) -> String {
-    if let Err(message) = check_table(S::VARIABLES, S::CONTINUOUS_STATES) {
-        panic!("{}: invalid variable table: {message}", S::MODEL_NAME);
-    }
-    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-    write_document::<S>(&mut w, generation_tool).expect("writing to a Vec cannot fail");
-    let mut text = String::from_utf8(w.into_inner()).expect("the writer emits UTF-8");
-    text.push('\n');
-    text
+    render::<S>(|w| write_document::<S>(w, generation_tool))
 }
 
 /// The value reference of `time`, the independent variable: the one after the model's.
@@ -122,8 +117,7 @@ fn write_variables<S: Slave>(w: &mut Xml) -> io::Result<()> {
                 attrs.push(("start", v.start_text(&fresh)));
             }
             // A state derivative names its state by value reference.
-            if let Some(&(x, _)) = S::CONTINUOUS_STATES.iter().find(|&&(_, dx)| dx == v.name()) {
-                let state = S::VARIABLES.iter().position(|s| s.name() == x).unwrap_or(usize::MAX);
+            if let Some(state) = state_of(v, S::VARIABLES, S::CONTINUOUS_STATES) {
                 attrs.push(("derivative", state.to_string()));
             }
             empty(w, type_name(v.var_type()), attrs)?;
@@ -152,17 +146,10 @@ fn write_structure<S>(w: &mut Xml, vars: &[Var<S>], states: &[(&str, &str)]) -> 
                 write_unknown(w, "ContinuousStateDerivative", vars, vr, v, known_while_running)?;
             }
         }
-        for (vr, v) in vars.iter().enumerate() {
+        for (vr, v) in vars.iter().enumerate().filter(|(_, v)| is_initial_unknown(v, states)) {
             if is_derivative(v) {
                 empty(w, "InitialUnknown", vec![("valueReference", vr.to_string())])?;
-                continue;
-            }
-            let initial_unknown = match v.causality() {
-                Causality::Output => matches!(v.get_initial(), Some(Initial::Approx | Initial::Calculated)),
-                Causality::CalculatedParameter => true,
-                _ => false,
-            };
-            if initial_unknown {
+            } else {
                 write_unknown(w, "InitialUnknown", vars, vr, v, known_at_init)?;
             }
         }
@@ -178,22 +165,9 @@ fn write_unknown<S>(
     v: &Var<S>,
     known: impl Fn(&Var<S>) -> bool,
 ) -> io::Result<()> {
-    let deps: Vec<String> = vars
-        .iter()
-        .enumerate()
-        .filter(|(_, k)| v.dependencies().contains(&k.name()) && known(k))
-        .map(|(j, _)| j.to_string())
-        .collect();
-    let kinds = vec!["dependent"; deps.len()];
-    empty(
-        w,
-        element_name,
-        vec![
-            ("valueReference", vr.to_string()),
-            ("dependencies", deps.join(" ")),
-            ("dependenciesKind", kinds.join(" ")),
-        ],
-    )
+    let mut attrs: Attrs = vec![("valueReference", vr.to_string())];
+    attrs.extend(dependency_attributes(vars, v, known, |j| j));
+    empty(w, element_name, attrs)
 }
 
 #[cfg(test)]
