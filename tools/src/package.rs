@@ -240,42 +240,40 @@ impl Platform {
         self.cargo_dir(triple).join(triple).join("release").join(file)
     }
 
-    /// The binary as it goes into the FMU: cargo's output, or the slices joined.
-    fn binary(&self, fmu: &Fmu) -> Result<Vec<u8>, DynError> {
+    /// The `--target`s to read, in order: the platform's, or for the host build the one unnamed.
+    fn built_targets(&self) -> &[&'static str] {
+        if self.targets.is_empty() { &[""] } else { self.targets }
+    }
+
+    /// Cargo's output of `fmu` for one `--target` ("" for the host build), as it goes into an
+    /// FMU: PE files with their link timestamp zeroed.
+    fn built(&self, fmu: &Fmu, target: &str) -> Result<Vec<u8>, DynError> {
         let file = format!("{}{}.{}", self.prefix, fmu.package, self.extension);
-        let out = |triple: &str| self.output(triple, &file);
-        let binary = match self.targets {
-            [] => read(&out("")),
-            [target] => read(&out(rust_target(target))),
-            slices => {
-                let slices = slices.iter().map(|t| read(&out(rust_target(t)))).collect::<Result<Vec<_>, _>>()?;
-                join_mach_o(&slices).map_err(|e| format!("{} ({}): {e}", fmu.id, self.folder).into())
-            }
-        }?;
+        let binary = read(&self.output(rust_target(target), &file))?;
         if self.extension == "dll" {
             zero_pe_timestamp(binary).map_err(|e| format!("{} ({}): {e}", fmu.id, self.folder).into())
         } else {
             Ok(binary)
         }
     }
-}
 
-impl Platform {
+    /// The FMI 2.0 binary: cargo's output, or the slices joined into one universal Mach-O.
+    fn binary(&self, fmu: &Fmu) -> Result<Vec<u8>, DynError> {
+        let mut slices =
+            self.built_targets().iter().map(|target| self.built(fmu, target)).collect::<Result<Vec<_>, _>>()?;
+        match slices.len() {
+            1 => Ok(slices.remove(0)),
+            _ => join_mach_o(&slices).map_err(|e| format!("{} ({}): {e}", fmu.id, self.folder).into()),
+        }
+    }
+
     /// The FMI 3.0 entries of `fmu`: `(binaries/<tuple>/<id>.<extension>, binary)` per target.
     fn fmi3_binaries(&self, fmu: &Fmu) -> Result<Vec<(String, Vec<u8>)>, DynError> {
-        let file = format!("{}{}.{}", self.prefix, fmu.package, self.extension);
-        let out = |triple: &str| self.output(triple, &file);
-        let entry = |tuple: &str| format!("binaries/{tuple}/{}.{}", fmu.id, self.extension);
-        let built: Vec<(&str, PathBuf)> = match self.targets {
-            [] => self.fmi3.iter().map(|t| (*t, out(""))).collect(),
-            targets => self.fmi3.iter().zip(targets).map(|(t, target)| (*t, out(rust_target(target)))).collect(),
-        };
-        built
-            .into_iter()
-            .map(|(tuple, path)| {
-                let binary = read(&path)?;
-                let binary = if self.extension == "dll" { zero_pe_timestamp(binary)? } else { binary };
-                Ok((entry(tuple), binary))
+        self.fmi3
+            .iter()
+            .zip(self.built_targets())
+            .map(|(tuple, target)| {
+                Ok((format!("binaries/{tuple}/{}.{}", fmu.id, self.extension), self.built(fmu, target)?))
             })
             .collect()
     }

@@ -93,7 +93,7 @@ impl Check {
             Check::Library(soname) => Command::new("/sbin/ldconfig").arg("-p").output().is_ok_and(|o| {
                 String::from_utf8_lossy(&o.stdout).lines().any(|l| l.trim_start().starts_with(&format!("{soname} ")))
             }),
-            Check::PythonVenv => python3()
+            Check::PythonVenv => crate::venv::python3()
                 .args(["-c", "import venv, ensurepip"])
                 .stdout(Stdio::null())
                 .stderr(Stdio::null())
@@ -101,10 +101,6 @@ impl Check {
                 .is_ok_and(|s| s.success()),
         }
     }
-}
-
-fn python3() -> Command {
-    Command::new(std::env::var_os("PYTHON").unwrap_or_else(|| "python3".into()))
 }
 
 pub fn on_path(program: &str) -> bool {

@@ -10,7 +10,7 @@
 //! own outside the clone ([`zig_tools`]).
 
 use std::fs;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use crate::{DynError, project_root, run};
@@ -62,13 +62,9 @@ pub fn ensure(purpose: Purpose) -> Result<PathBuf, DynError> {
 
     if !current {
         println!("xtask: creating {}", venv.display());
-        let python3 = std::env::var_os("PYTHON").unwrap_or_else(|| "python3".into());
-        run(Command::new(&python3).current_dir(&root).args(["-m", "venv", "--clear"]).arg(&venv)).map_err(|e| {
-            format!("{e}\n(creating a venv needs Python 3 with venv and ensurepip, e.g. Debian's python3-venv)")
-        })?;
+        create(&venv)?;
     }
-    let mut pip = Command::new(&python);
-    pip.current_dir(&root).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-input"]);
+    let mut pip = pip_install(&python);
     if purpose.packages().is_empty() {
         println!("xtask: installing {} into .venv", requirements.display());
         pip.arg("-r").arg(&requirements);
@@ -118,17 +114,37 @@ pub fn zig_tools() -> Result<PathBuf, DynError> {
         return Ok(python);
     }
     println!("xtask: creating {} (zig {zig}, cargo-zigbuild {zigbuild}; shared by every clone)", venv.display());
-    let python3 = std::env::var_os("PYTHON").unwrap_or_else(|| "python3".into());
-    run(Command::new(&python3).args(["-m", "venv", "--clear"]).arg(&venv)).map_err(|e| {
-        format!("{e}\n(creating a venv needs Python 3 with venv and ensurepip, e.g. Debian's python3-venv)")
-    })?;
-    run(Command::new(&python)
-        .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-input", "-c"])
-        .arg(&requirements)
-        .args(["ziglang", "cargo-zigbuild"]))?;
+    create(&venv)?;
+    run(pip_install(&python).arg("-c").arg(&requirements).args(["ziglang", "cargo-zigbuild"]))?;
     fs::write(&stamp, format!("ziglang=={zig}\ncargo-zigbuild=={zigbuild}\n"))
         .map_err(|e| format!("{}: {e}", stamp.display()))?;
     Ok(python)
+}
+
+/// The Python that creates the venvs: `$PYTHON`, else `python3`.
+pub(crate) fn python3() -> Command {
+    Command::new(std::env::var_os("PYTHON").unwrap_or_else(|| "python3".into()))
+}
+
+/// A fresh (or emptied) virtual environment at `venv`.
+fn create(venv: &Path) -> Result<(), DynError> {
+    run(python3().current_dir(project_root()).args(["-m", "venv", "--clear"]).arg(venv)).map_err(|e| {
+        format!("{e}\n(creating a venv needs Python 3 with venv and ensurepip, e.g. Debian's python3-venv)").into()
+    })
+}
+
+/// `pip install`, quiet and non-interactive, by a venv's `python`; the packages follow.
+fn pip_install(python: &Path) -> Command {
+    let mut pip = Command::new(python);
+    pip.current_dir(project_root()).args([
+        "-m",
+        "pip",
+        "install",
+        "--quiet",
+        "--disable-pip-version-check",
+        "--no-input",
+    ]);
+    pip
 }
 
 /// 64-bit FNV-1a: a hash that, unlike std's, is specified and stable across Rust releases.
