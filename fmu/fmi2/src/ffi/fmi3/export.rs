@@ -318,6 +318,62 @@ fn scalar_count(n_vr: usize, n_values: usize) -> Result<(), String> {
     }
 }
 
+/// The shape every typed get shares: `nValues` checked against `nValueReferences`, both arrays
+/// against NULL, then `body` on the instance.
+///
+/// # Safety
+/// `instance` is NULL or a live instance; `vrs` holds `n_vrs` elements and `values` `n_values`
+/// writable ones, each NULL only if its length is 0.
+unsafe fn get_scalars<T>(
+    instance: fmi3Instance,
+    f: Function,
+    vrs: *const fmi3ValueReference,
+    n_vrs: usize,
+    values: *mut T,
+    n_values: usize,
+    body: impl FnOnce(&mut dyn Component, &[u32], &mut [T]) -> Status,
+) -> fmi3Status {
+    // SAFETY: guaranteed by the caller.
+    unsafe {
+        with_instance(instance, f, |i| {
+            if let Err(message) = scalar_count(n_vrs, n_values) {
+                return i.reject(f, &message);
+            }
+            match (slice(vrs, n_vrs), slice_mut(values, n_values)) {
+                (Some(vrs), Some(values)) => body(i, vrs, values),
+                _ => i.reject(f, NULL_ARRAY),
+            }
+        })
+    }
+}
+
+/// As [`get_scalars`], for the typed sets: `values` is read only.
+///
+/// # Safety
+/// As [`get_scalars`]; `values` holds `n_values` readable elements.
+unsafe fn set_scalars<T>(
+    instance: fmi3Instance,
+    f: Function,
+    vrs: *const fmi3ValueReference,
+    n_vrs: usize,
+    values: *const T,
+    n_values: usize,
+    body: impl FnOnce(&mut dyn Component, &[u32], &[T]) -> Status,
+) -> fmi3Status {
+    // SAFETY: guaranteed by the caller.
+    unsafe {
+        with_instance(instance, f, |i| {
+            if let Err(message) = scalar_count(n_vrs, n_values) {
+                return i.reject(f, &message);
+            }
+            match (slice(vrs, n_vrs), slice(values, n_values)) {
+                (Some(vrs), Some(values)) => body(i, vrs, values),
+                _ => i.reject(f, NULL_ARRAY),
+            }
+        })
+    }
+}
+
 /// `fmi3GetFloat64`: the model's variables, and `time`, the independent variable, whose value
 /// reference follows theirs.
 #[unsafe(no_mangle)]
@@ -328,20 +384,8 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     values: *mut fmi3Float64,
     nValues: usize,
 ) -> fmi3Status {
-    let f = Function::GetReal;
-    // SAFETY: `valueReferences` holds `nValueReferences` elements and `values` `nValues`; each is
-    // NULL only if its length is 0.
-    unsafe {
-        with_instance(instance, f, |i| {
-            if let Err(message) = scalar_count(nValueReferences, nValues) {
-                return i.reject(f, &message);
-            }
-            match (slice(valueReferences, nValueReferences), slice_mut(values, nValues)) {
-                (Some(vrs), Some(values)) => get_float64(i, vrs, values),
-                _ => i.reject(f, NULL_ARRAY),
-            }
-        })
-    }
+    // SAFETY: see the module's safety section.
+    unsafe { get_scalars(instance, Function::GetReal, valueReferences, nValueReferences, values, nValues, get_float64) }
 }
 
 /// Reads through the core; `time` (value reference = the number of model variables) is read
@@ -376,17 +420,10 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     values: *const fmi3Float64,
     nValues: usize,
 ) -> fmi3Status {
-    let f = Function::SetReal;
-    // SAFETY: as `fmi3GetFloat64`, `values` read only.
+    // SAFETY: see the module's safety section.
     unsafe {
-        with_instance(instance, f, |i| {
-            if let Err(message) = scalar_count(nValueReferences, nValues) {
-                return i.reject(f, &message);
-            }
-            match (slice(valueReferences, nValueReferences), slice(values, nValues)) {
-                (Some(vrs), Some(values)) => i.set_real(vrs, values),
-                _ => i.reject(f, NULL_ARRAY),
-            }
+        set_scalars(instance, Function::SetReal, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
+            i.set_real(vrs, v)
         })
     }
 }
@@ -399,17 +436,10 @@ pub unsafe extern "C" fn fmi3GetInt32(
     values: *mut fmi3Int32,
     nValues: usize,
 ) -> fmi3Status {
-    let f = Function::GetInteger;
-    // SAFETY: as `fmi3GetFloat64`.
+    // SAFETY: see the module's safety section.
     unsafe {
-        with_instance(instance, f, |i| {
-            if let Err(message) = scalar_count(nValueReferences, nValues) {
-                return i.reject(f, &message);
-            }
-            match (slice(valueReferences, nValueReferences), slice_mut(values, nValues)) {
-                (Some(vrs), Some(values)) => i.get_integer(vrs, values),
-                _ => i.reject(f, NULL_ARRAY),
-            }
+        get_scalars(instance, Function::GetInteger, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
+            i.get_integer(vrs, v)
         })
     }
 }
@@ -422,17 +452,10 @@ pub unsafe extern "C" fn fmi3SetInt32(
     values: *const fmi3Int32,
     nValues: usize,
 ) -> fmi3Status {
-    let f = Function::SetInteger;
-    // SAFETY: as `fmi3GetFloat64`, `values` read only.
+    // SAFETY: see the module's safety section.
     unsafe {
-        with_instance(instance, f, |i| {
-            if let Err(message) = scalar_count(nValueReferences, nValues) {
-                return i.reject(f, &message);
-            }
-            match (slice(valueReferences, nValueReferences), slice(values, nValues)) {
-                (Some(vrs), Some(values)) => i.set_integer(vrs, values),
-                _ => i.reject(f, NULL_ARRAY),
-            }
+        set_scalars(instance, Function::SetInteger, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
+            i.set_integer(vrs, v)
         })
     }
 }
@@ -448,32 +471,32 @@ pub unsafe extern "C" fn fmi3GetBoolean(
     values: *mut fmi3Boolean,
     nValues: usize,
 ) -> fmi3Status {
-    let f = Function::GetBoolean;
-    // SAFETY: as `fmi3GetFloat64`; only `true` or `false` is written to `values`.
+    // SAFETY: see the module's safety section; only `true` or `false` is written to `values`.
     unsafe {
-        with_instance(instance, f, |i| {
-            if let Err(message) = scalar_count(nValueReferences, nValues) {
-                return i.reject(f, &message);
-            }
-            let (Some(vrs), Some(values)) = (slice(valueReferences, nValueReferences), slice_mut(values, nValues))
-            else {
-                return i.reject(f, NULL_ARRAY);
-            };
-            if vrs.is_empty() {
-                return i.get_boolean(&[], &mut []);
-            }
-            for (vrs, values) in vrs.chunks(CHUNK).zip(values.chunks_mut(CHUNK)) {
-                let mut buffer = [CBool(0); CHUNK];
-                let status = i.get_boolean(vrs, &mut buffer[..vrs.len()]);
-                if status != Status::Ok {
-                    return status;
+        get_scalars(
+            instance,
+            Function::GetBoolean,
+            valueReferences,
+            nValueReferences,
+            values,
+            nValues,
+            |i, vrs, values| {
+                if vrs.is_empty() {
+                    return i.get_boolean(&[], &mut []);
                 }
-                for (value, b) in values.iter_mut().zip(&buffer) {
-                    *value = b.0 != 0;
+                for (vrs, values) in vrs.chunks(CHUNK).zip(values.chunks_mut(CHUNK)) {
+                    let mut buffer = [CBool(0); CHUNK];
+                    let status = i.get_boolean(vrs, &mut buffer[..vrs.len()]);
+                    if status != Status::Ok {
+                        return status;
+                    }
+                    for (value, b) in values.iter_mut().zip(&buffer) {
+                        *value = b.0 != 0;
+                    }
                 }
-            }
-            Status::Ok
-        })
+                Status::Ok
+            },
+        )
     }
 }
 
@@ -485,31 +508,32 @@ pub unsafe extern "C" fn fmi3SetBoolean(
     values: *const fmi3Boolean,
     nValues: usize,
 ) -> fmi3Status {
-    let f = Function::SetBoolean;
-    // SAFETY: as `fmi3GetFloat64`; `values` is read as bytes (`bool` is one byte), so a byte
-    // other than 0 or 1 from C is read as true instead of becoming an invalid `bool`.
+    // `values` is read as bytes (`bool` is one byte), so a byte other than 0 or 1 from C is read
+    // as true instead of becoming an invalid `bool`.
+    let bytes = values.cast::<u8>();
+    // SAFETY: see the module's safety section.
     unsafe {
-        with_instance(instance, f, |i| {
-            if let Err(message) = scalar_count(nValueReferences, nValues) {
-                return i.reject(f, &message);
-            }
-            let (Some(vrs), Some(values)) =
-                (slice(valueReferences, nValueReferences), slice(values.cast::<u8>(), nValues))
-            else {
-                return i.reject(f, NULL_ARRAY);
-            };
-            if vrs.len() > CHUNK {
-                // All or nothing: the core checks every value before it writes one, so a batch
-                // longer than a chunk goes through it at once.
-                let all: Vec<CBool> = values.iter().map(|&b| CBool((b != 0).into())).collect();
-                return i.set_boolean(vrs, &all);
-            }
-            let mut buffer = [CBool(0); CHUNK];
-            for (b, &value) in buffer.iter_mut().zip(values) {
-                *b = CBool((value != 0).into());
-            }
-            i.set_boolean(vrs, &buffer[..vrs.len()])
-        })
+        set_scalars(
+            instance,
+            Function::SetBoolean,
+            valueReferences,
+            nValueReferences,
+            bytes,
+            nValues,
+            |i, vrs, values| {
+                if vrs.len() > CHUNK {
+                    // All or nothing: the core checks every value before it writes one, so a batch
+                    // longer than a chunk goes through it at once.
+                    let all: Vec<CBool> = values.iter().map(|&b| CBool((b != 0).into())).collect();
+                    return i.set_boolean(vrs, &all);
+                }
+                let mut buffer = [CBool(0); CHUNK];
+                for (b, &value) in buffer.iter_mut().zip(values) {
+                    *b = CBool((value != 0).into());
+                }
+                i.set_boolean(vrs, &buffer[..vrs.len()])
+            },
+        )
     }
 }
 
