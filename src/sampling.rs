@@ -131,6 +131,13 @@ impl<C: Controller> SampledController<C> {
         }
     }
 
+    /// Takes the next sample now with the given inputs, whatever the time: the sample an
+    /// importer's clock tick asks for (FMI 3.0 Scheduled Execution), which owns the timing.
+    pub fn take_next(&mut self, setpoint: f64, measurement: f64) -> f64 {
+        self.take_until(self.next_sample + 1, setpoint, measurement);
+        self.output
+    }
+
     /// The next sample instant not yet taken, start + k*h (counted, not accumulated).
     pub fn next_sample_time(&self) -> f64 {
         self.instant(self.next_sample)
@@ -286,6 +293,17 @@ impl<C: Controller> SampledLoop<C> {
         Ok(running.next_sample_time())
     }
 
+    /// One sample now with the current inputs (a clock tick of the importer's).
+    pub fn take_next(&mut self) -> Result<(), LoopError> {
+        let (setpoint, measurement) = (self.setpoint, self.measurement);
+        let running = self.running.as_mut().ok_or(LoopError::NotStarted)?;
+        let command = running.take_next(setpoint, measurement);
+        if !command.is_finite() {
+            return Err(LoopError::Diverged { sample: running.samples_taken(), command });
+        }
+        Ok(())
+    }
+
     /// Command of the latest sample (0 before the first).
     pub fn voltage(&self) -> f64 {
         self.running.as_ref().map_or(0.0, SampledController::output)
@@ -336,6 +354,17 @@ mod tests {
     #[test]
     fn one_sample_per_step_when_the_step_is_the_sample_time() {
         assert_eq!(run(&[1e-3; 5]), [1.0, 2.0, 3.0, 4.0, 5.0]);
+    }
+
+    /// A clock tick takes one sample whatever the time; the count then announces the instant
+    /// after it, so ticks and steps can alternate without repeating or skipping one.
+    #[test]
+    fn a_tick_takes_exactly_the_next_sample() {
+        let mut sampled = SampledController::new(Counter::default(), 1e-3, 0.0).unwrap();
+        assert_eq!((sampled.take_next(0.0, 0.0), sampled.take_next(0.0, 0.0)), (1.0, 2.0));
+        assert_eq!(sampled.next_sample_time(), 2e-3);
+        assert_eq!(sampled.advance(2e-3, 1e-3, 0.0, 0.0).unwrap(), 3.0);
+        assert_eq!(sampled.take_next(0.0, 0.0), 4.0);
     }
 
     #[test]

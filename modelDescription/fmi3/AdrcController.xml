@@ -1,7 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="AdrcController" instantiationToken="{3c570572-99cd-2ccf-1b76-c5fd1f1688ab}" description="Han&apos;s nonlinear ADRC (tracking differentiator, extended state observer, nonlinear state-error feedback) for a voice-coil-motor active suspension, Pan, Luo, Wu, Actuators 2022, 11, 351" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
-  <ModelExchange modelIdentifier="AdrcController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" needsCompletedIntegratorStep="false"/>
-  <CoSimulation modelIdentifier="AdrcController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" canHandleVariableCommunicationStepSize="true" hasEventMode="false"/>
+  <ModelExchange modelIdentifier="AdrcController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
+  <CoSimulation modelIdentifier="AdrcController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" hasEventMode="true"/>
+  <ScheduledExecution modelIdentifier="AdrcController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true"/>
   <UnitDefinitions>
     <Unit name="m">
       <BaseUnit m="1"/>
@@ -54,6 +55,7 @@
     <Float64 name="beta01_used" valueReference="23" description="ESO gain on z1 the controller uses (beta01, or Han&apos;s rule if beta01 = 0)" causality="calculatedParameter" variability="fixed"/>
     <Float64 name="beta02_used" valueReference="24" description="ESO gain on z2 the controller uses (beta02, or Han&apos;s rule if beta02 = 0)" causality="calculatedParameter" variability="fixed"/>
     <Float64 name="beta03_used" valueReference="25" description="ESO gain on z3 the controller uses (beta03, or Han&apos;s rule if beta03 = 0)" causality="calculatedParameter" variability="fixed"/>
+    <Clock name="sample_clock" valueReference="27" description="ticks the controller&apos;s samples: one sample per activation (Scheduled Execution); interval sample_time" causality="input" intervalVariability="fixed"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies="" dependenciesKind=""/>

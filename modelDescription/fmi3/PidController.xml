@@ -1,7 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="PidController" instantiationToken="{bc273876-75e6-d910-78a8-075e94361c90}" description="Positional discrete PID baseline (Kp 2000 V/m, Ki 1e4 V/(m s), Kd 60 V s/m: 2000, 10, 60000 per sample at 1 ms) of Pan, Luo, Wu, Actuators 2022, 11, 351" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
-  <ModelExchange modelIdentifier="PidController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" needsCompletedIntegratorStep="false"/>
-  <CoSimulation modelIdentifier="PidController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" canHandleVariableCommunicationStepSize="true" hasEventMode="false"/>
+  <ModelExchange modelIdentifier="PidController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
+  <CoSimulation modelIdentifier="PidController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" hasEventMode="true"/>
+  <ScheduledExecution modelIdentifier="PidController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true"/>
   <UnitDefinitions>
     <Unit name="m">
       <BaseUnit m="1"/>
@@ -41,6 +42,7 @@
     <Boolean name="limit_voltage" valueReference="7" description="saturate the command at +-voltage_limit" causality="parameter" variability="fixed" start="false"/>
     <Float64 name="voltage_limit" valueReference="8" description="saturation voltage when limit_voltage (Table 1: 63.4; bench supply: 24)" causality="parameter" variability="fixed" unit="V" start="63.4"/>
     <Boolean name="anti_windup" valueReference="9" description="conditional integration while the command saturates (off: the paper&apos;s PID; acts only with limit_voltage)" causality="parameter" variability="fixed" start="false"/>
+    <Clock name="sample_clock" valueReference="11" description="ticks the controller&apos;s samples: one sample per activation (Scheduled Execution); interval sample_time" causality="input" intervalVariability="fixed"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies="" dependenciesKind=""/>

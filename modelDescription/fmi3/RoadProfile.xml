@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="RoadProfile" instantiationToken="{d1b6459c-2a7e-67cb-5a9a-908a170e4912}" description="Road height under the tyre: flat, the 20 mm / 10 rad/s half-sine bump, the bench cam (assumed eccentric) or an ISO 8608 random road" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
-  <ModelExchange modelIdentifier="RoadProfile" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" needsCompletedIntegratorStep="false"/>
-  <CoSimulation modelIdentifier="RoadProfile" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" canHandleVariableCommunicationStepSize="true" hasEventMode="false"/>
+  <ModelExchange modelIdentifier="RoadProfile" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
+  <CoSimulation modelIdentifier="RoadProfile" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" hasEventMode="true"/>
   <UnitDefinitions>
     <Unit name="m">
       <BaseUnit m="1"/>

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="VcmQuarterCar" instantiationToken="{aea3e331-3a64-b67c-0cc5-f2df55c159e7}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
-  <ModelExchange modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" needsCompletedIntegratorStep="false"/>
-  <CoSimulation modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" canHandleVariableCommunicationStepSize="true" hasEventMode="false"/>
+  <ModelExchange modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
+  <CoSimulation modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" hasEventMode="true"/>
   <UnitDefinitions>
     <Unit name="V">
       <BaseUnit kg="1" m="2" s="-3" A="-1"/>

@@ -5,7 +5,10 @@
 //! instant. Stepped before the plant with H = sample_time this is the paper's zero-delay loop.
 #![forbid(unsafe_code)]
 
-use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, StateFields, Var, Variability::Discrete};
+use fmi2_slave::{
+    Causality::*, DefaultExperiment, ModelError, SampleClock, Slave, StateFields, Var, Variability::Discrete,
+};
+use sampled_fmu::SampledFmu;
 use vcm_adrc::adrc::{Adrc, AdrcParams, AdrcState};
 use vcm_adrc::sampling::SampledLoop;
 
@@ -159,32 +162,50 @@ impl Slave for AdrcController {
 
     #[inline] // into the layer's fmi2DoStep: it is on every communication point's path
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
-        self.sampled.advance(current_time, step).map_err(|e| e.to_string().into())
+        sampled_fmu::do_step(self, current_time, step)
     }
 
-    /// Once started: the sample count, the held command, TD (v1, v2), ESO (z1, z2, z3) and the
-    /// command the ESO is fed next.
     fn state_fields(&mut self, fields: &mut StateFields<'_>) {
-        let Some(running) = self.sampled.running_mut() else { return };
-        let (samples, command) = running.progress_mut();
-        fields.count("samples_taken", samples);
-        fields.real("voltage", command);
-        let s = running.controller_mut().state_mut();
+        sampled_fmu::state_fields(self, fields);
+    }
+
+    const MODEL_EXCHANGE: bool = true;
+
+    fn update_discrete_states(&mut self, time: f64) -> Result<Option<f64>, ModelError> {
+        sampled_fmu::update_discrete_states(self, time)
+    }
+
+    const SAMPLE_CLOCK: Option<SampleClock> = Some(sampled_fmu::SAMPLE_CLOCK);
+
+    fn tick(&mut self, _time: f64) -> Result<(), ModelError> {
+        sampled_fmu::tick(self)
+    }
+
+    fn clock_interval(&self) -> f64 {
+        sampled_fmu::clock_interval(self)
+    }
+}
+
+impl SampledFmu for AdrcController {
+    type Controller = Adrc;
+
+    fn sampled(&mut self) -> &mut SampledLoop<Adrc> {
+        &mut self.sampled
+    }
+
+    fn sampled_ref(&self) -> &SampledLoop<Adrc> {
+        &self.sampled
+    }
+
+    /// TD (v1, v2), ESO (z1, z2, z3) and the command the ESO is fed next.
+    fn controller_fields(adrc: &mut Adrc, fields: &mut StateFields<'_>) {
+        let s = adrc.state_mut();
         fields.real("td.v1", &mut s.td.v1);
         fields.real("td.v2", &mut s.td.v2);
         fields.real("eso.z1", &mut s.eso.z1);
         fields.real("eso.z2", &mut s.eso.z2);
         fields.real("eso.z3", &mut s.eso.z3);
         fields.real("u_prev", &mut s.u_prev);
-    }
-
-    const MODEL_EXCHANGE: bool = true;
-
-    /// Model Exchange: an event at every sample instant. The initial event (at the start time)
-    /// takes sample 0 with the inputs set then, as the first fmi2DoStep does; each later event
-    /// at start + k*sample_time takes sample k; the command is held in between.
-    fn update_discrete_states(&mut self, time: f64) -> Result<Option<f64>, ModelError> {
-        self.sampled.sample_until(time).map(Some).map_err(|e| e.to_string().into())
     }
 }
 

@@ -1,7 +1,10 @@
-//! The FMI 2.0.4 state machines of both interfaces as data: statuses, instance states, and which
-//! function each state allows. Co-Simulation and Model Exchange share Instantiated,
-//! Initialization Mode, Terminated and Error; each has its own states after initialization
-//! (Step Complete/Step Failed; Event Mode/Continuous-Time Mode) and its own functions.
+//! The state machines of FMI 2.0.4 and FMI 3.0 as data: statuses, instance states, which
+//! interface reaches which state, and which function each state allows. Every interface shares
+//! Instantiated, Initialization Mode, Terminated and Error; after initialization Co-Simulation
+//! has Step Mode (Step Complete/Step Failed), Model Exchange Event Mode and Continuous-Time
+//! Mode, FMI 3.0 Co-Simulation with event mode Step Mode and Event Mode, and FMI 3.0 Scheduled
+//! Execution Clock Activation Mode. One table serves both standards: a state only one standard
+//! reaches never constrains the other.
 
 /// `fmi2Status` as Rust sees it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -26,10 +29,12 @@ pub enum State {
     Error,
     EventMode,
     ContinuousTimeMode,
+    /// FMI 3.0 Scheduled Execution after initialization: the importer activates partitions.
+    ClockActivationMode,
 }
 
 impl State {
-    pub(crate) const ALL: [State; 8] = [
+    pub(crate) const ALL: [State; 9] = [
         Self::Instantiated,
         Self::InitializationMode,
         Self::StepComplete,
@@ -38,6 +43,7 @@ impl State {
         Self::Error,
         Self::EventMode,
         Self::ContinuousTimeMode,
+        Self::ClockActivationMode,
     ];
 
     pub(crate) const fn bit(self) -> u16 {
@@ -53,14 +59,40 @@ pub enum Standard {
     Fmi3,
 }
 
-/// The interface an instance was created for (`fmuType` of `fmi2Instantiate`).
+/// The interface an instance was created for (`fmuType` of `fmi2Instantiate`, FMI 3.0's
+/// instantiation function and its `eventModeUsed`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Interface {
     CoSimulation,
     ModelExchange,
+    /// FMI 3.0 Co-Simulation with `eventModeUsed`: the model's events are handled in Event Mode.
+    CoSimulationWithEventMode,
+    /// FMI 3.0 Scheduled Execution: the importer activates the model's clocked partition.
+    ScheduledExecution,
 }
 
 impl Interface {
+    #[cfg(test)]
+    pub(crate) const ALL: [Interface; 4] =
+        [Self::CoSimulation, Self::ModelExchange, Self::CoSimulationWithEventMode, Self::ScheduledExecution];
+
+    /// The states an instance of this interface can be in: the states after initialization
+    /// differ, the others are shared.
+    pub const fn reaches(self, state: State) -> bool {
+        let running = match self {
+            Self::CoSimulation => STEP_COMPLETE | STEP_FAILED,
+            Self::ModelExchange => EVENT_MODE | CONTINUOUS_TIME_MODE,
+            Self::CoSimulationWithEventMode => STEP_COMPLETE | STEP_FAILED | EVENT_MODE,
+            Self::ScheduledExecution => CLOCK_ACTIVATION_MODE,
+        };
+        (INSTANTIATED | INIT_MODE | TERMINATED | ERROR | running) & state.bit() != 0
+    }
+
+    /// Whether the model's steps are taken by `doStep` (both Co-Simulation interfaces).
+    pub const fn is_co_simulation(self) -> bool {
+        matches!(self, Self::CoSimulation | Self::CoSimulationWithEventMode)
+    }
+
     /// How messages name the interface in `standard`: FMI 2.0's `fmuType`, FMI 3.0's
     /// instantiation function.
     pub const fn c_name_in(self, standard: Standard) -> &'static str {
@@ -68,13 +100,18 @@ impl Interface {
             (Standard::Fmi2, _) => self.c_name(),
             (Standard::Fmi3, Self::CoSimulation) => "fmi3InstantiateCoSimulation",
             (Standard::Fmi3, Self::ModelExchange) => "fmi3InstantiateModelExchange",
+            (Standard::Fmi3, Self::CoSimulationWithEventMode) => "fmi3InstantiateCoSimulation (eventModeUsed)",
+            (Standard::Fmi3, Self::ScheduledExecution) => "fmi3InstantiateScheduledExecution",
         }
     }
 
+    /// FMI 2.0's `fmuType` (the FMI 3.0-only interfaces, which FMI 2.0 never creates, are named
+    /// as FMI 3.0 names them).
     pub const fn c_name(self) -> &'static str {
         match self {
             Self::CoSimulation => "fmi2CoSimulation",
             Self::ModelExchange => "fmi2ModelExchange",
+            other => other.c_name_in(Standard::Fmi3),
         }
     }
 }
@@ -87,14 +124,16 @@ const TERMINATED: u16 = State::Terminated.bit();
 const ERROR: u16 = State::Error.bit();
 const EVENT_MODE: u16 = State::EventMode.bit();
 const CONTINUOUS_TIME_MODE: u16 = State::ContinuousTimeMode.bit();
-/// After initialization, in either interface.
-const RUNNING: u16 = STEP_COMPLETE | STEP_FAILED | EVENT_MODE | CONTINUOUS_TIME_MODE;
+const CLOCK_ACTIVATION_MODE: u16 = State::ClockActivationMode.bit();
+/// After initialization, in any interface.
+const RUNNING: u16 = STEP_COMPLETE | STEP_FAILED | EVENT_MODE | CONTINUOUS_TIME_MODE | CLOCK_ACTIVATION_MODE;
 const ANY: u16 = INSTANTIATED | INIT_MODE | RUNNING | TERMINATED | ERROR;
 
 /// Declares [`Function`] and [`Function::ALL`] from one list, in the same order.
 macro_rules! functions {
     ($($name:ident,)*) => {
-        /// Every FMI 2.0 entry point that takes an instance, of both interfaces.
+        /// Every entry point that takes an instance, of every interface: FMI 2.0's, and the
+        /// FMI 3.0 functions that have no FMI 2.0 counterpart.
         #[derive(Debug, Clone, Copy, PartialEq, Eq)]
         pub enum Function {
             $($name,)*
@@ -148,6 +187,10 @@ functions! {
     GetEventIndicators,
     GetContinuousStates,
     GetNominalsOfContinuousStates,
+    EnterStepMode,
+    ActivateModelPartition,
+    GetIntervalDecimal,
+    GetAdjointDerivative,
 }
 
 impl Function {
@@ -162,13 +205,17 @@ impl Function {
             SetupExperiment | EnterInitializationMode => INSTANTIATED,
             ExitInitializationMode => INIT_MODE,
             Terminate => RUNNING,
-            GetReal | GetInteger | GetBoolean | GetString | GetDirectionalDerivative => {
+            GetReal | GetInteger | GetBoolean | GetString | GetDirectionalDerivative | GetAdjointDerivative => {
                 INIT_MODE | RUNNING | TERMINATED | ERROR
             }
             // In Continuous-Time Mode only continuous inputs, so only Reals (and of those only the
             // continuous inputs, checked with the variable).
-            SetReal => INSTANTIATED | INIT_MODE | STEP_COMPLETE | EVENT_MODE | CONTINUOUS_TIME_MODE,
-            SetInteger | SetBoolean | SetString => INSTANTIATED | INIT_MODE | STEP_COMPLETE | EVENT_MODE,
+            SetReal => {
+                INSTANTIATED | INIT_MODE | STEP_COMPLETE | EVENT_MODE | CONTINUOUS_TIME_MODE | CLOCK_ACTIVATION_MODE
+            }
+            SetInteger | SetBoolean | SetString => {
+                INSTANTIATED | INIT_MODE | STEP_COMPLETE | EVENT_MODE | CLOCK_ACTIVATION_MODE
+            }
             SetRealInputDerivatives => INSTANTIATED | INIT_MODE | STEP_COMPLETE,
             GetFmuState
             | SetFmuState
@@ -182,8 +229,12 @@ impl Function {
             GetStatus | GetRealStatus | GetIntegerStatus | GetBooleanStatus | GetStringStatus => {
                 STEP_COMPLETE | STEP_FAILED | TERMINATED
             }
-            EnterEventMode | SetTime => EVENT_MODE | CONTINUOUS_TIME_MODE,
-            NewDiscreteStates | EnterContinuousTimeMode => EVENT_MODE,
+            // Model Exchange from either of its modes; Co-Simulation with event mode from Step Mode.
+            EnterEventMode => EVENT_MODE | CONTINUOUS_TIME_MODE | STEP_COMPLETE,
+            SetTime => EVENT_MODE | CONTINUOUS_TIME_MODE,
+            NewDiscreteStates | EnterContinuousTimeMode | EnterStepMode => EVENT_MODE,
+            ActivateModelPartition => CLOCK_ACTIVATION_MODE,
+            GetIntervalDecimal => INIT_MODE | CLOCK_ACTIVATION_MODE | TERMINATED | ERROR,
             CompletedIntegratorStep | SetContinuousStates => CONTINUOUS_TIME_MODE,
             GetEventIndicators | GetContinuousStates => {
                 INIT_MODE | EVENT_MODE | CONTINUOUS_TIME_MODE | TERMINATED | ERROR
@@ -216,7 +267,23 @@ impl Function {
             | GetEventIndicators
             | GetContinuousStates
             | GetNominalsOfContinuousStates => Some(Interface::ModelExchange),
+            EnterStepMode => Some(Interface::CoSimulationWithEventMode),
+            ActivateModelPartition | GetIntervalDecimal => Some(Interface::ScheduledExecution),
             _ => None,
+        }
+    }
+
+    /// Whether `interface` has this function: each interface's own, the shared ones, and for
+    /// Co-Simulation with event mode both Co-Simulation's and the event iteration.
+    pub const fn is_of(self, interface: Interface) -> bool {
+        use Function::*;
+        match (self, interface) {
+            (EnterEventMode | NewDiscreteStates, Interface::CoSimulationWithEventMode) => true,
+            _ => match self.interface() {
+                None => true,
+                Some(Interface::CoSimulation) => interface.is_co_simulation(),
+                Some(own) => own as u8 == interface as u8,
+            },
         }
     }
 
@@ -261,6 +328,10 @@ impl Function {
                 GetEventIndicators => "fmi3GetEventIndicators",
                 GetContinuousStates => "fmi3GetContinuousStates",
                 GetNominalsOfContinuousStates => "fmi3GetNominalsOfContinuousStates",
+                EnterStepMode => "fmi3EnterStepMode",
+                ActivateModelPartition => "fmi3ActivateModelPartition",
+                GetIntervalDecimal => "fmi3GetIntervalDecimal",
+                GetAdjointDerivative => "fmi3GetAdjointDerivative",
                 other => other.c_name(),
             },
         }
@@ -309,6 +380,10 @@ impl Function {
             GetEventIndicators => "fmi2GetEventIndicators",
             GetContinuousStates => "fmi2GetContinuousStates",
             GetNominalsOfContinuousStates => "fmi2GetNominalsOfContinuousStates",
+            // FMI 3.0 only: named as FMI 3.0 names them.
+            EnterStepMode | ActivateModelPartition | GetIntervalDecimal | GetAdjointDerivative => {
+                self.c_name_in(Standard::Fmi3)
+            }
         }
     }
 
@@ -322,6 +397,7 @@ impl Function {
         use Function::*;
         match self {
             GetDirectionalDerivative => "providesDirectionalDerivative=false",
+            GetAdjointDerivative => "providesAdjointDerivatives=false",
             SetRealInputDerivatives => "canInterpolateInputs=false",
             GetRealOutputDerivatives => "maxOutputDerivativeOrder=0",
             CancelStep | GetStatus => "canRunAsynchronuously=false",
@@ -386,12 +462,10 @@ const fn quiet_functions(state: State, interface: Interface, logs_calls: bool) -
     let mut k = 0;
     while k < Function::ALL.len() {
         let f = Function::ALL[k];
-        let of_interface = match f.interface() {
-            Some(Interface::CoSimulation) => matches!(interface, Interface::CoSimulation),
-            Some(Interface::ModelExchange) => matches!(interface, Interface::ModelExchange),
-            None => true,
-        };
-        if f.is_allowed_in(state) && of_interface {
+        // A step with event mode may stop at events: only the reporting path takes it.
+        let stepping_with_events =
+            matches!(f, Function::DoStep) && matches!(interface, Interface::CoSimulationWithEventMode);
+        if f.is_allowed_in(state) && f.is_of(interface) && !stepping_with_events {
             quiet |= 1 << f as u64;
         }
         k += 1;
@@ -417,14 +491,14 @@ mod tests {
         for (k, f) in Function::ALL.iter().enumerate() {
             assert_eq!(*f as usize, k, "{}", f.c_name());
         }
-        assert_eq!(Function::ALL.len(), Function::GetNominalsOfContinuousStates as usize + 1);
+        assert_eq!(Function::ALL.len(), Function::GetAdjointDerivative as usize + 1);
     }
 
     /// The one bit test says what the three conditions say, for every function, state,
     /// interface and logging flag, and follows every change of state and of the flag.
     #[test]
     fn a_quiet_function_is_allowed_of_the_interface_and_unlogged() {
-        for interface in [Interface::CoSimulation, Interface::ModelExchange] {
+        for interface in Interface::ALL {
             for logs_calls in [false, true] {
                 for state in State::ALL {
                     let modes = [
@@ -446,7 +520,8 @@ mod tests {
                             let expected = !logs_calls
                                 && state != State::Error
                                 && f.is_allowed_in(state)
-                                && f.interface().is_none_or(|i| i == interface);
+                                && f.is_of(interface)
+                                && !(f == Function::DoStep && interface == Interface::CoSimulationWithEventMode);
                             assert_eq!(
                                 mode.is_quiet(f),
                                 expected,

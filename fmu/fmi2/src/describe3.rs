@@ -6,9 +6,10 @@
 //! variable is one element named by its type (`Float64`, `Int32`, `Boolean`) with the type's
 //! attributes on it; `time` is declared as the independent variable (value reference = the
 //! number of model variables, after theirs); `<ModelStructure>` names unknowns and
-//! dependencies by value reference. Offered: Co-Simulation without event mode and (where the
-//! model offers it) Model Exchange, with FMU state and, where the model has them, directional
-//! derivatives.
+//! dependencies by value reference. Offered: Co-Simulation (with event mode if the importer
+//! asks), Model Exchange where the model offers it, Scheduled Execution where the model has a
+//! clock (its `<Clock>` follows `time`), with FMU state and, where the model has them,
+//! directional and adjoint derivatives.
 
 use std::io;
 
@@ -54,6 +55,7 @@ fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()
                     ("canGetAndSetFMUState", flag(true)),
                     ("canSerializeFMUState", flag(true)),
                     ("providesDirectionalDerivatives", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)),
+                    ("providesAdjointDerivatives", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)),
                     // No iteration inside the FMU: every equation is explicit.
                     ("needsCompletedIntegratorStep", flag(false)),
                 ],
@@ -68,10 +70,25 @@ fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()
                 ("canGetAndSetFMUState", flag(true)),
                 ("canSerializeFMUState", flag(true)),
                 ("providesDirectionalDerivatives", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)),
+                ("providesAdjointDerivatives", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)),
                 ("canHandleVariableCommunicationStepSize", flag(S::CAN_HANDLE_VARIABLE_COMMUNICATION_STEP_SIZE)),
-                ("hasEventMode", flag(false)),
+                // The model's time events (a controller's samples, the bump's edges) are handed
+                // to the importer's Event Mode when it asks for it (eventModeUsed).
+                ("hasEventMode", flag(true)),
             ],
         )?;
+        if S::SAMPLE_CLOCK.is_some() {
+            empty(
+                w,
+                "ScheduledExecution",
+                vec![
+                    ("modelIdentifier", S::MODEL_NAME.into()),
+                    ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
+                    ("canGetAndSetFMUState", flag(true)),
+                    ("canSerializeFMUState", flag(true)),
+                ],
+            )?;
+        }
         write_units(w, S::VARIABLES)?;
         write_log_categories_and_experiment::<S>(w, "fmi3")?;
         write_variables::<S>(w)?;
@@ -122,8 +139,30 @@ fn write_variables<S: Slave>(w: &mut Xml) -> io::Result<()> {
             }
             empty(w, type_name(v.var_type()), attrs)?;
         }
+        if let Some(clock) = S::SAMPLE_CLOCK {
+            let interval =
+                S::VARIABLES.iter().position(|v| v.name() == clock.interval && v.var_type() == VarType::Real);
+            assert!(interval.is_some(), "the clock's interval {} is not a Float64 variable", clock.interval);
+            empty(
+                w,
+                "Clock",
+                vec![
+                    ("name", clock.name.into()),
+                    ("valueReference", clock_value_reference::<S>().to_string()),
+                    ("description", clock.description.into()),
+                    ("causality", "input".into()),
+                    // The interval is the parameter's value: set before initialization, then fixed.
+                    ("intervalVariability", "fixed".into()),
+                ],
+            )?;
+        }
         Ok(())
     })
+}
+
+/// The value reference of the model's clock ([`Slave::SAMPLE_CLOCK`]): the one after `time`'s.
+pub fn clock_value_reference<S: Slave>() -> u32 {
+    time_value_reference::<S>() + 1
 }
 
 /// `<Output>` for every output, `<ContinuousStateDerivative>` for every state derivative (Model
@@ -191,7 +230,8 @@ mod tests {
             "<Float64 name=\"u\" valueReference=\"0\" causality=\"input\" variability=\"continuous\" unit=\"m\" start=\"0\"/>"
         ));
         assert!(xml.contains("<Boolean "));
-        assert!(xml.contains("hasEventMode=\"false\""));
+        assert!(xml.contains("hasEventMode=\"true\""));
+        assert!(!xml.contains("<ScheduledExecution"), "Toy has no clock");
         assert!(xml.contains("<Output valueReference=\"1\" dependencies=\"\" dependenciesKind=\"\"/>"), "{xml}");
         assert!(!xml.contains("<ScalarVariable"));
         assert_eq!(xml, model_description_fmi3::<Toy>("test"), "byte-stable");

@@ -32,7 +32,7 @@ const fn real_getter<S>(vars: &[Var<S>], i: usize) -> Option<fn(&S) -> f64> {
 type Setter<S> = (fn(&mut S, f64), u16);
 
 /// The states after initialization that `fmi2SetReal` is allowed in: the ones a stepping loop
-/// sets its variables in (Step Complete, Event Mode, Continuous-Time Mode).
+/// sets its variables in (Step Complete, Event Mode, Continuous-Time Mode, Clock Activation Mode).
 const WHILE_STEPPING: u16 =
     Function::SetReal.allowed_states() & !(State::Instantiated.bit() | State::InitializationMode.bit());
 
@@ -114,7 +114,7 @@ mod tests {
     /// to the table.
     #[test]
     fn while_stepping_is_the_states_after_initialization_that_allow_set_real() {
-        let states = [State::StepComplete, State::EventMode, State::ContinuousTimeMode];
+        let states = [State::StepComplete, State::EventMode, State::ContinuousTimeMode, State::ClockActivationMode];
         assert_eq!(WHILE_STEPPING, states.iter().fold(0, |bits, s| bits | s.bit()));
     }
 

@@ -10,7 +10,7 @@
 use std::fmt;
 
 use crate::Causality;
-use crate::calls::{Function, Interface, State, Status};
+use crate::calls::{Function, State, Status};
 use crate::instance::{Failure, Instance, no_args};
 use crate::slave::Slave;
 
@@ -27,13 +27,22 @@ pub trait ModelExchangeCalls {
     fn get_event_indicators(&mut self, z: &mut [f64]) -> Status;
     fn get_continuous_states(&mut self, x: &mut [f64]) -> Status;
     fn get_nominals_of_continuous_states(&mut self, x: &mut [f64]) -> Status;
-    /// `fmi2GetDirectionalDerivative`, both interfaces.
+    /// `fmi2GetDirectionalDerivative`, both interfaces: `dv_unknown = J dv_known`.
     fn get_directional_derivative(
         &mut self,
         unknowns: &[u32],
         knowns: &[u32],
         dv_known: &[f64],
         dv_unknown: &mut [f64],
+    ) -> Status;
+    /// `fmi3GetAdjointDerivative`: `sensitivity = seed^T J`, one entry per known, from the same
+    /// partial derivatives as the directional one.
+    fn get_adjoint_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        sensitivity: &mut [f64],
     ) -> Status;
 }
 
@@ -80,7 +89,8 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
     fn new_discrete_states(&mut self) -> Result<Option<f64>, Status> {
         self.call(Function::NewDiscreteStates, no_args, |this| {
             let next = this.slave.update_discrete_states(this.time).map_err(|e| Failure::model(e.0))?;
-            Ok(next.filter(|&t| t.is_finite()))
+            this.next_event = next.filter(|&t| t.is_finite());
+            Ok(this.next_event)
         })
     }
 
@@ -152,19 +162,68 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
         dv_known: &[f64],
         dv_unknown: &mut [f64],
     ) -> Status {
-        let args = |w: &mut fmt::Formatter<'_>| write!(w, "nUnknown={}, nKnown={}", unknowns.len(), knowns.len());
-        Self::status(self.call(Function::GetDirectionalDerivative, args, |this| {
-            if !S::PROVIDES_DIRECTIONAL_DERIVATIVE {
-                return Err(Failure::rejected("not supported (providesDirectionalDerivative=false)"));
+        let seed = Seed { name: "dvKnown", values: dv_known, of: knowns.len() };
+        let sensitivity = ("dvUnknown", dv_unknown.len(), unknowns.len());
+        self.partial_derivatives(Function::GetDirectionalDerivative, unknowns, knowns, seed, sensitivity, |j| {
+            for (out, &u) in dv_unknown.iter_mut().zip(unknowns) {
+                *out = knowns.iter().zip(dv_known).map(|(&k, &dv)| j(u, k) * dv).sum();
             }
-            expect_len("dvKnown", dv_known.len(), knowns.len())?;
-            expect_len("dvUnknown", dv_unknown.len(), unknowns.len())?;
-            if let Some(j) = dv_known.iter().position(|v| !v.is_finite()) {
-                return Err(Failure::rejected(format_args!("dvKnown[{j}] must be finite, got {}", dv_known[j])));
+        })
+    }
+
+    fn get_adjoint_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        sensitivity: &mut [f64],
+    ) -> Status {
+        let seed_of = Seed { name: "seed", values: seed, of: unknowns.len() };
+        let lengths = ("sensitivity", sensitivity.len(), knowns.len());
+        self.partial_derivatives(Function::GetAdjointDerivative, unknowns, knowns, seed_of, lengths, |j| {
+            for (out, &k) in sensitivity.iter_mut().zip(knowns) {
+                *out = unknowns.iter().zip(seed).map(|(&u, &s)| s * j(u, k)).sum();
+            }
+        })
+    }
+}
+
+/// A seed vector of a derivative call: its argument name, its values and the count it must have.
+struct Seed<'a> {
+    name: &'static str,
+    values: &'a [f64],
+    of: usize,
+}
+
+impl<S: Slave> Instance<S> {
+    /// What the directional and the adjoint derivative share: every check (capability,
+    /// lengths, finite seed, the interface's knowns and unknowns, every partial defined) before
+    /// `write` gets the partial derivatives `j(unknown, known)`.
+    fn partial_derivatives(
+        &mut self,
+        f: Function,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: Seed<'_>,
+        (out_name, out_len, expected_out_len): (&'static str, usize, usize),
+        write: impl FnOnce(&dyn Fn(u32, u32) -> f64),
+    ) -> Status {
+        let args = |w: &mut fmt::Formatter<'_>| write!(w, "nUnknown={}, nKnown={}", unknowns.len(), knowns.len());
+        Self::status(self.call(f, args, |this| {
+            if !S::PROVIDES_DIRECTIONAL_DERIVATIVE {
+                return Err(Failure::rejected(format_args!("not supported ({})", f.missing_capability())));
+            }
+            expect_len(seed.name, seed.values.len(), seed.of)?;
+            expect_len(out_name, out_len, expected_out_len)?;
+            if let Some(j) = seed.values.iter().position(|v| !v.is_finite()) {
+                return Err(Failure::rejected(format_args!(
+                    "{}[{j}] must be finite, got {}",
+                    seed.name, seed.values[j]
+                )));
             }
             // In Co-Simulation the knowns are the inputs and the unknowns the outputs (FMI 2.0.4
             // §4.2.1); Model Exchange adds the states and their derivatives.
-            if this.interface() == Interface::CoSimulation {
+            if this.interface().is_co_simulation() {
                 let causality = |vr: u32| S::VARIABLES.get(vr as usize).map(|v| v.causality());
                 if let Some(&k) = knowns.iter().find(|&&k| causality(k) != Some(Causality::Input)) {
                     return Err(Failure::rejected(format_args!(
@@ -191,13 +250,8 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
                     }
                 }
             }
-            for (out, &u) in dv_unknown.iter_mut().zip(unknowns) {
-                *out = knowns
-                    .iter()
-                    .zip(dv_known)
-                    .map(|(&k, &dv)| this.slave.partial_derivative(u, k).unwrap_or(0.0) * dv)
-                    .sum();
-            }
+            let slave = &this.slave;
+            write(&|u, k| slave.partial_derivative(u, k).unwrap_or(0.0));
             Ok(())
         }))
     }

@@ -14,6 +14,15 @@ pub struct DefaultExperiment {
     pub tolerance: Option<f64>,
 }
 
+/// The clock of [`Slave::SAMPLE_CLOCK`]: a `<Clock>` of the FMI 3.0 model description.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SampleClock {
+    pub name: &'static str,
+    pub description: &'static str,
+    /// The parameter (a Float64 of the variable table, in seconds) whose value is the interval.
+    pub interval: &'static str,
+}
+
 /// An error reported by the model; the instance logs it, returns `fmi2Error` and enters state Error.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ModelError(pub String);
@@ -114,6 +123,24 @@ pub trait Slave: Sized + Send + 'static {
     /// returns the next time event, if there is one.
     fn update_discrete_states(&mut self, _time: f64) -> Result<Option<f64>, ModelError> {
         Ok(None)
+    }
+
+    // --- FMI 3.0 Scheduled Execution (optional): the importer's clock ticks the model. ---
+
+    /// A periodic input clock whose every tick runs the model's one partition
+    /// ([`Slave::tick`]): the FMU then also offers FMI 3.0 Scheduled Execution. Its interval is
+    /// the value of a parameter, so it is fixed at initialization (`intervalVariability="fixed"`).
+    const SAMPLE_CLOCK: Option<SampleClock> = None;
+
+    /// Scheduled Execution: the clock ticked at `time` (the importer's `activationTime`): run the
+    /// partition once with the current inputs.
+    fn tick(&mut self, _time: f64) -> Result<(), ModelError> {
+        Err("this model has no clock".into())
+    }
+
+    /// Scheduled Execution: the clock's interval now (after initialization: the one it runs at).
+    fn clock_interval(&self) -> f64 {
+        f64::NAN
     }
 
     // --- Directional derivatives (optional, both interfaces). ---

@@ -150,7 +150,9 @@ impl<S> Var<S> {
         let variability = self.get_variability();
         self.is_settable()
             && match state {
-                State::StepComplete | State::EventMode => input || matches!(variability, Variability::Tunable),
+                State::StepComplete | State::EventMode | State::ClockActivationMode => {
+                    input || matches!(variability, Variability::Tunable)
+                }
                 State::ContinuousTimeMode => input && matches!(variability, Variability::Continuous),
                 _ => true,
             }

@@ -2,7 +2,10 @@
 //! `sample_time` seconds, with the same sampling semantics as `AdrcController`.
 #![forbid(unsafe_code)]
 
-use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, StateFields, Var, Variability::Discrete};
+use fmi2_slave::{
+    Causality::*, DefaultExperiment, ModelError, SampleClock, Slave, StateFields, Var, Variability::Discrete,
+};
+use sampled_fmu::SampledFmu;
 use vcm_adrc::control::{Pid, PidParams};
 use vcm_adrc::sampling::SampledLoop;
 
@@ -100,27 +103,46 @@ impl Slave for PidController {
 
     #[inline] // into the layer's fmi2DoStep: it is on every communication point's path
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
-        self.sampled.advance(current_time, step).map_err(|e| e.to_string().into())
+        sampled_fmu::do_step(self, current_time, step)
     }
 
-    /// Once started: the sample count, the held command, the error sum and the previous error.
     fn state_fields(&mut self, fields: &mut StateFields<'_>) {
-        let Some(running) = self.sampled.running_mut() else { return };
-        let (samples, command) = running.progress_mut();
-        fields.count("samples_taken", samples);
-        fields.real("voltage", command);
-        let s = running.controller_mut().state_mut();
-        fields.real("error_sum", &mut s.error_sum);
-        fields.real("previous_error", &mut s.previous_error);
+        sampled_fmu::state_fields(self, fields);
     }
 
     const MODEL_EXCHANGE: bool = true;
 
-    /// Model Exchange: an event at every sample instant. The initial event (at the start time)
-    /// takes sample 0 with the inputs set then, as the first fmi2DoStep does; each later event
-    /// at start + k*sample_time takes sample k; the command is held in between.
     fn update_discrete_states(&mut self, time: f64) -> Result<Option<f64>, ModelError> {
-        self.sampled.sample_until(time).map(Some).map_err(|e| e.to_string().into())
+        sampled_fmu::update_discrete_states(self, time)
+    }
+
+    const SAMPLE_CLOCK: Option<SampleClock> = Some(sampled_fmu::SAMPLE_CLOCK);
+
+    fn tick(&mut self, _time: f64) -> Result<(), ModelError> {
+        sampled_fmu::tick(self)
+    }
+
+    fn clock_interval(&self) -> f64 {
+        sampled_fmu::clock_interval(self)
+    }
+}
+
+impl SampledFmu for PidController {
+    type Controller = Pid;
+
+    fn sampled(&mut self) -> &mut SampledLoop<Pid> {
+        &mut self.sampled
+    }
+
+    fn sampled_ref(&self) -> &SampledLoop<Pid> {
+        &self.sampled
+    }
+
+    /// The error sum and the previous error.
+    fn controller_fields(pid: &mut Pid, fields: &mut StateFields<'_>) {
+        let s = pid.state_mut();
+        fields.real("error_sum", &mut s.error_sum);
+        fields.real("previous_error", &mut s.previous_error);
     }
 }
 

@@ -12,9 +12,10 @@
 //! 14      ...   GUID (text), model name (text)
 //!               FMI part: instance state (u8: 0 Instantiated, 1 InitializationMode,
 //!               2 StepComplete, 3 StepFailed, 4 Terminated, 5 EventMode,
-//!               6 ContinuousTimeMode), interface (u8: 0 Co-Simulation, 1 Model Exchange),
+//!               6 ContinuousTimeMode, 7 ClockActivationMode), interface (u8: 0 Co-Simulation,
+//!               1 Model Exchange, 2 Co-Simulation with event mode, 3 Scheduled Execution),
 //!               startTime (f64), time (f64: the last communication point, or the last
-//!               fmi2SetTime)
+//!               fmi2SetTime); FMI 3.0 only: the next time event (f64, NaN if none)
 //!               variables: count (u32), then fields
 //!               model state: count (u32), then fields
 //! end-4   4     CRC-32 (IEEE 802.3, as zlib) of every byte before it (u32)
@@ -105,6 +106,8 @@ pub struct FmiPart {
     pub interface: Interface,
     pub start_time: f64,
     pub time: f64,
+    /// The next time event the model announced (FMI 3.0 only; the last `fmi3UpdateDiscreteStates`).
+    pub next_event: Option<f64>,
 }
 
 /// A decoded FMU state.
@@ -126,6 +129,7 @@ const fn state_code(state: State) -> u8 {
         State::Terminated => 4,
         State::EventMode => 5,
         State::ContinuousTimeMode => 6,
+        State::ClockActivationMode => 7,
         // Never saved (the instance refuses), and rejected when read.
         State::Error => 255,
     }
@@ -140,6 +144,7 @@ fn state_from_code(code: u8) -> Option<State> {
         4 => State::Terminated,
         5 => State::EventMode,
         6 => State::ContinuousTimeMode,
+        7 => State::ClockActivationMode,
         _ => return None,
     })
 }
@@ -165,9 +170,14 @@ impl StateWriter {
         w.bytes.push(match fmi.interface {
             Interface::CoSimulation => 0,
             Interface::ModelExchange => 1,
+            Interface::CoSimulationWithEventMode => 2,
+            Interface::ScheduledExecution => 3,
         });
         w.bytes.extend_from_slice(&fmi.start_time.to_le_bytes());
         w.bytes.extend_from_slice(&fmi.time.to_le_bytes());
+        if standard == Standard::Fmi3 {
+            w.bytes.extend_from_slice(&fmi.next_event.unwrap_or(f64::NAN).to_le_bytes());
+        }
         w.begin_section();
         w
     }
@@ -277,18 +287,17 @@ pub fn decode(bytes: &[u8], standard: Standard, expected_guid: &str) -> Result<S
     let interface = match r.u8()? {
         0 => Interface::CoSimulation,
         1 => Interface::ModelExchange,
+        2 => Interface::CoSimulationWithEventMode,
+        3 => Interface::ScheduledExecution,
         other => return Err(format!("invalid interface code {other}")),
     };
-    let model_exchange_only = matches!(state, State::EventMode | State::ContinuousTimeMode);
-    let co_simulation_only = matches!(state, State::StepComplete | State::StepFailed);
-    if (model_exchange_only && interface != Interface::ModelExchange)
-        || (co_simulation_only && interface != Interface::CoSimulation)
-    {
+    if !interface.reaches(state) {
         return Err(format!("instance state {state:?} is not a state of {}", interface.c_name()));
     }
     let start_time = r.f64()?;
     let time = r.f64()?;
-    let fmi = FmiPart { state, interface, start_time, time };
+    let next_event = if standard == Standard::Fmi3 { Some(r.f64()?).filter(|t| !t.is_nan()) } else { None };
+    let fmi = FmiPart { state, interface, start_time, time, next_event };
     let variables = r.fields("variable")?;
     let model = r.fields("model state")?;
     if r.at != body.len() {
@@ -371,8 +380,13 @@ mod tests {
     use super::*;
 
     fn sample() -> Vec<u8> {
-        let fmi =
-            FmiPart { state: State::StepComplete, interface: Interface::CoSimulation, start_time: 0.5, time: 0.75 };
+        let fmi = FmiPart {
+            state: State::StepComplete,
+            interface: Interface::CoSimulation,
+            start_time: 0.5,
+            time: 0.75,
+            next_event: None,
+        };
         let mut w = StateWriter::new(Standard::Fmi2, "{guid}", "Toy", &fmi);
         w.field("u", Value::Real(-1.25));
         w.field("on", Value::Boolean(true));
@@ -387,7 +401,13 @@ mod tests {
         let s = decode(&sample(), Standard::Fmi2, "{guid}").unwrap();
         assert_eq!(
             s.fmi,
-            FmiPart { state: State::StepComplete, interface: Interface::CoSimulation, start_time: 0.5, time: 0.75 }
+            FmiPart {
+                state: State::StepComplete,
+                interface: Interface::CoSimulation,
+                start_time: 0.5,
+                time: 0.75,
+                next_event: None
+            }
         );
         assert_eq!(s.variables, vec![("u".into(), Value::Real(-1.25)), ("on".into(), Value::Boolean(true))]);
         assert_eq!(s.model, vec![("n".into(), Value::Count(7)), ("m".into(), Value::Integer(-3))]);

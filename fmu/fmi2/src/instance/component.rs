@@ -40,8 +40,8 @@ pub trait Component: crate::model_exchange::ModelExchangeCalls + Send {
     fn variable_count(&self) -> usize;
     /// The numbers of continuous states and of event indicators.
     fn sizes(&self) -> (usize, usize);
-    /// Whether the instance was created for Model Exchange.
-    fn is_model_exchange(&self) -> bool;
+    /// The interface the instance was created for.
+    fn interface(&self) -> Interface;
     /// The call panicked: log and poison.
     fn poison(&mut self, f: Function, message: &str);
     /// `fmi2GetFMUstate`: saves into the live state `reuse` if given, else into a new one.
@@ -51,6 +51,15 @@ pub trait Component: crate::model_exchange::ModelExchangeCalls + Send {
     fn serialized_fmu_state_size(&mut self, handle: usize) -> Result<usize, Status>;
     fn serialize_fmu_state(&mut self, handle: usize, out: &mut [u8]) -> Status;
     fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<usize, Status>;
+    /// Co-Simulation with event mode: whether the last `doStep` ended on a time event, which
+    /// the importer then handles in Event Mode.
+    fn step_ended_at_event(&self) -> bool;
+    /// `fmi3EnterStepMode`: from Event Mode back to stepping.
+    fn enter_step_mode(&mut self) -> Status;
+    /// `fmi3ActivateModelPartition`: the clock `clock` ticked at `time`.
+    fn activate_model_partition(&mut self, clock: u32, time: f64) -> Status;
+    /// `fmi3GetIntervalDecimal` of the clocks `clocks`: their intervals now.
+    fn get_interval_decimal(&mut self, clocks: &[u32], intervals: &mut [f64]) -> Status;
 }
 
 impl<S: Slave> Component for Instance<S> {
@@ -97,6 +106,9 @@ impl<S: Slave> Component for Instance<S> {
                     this.slave.set_time(this.start_time);
                     State::EventMode
                 }
+                // The initial event: the importer updates the discrete states, then enters Step Mode.
+                Interface::CoSimulationWithEventMode => State::EventMode,
+                Interface::ScheduledExecution => State::ClockActivationMode,
             };
             this.set_state(state);
             Ok(())
@@ -115,6 +127,7 @@ impl<S: Slave> Component for Instance<S> {
             this.slave = S::new();
             this.set_state(State::Instantiated);
             (this.start_time, this.stop_time, this.time) = (0.0, None, 0.0);
+            (this.next_event, this.step_ended_at_event) = (None, false);
             Ok(())
         }))
     }
@@ -218,8 +231,8 @@ impl<S: Slave> Component for Instance<S> {
         (S::CONTINUOUS_STATES.len(), S::EVENT_INDICATORS)
     }
 
-    fn is_model_exchange(&self) -> bool {
-        self.interface() == Interface::ModelExchange
+    fn interface(&self) -> Interface {
+        Instance::interface(self)
     }
 
     fn poison(&mut self, f: Function, message: &str) {
@@ -255,7 +268,8 @@ impl<S: Slave> Component for Instance<S> {
                 // stopTime stays this instance's own: it belongs to the experiment, not to the state.
                 this.slave = slave;
                 this.set_state(fmi.state);
-                (this.start_time, this.time) = (fmi.start_time, fmi.time);
+                (this.start_time, this.time, this.next_event) = (fmi.start_time, fmi.time, fmi.next_event);
+                this.step_ended_at_event = false;
                 Ok(())
             },
         ))
@@ -308,6 +322,45 @@ impl<S: Slave> Component for Instance<S> {
                 Ok(store::insert(this.owner, bytes.to_vec()))
             },
         )
+    }
+
+    fn step_ended_at_event(&self) -> bool {
+        self.step_ended_at_event
+    }
+
+    fn enter_step_mode(&mut self) -> Status {
+        Self::status(self.call(Function::EnterStepMode, no_args, |this| {
+            this.set_state(State::StepComplete);
+            Ok(())
+        }))
+    }
+
+    fn activate_model_partition(&mut self, clock: u32, time: f64) -> Status {
+        let args = |w: &mut fmt::Formatter<'_>| write!(w, "clockReference={clock}, activationTime={time}");
+        Self::status(self.call(Function::ActivateModelPartition, args, |this| {
+            this.check_clock(clock)?;
+            if !(time.is_finite() && time >= this.time) {
+                return Err(Failure::rejected(format_args!(
+                    "activationTime must be finite and not before the previous activation ({}), got {time}",
+                    this.time
+                )));
+            }
+            this.slave.tick(time).map_err(|e| Failure::model(e.0))?;
+            this.time = time;
+            Ok(())
+        }))
+    }
+
+    fn get_interval_decimal(&mut self, clocks: &[u32], intervals: &mut [f64]) -> Status {
+        let args = |w: &mut fmt::Formatter<'_>| write!(w, "nValueReferences={}", clocks.len());
+        Self::status(self.call(Function::GetIntervalDecimal, args, |this| {
+            check_lengths(clocks.len(), intervals.len())?;
+            for &clock in clocks {
+                this.check_clock(clock)?;
+            }
+            intervals.fill(this.slave.clock_interval());
+            Ok(())
+        }))
     }
 }
 

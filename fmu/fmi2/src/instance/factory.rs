@@ -62,6 +62,9 @@ impl<S: Slave> Factory for FactoryOf<S> {
                 },
             ));
         }
+        if interface == Interface::ScheduledExecution && S::SAMPLE_CLOCK.is_none() {
+            return Err((logger, "Scheduled Execution is not supported: this model has no clock".into()));
+        }
         if interface == Interface::ModelExchange && !S::MODEL_EXCHANGE {
             let what = match standard {
                 Standard::Fmi2 => "fmuType fmi2ModelExchange",

@@ -81,6 +81,11 @@ pub struct Instance<S: Slave> {
     owner: store::Owner,
     /// The standard whose functions created and call this instance (the names in messages).
     standard: Standard,
+    /// Co-Simulation with event mode: the next time event the model announced, which `doStep`
+    /// hands to the importer's Event Mode if the step ends on it.
+    pub(crate) next_event: Option<f64>,
+    /// Co-Simulation with event mode: whether the last step ended on [`Self::next_event`].
+    pub(crate) step_ended_at_event: bool,
 }
 
 impl<S: Slave> Drop for Instance<S> {
@@ -110,6 +115,8 @@ impl<S: Slave> Instance<S> {
             stop_time: None,
             time: 0.0,
             owner: store::new_owner(),
+            next_event: None,
+            step_ended_at_event: false,
         }
     }
 
@@ -200,6 +207,20 @@ impl<S: Slave> Instance<S> {
     #[inline(always)]
     fn is_quiet_and_allowed(&self, f: Function) -> bool {
         self.mode.is_quiet(f)
+    }
+
+    /// The value reference of the model's clock (FMI 3.0: after `time`'s, which follows the
+    /// variables'), or a rejection naming it.
+    pub(crate) fn check_clock(&self, clock: u32) -> Outcome {
+        let own = S::VARIABLES.len() + 1;
+        match S::SAMPLE_CLOCK {
+            Some(_) if clock as usize == own => Ok(()),
+            Some(c) => Err(Failure::rejected(format_args!(
+                "value reference {clock} is not a clock (the clock {} is {own})",
+                c.name
+            ))),
+            None => Err(Failure::rejected("this model has no clock")),
+        }
     }
 
     #[inline]

@@ -11,8 +11,13 @@ impl<S: Slave> Instance<S> {
                 "the instance is in state Error, so its state is undefined and is not saved (fmi2Reset or fmi2SetFMUstate first)",
             ));
         }
-        let fmi =
-            FmiPart { state: self.state(), interface: self.interface(), start_time: self.start_time, time: self.time };
+        let fmi = FmiPart {
+            state: self.state(),
+            interface: self.interface(),
+            start_time: self.start_time,
+            time: self.time,
+            next_event: self.next_event,
+        };
         let mut writer = StateWriter::new(self.standard, &self.identity(), S::MODEL_NAME, &fmi);
         for var in S::VARIABLES.iter().filter(|v| v.is_settable()) {
             writer.field(var.name(), var.value(&self.slave));

@@ -36,11 +36,39 @@ impl<S: Slave> Instance<S> {
                         return Err(Failure::rejected(format_args!("a step to {} would pass stopTime {stop}", t + h)));
                     }
                 }
+                if this.interface() == Interface::CoSimulationWithEventMode {
+                    return this.step_with_events(t, h);
+                }
                 this.slave.do_step(t, h).map_err(|e| Failure::model(e.0))?;
                 this.time = t + h;
                 Ok(())
             },
         ))
+    }
+
+    /// A step of Co-Simulation with event mode: the model's time events strictly inside the
+    /// step are handled here, as without event mode (the importer chose to step across them
+    /// and this FMU does not return early); one at the step's end is left to the importer's
+    /// Event Mode (`eventHandlingNeeded`), which takes it with the inputs set then. A step from
+    /// one event to the next therefore equals a step of FMI 2.0 at that communication point.
+    fn step_with_events(&mut self, t: f64, h: f64) -> Outcome {
+        let end = t + h;
+        let mut now = t;
+        while let Some(event) = self.next_event.filter(|&e| e < end && !is_close(e, end, h)) {
+            if event > now {
+                self.slave.do_step(now, event - now).map_err(|e| Failure::model(e.0))?;
+                now = event;
+            }
+            self.next_event = self
+                .slave
+                .update_discrete_states(event)
+                .map_err(|e| Failure::model(e.0))?
+                .filter(|&t| t.is_finite() && t > event);
+        }
+        self.slave.do_step(now, end - now).map_err(|e| Failure::model(e.0))?;
+        self.time = end;
+        self.step_ended_at_event = self.next_event.is_some_and(|e| is_close(e, end, h) || e <= end);
+        Ok(())
     }
 
     /// The checks of `fmi2DoStep`'s arguments, shared by its fast and its reporting path.

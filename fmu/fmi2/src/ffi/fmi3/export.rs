@@ -153,13 +153,13 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     logMessage: fmi3LogMessageCallback,
     intermediateUpdate: fmi3IntermediateUpdateCallback,
 ) -> fmi3Instance {
-    // No resources, no UI. The FMU never returns early and has no intermediate variables, so
-    // `earlyReturnAllowed` and the intermediate-update callback change nothing.
+    // No resources, no UI. The FMU never returns early (mightReturnEarlyFromDoStep=false) and
+    // has no intermediate variables, so `earlyReturnAllowed` and the intermediate-update
+    // callback change nothing.
     let _ = (resourcePath, visible, earlyReturnAllowed, requiredIntermediateVariables, intermediateUpdate);
     let log = LogMessage { callback: logMessage, environment: instanceEnvironment };
-    let refuse = if eventModeUsed {
-        Some("eventModeUsed is true, but this FMU has no event mode (hasEventMode=false)".to_owned())
-    } else if nRequiredIntermediateVariables > 0 {
+    let interface = if eventModeUsed { Interface::CoSimulationWithEventMode } else { Interface::CoSimulation };
+    let refuse = if nRequiredIntermediateVariables > 0 {
         Some(format!(
             "{nRequiredIntermediateVariables} required intermediate variables: this FMU has none \
              (providesIntermediateUpdate=false)"
@@ -169,15 +169,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     };
     // SAFETY: the strings are NULL or NUL-terminated (FMI 3.0 §2.3.1).
     catch(ptr::null_mut(), || unsafe {
-        instantiate(
-            "fmi3InstantiateCoSimulation",
-            Interface::CoSimulation,
-            instanceName,
-            instantiationToken,
-            loggingOn,
-            log,
-            refuse,
-        )
+        instantiate("fmi3InstantiateCoSimulation", interface, instanceName, instantiationToken, loggingOn, log, refuse)
     })
 }
 
@@ -194,19 +186,19 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     lockPreemption: fmi3LockPreemptionCallback,
     unlockPreemption: fmi3UnlockPreemptionCallback,
 ) -> fmi3Instance {
+    // The partition has no output clocks and needs no preemption lock: one sample is atomic.
     let _ = (resourcePath, visible, clockUpdate, lockPreemption, unlockPreemption);
     let log = LogMessage { callback: logMessage, environment: instanceEnvironment };
-    let refuse = "Scheduled Execution is not offered (no <ScheduledExecution> in modelDescription.xml)";
     // SAFETY: the strings are NULL or NUL-terminated (FMI 3.0 §2.3.1).
     catch(ptr::null_mut(), || unsafe {
         instantiate(
             "fmi3InstantiateScheduledExecution",
-            Interface::CoSimulation,
+            Interface::ScheduledExecution,
             instanceName,
             instantiationToken,
             loggingOn,
             log,
-            Some(refuse.into()),
+            None,
         )
     })
 }
@@ -282,7 +274,7 @@ unsafe fn not_offered(instance: fmi3Instance, name: &'static str, reason: &'stat
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3EnterStepMode", "not supported (hasEventMode=false, so never in Event Mode)") }
+    unsafe { simple(instance, Function::EnterStepMode, |i| i.enter_step_mode()) }
 }
 
 #[unsafe(no_mangle)]
@@ -598,6 +590,14 @@ unsafe fn no_variables_of_type(
     unsafe {
         with_instance(instance, Function::SetDebugLogging, |i| match slice(valueReferences, nValueReferences) {
             Some([]) => Status::Ok,
+            Some([vr, ..]) if type_name == "Clock" && name.ends_with("Clock") => i.reject_named(
+                name,
+                &format!(
+                    "value reference {vr}: this FMU's clocks are not read or set; its sample clock (if it has one) \
+                     is activated by fmi3ActivateModelPartition in Scheduled Execution, and its samples are \
+                     time events in Model Exchange and Co-Simulation"
+                ),
+            ),
             Some([vr, ..]) => i.reject_named(
                 name,
                 &format!("value reference {vr} is not a {type_name} variable (this model declares none)"),
@@ -877,9 +877,25 @@ pub unsafe extern "C" fn fmi3GetIntervalDecimal(
     intervals: *mut fmi3Float64,
     qualifiers: *mut fmi3IntervalQualifier,
 ) -> fmi3Status {
-    let _ = (intervals, qualifiers);
-    // SAFETY: see the module's safety section; nothing is read or written.
-    unsafe { no_variables_of_type(instance, "fmi3GetIntervalDecimal", "Clock", valueReferences, nValueReferences) }
+    let f = Function::GetIntervalDecimal;
+    // SAFETY: the arrays are NULL or hold `nValueReferences` elements (see the module's safety section).
+    unsafe {
+        with_instance(instance, f, |i| {
+            let (Some(clocks), Some(intervals), Some(qualifiers)) = (
+                slice(valueReferences, nValueReferences),
+                slice_mut(intervals, nValueReferences),
+                slice_mut(qualifiers, nValueReferences),
+            ) else {
+                return i.reject(f, NULL_ARRAY);
+            };
+            let status = i.get_interval_decimal(clocks, intervals);
+            if status == Status::Ok {
+                // The interval is the sample time parameter's: known, and the importer's to read.
+                qualifiers.fill(FMI3_INTERVAL_CHANGED);
+            }
+            status
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -1066,6 +1082,40 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
 
 // --- derivatives -----------------------------------------------------------------------------
 
+/// The derivative calls' arguments as slices (`unknowns`, `knowns`, `seed`, `sensitivity`),
+/// then `body`: what the directional and the adjoint derivative share.
+type DerivativeBody = fn(&mut dyn Component, &[u32], &[u32], &[f64], &mut [f64]) -> Status;
+
+/// # Safety
+/// `instance` is NULL or live; each array is NULL or holds its stated number of elements.
+#[allow(clippy::too_many_arguments, reason = "the C signature's arguments, passed on")]
+unsafe fn derivative(
+    instance: fmi3Instance,
+    f: Function,
+    (unknowns, n_unknowns): (*const fmi3ValueReference, usize),
+    (knowns, n_knowns): (*const fmi3ValueReference, usize),
+    (seed, n_seed): (*const fmi3Float64, usize),
+    (sensitivity, n_sensitivity): (*mut fmi3Float64, usize),
+    body: DerivativeBody,
+) -> fmi3Status {
+    // SAFETY: guaranteed by the caller.
+    unsafe {
+        with_instance(instance, f, |i| {
+            match (
+                slice(unknowns, n_unknowns),
+                slice(knowns, n_knowns),
+                slice(seed, n_seed),
+                slice_mut(sensitivity, n_sensitivity),
+            ) {
+                (Some(unknowns), Some(knowns), Some(seed), Some(sensitivity)) => {
+                    body(i, unknowns, knowns, seed, sensitivity)
+                }
+                _ => i.reject(f, NULL_ARRAY),
+            }
+        })
+    }
+}
+
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
     instance: fmi3Instance,
@@ -1078,25 +1128,21 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
     sensitivity: *mut fmi3Float64,
     nSensitivity: usize,
 ) -> fmi3Status {
-    let f = Function::GetDirectionalDerivative;
     // SAFETY: each array is NULL or holds its stated number of elements.
     unsafe {
-        with_instance(instance, f, |i| {
-            match (
-                slice(unknowns, nUnknowns),
-                slice(knowns, nKnowns),
-                slice(seed, nSeed),
-                slice_mut(sensitivity, nSensitivity),
-            ) {
-                (Some(unknowns), Some(knowns), Some(seed), Some(sensitivity)) => {
-                    i.get_directional_derivative(unknowns, knowns, seed, sensitivity)
-                }
-                _ => i.reject(f, NULL_ARRAY),
-            }
-        })
+        derivative(
+            instance,
+            Function::GetDirectionalDerivative,
+            (unknowns, nUnknowns),
+            (knowns, nKnowns),
+            (seed, nSeed),
+            (sensitivity, nSensitivity),
+            |i, u, k, s, out| i.get_directional_derivative(u, k, s, out),
+        )
     }
 }
 
+/// `fmi3GetAdjointDerivative`: `seed` has one entry per unknown, `sensitivity` one per known.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetAdjointDerivative(
     instance: fmi3Instance,
@@ -1109,9 +1155,18 @@ pub unsafe extern "C" fn fmi3GetAdjointDerivative(
     sensitivity: *mut fmi3Float64,
     nSensitivity: usize,
 ) -> fmi3Status {
-    let _ = (unknowns, nUnknowns, knowns, nKnowns, seed, nSeed, sensitivity, nSensitivity);
-    // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3GetAdjointDerivative", "not supported (providesAdjointDerivatives=false)") }
+    // SAFETY: each array is NULL or holds its stated number of elements.
+    unsafe {
+        derivative(
+            instance,
+            Function::GetAdjointDerivative,
+            (unknowns, nUnknowns),
+            (knowns, nKnowns),
+            (seed, nSeed),
+            (sensitivity, nSensitivity),
+            |i, u, k, s, out| i.get_adjoint_derivative(u, k, s, out),
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -1162,7 +1217,8 @@ pub unsafe extern "C" fn fmi3DoStep(
                 );
             };
             let status = i.do_step(currentCommunicationPoint, communicationStepSize);
-            (*event, *terminate, *early) = (false, false, false);
+            *event = status == Status::Ok && i.step_ended_at_event();
+            (*terminate, *early) = (false, false);
             *last = i.current_time();
             status
         })
@@ -1175,23 +1231,29 @@ pub unsafe extern "C" fn fmi3ActivateModelPartition(
     clockReference: fmi3ValueReference,
     activationTime: fmi3Float64,
 ) -> fmi3Status {
-    let _ = (clockReference, activationTime);
     // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3ActivateModelPartition", "not supported (no Scheduled Execution)") }
+    unsafe {
+        with_instance(instance, Function::ActivateModelPartition, |i| {
+            i.activate_model_partition(clockReference, activationTime)
+        })
+    }
 }
 
 // --- Model Exchange -------------------------------------------------------------------------
 
-/// `fmi3EnterEventMode`: Model Exchange (Co-Simulation has no event mode here).
+/// `fmi3EnterEventMode`: Model Exchange, and Co-Simulation instantiated with `eventModeUsed`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: see the module's safety section.
     unsafe {
         simple(instance, Function::EnterEventMode, |i| {
-            if i.is_model_exchange() {
-                i.enter_event_mode()
+            if i.interface() == Interface::CoSimulation {
+                i.reject_named(
+                    "fmi3EnterEventMode",
+                    "this instance was created with eventModeUsed = false (fmi3InstantiateCoSimulation)",
+                )
             } else {
-                i.reject_named("fmi3EnterEventMode", "not supported in Co-Simulation (hasEventMode=false)")
+                i.enter_event_mode()
             }
         })
     }

@@ -1,0 +1,66 @@
+//! The glue both controller FMUs (`AdrcController`, `PidController`) share around their
+//! algorithm: a [`SampledLoop`] stepped by `doStep`, its sample instants as Model Exchange and
+//! Co-Simulation events, its clock for FMI 3.0 Scheduled Execution, and the sample count and
+//! held command in the FMU state. A controller FMU implements [`SampledFmu`] and forwards its
+//! [`fmi2_slave::Slave`] methods to the functions here, so the sampling semantics are written once.
+#![forbid(unsafe_code)]
+
+use fmi2_slave::{ModelError, SampleClock, StateFields};
+use vcm_adrc::control::Controller;
+use vcm_adrc::sampling::{LoopError, SampledLoop};
+
+/// The clock of both controllers: one tick, one sample; its interval is `sample_time`.
+pub const SAMPLE_CLOCK: SampleClock = SampleClock {
+    name: "sample_clock",
+    description: "ticks the controller's samples: one sample per activation (Scheduled Execution); interval sample_time",
+    interval: "sample_time",
+};
+
+/// A controller FMU: a sampled loop and the controller's own running state.
+pub trait SampledFmu {
+    type Controller: Controller;
+
+    fn sampled(&mut self) -> &mut SampledLoop<Self::Controller>;
+
+    fn sampled_ref(&self) -> &SampledLoop<Self::Controller>;
+
+    /// Visits the controller's own running state (observer estimates, error sums), after the
+    /// sample count and the held command this glue saves.
+    fn controller_fields(controller: &mut Self::Controller, fields: &mut StateFields<'_>);
+}
+
+fn model_error(e: LoopError) -> ModelError {
+    e.to_string().into()
+}
+
+/// `doStep`: the sample instants in [t, t + step) with the current inputs.
+#[inline] // into the layer's fmi2DoStep: it is on every communication point's path
+pub fn do_step<F: SampledFmu>(fmu: &mut F, current_time: f64, step: f64) -> Result<(), ModelError> {
+    fmu.sampled().advance(current_time, step).map_err(model_error)
+}
+
+/// An event at `time` (Model Exchange, or Co-Simulation in event mode): the initial event
+/// takes sample 0 with the inputs set then, as the first `doStep` does; each later event at
+/// start + k*sample_time takes sample k; returns the next instant. The command is held in between.
+pub fn update_discrete_states<F: SampledFmu>(fmu: &mut F, time: f64) -> Result<Option<f64>, ModelError> {
+    fmu.sampled().sample_until(time).map(Some).map_err(model_error)
+}
+
+/// A tick of the clock (Scheduled Execution): one sample with the current inputs.
+pub fn tick<F: SampledFmu>(fmu: &mut F) -> Result<(), ModelError> {
+    fmu.sampled().take_next().map_err(model_error)
+}
+
+/// The clock's interval: the sample time.
+pub fn clock_interval<F: SampledFmu>(fmu: &F) -> f64 {
+    fmu.sampled_ref().sample_time
+}
+
+/// Once started: the sample count and the held command, then the controller's own state.
+pub fn state_fields<F: SampledFmu>(fmu: &mut F, fields: &mut StateFields<'_>) {
+    let Some(running) = fmu.sampled().running_mut() else { return };
+    let (samples, command) = running.progress_mut();
+    fields.count("samples_taken", samples);
+    fields.real("voltage", command);
+    F::controller_fields(running.controller_mut(), fields);
+}
