@@ -242,7 +242,8 @@ def test_bad_calls_return_error_with_a_message_and_change_nothing(plant):
     assert raw_status(slave, "fmi3GetInt8", VRs(0), ctypes.c_size_t(1), (ctypes.c_int8 * 1)(), ctypes.c_size_t(1)) == 3
     assert messages.last() == "fmi3GetInt8: value reference 0 is not a Int8 variable (this model declares none)"
     assert raw_status(slave, "fmi3EnterEventMode") == 3
-    assert messages.last() == "fmi3EnterEventMode: not supported in Co-Simulation (hasEventMode=false)"
+    assert messages.last() == ("fmi3EnterEventMode: this instance was created with eventModeUsed = false "
+                               "(fmi3InstantiateCoSimulation)")
     # A Model Exchange function on a Co-Simulation instance.
     assert raw_status(slave, "fmi3SetTime", ctypes.c_double(0.0)) == 3
     assert messages.last() == ("fmi3SetTime: not a function of this instance's interface (fmi3InstantiateCoSimulation; "
@@ -255,14 +256,13 @@ def test_bad_calls_return_error_with_a_message_and_change_nothing(plant):
     assert len(drive(slave, vr, 3)) == 3
 
 
-def test_instantiation_checks_the_token_and_refuses_event_mode(fmi3_dir, tmp_path):
+def test_instantiation_checks_the_token(fmi3_dir, tmp_path):
     path = fmi3_dir / "AdrcController.fmu"
     md = read_model_description(str(path))
     unzipped = extract(str(path), unzipdir=str(tmp_path / "adrc"))
     guid2 = read_model_description(str(fmi3_dir.parent / "AdrcController.fmu")).guid
     for token, kwargs, expected in [
         (guid2, {}, "fmi3InstantiateCoSimulation: Wrong instantiationToken"),
-        (md.guid, {"eventModeUsed": True}, "fmi3InstantiateCoSimulation: eventModeUsed is true"),
     ]:
         messages = Messages()
         slave = FMU3Slave(guid=token, unzipDirectory=unzipped, modelIdentifier="AdrcController", instanceName="x")

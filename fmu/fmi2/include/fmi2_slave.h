@@ -6,8 +6,6 @@
 #include "fmi2FunctionTypes.h"
 #include "fmi3FunctionTypes.h"
 
-#define FMI3_INTERVAL_CHANGED 2
-
 
 
 #ifdef __cplusplus

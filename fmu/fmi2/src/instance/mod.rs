@@ -158,9 +158,7 @@ impl<S: Slave> Instance<S> {
             self.log_call(f, Args(args));
         }
         let result = match f.interface() {
-            Some(interface) if interface != self.interface() => {
-                Err(wrong_interface(self.standard, self.interface(), interface))
-            }
+            Some(home) if !f.is_of(self.interface()) => Err(wrong_interface(self.standard, self.interface(), home)),
             _ if f.is_allowed_in(self.state()) => body(self),
             _ => Err(illegal_call(self.state())),
         };

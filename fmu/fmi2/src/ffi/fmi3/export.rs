@@ -891,7 +891,7 @@ pub unsafe extern "C" fn fmi3GetIntervalDecimal(
             let status = i.get_interval_decimal(clocks, intervals);
             if status == Status::Ok {
                 // The interval is the sample time parameter's: known, and the importer's to read.
-                qualifiers.fill(FMI3_INTERVAL_CHANGED);
+                qualifiers.fill(fmi3IntervalChanged);
             }
             status
         })

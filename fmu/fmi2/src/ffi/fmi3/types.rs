@@ -38,7 +38,7 @@ pub const fmi3Fatal: fmi3Status = 4;
 pub type fmi3DependencyKind = c_int;
 pub type fmi3IntervalQualifier = c_int;
 /// `fmi3IntervalChanged`: the interval is known and given.
-pub const FMI3_INTERVAL_CHANGED: fmi3IntervalQualifier = 2;
+pub const fmi3IntervalChanged: fmi3IntervalQualifier = 2;
 
 /// `(instanceEnvironment, status, category, message)`: not variadic, unlike FMI 2.0's.
 pub type fmi3LogMessageCallback =
