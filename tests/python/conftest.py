@@ -99,6 +99,20 @@ COMPATIBILITY_TOOLS = (
      ("test_fmi3.py::test_fmpy_validate", "test_fmi3.py::test_archive", "test_fmi3.py::test_simulate",
       "test_fmi3.py::test_the_fmi3_closed_loop", "test_fmi3.py::test_a_", "test_fmi3.py::test_an_fmi2",
       "test_fmi3.py::test_bad_calls", "test_fmi3.py::test_instantiation")),
+    ("fmpy, FMI 3.0 event mode (`simulate_fmu(use_event_mode=True)`, `FMU3Slave(eventModeUsed)`)",
+     _dist_version("FMPy"),
+     "the four FMI 3.0 FMUs in Co-Simulation with event mode against the FMI 2.0 FMUs, both controllers "
+     "in an event-mode closed loop bit for bit, steps across sample instants, event-mode state across instances",
+     ("test_fmi3_events_and_clocks.py::test_simulate_fmu_in_event_mode", "test_fmi3_events_and_clocks.py::test_a_",
+      "test_fmi3_events_and_clocks.py::test_an_event_mode", "test_fmi3_events_and_clocks.py::test_event_mode")),
+    ("fmpy, FMI 3.0 Scheduled Execution (`FMU3ScheduledExecution`)", _dist_version("FMPy"),
+     "both controllers' sample clock activated at each 1 ms tick in a closed loop, against the FMI 2.0 loop "
+     "bit for bit; refusals", ("test_fmi3_events_and_clocks.py::test_scheduled_execution",)),
+    ("fmpy, FMI 3.0 Model Exchange (`simulate_fmu` CVode, `FMU3Model`)", _dist_version("FMPy"),
+     "the four FMI 3.0 FMUs under CVode against the FMI 2.0 FMUs, the plant against the exact step, "
+     "derivatives and directional and adjoint derivatives by hand",
+     ("test_fmi3.py::test_model_exchange", "test_fmi3.py::test_the_plant_under_cvode",
+      "test_fmi3_events_and_clocks.py::test_adjoint", "test_fmi3_events_and_clocks.py::test_the_controllers_declare")),
     ("fmutool -check (fmu_manipulation_toolbox), FMI 3.0", _dist_version("fmu_manipulation_toolbox"),
      "each FMI 3.0 FMU", ("test_fmi3.py::test_fmutool_check",)),
     ("fmutool -check (fmu_manipulation_toolbox)", _dist_version("fmu_manipulation_toolbox"),
