@@ -135,6 +135,18 @@ COMPATIBILITY_TOOLS = (
 )
 FMI2_HOST_ENV = (("matrix (every function in every state, docs/boundary.md)", "FMI2_HOST_MATRIX"),
                  ("fuzz (3000 sequences)", "FMI2_HOST_FUZZ"))
+# `cargo xtask test` also runs tests/rust_fmi (rust-fmi's FMI 3.0 importer) and passes its outcome.
+RUST_FMI_ENV = "RUST_FMI_CHECK"
+
+
+def _lock_version(crate: str) -> str:
+    """The version of `crate` in the workspace's Cargo.lock."""
+    lock = (PROJECT_ROOT / "Cargo.lock").read_text()
+    for block in lock.split("[[package]]"):
+        if f'name = "{crate}"\n' in block:
+            return block.split('version = "', 1)[1].split('"', 1)[0]
+    return "unknown"
+
 
 _outcomes: dict[str, dict[str, int]] = {tool: {"passed": 0, "failed": 0, "skipped": 0}
                                         for tool, *_ in COMPATIBILITY_TOOLS}
@@ -156,7 +168,7 @@ def _result(counts):
 
 def pytest_sessionfinish(session, exitstatus):
     ran = all(c["passed"] + c["failed"] > 0 for c in _outcomes.values())
-    host = {env: os.environ.get(env) for _, env in FMI2_HOST_ENV}
+    host = {env: os.environ.get(env) for env in [e for _, e in FMI2_HOST_ENV] + [RUST_FMI_ENV]}
     if not ran or any(v not in ("passed", "failed") for v in host.values()):
         return
     lines = [
@@ -183,4 +195,8 @@ def pytest_sessionfinish(session, exitstatus):
         result = "pass" if host[env] == "passed" else "FAIL"
         lines.append(f"| fmi2_host (`fmu/host`, an independent FMI 2.0 importer in Rust) | {_workspace_version()} "
                      f"| {what}, all four FMUs | {result} |")
+    lines.append(f"| rust-fmi (`fmi` crate, an independent FMI 3.0 importer in Rust; `tests/rust_fmi`) | {_lock_version('fmi')} "
+                 "| the four FMI 3.0 FMUs in Co-Simulation, without and with event mode, against the reference results; "
+                 "the two runs equal bit for bit (its schema rejects `unit` on Float64 and BaseUnit `A`/`K`: given the "
+                 f"model description without units) | {'pass' if host[RUST_FMI_ENV] == 'passed' else 'FAIL'} |")
     (PROJECT_ROOT / "COMPATIBILITY.md").write_text("\n".join(lines) + "\n")

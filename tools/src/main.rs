@@ -206,6 +206,16 @@ fn test() -> Result<(), DynError> {
             host(&["fuzz", "--sequences", "3000", "--seed", "1"]),
         ))
     })?;
+    // The FMI 3.0 FMUs (beside the FMI 2.0 ones, same file names) through rust-fmi, an FMI 3.0
+    // importer independent of this project (`tests/rust_fmi`); reported after pytest as well.
+    let fmi3_fmus: Vec<PathBuf> =
+        fmus.iter().filter_map(|f| f.file_name()).map(|name| fmu_dir().join("fmi3").join(name)).collect();
+    let rust_fmi = timed("rust-fmi", || {
+        Ok::<_, DynError>(run(cargo()
+            .args(["run", "--quiet", "-p", "rust_fmi_check", "--", "--reference"])
+            .arg(project_root().join("reference"))
+            .args(&fmi3_fmus)))
+    })?;
     let native = build_sweep_cases()?;
     let python = timed("venv", || venv::ensure(venv::Purpose::All))?;
     let zig = venv::zig_tools()?; // the Windows test host is compiled by the same zig
@@ -218,6 +228,7 @@ fn test() -> Result<(), DynError> {
             .env("FMU_DIR", fmu_dir())
             .env("FMI2_HOST_MATRIX", outcome(&matrix))
             .env("FMI2_HOST_FUZZ", outcome(&fuzz))
+            .env("RUST_FMI_CHECK", outcome(&rust_fmi))
             .env("SWEEP_NATIVE_BIN", native)
             .env("ZIG_PYTHON", &zig)
             .env("PROJECT_ROOT", project_root()))

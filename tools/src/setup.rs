@@ -55,6 +55,9 @@ enum Check {
     Library(&'static str),
     /// Python 3 can create a virtual environment (`venv` and `ensurepip` import).
     PythonVenv,
+    /// The Debian package itself is installed (`dpkg-query`): for development files whose
+    /// paths carry a version (libclang's).
+    Installed,
 }
 
 /// What `cargo xtask test` needs besides rustup, Python 3 and gcc. The cross-platform builds
@@ -79,6 +82,11 @@ pub const TEST_REQUIREMENTS: &[Requirement] = &[
     Requirement { package: "wine", purpose: "the `wine` launcher", check: Check::Program("wine") },
     Requirement { package: "python3-venv", purpose: "the project's .venv", check: Check::PythonVenv },
     Requirement {
+        package: "libclang-dev",
+        purpose: "bindgen, for rust-fmi's `fmi` crate (the FMI 3.0 importer of tests/rust_fmi)",
+        check: Check::Installed,
+    },
+    Requirement {
         package: "libtbb12",
         purpose: "ecospy's native library (the SSP tests)",
         check: Check::Library("libtbb.so.12"),
@@ -86,7 +94,7 @@ pub const TEST_REQUIREMENTS: &[Requirement] = &[
 ];
 
 impl Check {
-    fn holds(&self) -> bool {
+    fn holds(&self, package: &str) -> bool {
         match self {
             Check::Program(program) => on_path(program),
             Check::File(path) => Path::new(path).exists(),
@@ -99,6 +107,10 @@ impl Check {
                 .stderr(Stdio::null())
                 .status()
                 .is_ok_and(|s| s.success()),
+            Check::Installed => Command::new("dpkg-query")
+                .args(["-W", "-f=${Status}", package])
+                .output()
+                .is_ok_and(|o| o.status.success() && o.stdout.ends_with(b" installed")),
         }
     }
 }
@@ -110,7 +122,7 @@ pub fn on_path(program: &str) -> bool {
 /// Installs the missing `requirements` with apt (as root, or through a sudo that needs no
 /// password), or fails with the command that would.
 pub fn system_packages(requirements: &[Requirement]) -> Result<(), DynError> {
-    let missing: Vec<&Requirement> = requirements.iter().filter(|r| !r.check.holds()).collect();
+    let missing: Vec<&Requirement> = requirements.iter().filter(|r| !r.check.holds(r.package)).collect();
     if missing.is_empty() {
         return Ok(());
     }
@@ -149,7 +161,7 @@ pub fn system_packages(requirements: &[Requirement]) -> Result<(), DynError> {
     run(&mut apt(&["apt-get", "update", "-qq"]))?;
     run(apt(&["apt-get", "install", "-y", "-qq"]).args(&packages).stdout(Stdio::null()))
         .map_err(|e| format!("{e}\n(the command to install them by hand: {command})"))?;
-    let still: Vec<&str> = missing.iter().filter(|r| !r.check.holds()).map(|r| r.package).collect();
+    let still: Vec<&str> = missing.iter().filter(|r| !r.check.holds(r.package)).map(|r| r.package).collect();
     if still.is_empty() {
         Ok(())
     } else {
