@@ -19,6 +19,8 @@ pub mod fuzz;
 pub mod matrix;
 pub mod matrix_me;
 pub mod md;
+pub mod md3;
+pub mod ffi3;
 pub mod mutate;
 pub mod rng;
 pub mod standard;

@@ -175,9 +175,9 @@ impl ModelDescription {
     }
 }
 
-type Attrs = BTreeMap<String, String>;
+pub(crate) type Attrs = BTreeMap<String, String>;
 
-fn attributes(element: &BytesStart) -> Result<Attrs, String> {
+pub(crate) fn attributes(element: &BytesStart) -> Result<Attrs, String> {
     let mut attrs = Attrs::new();
     for attr in element.attributes() {
         let attr = attr.map_err(|e| e.to_string())?;
@@ -210,7 +210,7 @@ fn variability(s: Option<&str>) -> Result<Variability, String> {
     })
 }
 
-fn number(attrs: &Attrs, key: &str) -> Result<Option<f64>, String> {
+pub(crate) fn number(attrs: &Attrs, key: &str) -> Result<Option<f64>, String> {
     attrs.get(key).map(|v| v.trim().parse().map_err(|_| format!("{key}=\"{v}\" is not a number"))).transpose()
 }
 

@@ -1,0 +1,510 @@
+//! What the host reads from an FMI 3.0 `modelDescription.xml`: identity
+//! (`instantiationToken`), the interfaces present and their capability flags, default
+//! experiment, log categories, every variable (typed elements, `<Clock>` included) with
+//! causality, variability, start values and `derivative`, and the number of continuous states
+//! and event indicators from `<ModelStructure>`.
+
+use std::collections::BTreeMap;
+
+use quick_xml::Reader;
+use quick_xml::events::Event;
+
+use crate::md::{Attrs, DefaultExperiment, Variability, attributes, number};
+
+/// FMI 3.0 `causality` (default `local`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    StructuralParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+/// The element a variable is declared with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum VarType {
+    Float32,
+    Float64,
+    Int8,
+    UInt8,
+    Int16,
+    UInt16,
+    Int32,
+    UInt32,
+    Int64,
+    UInt64,
+    Boolean,
+    String,
+    Binary,
+    Enumeration,
+    Clock,
+}
+
+impl VarType {
+    pub const ALL: [VarType; 15] = [
+        Self::Float32,
+        Self::Float64,
+        Self::Int8,
+        Self::UInt8,
+        Self::Int16,
+        Self::UInt16,
+        Self::Int32,
+        Self::UInt32,
+        Self::Int64,
+        Self::UInt64,
+        Self::Boolean,
+        Self::String,
+        Self::Binary,
+        Self::Enumeration,
+        Self::Clock,
+    ];
+
+    /// The element name (also the `fmi3Get`/`fmi3Set` suffix; Enumeration uses Int64's).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Float32 => "Float32",
+            Self::Float64 => "Float64",
+            Self::Int8 => "Int8",
+            Self::UInt8 => "UInt8",
+            Self::Int16 => "Int16",
+            Self::UInt16 => "UInt16",
+            Self::Int32 => "Int32",
+            Self::UInt32 => "UInt32",
+            Self::Int64 => "Int64",
+            Self::UInt64 => "UInt64",
+            Self::Boolean => "Boolean",
+            Self::String => "String",
+            Self::Binary => "Binary",
+            Self::Enumeration => "Enumeration",
+            Self::Clock => "Clock",
+        }
+    }
+
+    fn from_element(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|t| t.name() == name)
+    }
+
+    /// The type whose `fmi3Get`/`fmi3Set` functions access a variable of this type
+    /// (Enumerations are accessed with the Int64 functions).
+    pub const fn access(self) -> Self {
+        match self {
+            Self::Enumeration => Self::Int64,
+            t => t,
+        }
+    }
+}
+
+/// One variable (FMI 3.0 has no `ScalarVariable`: the type is the element).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    pub name: String,
+    pub value_reference: u32,
+    pub var_type: VarType,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<String>,
+    /// The `start` attribute as written.
+    pub start: Option<String>,
+    pub min: Option<String>,
+    pub max: Option<String>,
+    /// `derivative`: the value reference of the variable this one is the derivative of.
+    pub derivative: Option<u32>,
+    /// `intervalVariability` of a `<Clock>`.
+    pub interval_variability: Option<String>,
+}
+
+impl Variable {
+    pub fn start_f64(&self) -> Option<f64> {
+        self.start.as_deref().and_then(|s| s.trim().parse().ok())
+    }
+
+    pub fn start_i32(&self) -> Option<i32> {
+        self.start.as_deref().and_then(|s| s.trim().parse().ok())
+    }
+
+    pub fn start_bool(&self) -> Option<bool> {
+        match self.start.as_deref().map(str::trim) {
+            Some("true" | "1") => Some(true),
+            Some("false" | "0") => Some(false),
+            _ => None,
+        }
+    }
+
+    /// Parameters and inputs that are not constants and not clocks: what an importer may set.
+    pub fn is_settable(&self) -> bool {
+        matches!(self.causality, Causality::Parameter | Causality::Input | Causality::StructuralParameter)
+            && self.variability != Variability::Constant
+            && self.var_type != VarType::Clock
+    }
+}
+
+/// The three FMI 3.0 interfaces an FMU may declare.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Kind {
+    ModelExchange,
+    CoSimulation,
+    ScheduledExecution,
+}
+
+impl Kind {
+    pub const ALL: [Kind; 3] = [Self::ModelExchange, Self::CoSimulation, Self::ScheduledExecution];
+
+    pub const fn element(self) -> &'static str {
+        match self {
+            Self::ModelExchange => "ModelExchange",
+            Self::CoSimulation => "CoSimulation",
+            Self::ScheduledExecution => "ScheduledExecution",
+        }
+    }
+}
+
+/// The parts of an FMI 3.0 model description the host uses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelDescription3 {
+    pub fmi_version: String,
+    pub model_name: String,
+    pub instantiation_token: String,
+    /// The attributes of each interface element present (its capability flags and
+    /// `modelIdentifier`).
+    pub interfaces: BTreeMap<Kind, Attrs>,
+    pub default_experiment: DefaultExperiment,
+    pub log_categories: Vec<String>,
+    pub variables: Vec<Variable>,
+    /// `<ContinuousStateDerivative>` elements of `<ModelStructure>`, in order (value references).
+    pub state_derivatives: Vec<u32>,
+    /// Number of `<EventIndicator>` elements of `<ModelStructure>`.
+    pub number_of_event_indicators: usize,
+}
+
+impl ModelDescription3 {
+    pub fn has(&self, kind: Kind) -> bool {
+        self.interfaces.contains_key(&kind)
+    }
+
+    /// A boolean capability flag of an interface element (FMI default: false; false if the
+    /// element is absent).
+    pub fn flag(&self, kind: Kind, name: &str) -> bool {
+        self.interfaces.get(&kind).and_then(|a| a.get(name)).is_some_and(|v| v == "true")
+    }
+
+    /// `maxOutputDerivativeOrder` of `<CoSimulation>` (default 0).
+    pub fn max_output_derivative_order(&self) -> u32 {
+        self.interfaces
+            .get(&Kind::CoSimulation)
+            .and_then(|a| a.get("maxOutputDerivativeOrder"))
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or(0)
+    }
+
+    /// The `modelIdentifier` (the binary's name): the first interface element's.
+    pub fn model_identifier(&self) -> Option<&str> {
+        self.interfaces.values().find_map(|a| a.get("modelIdentifier")).map(String::as_str)
+    }
+
+    /// The number of continuous states: the `<ContinuousStateDerivative>` elements (else the
+    /// variables with a `derivative` attribute).
+    pub fn number_of_states(&self) -> usize {
+        if self.state_derivatives.is_empty() {
+            self.variables.iter().filter(|v| v.derivative.is_some()).count()
+        } else {
+            self.state_derivatives.len()
+        }
+    }
+
+    /// The continuous states in the order of `<ContinuousStateDerivative>`: the variables the
+    /// derivatives' `derivative` attributes name (`None` where that is missing).
+    pub fn states(&self) -> Vec<Option<&Variable>> {
+        self.state_derivatives
+            .iter()
+            .map(|&d| self.by_vr(d).and_then(|v| v.derivative).and_then(|s| self.by_vr(s)))
+            .collect()
+    }
+
+    /// The communication step the host uses: the default experiment's, else 1e-3.
+    pub fn step_size(&self) -> f64 {
+        self.default_experiment.step_size.filter(|h| h.is_finite() && *h > 0.0).unwrap_or(1e-3)
+    }
+
+    pub fn of_type(&self, t: VarType) -> impl Iterator<Item = &Variable> {
+        self.variables.iter().filter(move |v| v.var_type == t)
+    }
+
+    /// Variables accessed by `fmi3Get<t>`/`fmi3Set<t>`.
+    pub fn accessed_by(&self, t: VarType) -> impl Iterator<Item = &Variable> {
+        self.variables.iter().filter(move |v| v.var_type.access() == t && v.var_type != VarType::Clock)
+    }
+
+    pub fn by_name(&self, name: &str) -> Option<&Variable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    pub fn by_vr(&self, vr: u32) -> Option<&Variable> {
+        self.variables.iter().find(|v| v.value_reference == vr)
+    }
+
+    /// The input clocks.
+    pub fn input_clocks(&self) -> impl Iterator<Item = &Variable> {
+        self.of_type(VarType::Clock).filter(|v| v.causality == Causality::Input)
+    }
+
+    /// The largest value reference declared, for making up unknown ones.
+    pub fn max_value_reference(&self) -> u32 {
+        self.variables.iter().map(|v| v.value_reference).max().unwrap_or(0)
+    }
+}
+
+fn causality(s: Option<&str>) -> Result<Causality, String> {
+    Ok(match s.unwrap_or("local") {
+        "parameter" => Causality::Parameter,
+        "calculatedParameter" => Causality::CalculatedParameter,
+        "structuralParameter" => Causality::StructuralParameter,
+        "input" => Causality::Input,
+        "output" => Causality::Output,
+        "local" => Causality::Local,
+        "independent" => Causality::Independent,
+        other => return Err(format!("unknown causality \"{other}\"")),
+    })
+}
+
+/// FMI 3.0 `variability`; the default is `continuous` for Float32/Float64, else `discrete`.
+fn variability(s: Option<&str>, t: VarType) -> Result<Variability, String> {
+    Ok(match s {
+        None if matches!(t, VarType::Float32 | VarType::Float64) => Variability::Continuous,
+        None => Variability::Discrete,
+        Some("constant") => Variability::Constant,
+        Some("fixed") => Variability::Fixed,
+        Some("tunable") => Variability::Tunable,
+        Some("discrete") => Variability::Discrete,
+        Some("continuous") => Variability::Continuous,
+        Some(other) => return Err(format!("unknown variability \"{other}\"")),
+    })
+}
+
+fn value_reference(a: &Attrs, key: &str, what: &str) -> Result<Option<u32>, String> {
+    a.get(key)
+        .map(|v| v.trim().parse().map_err(|_| format!("{what}: {key} \"{v}\" is not a value reference")))
+        .transpose()
+}
+
+/// Parses an FMI 3.0 model description. Unknown elements are ignored.
+pub fn parse(xml: &str) -> Result<ModelDescription3, String> {
+    let mut reader = Reader::from_str(xml);
+    let mut root: Option<Attrs> = None;
+    let mut md = ModelDescription3 {
+        fmi_version: String::new(),
+        model_name: String::new(),
+        instantiation_token: String::new(),
+        interfaces: BTreeMap::new(),
+        default_experiment: DefaultExperiment::default(),
+        log_categories: Vec::new(),
+        variables: Vec::new(),
+        state_derivatives: Vec::new(),
+        number_of_event_indicators: 0,
+    };
+    let (mut in_log_categories, mut in_variables, mut in_structure) = (false, false, false);
+    // Depth inside a variable element (its children, e.g. <Dimension>, are not variables).
+    let mut in_variable = 0usize;
+    loop {
+        let event = reader.read_event().map_err(|e| format!("XML error at byte {}: {e}", reader.buffer_position()))?;
+        let (element, is_empty) = match event {
+            Event::Start(e) => (e, false),
+            Event::Empty(e) => (e, true),
+            Event::End(e) => {
+                match e.name().as_ref() {
+                    "LogCategories" => in_log_categories = false,
+                    "ModelVariables" => in_variables = false,
+                    "ModelStructure" => in_structure = false,
+                    _ if in_variable > 0 => in_variable -= 1,
+                    _ => {}
+                }
+                continue;
+            }
+            Event::Eof => break,
+            _ => continue,
+        };
+        let name = element.name().as_ref().to_owned();
+        if in_variable > 0 {
+            if !is_empty {
+                in_variable += 1;
+            }
+            continue;
+        }
+        match name.as_str() {
+            "fmiModelDescription" => root = Some(attributes(&element)?),
+            "ModelExchange" | "CoSimulation" | "ScheduledExecution" => {
+                let kind = Kind::ALL.into_iter().find(|k| k.element() == name).unwrap_or(Kind::CoSimulation);
+                md.interfaces.insert(kind, attributes(&element)?);
+            }
+            "DefaultExperiment" => {
+                let a = attributes(&element)?;
+                md.default_experiment = DefaultExperiment {
+                    start_time: number(&a, "startTime")?,
+                    stop_time: number(&a, "stopTime")?,
+                    step_size: number(&a, "stepSize")?,
+                };
+            }
+            "LogCategories" => in_log_categories = !is_empty,
+            "Category" if in_log_categories => {
+                if let Some(name) = attributes(&element)?.remove("name") {
+                    md.log_categories.push(name);
+                }
+            }
+            "ModelVariables" => in_variables = !is_empty,
+            "ModelStructure" => in_structure = !is_empty,
+            "ContinuousStateDerivative" | "EventIndicator" if in_structure => {
+                let a = attributes(&element)?;
+                let vr = value_reference(&a, "valueReference", &name)?
+                    .ok_or_else(|| format!("a <{name}> has no valueReference"))?;
+                if name == "EventIndicator" {
+                    md.number_of_event_indicators += 1;
+                } else {
+                    md.state_derivatives.push(vr);
+                }
+            }
+            element_name if in_variables => {
+                let Some(var_type) = VarType::from_element(element_name) else {
+                    return Err(format!("unknown variable element <{element_name}>"));
+                };
+                if !is_empty {
+                    in_variable = 1;
+                }
+                let mut a = attributes(&element)?;
+                let var_name = a.remove("name").ok_or_else(|| format!("a <{element_name}> has no name"))?;
+                let vr = value_reference(&a, "valueReference", &var_name)?
+                    .ok_or_else(|| format!("{var_name} has no valueReference"))?;
+                md.variables.push(Variable {
+                    value_reference: vr,
+                    var_type,
+                    causality: causality(a.get("causality").map(String::as_str))?,
+                    variability: variability(a.get("variability").map(String::as_str), var_type)?,
+                    initial: a.remove("initial"),
+                    start: a.remove("start"),
+                    min: a.remove("min"),
+                    max: a.remove("max"),
+                    derivative: value_reference(&a, "derivative", &var_name)?,
+                    interval_variability: a.remove("intervalVariability"),
+                    name: var_name,
+                });
+            }
+            _ => {}
+        }
+    }
+    let root = root.ok_or("no <fmiModelDescription> element")?;
+    let get = |key: &str| root.get(key).cloned().ok_or_else(|| format!("<fmiModelDescription> has no {key}"));
+    md.fmi_version = get("fmiVersion")?;
+    md.model_name = get("modelName")?;
+    md.instantiation_token = get("instantiationToken")?;
+    if md.interfaces.is_empty() {
+        return Err("no <ModelExchange>, <CoSimulation> or <ScheduledExecution> element".into());
+    }
+    Ok(md)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="Plant" instantiationToken="{abc}" variableNamingConvention="flat">
+  <ModelExchange modelIdentifier="Plant" canGetAndSetFMUState="true" providesDirectionalDerivatives="true"/>
+  <CoSimulation modelIdentifier="Plant" hasEventMode="true" canSerializeFMUState="true"/>
+  <LogCategories>
+    <Category name="logStatusError" description="errors"/>
+    <Category name="logCalls"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="1" stepSize="0.002"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="9" causality="independent" variability="continuous"/>
+    <Float64 name="u" valueReference="0" causality="input" start="1.5"/>
+    <Float64 name="x" valueReference="1" causality="output"/>
+    <Float64 name="der(x)" valueReference="2" derivative="1"/>
+    <Int32 name="n" valueReference="3" causality="parameter" variability="fixed" min="1" max="9" start="3"/>
+    <Boolean name="on" valueReference="4" causality="parameter" variability="tunable" start="true"/>
+    <Float64 name="a" valueReference="5" causality="parameter" variability="fixed" start="2">
+      <Dimension start="2"/>
+    </Float64>
+    <Clock name="tick" valueReference="6" causality="input" intervalVariability="fixed"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="1"/>
+    <ContinuousStateDerivative valueReference="2"/>
+    <InitialUnknown valueReference="1"/>
+    <EventIndicator valueReference="1"/>
+  </ModelStructure>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn reads_identity_interfaces_and_experiment() {
+        let md = parse(XML).unwrap();
+        assert_eq!(
+            (md.fmi_version.as_str(), md.model_name.as_str(), md.instantiation_token.as_str()),
+            ("3.0", "Plant", "{abc}")
+        );
+        assert!(md.has(Kind::ModelExchange) && md.has(Kind::CoSimulation) && !md.has(Kind::ScheduledExecution));
+        assert_eq!(md.model_identifier(), Some("Plant"));
+        assert!(md.flag(Kind::CoSimulation, "hasEventMode"));
+        assert!(md.flag(Kind::ModelExchange, "providesDirectionalDerivatives"));
+        assert!(!md.flag(Kind::CoSimulation, "providesDirectionalDerivatives"), "flags are per interface");
+        assert!(!md.flag(Kind::ScheduledExecution, "canGetAndSetFMUState"), "absent interface: false");
+        assert_eq!(md.max_output_derivative_order(), 0);
+        assert_eq!(md.log_categories, ["logStatusError", "logCalls"]);
+        assert_eq!(md.default_experiment.stop_time, Some(1.0));
+        assert_eq!(md.step_size(), 0.002);
+        assert_eq!((md.number_of_states(), md.number_of_event_indicators), (1, 1));
+        assert_eq!(md.states()[0].map(|v| v.name.as_str()), Some("x"));
+    }
+
+    #[test]
+    fn reads_every_variable_with_fmi3_defaults() {
+        let md = parse(XML).unwrap();
+        let names: Vec<_> = md.variables.iter().map(|v| (v.name.as_str(), v.value_reference, v.var_type)).collect();
+        assert_eq!(
+            names,
+            [
+                ("time", 9, VarType::Float64),
+                ("u", 0, VarType::Float64),
+                ("x", 1, VarType::Float64),
+                ("der(x)", 2, VarType::Float64),
+                ("n", 3, VarType::Int32),
+                ("on", 4, VarType::Boolean),
+                ("a", 5, VarType::Float64),
+                ("tick", 6, VarType::Clock),
+            ],
+            "a <Dimension> child is not a variable"
+        );
+        let u = md.by_name("u").unwrap();
+        assert_eq!((u.causality, u.variability, u.start_f64()), (Causality::Input, Variability::Continuous, Some(1.5)));
+        let n = md.by_name("n").unwrap();
+        assert_eq!((n.start_i32(), n.min.as_deref(), n.max.as_deref()), (Some(3), Some("1"), Some("9")));
+        assert_eq!(md.by_name("on").unwrap().start_bool(), Some(true));
+        let d = md.by_name("der(x)").unwrap();
+        assert_eq!((d.causality, d.variability, d.derivative), (Causality::Local, Variability::Continuous, Some(1)));
+        let tick = md.by_name("tick").unwrap();
+        assert_eq!((tick.variability, tick.interval_variability.as_deref()), (Variability::Discrete, Some("fixed")));
+        assert_eq!(md.input_clocks().count(), 1);
+        assert!(u.is_settable() && n.is_settable() && !d.is_settable() && !tick.is_settable());
+        assert_eq!(md.accessed_by(VarType::Float64).count(), 5);
+        assert_eq!(md.accessed_by(VarType::Clock).count(), 0, "clocks are not read with the typed functions");
+        assert_eq!(md.max_value_reference(), 9);
+        let b =
+            parse(&XML.replace(r#"causality="parameter" variability="tunable""#, r#"causality="parameter""#)).unwrap();
+        assert_eq!(b.by_name("on").unwrap().variability, Variability::Discrete, "non-float default: discrete");
+    }
+
+    #[test]
+    fn rejects_what_it_cannot_use() {
+        assert!(parse("<nothing/>").unwrap_err().contains("fmiModelDescription"));
+        assert!(parse(&XML.replace("instantiationToken=\"{abc}\"", "")).unwrap_err().contains("instantiationToken"));
+        assert!(parse(&XML.replace("valueReference=\"3\"", "valueReference=\"three\"")).unwrap_err().contains("three"));
+        assert!(parse(&XML.replace("<Int32 ", "<Real ").replace("</Int32>", "")).unwrap_err().contains("<Real>"));
+        let none = XML
+            .replace(r#"<ModelExchange modelIdentifier="Plant" canGetAndSetFMUState="true" providesDirectionalDerivatives="true"/>"#, "")
+            .replace(r#"<CoSimulation modelIdentifier="Plant" hasEventMode="true" canSerializeFMUState="true"/>"#, "");
+        assert!(parse(&none).unwrap_err().contains("no <ModelExchange>"));
+        assert!(parse(&XML.replace("causality=\"input\" start", "causality=\"sideways\" start")).is_err());
+        assert!(parse("<fmiModelDescription").is_err());
+    }
+}
