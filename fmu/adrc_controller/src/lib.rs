@@ -5,9 +5,7 @@
 //! instant. Stepped before the plant with H = sample_time this is the paper's zero-delay loop.
 #![forbid(unsafe_code)]
 
-use fmi2_slave::{
-    Causality::*, DefaultExperiment, ModelError, SampleClock, Slave, StateFields, Var, Variability::Discrete,
-};
+use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, StateFields, Var, Variability::Discrete};
 use sampled_fmu::SampledFmu;
 use vcm_adrc::adrc::{Adrc, AdrcParams, AdrcState};
 use vcm_adrc::sampling::SampledLoop;
@@ -160,30 +158,7 @@ impl Slave for AdrcController {
             .map_err(|e| e.to_string().into())
     }
 
-    #[inline] // into the layer's fmi2DoStep: it is on every communication point's path
-    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
-        sampled_fmu::do_step(self, current_time, step)
-    }
-
-    fn state_fields(&mut self, fields: &mut StateFields<'_>) {
-        sampled_fmu::state_fields(self, fields);
-    }
-
-    const MODEL_EXCHANGE: bool = true;
-
-    fn update_discrete_states(&mut self, time: f64) -> Result<Option<f64>, ModelError> {
-        sampled_fmu::update_discrete_states(self, time)
-    }
-
-    const SAMPLE_CLOCK: Option<SampleClock> = Some(sampled_fmu::SAMPLE_CLOCK);
-
-    fn tick(&mut self, _time: f64) -> Result<(), ModelError> {
-        sampled_fmu::tick(self)
-    }
-
-    fn clock_interval(&self) -> f64 {
-        sampled_fmu::clock_interval(self)
-    }
+    sampled_fmu::slave_items!();
 }
 
 impl SampledFmu for AdrcController {

@@ -3,8 +3,9 @@
 //! An FMU crate declares a variable table and implements [`Slave`]; one line,
 //! `fmi2_slave::export_slave!(MyModel);`, turns it into an FMU binary exporting every FMI 2.0
 //! common, co-simulation and model-exchange function and every FMI 3.0 function (FMI 3.0 gets
-//! Co-Simulation without event mode and Model Exchange; clocks, Scheduled Execution and the
-//! other optional parts return `fmi3Error` with a message).
+//! Co-Simulation with and without event mode, Model Exchange, and Scheduled Execution for a
+//! slave with a [`Slave::SAMPLE_CLOCK`]; configuration mode and the other optional parts return
+//! `fmi3Error` with a message).
 //! [`model_description`] and [`model_description_fmi3`] write the matching `modelDescription.xml`
 //! of each standard; [`guid`] and [`instantiation_token`] tie binary and XML together. Both
 //! faces (`ffi::export`, `ffi::fmi3`) are thin: they convert arguments and call the same core,

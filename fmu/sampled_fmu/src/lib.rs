@@ -1,11 +1,13 @@
 //! The glue both controller FMUs (`AdrcController`, `PidController`) share around their
 //! algorithm: a [`SampledLoop`] stepped by `doStep`, its sample instants as Model Exchange and
 //! Co-Simulation events, its clock for FMI 3.0 Scheduled Execution, and the sample count and
-//! held command in the FMU state. A controller FMU implements [`SampledFmu`] and forwards its
-//! [`fmi2_slave::Slave`] methods to the functions here, so the sampling semantics are written once.
+//! held command in the FMU state. A controller FMU implements [`SampledFmu`] and puts
+//! [`slave_items!`] in its [`fmi2_slave::Slave`] impl, which forwards the sampling methods to
+//! the functions here: the sampling semantics are written once.
 #![forbid(unsafe_code)]
 
-use fmi2_slave::{ModelError, SampleClock, StateFields};
+#[doc(hidden)]
+pub use fmi2_slave::{ModelError, SampleClock, StateFields};
 use vcm_adrc::control::Controller;
 use vcm_adrc::sampling::{LoopError, SampledLoop};
 
@@ -31,6 +33,39 @@ pub trait SampledFmu {
 
 fn model_error(e: LoopError) -> ModelError {
     e.to_string().into()
+}
+
+/// The [`fmi2_slave::Slave`] items every sampled controller shares: `do_step`, `state_fields`,
+/// Model Exchange with the sample instants as time events, and the sample clock. Use it inside
+/// `impl Slave for X` of an `X: SampledFmu`.
+#[macro_export]
+macro_rules! slave_items {
+    () => {
+        #[inline] // into the layer's fmi2DoStep: it is on every communication point's path
+        fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), $crate::ModelError> {
+            $crate::do_step(self, current_time, step)
+        }
+
+        fn state_fields(&mut self, fields: &mut $crate::StateFields<'_>) {
+            $crate::state_fields(self, fields);
+        }
+
+        const MODEL_EXCHANGE: bool = true;
+
+        fn update_discrete_states(&mut self, time: f64) -> Result<Option<f64>, $crate::ModelError> {
+            $crate::update_discrete_states(self, time)
+        }
+
+        const SAMPLE_CLOCK: Option<$crate::SampleClock> = Some($crate::SAMPLE_CLOCK);
+
+        fn tick(&mut self, _time: f64) -> Result<(), $crate::ModelError> {
+            $crate::tick(self)
+        }
+
+        fn clock_interval(&self) -> f64 {
+            $crate::clock_interval(self)
+        }
+    };
 }
 
 /// `doStep`: the sample instants in [t, t + step) with the current inputs.

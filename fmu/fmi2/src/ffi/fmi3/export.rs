@@ -1,9 +1,10 @@
 //! Every FMI 3.0 function, with its exact C signature (checked against `fmi3FunctionTypes.h` by
 //! `tests/c/check_signatures.c`). FMI 3.0 requires an FMU to export all of them; what this
-//! layer offers through FMI 3.0 is Co-Simulation without event mode and Model Exchange (where
-//! the model offers it, as in FMI 2.0), with FMU state and (where the model has them)
-//! directional derivatives. Every other function returns `fmi3Error` with a
-//! message naming the capability flag that is false. Each body converts arguments and delegates
+//! layer offers through FMI 3.0 is Co-Simulation (with event mode if the importer asks), Model
+//! Exchange (where the model offers it, as in FMI 2.0) and Scheduled Execution (where the model
+//! has a clock), with FMU state and (where the model has them) directional and adjoint
+//! derivatives. Every other function returns `fmi3Error` with a message naming what is not
+//! offered. Each body converts arguments and delegates
 //! to the same safe core as the FMI 2.0 functions ([`crate::instance`]), through `boundary`.
 //!
 //! # Safety (shared by every function)
@@ -296,7 +297,9 @@ pub unsafe extern "C" fn fmi3ExitConfigurationMode(instance: fmi3Instance) -> fm
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe { not_offered(instance, "fmi3EvaluateDiscreteStates", "not supported (no Model Exchange, no event mode)") }
+    unsafe {
+        not_offered(instance, "fmi3EvaluateDiscreteStates", "not supported (providesEvaluateDiscreteStates=false)")
+    }
 }
 
 // --- variables -------------------------------------------------------------------------------
@@ -1185,9 +1188,10 @@ pub unsafe extern "C" fn fmi3GetOutputDerivatives(
 
 // --- Co-Simulation ---------------------------------------------------------------------------
 
-/// `fmi3DoStep`: the same step as `fmi2DoStep`. The FMU never asks for event handling, never
-/// terminates the simulation and never returns early; `lastSuccessfulTime` is where it stands
-/// after the call (the end of the step, or its start if the step failed).
+/// `fmi3DoStep`: the same step as `fmi2DoStep`; with event mode, `eventHandlingNeeded` when the
+/// step ended on a time event of the model (see `instance::step`). The FMU never terminates the
+/// simulation and never returns early; `lastSuccessfulTime` is where it stands after the call
+/// (the end of the step, or its start if the step failed).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3DoStep(
     instance: fmi3Instance,
