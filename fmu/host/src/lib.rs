@@ -24,5 +24,6 @@ pub mod ffi3;
 pub mod mutate;
 pub mod rng;
 pub mod standard;
+pub mod standard3;
 
 pub use fmu::{Fmu, Instance, Message, Status};
