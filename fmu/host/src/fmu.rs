@@ -110,12 +110,17 @@ impl Recorder {
         self.lock().clear();
     }
 
+    /// Records a message (the FMI 3.0 logger's entry point).
+    pub(crate) fn push(&self, message: Message) {
+        self.lock().push(message);
+    }
+
     fn lock(&self) -> std::sync::MutexGuard<'_, Vec<Message>> {
         self.messages.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 }
 
-fn c_text(p: *const c_char) -> String {
+pub(crate) fn c_text(p: *const c_char) -> String {
     if p.is_null() {
         return "(NULL)".into();
     }
@@ -387,7 +392,7 @@ impl Fmu {
     }
 }
 
-fn read_entry<R: Read + std::io::Seek>(zip: &mut zip::ZipArchive<R>, name: &str) -> Result<Vec<u8>, String> {
+pub(crate) fn read_entry<R: Read + std::io::Seek>(zip: &mut zip::ZipArchive<R>, name: &str) -> Result<Vec<u8>, String> {
     let mut entry = zip.by_name(name).map_err(|e| format!("{name}: {e}"))?;
     let mut bytes = Vec::new();
     entry.read_to_end(&mut bytes).map_err(|e| format!("{name}: {e}"))?;

@@ -9,18 +9,23 @@
 //! - [`matrix`]: every function in every state, and a table of bad inputs, as markdown
 //!   (`docs/boundary.md`).
 //! - [`fuzz`]: random call sequences with random arguments, checked call by call.
+//! - [`matrix3`]: the same for FMI 3.0 FMUs ([`md3`], [`standard3`] written from the
+//!   FMI 3.0.2 standard, [`ffi3`], [`fmu3`], [`drive3`]).
 //!
-//! All `unsafe` code is in [`ffi`] and [`fmu`].
+//! All `unsafe` code is in [`ffi`], [`fmu`], [`ffi3`] and [`fmu3`].
 
 pub mod drive;
+pub mod drive3;
 pub mod ffi;
+pub mod ffi3;
 pub mod fmu;
+pub mod fmu3;
 pub mod fuzz;
 pub mod matrix;
+pub mod matrix3;
 pub mod matrix_me;
 pub mod md;
 pub mod md3;
-pub mod ffi3;
 pub mod mutate;
 pub mod rng;
 pub mod standard;

@@ -3,16 +3,21 @@
 //! ```text
 //! fmi2-host matrix [--out FILE] FMU...
 //! fmi2-host fuzz [--sequences N] [--seed S] [--calls M] [--call-timeout SECONDS] FMU...
+//! fmi2-host matrix3 [--out FILE] FMU...        (FMI 3.0 FMUs)
+//! fmi2-host fuzz3 [--sequences N] [--seed S] [--calls M] [--call-timeout SECONDS] FMU...   (FMI 3.0 FMUs)
 //! ```
 //! Exits 1 if any expectation fails (each failure is printed), 2 on a usage or load error.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use fmi2_host::{Fmu, fuzz, matrix};
+use fmi2_host::fmu3::Fmu3;
+use fmi2_host::{Fmu, fuzz, matrix, matrix3};
 
-const USAGE: &str =
-    "usage: fmi2-host matrix [--out FILE] FMU...\n       fmi2-host fuzz [--sequences N] [--seed S] [--calls M] FMU...";
+const USAGE: &str = "usage: fmi2-host matrix [--out FILE] FMU...
+       fmi2-host fuzz [--sequences N] [--seed S] [--calls M] [--call-timeout S] FMU...
+       fmi2-host matrix3 [--out FILE] FMU...          (FMI 3.0 FMUs)
+       fmi2-host fuzz3 [--sequences N] [--seed S] [--calls M] [--call-timeout S] FMU...   (FMI 3.0 FMUs)";
 
 fn main() -> ExitCode {
     match run() {
@@ -62,6 +67,34 @@ impl Args {
 
     fn load(&self) -> Result<Vec<Fmu>, String> {
         self.fmus.iter().map(|p| Fmu::load(p)).collect()
+    }
+
+    fn load3(&self) -> Result<Vec<Fmu3>, String> {
+        self.fmus.iter().map(|p| Fmu3::load(p)).collect()
+    }
+
+    /// The command line as the generated file names it.
+    fn shown(&self, command: &str) -> String {
+        let names: Vec<String> = self.fmus.iter().map(|p| shown_path(p)).collect();
+        match self.get("out") {
+            Some(out) => format!("fmi2-host {command} --out {} {}", shown_path(Path::new(out)), names.join(" ")),
+            None => format!("fmi2-host {command} {}", names.join(" ")),
+        }
+    }
+
+    /// Writes `text` to `--out` (creating its directory), else prints it.
+    fn write_out(&self, command: &str, text: &str) -> Result<(), String> {
+        match self.get("out") {
+            Some(out) => {
+                if let Some(dir) = Path::new(out).parent().filter(|d| !d.as_os_str().is_empty()) {
+                    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+                }
+                std::fs::write(out, text).map_err(|e| format!("{out}: {e}"))?;
+                println!("fmi2-host {command}: wrote {out}");
+            }
+            None => print!("{text}"),
+        }
+        Ok(())
     }
 }
 
@@ -115,6 +148,25 @@ fn run() -> Result<bool, String> {
             let (text, ok) = fuzz::run(fmus, &config);
             print!("{text}");
             Ok(ok)
+        }
+        "matrix3" => {
+            let args = parse(rest, &["out"])?;
+            let fmus = args.load3()?;
+            let started = std::time::Instant::now();
+            let report = matrix3::run(&fmus, &args.shown("matrix3"));
+            args.write_out("matrix3", &report.markdown)?;
+            println!(
+                "fmi2-host matrix3: {} FMUs, {} call × state cells, {} bad inputs, {} failures, {:.1} s",
+                fmus.len(),
+                report.cells,
+                report.bad_inputs,
+                report.failures.len(),
+                started.elapsed().as_secs_f64()
+            );
+            for f in &report.failures {
+                eprintln!("FAIL {f}");
+            }
+            Ok(report.failures.is_empty())
         }
         "help" | "--help" | "-h" => {
             println!("{USAGE}");

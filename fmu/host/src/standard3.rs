@@ -519,6 +519,12 @@ impl Function3 {
             EnterEventMode => (only(i == CsEvent, set(&[StepMode])) | only(me, set(&[ContinuousTimeMode])), 0),
             Terminate => (INITIALIZED, 0),
             Get(_) => (GETTERS, 0),
+            // In Continuous-Time Mode only continuous-time inputs and states may be set (§3.2):
+            // whether the setter of a type that has no continuous-time variables is then
+            // allowed at all (with no variables) is open.
+            Set(t) if me && !matches!(t, VarType::Float32 | VarType::Float64) => {
+                (SETTERS & !set(&[ContinuousTimeMode]), set(&[ContinuousTimeMode]))
+            }
             Set(_) => (SETTERS, 0),
             // §2.3 Event Mode; §5.2 Clock Update Mode (clocks need event mode in CS).
             GetClock => (only(events, set(&[EventMode])) | only(se, set(&[ClockUpdateMode])), 0),
@@ -607,6 +613,7 @@ impl Function3 {
             }
             EvaluateDiscreteStates => "only for FMUs with clocked partitions",
             SetTime => "fmi3SetTime in Event Mode",
+            Set(_) => "a setter of a type without continuous-time variables in Continuous-Time Mode",
             GetNumberOfEventIndicators | GetNumberOfContinuousStates => "the counts after initialization",
             _ => "open",
         }
@@ -688,13 +695,14 @@ impl fmt::Display for Function3 {
 /// §4.2, §5.2). They are allowed in different sets of states. Where they leave two states of
 /// an interface (Event Mode and Step Mode in Co-Simulation, Event Mode and Continuous-Time
 /// Mode in Model Exchange), a fourth call decides, which is only made last because it changes
-/// the state: `fmi3EnterEventMode`, allowed in Step and Continuous-Time Mode, not in Event Mode.
+/// the state: the call that leaves Event Mode (`fmi3EnterStepMode` in Co-Simulation,
+/// `fmi3EnterContinuousTimeMode` in Model Exchange), allowed in Event Mode only.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Probe {
     GetNone,
     SetNone,
     SetFixedParameter,
-    EnterEventMode,
+    LeaveEventMode,
 }
 
 pub const PROBES: [Probe; 3] = [Probe::GetNone, Probe::SetNone, Probe::SetFixedParameter];
@@ -708,7 +716,8 @@ impl Probe {
             Self::SetFixedParameter => {
                 return matches!(state, Instantiated | InitializationMode | ConfigurationMode);
             }
-            Self::EnterEventMode => Function3::EnterEventMode,
+            Self::LeaveEventMode if i == Interface::ModelExchange => Function3::EnterContinuousTimeMode,
+            Self::LeaveEventMode => Function3::EnterStepMode,
         };
         f.allowed(i, state) == Allowed::Yes
     }
@@ -718,7 +727,7 @@ impl Probe {
             Self::GetNone => "fmi3GetFloat64(nValueReferences = 0)",
             Self::SetNone => "fmi3SetFloat64(nValueReferences = 0)",
             Self::SetFixedParameter => "fmi3SetFloat64(a fixed parameter, its start value)",
-            Self::EnterEventMode => "fmi3EnterEventMode (last)",
+            Self::LeaveEventMode => "fmi3EnterStepMode or fmi3EnterContinuousTimeMode (last)",
         }
     }
 }
@@ -823,8 +832,8 @@ mod tests {
                         // The fourth probe separates the pair.
                         let [a, b] = [same[0], same[1]];
                         assert_ne!(
-                            Probe::EnterEventMode.accepted(i, a),
-                            Probe::EnterEventMode.accepted(i, b),
+                            Probe::LeaveEventMode.accepted(i, a),
+                            Probe::LeaveEventMode.accepted(i, b),
                             "{a} / {b} of {i}"
                         );
                     }
