@@ -95,36 +95,36 @@ pub struct Failure {
 /// sequence so far and when the current call began.
 #[derive(Debug, Default)]
 pub struct Progress {
-    history: std::sync::Mutex<Vec<String>>,
+    pub(crate) history: std::sync::Mutex<Vec<String>>,
     /// Milliseconds since [`epoch`] + 1 at which the current call began; 0 between calls.
     call_started: std::sync::atomic::AtomicU64,
-    current: std::sync::Mutex<String>,
-    sequences_done: std::sync::atomic::AtomicU64,
-    calls: std::sync::atomic::AtomicU64,
+    pub(crate) current: std::sync::Mutex<String>,
+    pub(crate) sequences_done: std::sync::atomic::AtomicU64,
+    pub(crate) calls: std::sync::atomic::AtomicU64,
 }
 
-fn epoch() -> Instant {
+pub(crate) fn epoch() -> Instant {
     static EPOCH: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
     *EPOCH.get_or_init(Instant::now)
 }
 
 impl Progress {
-    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<String>> {
+    pub(crate) fn lock(&self) -> std::sync::MutexGuard<'_, Vec<String>> {
         self.history.lock().unwrap_or_else(|p| p.into_inner())
     }
 
-    fn begin(&self, what: &str) {
+    pub(crate) fn begin(&self, what: &str) {
         *self.current.lock().unwrap_or_else(|p| p.into_inner()) = what.to_owned();
         let now = epoch().elapsed().as_millis() as u64 + 1;
         self.call_started.store(now, std::sync::atomic::Ordering::SeqCst);
     }
 
-    fn end(&self) {
+    pub(crate) fn end(&self) {
         self.call_started.store(0, std::sync::atomic::Ordering::SeqCst);
     }
 
     /// How long the current call has been running.
-    fn running_for(&self) -> Option<std::time::Duration> {
+    pub(crate) fn running_for(&self) -> Option<std::time::Duration> {
         let started = self.call_started.load(std::sync::atomic::Ordering::SeqCst);
         (started != 0).then(|| {
             let now = epoch().elapsed().as_millis() as u64 + 1;
@@ -1495,7 +1495,7 @@ fn stream_of(md: &ModelDescription) -> u64 {
 
 /// A failure message with what varies between occurrences (numbers, argument lists, names of
 /// instances) blanked, to count failures by kind.
-fn kind_of(message: &str) -> String {
+pub(crate) fn kind_of(message: &str) -> String {
     let mut out = String::new();
     let mut depth = 0;
     for c in message.chars() {

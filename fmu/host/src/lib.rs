@@ -21,6 +21,7 @@ pub mod ffi3;
 pub mod fmu;
 pub mod fmu3;
 pub mod fuzz;
+pub mod fuzz3;
 pub mod matrix;
 pub mod matrix3;
 pub mod matrix_me;

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use fmi2_host::fmu3::Fmu3;
-use fmi2_host::{Fmu, fuzz, matrix, matrix3};
+use fmi2_host::{Fmu, fuzz, fuzz3, matrix, matrix3};
 
 const USAGE: &str = "usage: fmi2-host matrix [--out FILE] FMU...
        fmi2-host fuzz [--sequences N] [--seed S] [--calls M] [--call-timeout S] FMU...
@@ -167,6 +167,19 @@ fn run() -> Result<bool, String> {
                 eprintln!("FAIL {f}");
             }
             Ok(report.failures.is_empty())
+        }
+        "fuzz3" => {
+            let args = parse(rest, &["sequences", "seed", "calls", "call-timeout"])?;
+            let config = fuzz3::Config3 {
+                sequences: args.number("sequences", 1000)?,
+                seed: args.number("seed", 1)?,
+                max_calls: args.number("calls", 64)?,
+                call_timeout: std::time::Duration::from_secs_f64(args.number("call-timeout", 10.0)?),
+            };
+            let fmus = args.load3()?;
+            let (text, ok) = fuzz3::run(fmus, &config);
+            print!("{text}");
+            Ok(ok)
         }
         "help" | "--help" | "-h" => {
             println!("{USAGE}");

@@ -42,7 +42,7 @@ fn inputs_of(md: &crate::md3::ModelDescription3, t: VarType) -> (Vec<u32>, Vec<f
 }
 
 /// Calls `f` once with valid arguments on `i` (in `start`, at the start time).
-fn call(i: &Instance3<'_>, f: Function3, t: f64, h: f64, mark: &mut usize) -> Result<Status, String> {
+pub(crate) fn call(i: &Instance3<'_>, f: Function3, t: f64, h: f64, mark: &mut usize) -> Result<Status, String> {
     use Function3::*;
     *mark = i.recorder().len();
     let md = i.md();
