@@ -133,8 +133,9 @@ COMPATIBILITY_TOOLS = (
      "the win64 binaries, the closed loop compared with linux64",
      ("test_platforms.py::test_win64_closed_loop_under_wine",)),
 )
-FMI2_HOST_ENV = (("matrix (every function in every state, docs/boundary.md)", "FMI2_HOST_MATRIX"),
-                 ("fuzz (3000 sequences)", "FMI2_HOST_FUZZ"))
+FMI2_HOST_ENV = (("FMI 2.0 and FMI 3.0 matrices (every function in every state of every interface, "
+                  "docs/boundary.md, docs/boundary_fmi3.md)", "FMI2_HOST_MATRIX"),
+                 ("fuzz of both standards (3000 sequences per FMU each)", "FMI2_HOST_FUZZ"))
 # `cargo xtask test` also runs tests/rust_fmi (rust-fmi's FMI 3.0 importer) and passes its outcome.
 RUST_FMI_ENV = "RUST_FMI_CHECK"
 
@@ -193,7 +194,7 @@ def pytest_sessionfinish(session, exitstatus):
         lines.append(f"| {tool} | {v} | {what} | {_result(_outcomes[tool])} |")
     for what, env in FMI2_HOST_ENV:
         result = "pass" if host[env] == "passed" else "FAIL"
-        lines.append(f"| fmi2_host (`fmu/host`, an independent FMI 2.0 importer in Rust) | {_workspace_version()} "
+        lines.append(f"| fmi2_host (`fmu/host`, an independent FMI 2.0 and FMI 3.0 importer in Rust) | {_workspace_version()} "
                      f"| {what}, all four FMUs | {result} |")
     lines.append(f"| rust-fmi (`fmi` crate, an independent FMI 3.0 importer in Rust; `tests/rust_fmi`) | {_lock_version('fmi')} "
                  "| the four FMI 3.0 FMUs in Co-Simulation, without and with event mode, against the reference results; "

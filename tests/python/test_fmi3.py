@@ -75,10 +75,16 @@ def test_archive_has_every_platform_and_the_checked_in_description(fmi3_dir, pro
     assert md.fmiVersion == "3.0" and md.coSimulation is not None and md.modelExchange is not None
     # The token is not the FMI 2.0 GUID: a state or instance of one standard is never the other's.
     assert md.guid != read_model_description(str(fmi3_dir.parent / f"{name}.fmu")).guid
-    # Exactly one independent variable, time, after the model's value references.
+    # Exactly one independent variable, time, after the model's value references; a
+    # controller's clock after it.
     independent = [v for v in md.modelVariables if v.causality == "independent"]
     assert [(v.name, v.type) for v in independent] == [("time", "Float64")]
-    assert independent[0].valueReference == len(md.modelVariables) - 1
+    clocks = [v for v in md.modelVariables if v.type == "Clock"]
+    model = [v for v in md.modelVariables if v.causality != "independent" and v.type != "Clock"]
+    assert sorted(v.valueReference for v in model) == list(range(len(model)))
+    assert independent[0].valueReference == len(model)
+    assert [(c.name, c.valueReference) for c in clocks] == (
+        [("sample_clock", len(model) + 1)] if name in ("AdrcController", "PidController") else [])
 
 
 # --- results ---------------------------------------------------------------------------------

@@ -190,31 +190,39 @@ fn test() -> Result<(), DynError> {
     })?;
     timed("no_std checks", nostd::check)?;
     timed("Rust tests", || {
-        run(cargo().args(["test", "--workspace"]))?;
+        // tests/rust_fmi needs the packaged FMUs: its unit tests run with it, after packaging
+        // (and so its `fmi` dependency is built once, not a second time with the workspace's
+        // features).
+        run(cargo().args(["test", "--workspace", "--exclude", "rust_fmi_check"]))?;
         run(cargo().args(["test", "--quiet", "-p", "vcm_adrc", "--bench", "step_cost"])) // each criterion benchmark once
     })?;
     let fmus = timed("package", || package::package(false, &fmu_dir()))?;
-    // The packaged FMUs through an independent importer (fmu/host): every function in every
-    // state and the bad inputs, regenerating docs/boundary.md, then a short fuzz. Their
-    // failures are reported after pytest, so one run shows everything.
-    let host = |args: &[&str]| {
-        run(cargo().args(["run", "--release", "--quiet", "-p", "fmi2_host", "--"]).args(args).args(&fmus))
-    };
-    let (matrix, fuzz) = timed("fmi2_host", || {
-        Ok::<_, DynError>((
-            host(&["matrix", "--out", "docs/boundary.md"]),
-            host(&["fuzz", "--sequences", "3000", "--seed", "1"]),
-        ))
-    })?;
-    // The FMI 3.0 FMUs (beside the FMI 2.0 ones, same file names) through rust-fmi, an FMI 3.0
-    // importer independent of this project (`tests/rust_fmi`); reported after pytest as well.
+    // The FMI 3.0 FMUs: beside the FMI 2.0 ones, with the same file names.
     let fmi3_fmus: Vec<PathBuf> =
         fmus.iter().filter_map(|f| f.file_name()).map(|name| fmu_dir().join("fmi3").join(name)).collect();
+    // The packaged FMUs through an independent importer (fmu/host): every function in every
+    // state and the bad inputs, regenerating docs/boundary.md and docs/boundary_fmi3.md, then a
+    // short fuzz, for each standard. Their failures are reported after pytest, so one run shows
+    // everything.
+    let host = |args: &[&str], fmus: &[PathBuf]| {
+        run(cargo().args(["run", "--release", "--quiet", "-p", "fmi2_host", "--"]).args(args).args(fmus))
+    };
+    let (matrix, fuzz) = timed("fmi2_host", || {
+        let matrix2 = host(&["matrix", "--out", "docs/boundary.md"], &fmus);
+        let fuzz2 = host(&["fuzz", "--sequences", "3000", "--seed", "1"], &fmus);
+        let matrix3 = host(&["matrix3", "--out", "docs/boundary_fmi3.md"], &fmi3_fmus);
+        let fuzz3 = host(&["fuzz3", "--sequences", "3000", "--seed", "1"], &fmi3_fmus);
+        Ok::<_, DynError>((matrix2.and(matrix3), fuzz2.and(fuzz3)))
+    })?;
+    // The FMI 3.0 FMUs through rust-fmi, an FMI 3.0 importer independent of this project
+    // (`tests/rust_fmi`); reported after pytest as well.
     let rust_fmi = timed("rust-fmi", || {
-        Ok::<_, DynError>(run(cargo()
-            .args(["run", "--quiet", "-p", "rust_fmi_check", "--", "--reference"])
-            .arg(project_root().join("reference"))
-            .args(&fmi3_fmus)))
+        Ok::<_, DynError>(run(cargo().args(["test", "--quiet", "-p", "rust_fmi_check"])).and_then(|()| {
+            run(cargo()
+                .args(["run", "--quiet", "-p", "rust_fmi_check", "--", "--reference"])
+                .arg(project_root().join("reference"))
+                .args(&fmi3_fmus))
+        }))
     })?;
     let native = build_sweep_cases()?;
     let python = timed("venv", || venv::ensure(venv::Purpose::All))?;

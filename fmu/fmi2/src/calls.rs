@@ -4,7 +4,8 @@
 //! has Step Mode (Step Complete/Step Failed), Model Exchange Event Mode and Continuous-Time
 //! Mode, FMI 3.0 Co-Simulation with event mode Step Mode and Event Mode, and FMI 3.0 Scheduled
 //! Execution Clock Activation Mode. One table serves both standards: a state only one standard
-//! reaches never constrains the other.
+//! reaches never constrains the other; where FMI 3.0 allows a shared function in other states
+//! than FMI 2.0 ([`Function::allowed_states_in`]), its own row says so.
 
 /// `fmi2Status` as Rust sees it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -191,6 +192,12 @@ functions! {
     ActivateModelPartition,
     GetIntervalDecimal,
     GetAdjointDerivative,
+    GetShiftDecimal,
+    GetClock,
+    SetClock,
+    GetNumberOfContinuousStates,
+    GetNumberOfEventIndicators,
+    SetIntervalDecimal,
 }
 
 impl Function {
@@ -234,7 +241,16 @@ impl Function {
             SetTime => EVENT_MODE | CONTINUOUS_TIME_MODE,
             NewDiscreteStates | EnterContinuousTimeMode | EnterStepMode => EVENT_MODE,
             ActivateModelPartition => CLOCK_ACTIVATION_MODE,
-            GetIntervalDecimal => INIT_MODE | CLOCK_ACTIVATION_MODE | TERMINATED | ERROR,
+            // FMI 3.0 §2.3: a clock's interval and shift are known from Initialization Mode; in
+            // Event Mode (input clocks) and Clock Activation Mode.
+            GetIntervalDecimal | GetShiftDecimal => INIT_MODE | EVENT_MODE | CLOCK_ACTIVATION_MODE,
+            // FMI 3.0 §2.3: clocks are read and set in Event Mode.
+            GetClock | SetClock => EVENT_MODE,
+            // FMI 3.0 §2.3 and §5.2 leave these open by the clock's kind: from Instantiated to the
+            // modes where a clock ticks (none of them is settable here: the interval is fixed).
+            SetIntervalDecimal => INSTANTIATED | INIT_MODE | EVENT_MODE | CLOCK_ACTIVATION_MODE,
+            // Model Exchange's constants: in any state.
+            GetNumberOfContinuousStates | GetNumberOfEventIndicators => ANY,
             CompletedIntegratorStep | SetContinuousStates => CONTINUOUS_TIME_MODE,
             GetEventIndicators | GetContinuousStates => {
                 INIT_MODE | EVENT_MODE | CONTINUOUS_TIME_MODE | TERMINATED | ERROR
@@ -242,6 +258,29 @@ impl Function {
             GetDerivatives => EVENT_MODE | CONTINUOUS_TIME_MODE | TERMINATED | ERROR,
             GetNominalsOfContinuousStates => INSTANTIATED | EVENT_MODE | CONTINUOUS_TIME_MODE | TERMINATED | ERROR,
         }
+    }
+
+    /// The allowed states in `standard`: FMI 2.0's table, except where FMI 3.0 differs for a
+    /// function both have (FMI 3.0 §3.2's state machine; the Reference FMUs' masks agree).
+    pub const fn allowed_states_in(self, standard: Standard) -> u16 {
+        use Function::*;
+        match (standard, self) {
+            // Event Mode is entered from Continuous-Time Mode (Model Exchange) or Step Mode
+            // (Co-Simulation with event mode), not again from Event Mode.
+            (Standard::Fmi3, EnterEventMode) => CONTINUOUS_TIME_MODE | STEP_COMPLETE,
+            // The model equations can be evaluated from Initialization Mode on; the nominals
+            // are not known before it.
+            (
+                Standard::Fmi3,
+                GetDerivatives | GetEventIndicators | GetContinuousStates | GetNominalsOfContinuousStates,
+            ) => INIT_MODE | EVENT_MODE | CONTINUOUS_TIME_MODE | TERMINATED | ERROR,
+            _ => self.allowed_states(),
+        }
+    }
+
+    #[inline]
+    pub const fn is_allowed(self, standard: Standard, state: State) -> bool {
+        self.allowed_states_in(standard) & state.bit() != 0
     }
 
     /// The one interface a function belongs to, `None` for the functions both share.
@@ -266,9 +305,13 @@ impl Function {
             | GetDerivatives
             | GetEventIndicators
             | GetContinuousStates
-            | GetNominalsOfContinuousStates => Some(Interface::ModelExchange),
+            | GetNominalsOfContinuousStates
+            | GetNumberOfContinuousStates
+            | GetNumberOfEventIndicators => Some(Interface::ModelExchange),
             EnterStepMode => Some(Interface::CoSimulationWithEventMode),
-            ActivateModelPartition | GetIntervalDecimal => Some(Interface::ScheduledExecution),
+            ActivateModelPartition => Some(Interface::ScheduledExecution),
+            // Clocks are Model Exchange's and Co-Simulation's with event mode (`is_of`).
+            GetClock | SetClock => Some(Interface::ModelExchange),
             _ => None,
         }
     }
@@ -278,7 +321,12 @@ impl Function {
     pub const fn is_of(self, interface: Interface) -> bool {
         use Function::*;
         match (self, interface) {
-            (EnterEventMode | NewDiscreteStates, Interface::CoSimulationWithEventMode) => true,
+            (EnterEventMode | NewDiscreteStates | GetClock | SetClock, Interface::CoSimulationWithEventMode) => true,
+            // Scheduled Execution reads output clocks in Clock Update Mode (which this FMU,
+            // having none, never enters).
+            (GetClock, Interface::ScheduledExecution) => true,
+            // A clock's shift and its settable interval need Event Mode or Scheduled Execution.
+            (GetShiftDecimal | SetIntervalDecimal, Interface::CoSimulation) => false,
             _ => match self.interface() {
                 None => true,
                 Some(Interface::CoSimulation) => interface.is_co_simulation(),
@@ -332,6 +380,12 @@ impl Function {
                 ActivateModelPartition => "fmi3ActivateModelPartition",
                 GetIntervalDecimal => "fmi3GetIntervalDecimal",
                 GetAdjointDerivative => "fmi3GetAdjointDerivative",
+                GetShiftDecimal => "fmi3GetShiftDecimal",
+                GetClock => "fmi3GetClock",
+                SetClock => "fmi3SetClock",
+                GetNumberOfContinuousStates => "fmi3GetNumberOfContinuousStates",
+                GetNumberOfEventIndicators => "fmi3GetNumberOfEventIndicators",
+                SetIntervalDecimal => "fmi3SetIntervalDecimal",
                 other => other.c_name(),
             },
         }
@@ -381,9 +435,16 @@ impl Function {
             GetContinuousStates => "fmi2GetContinuousStates",
             GetNominalsOfContinuousStates => "fmi2GetNominalsOfContinuousStates",
             // FMI 3.0 only: named as FMI 3.0 names them.
-            EnterStepMode | ActivateModelPartition | GetIntervalDecimal | GetAdjointDerivative => {
-                self.c_name_in(Standard::Fmi3)
-            }
+            EnterStepMode
+            | ActivateModelPartition
+            | GetIntervalDecimal
+            | GetAdjointDerivative
+            | GetShiftDecimal
+            | GetClock
+            | SetClock
+            | GetNumberOfContinuousStates
+            | GetNumberOfEventIndicators
+            | SetIntervalDecimal => self.c_name_in(Standard::Fmi3),
         }
     }
 
@@ -413,6 +474,8 @@ impl Function {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Mode {
     state: State,
+    /// The instance's standard, fixed for its life (its table differs in a few rows).
+    standard: Standard,
     /// The instance's interface, fixed for its life.
     interface: Interface,
     /// Whether calls are logged (category `logCalls`): then no call takes its fast path.
@@ -422,8 +485,9 @@ pub(crate) struct Mode {
 }
 
 impl Mode {
-    pub(crate) const fn new(state: State, interface: Interface, logs_calls: bool) -> Self {
-        Self { state, interface, logs_calls, quiet: quiet_functions(state, interface, logs_calls) }
+    pub(crate) const fn new(state: State, standard: Standard, interface: Interface, logs_calls: bool) -> Self {
+        let quiet = quiet_functions(state, standard, interface, logs_calls);
+        Self { state, standard, interface, logs_calls, quiet }
     }
 
     pub(crate) const fn state(self) -> State {
@@ -435,11 +499,11 @@ impl Mode {
     }
 
     pub(crate) fn set_state(&mut self, state: State) {
-        *self = Self::new(state, self.interface, self.logs_calls);
+        *self = Self::new(state, self.standard, self.interface, self.logs_calls);
     }
 
     pub(crate) fn set_logs_calls(&mut self, logs_calls: bool) {
-        *self = Self::new(self.state, self.interface, logs_calls);
+        *self = Self::new(self.state, self.standard, self.interface, logs_calls);
     }
 
     /// Whether `f` may take its fast path now.
@@ -454,7 +518,7 @@ const _: () = assert!(Function::ALL.len() <= 64, "Mode::quiet has one bit per fu
 /// The functions allowed in `state` for an instance of `interface`, when no call is logged and
 /// the instance is not in state Error (where values are for debugging only, so a fast path has
 /// nothing to gain and the full path says so).
-const fn quiet_functions(state: State, interface: Interface, logs_calls: bool) -> u64 {
+const fn quiet_functions(state: State, standard: Standard, interface: Interface, logs_calls: bool) -> u64 {
     let mut quiet = 0;
     if logs_calls || matches!(state, State::Error) {
         return quiet;
@@ -465,7 +529,7 @@ const fn quiet_functions(state: State, interface: Interface, logs_calls: bool) -
         // A step with event mode may stop at events: only the reporting path takes it.
         let stepping_with_events =
             matches!(f, Function::DoStep) && matches!(interface, Interface::CoSimulationWithEventMode);
-        if f.is_allowed_in(state) && f.is_of(interface) && !stepping_with_events {
+        if f.is_allowed(standard, state) && f.is_of(interface) && !stepping_with_events {
             quiet |= 1 << f as u64;
         }
         k += 1;
@@ -491,25 +555,49 @@ mod tests {
         for (k, f) in Function::ALL.iter().enumerate() {
             assert_eq!(*f as usize, k, "{}", f.c_name());
         }
-        assert_eq!(Function::ALL.len(), Function::GetAdjointDerivative as usize + 1);
+        assert_eq!(Function::ALL.len(), Function::SetIntervalDecimal as usize + 1);
+    }
+
+    /// FMI 3.0's table is FMI 2.0's except in the rows FMI 3.0 §3.2 changes.
+    #[test]
+    fn fmi3_differs_from_fmi2_only_where_the_standard_does() {
+        use Function::*;
+        let differing: Vec<Function> = Function::ALL
+            .iter()
+            .copied()
+            .filter(|f| f.allowed_states_in(Standard::Fmi3) != f.allowed_states_in(Standard::Fmi2))
+            .collect();
+        assert_eq!(
+            differing,
+            [EnterEventMode, GetDerivatives, GetNominalsOfContinuousStates],
+            "event indicators and states are readable in the same states in both"
+        );
+        assert!(EnterEventMode.is_allowed(Standard::Fmi2, State::EventMode));
+        assert!(!EnterEventMode.is_allowed(Standard::Fmi3, State::EventMode));
+        assert!(GetNominalsOfContinuousStates.is_allowed(Standard::Fmi2, State::Instantiated));
+        assert!(!GetNominalsOfContinuousStates.is_allowed(Standard::Fmi3, State::Instantiated));
+        assert!(GetDerivatives.is_allowed(Standard::Fmi3, State::InitializationMode));
+        assert!(!GetDerivatives.is_allowed(Standard::Fmi2, State::InitializationMode));
     }
 
     /// The one bit test says what the three conditions say, for every function, state,
     /// interface and logging flag, and follows every change of state and of the flag.
     #[test]
     fn a_quiet_function_is_allowed_of_the_interface_and_unlogged() {
-        for interface in Interface::ALL {
+        for (standard, interface) in
+            [Standard::Fmi2, Standard::Fmi3].into_iter().flat_map(|s| Interface::ALL.map(|i| (s, i)))
+        {
             for logs_calls in [false, true] {
                 for state in State::ALL {
                     let modes = [
-                        Mode::new(state, interface, logs_calls),
+                        Mode::new(state, standard, interface, logs_calls),
                         {
-                            let mut m = Mode::new(State::Instantiated, interface, logs_calls);
+                            let mut m = Mode::new(State::Instantiated, standard, interface, logs_calls);
                             m.set_state(state);
                             m
                         },
                         {
-                            let mut m = Mode::new(state, interface, !logs_calls);
+                            let mut m = Mode::new(state, standard, interface, !logs_calls);
                             m.set_logs_calls(logs_calls);
                             m
                         },
@@ -519,13 +607,13 @@ mod tests {
                         for &f in Function::ALL {
                             let expected = !logs_calls
                                 && state != State::Error
-                                && f.is_allowed_in(state)
+                                && f.is_allowed(standard, state)
                                 && f.is_of(interface)
                                 && !(f == Function::DoStep && interface == Interface::CoSimulationWithEventMode);
                             assert_eq!(
                                 mode.is_quiet(f),
                                 expected,
-                                "{} in {state:?}, {interface:?}, logs {logs_calls}",
+                                "{} in {state:?}, {standard:?} {interface:?}, logs {logs_calls}",
                                 f.c_name()
                             );
                         }

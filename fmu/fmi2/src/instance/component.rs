@@ -60,6 +60,11 @@ pub trait Component: crate::model_exchange::ModelExchangeCalls + Send {
     fn activate_model_partition(&mut self, clock: u32, time: f64) -> Status;
     /// `fmi3GetIntervalDecimal` of the clocks `clocks`: their intervals now.
     fn get_interval_decimal(&mut self, clocks: &[u32], intervals: &mut [f64]) -> Status;
+    /// `fmi3GetShiftDecimal`: 0 (the clock ticks at the start time and every interval after).
+    fn get_shift_decimal(&mut self, clocks: &[u32], shifts: &mut [f64]) -> Status;
+    /// The entry guard alone (interface and state, as `like`'s), naming the call `name`: for
+    /// the functions a standard's face answers itself.
+    fn admit_as(&mut self, like: Function, name: &str) -> Result<(), Status>;
 }
 
 impl<S: Slave> Component for Instance<S> {
@@ -352,15 +357,15 @@ impl<S: Slave> Component for Instance<S> {
     }
 
     fn get_interval_decimal(&mut self, clocks: &[u32], intervals: &mut [f64]) -> Status {
-        let args = |w: &mut fmt::Formatter<'_>| write!(w, "nValueReferences={}", clocks.len());
-        Self::status(self.call(Function::GetIntervalDecimal, args, |this| {
-            check_lengths(clocks.len(), intervals.len())?;
-            for &clock in clocks {
-                this.check_clock(clock)?;
-            }
-            intervals.fill(this.slave.clock_interval());
-            Ok(())
-        }))
+        self.clock_values(Function::GetIntervalDecimal, clocks, intervals, S::clock_interval)
+    }
+
+    fn get_shift_decimal(&mut self, clocks: &[u32], shifts: &mut [f64]) -> Status {
+        self.clock_values(Function::GetShiftDecimal, clocks, shifts, |_| 0.0)
+    }
+
+    fn admit_as(&mut self, like: Function, name: &str) -> Result<(), Status> {
+        Instance::admit_as(self, like, name)
     }
 }
 
@@ -375,4 +380,19 @@ fn no_strings<S: Slave>(this: &mut Instance<S>, f: Function, vrs: &[u32]) -> Sta
             }
         },
     ))
+}
+
+impl<S: Slave> Instance<S> {
+    /// What the clock getters share: every value reference is the clock, then `value` for each.
+    fn clock_values(&mut self, f: Function, clocks: &[u32], out: &mut [f64], value: fn(&S) -> f64) -> Status {
+        let args = |w: &mut fmt::Formatter<'_>| write!(w, "nValueReferences={}", clocks.len());
+        Self::status(self.call(f, args, |this| {
+            check_lengths(clocks.len(), out.len())?;
+            for &clock in clocks {
+                this.check_clock(clock)?;
+            }
+            out.fill(value(&this.slave));
+            Ok(())
+        }))
+    }
 }

@@ -109,7 +109,7 @@ impl<S: Slave> Instance<S> {
         Self {
             standard,
             slave: S::new(),
-            mode: Mode::new(State::Instantiated, interface, logger.is_enabled(Category::Calls)),
+            mode: Mode::new(State::Instantiated, standard, interface, logger.is_enabled(Category::Calls)),
             logger,
             start_time: 0.0,
             stop_time: None,
@@ -157,10 +157,12 @@ impl<S: Slave> Instance<S> {
         if self.logger.is_enabled(Category::Calls) {
             self.log_call(f, Args(args));
         }
-        let result = match f.interface() {
-            Some(home) if !f.is_of(self.interface()) => Err(wrong_interface(self.standard, self.interface(), home)),
-            _ if f.is_allowed_in(self.state()) => body(self),
-            _ => Err(illegal_call(self.state())),
+        let result = if !f.is_of(self.interface()) {
+            Err(wrong_interface(self.standard, self.interface(), f.interface()))
+        } else if f.is_allowed(self.standard, self.state()) {
+            body(self)
+        } else {
+            Err(illegal_call(self.state()))
         };
         match result {
             Ok(value) => Ok(value),
@@ -177,13 +179,33 @@ impl<S: Slave> Instance<S> {
     #[cold]
     #[inline(never)]
     fn fail(&mut self, f: Function, failure: Failure) -> Status {
+        self.fail_named(f.c_name_in(self.standard), failure)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn fail_named(&mut self, name: &str, failure: Failure) -> Status {
         if failure.poisons {
             self.set_state(State::Error);
         }
         let category = if failure.status >= Status::Error { Category::StatusError } else { Category::StatusWarning };
-        let mut message = Message::of(format_args!("{}: {}", f.c_name_in(self.standard), failure.message));
+        let mut message = Message::of(format_args!("{name}: {}", failure.message));
         self.logger.log(failure.status, category, &mut message);
         failure.status
+    }
+
+    /// The entry guard's checks for a function of a standard's face that the core checks as
+    /// `like` (the same interfaces and states) but that the messages call `name`: `fmi3GetInt8`
+    /// of a model with no Int8 variable is allowed where `fmi3GetFloat64` is.
+    pub(crate) fn admit_as(&mut self, like: Function, name: &str) -> Result<(), Status> {
+        let failure = if !like.is_of(self.interface()) {
+            wrong_interface(self.standard, self.interface(), like.interface())
+        } else if like.is_allowed(self.standard, self.state()) {
+            return Ok(());
+        } else {
+            illegal_call(self.state())
+        };
+        Err(self.fail_named(name, failure))
     }
 
     pub(crate) fn status(result: Result<(), Status>) -> Status {
@@ -259,9 +281,17 @@ fn not_settable(name: &str, settable: bool, variability: Variability, vr: u32, s
 
 #[cold]
 #[inline(never)]
-fn wrong_interface(standard: Standard, this: Interface, other: Interface) -> Failure {
-    let (this, other) = (this.c_name_in(standard), other.c_name_in(standard));
-    Failure::rejected(format_args!("not a function of this instance's interface ({this}; it belongs to {other})"))
+fn wrong_interface(standard: Standard, this: Interface, home: Option<Interface>) -> Failure {
+    let this = this.c_name_in(standard);
+    match home {
+        Some(home) => {
+            let home = home.c_name_in(standard);
+            Failure::rejected(format_args!(
+                "not a function of this instance's interface ({this}; it belongs to {home})"
+            ))
+        }
+        None => Failure::rejected(format_args!("not a function of this instance's interface ({this})")),
+    }
 }
 
 #[cold]

@@ -576,36 +576,44 @@ pub unsafe extern "C" fn fmi3SetString(
     }
 }
 
-/// The get and set functions of types the model declares no variable of: nothing to read or
-/// write, so only an empty call succeeds.
+/// The get and set functions of types the model declares no variable of, and the clock
+/// functions this FMU does not offer: allowed where `like` is (the entry guard's checks), and
+/// then only an empty call succeeds.
 ///
 /// # Safety
-/// `instance` is NULL or from `fmi3InstantiateCoSimulation`; `valueReferences` is NULL or holds
+/// `instance` is NULL or a live instance; `valueReferences` is NULL or holds
 /// `nValueReferences` elements.
 unsafe fn no_variables_of_type(
     instance: fmi3Instance,
     name: &'static str,
     type_name: &'static str,
+    like: Function,
     valueReferences: *const fmi3ValueReference,
     nValueReferences: usize,
 ) -> fmi3Status {
     // SAFETY: guaranteed by the caller.
     unsafe {
-        with_instance(instance, Function::SetDebugLogging, |i| match slice(valueReferences, nValueReferences) {
-            Some([]) => Status::Ok,
-            Some([vr, ..]) if type_name == "Clock" && name.ends_with("Clock") => i.reject_named(
-                name,
-                &format!(
-                    "value reference {vr}: this FMU's clocks are not read or set; its sample clock (if it has one) \
-                     is activated by fmi3ActivateModelPartition in Scheduled Execution, and its samples are \
-                     time events in Model Exchange and Co-Simulation"
+        with_instance(instance, like, |i| {
+            if let Err(status) = i.admit_as(like, name) {
+                return status;
+            }
+            match slice(valueReferences, nValueReferences) {
+                Some([]) => Status::Ok,
+                Some([vr, ..]) if type_name == "Clock" => i.reject_named(
+                    name,
+                    &format!(
+                        "value reference {vr}: this FMU's clocks are only read with fmi3GetIntervalDecimal and \
+                         fmi3GetShiftDecimal (intervalVariability fixed: the interval is its parameter's; \
+                         supportsFraction=false); the sample clock is activated by fmi3ActivateModelPartition in \
+                         Scheduled Execution, and its ticks are time events in Model Exchange and Co-Simulation"
+                    ),
                 ),
-            ),
-            Some([vr, ..]) => i.reject_named(
-                name,
-                &format!("value reference {vr} is not a {type_name} variable (this model declares none)"),
-            ),
-            None => i.reject_named(name, NULL_ARRAY),
+                Some([vr, ..]) => i.reject_named(
+                    name,
+                    &format!("value reference {vr} is not a {type_name} variable (this model declares none)"),
+                ),
+                None => i.reject_named(name, NULL_ARRAY),
+            }
         })
     }
 }
@@ -622,7 +630,16 @@ pub unsafe extern "C" fn fmi3GetFloat32(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; nothing is written.
-    unsafe { no_variables_of_type(instance, "fmi3GetFloat32", "Float32", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(
+            instance,
+            "fmi3GetFloat32",
+            "Float32",
+            Function::GetReal,
+            valueReferences,
+            nValueReferences,
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -635,7 +652,16 @@ pub unsafe extern "C" fn fmi3SetFloat32(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; `values` is not read.
-    unsafe { no_variables_of_type(instance, "fmi3SetFloat32", "Float32", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(
+            instance,
+            "fmi3SetFloat32",
+            "Float32",
+            Function::SetReal,
+            valueReferences,
+            nValueReferences,
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -648,7 +674,9 @@ pub unsafe extern "C" fn fmi3GetInt8(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; nothing is written.
-    unsafe { no_variables_of_type(instance, "fmi3GetInt8", "Int8", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(instance, "fmi3GetInt8", "Int8", Function::GetReal, valueReferences, nValueReferences)
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -661,7 +689,9 @@ pub unsafe extern "C" fn fmi3SetInt8(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; `values` is not read.
-    unsafe { no_variables_of_type(instance, "fmi3SetInt8", "Int8", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(instance, "fmi3SetInt8", "Int8", Function::SetInteger, valueReferences, nValueReferences)
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -674,7 +704,9 @@ pub unsafe extern "C" fn fmi3GetUInt8(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; nothing is written.
-    unsafe { no_variables_of_type(instance, "fmi3GetUInt8", "UInt8", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(instance, "fmi3GetUInt8", "UInt8", Function::GetReal, valueReferences, nValueReferences)
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -687,7 +719,9 @@ pub unsafe extern "C" fn fmi3SetUInt8(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; `values` is not read.
-    unsafe { no_variables_of_type(instance, "fmi3SetUInt8", "UInt8", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(instance, "fmi3SetUInt8", "UInt8", Function::SetInteger, valueReferences, nValueReferences)
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -700,7 +734,9 @@ pub unsafe extern "C" fn fmi3GetInt16(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; nothing is written.
-    unsafe { no_variables_of_type(instance, "fmi3GetInt16", "Int16", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(instance, "fmi3GetInt16", "Int16", Function::GetReal, valueReferences, nValueReferences)
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -713,7 +749,9 @@ pub unsafe extern "C" fn fmi3SetInt16(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; `values` is not read.
-    unsafe { no_variables_of_type(instance, "fmi3SetInt16", "Int16", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(instance, "fmi3SetInt16", "Int16", Function::SetInteger, valueReferences, nValueReferences)
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -726,7 +764,9 @@ pub unsafe extern "C" fn fmi3GetUInt16(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; nothing is written.
-    unsafe { no_variables_of_type(instance, "fmi3GetUInt16", "UInt16", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(instance, "fmi3GetUInt16", "UInt16", Function::GetReal, valueReferences, nValueReferences)
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -739,7 +779,16 @@ pub unsafe extern "C" fn fmi3SetUInt16(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; `values` is not read.
-    unsafe { no_variables_of_type(instance, "fmi3SetUInt16", "UInt16", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(
+            instance,
+            "fmi3SetUInt16",
+            "UInt16",
+            Function::SetInteger,
+            valueReferences,
+            nValueReferences,
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -752,7 +801,9 @@ pub unsafe extern "C" fn fmi3GetUInt32(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; nothing is written.
-    unsafe { no_variables_of_type(instance, "fmi3GetUInt32", "UInt32", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(instance, "fmi3GetUInt32", "UInt32", Function::GetReal, valueReferences, nValueReferences)
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -765,7 +816,16 @@ pub unsafe extern "C" fn fmi3SetUInt32(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; `values` is not read.
-    unsafe { no_variables_of_type(instance, "fmi3SetUInt32", "UInt32", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(
+            instance,
+            "fmi3SetUInt32",
+            "UInt32",
+            Function::SetInteger,
+            valueReferences,
+            nValueReferences,
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -778,7 +838,9 @@ pub unsafe extern "C" fn fmi3GetInt64(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; nothing is written.
-    unsafe { no_variables_of_type(instance, "fmi3GetInt64", "Int64", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(instance, "fmi3GetInt64", "Int64", Function::GetReal, valueReferences, nValueReferences)
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -791,7 +853,9 @@ pub unsafe extern "C" fn fmi3SetInt64(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; `values` is not read.
-    unsafe { no_variables_of_type(instance, "fmi3SetInt64", "Int64", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(instance, "fmi3SetInt64", "Int64", Function::SetInteger, valueReferences, nValueReferences)
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -804,7 +868,9 @@ pub unsafe extern "C" fn fmi3GetUInt64(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; nothing is written.
-    unsafe { no_variables_of_type(instance, "fmi3GetUInt64", "UInt64", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(instance, "fmi3GetUInt64", "UInt64", Function::GetReal, valueReferences, nValueReferences)
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -817,7 +883,16 @@ pub unsafe extern "C" fn fmi3SetUInt64(
 ) -> fmi3Status {
     let _ = (values, nValues);
     // SAFETY: see the module's safety section; `values` is not read.
-    unsafe { no_variables_of_type(instance, "fmi3SetUInt64", "UInt64", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(
+            instance,
+            "fmi3SetUInt64",
+            "UInt64",
+            Function::SetInteger,
+            valueReferences,
+            nValueReferences,
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -831,7 +906,9 @@ pub unsafe extern "C" fn fmi3GetBinary(
 ) -> fmi3Status {
     let _ = (valueSizes, values, nValues);
     // SAFETY: see the module's safety section; nothing is written.
-    unsafe { no_variables_of_type(instance, "fmi3GetBinary", "Binary", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(instance, "fmi3GetBinary", "Binary", Function::GetReal, valueReferences, nValueReferences)
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -845,7 +922,16 @@ pub unsafe extern "C" fn fmi3SetBinary(
 ) -> fmi3Status {
     let _ = (valueSizes, values, nValues);
     // SAFETY: see the module's safety section; nothing is read.
-    unsafe { no_variables_of_type(instance, "fmi3SetBinary", "Binary", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(
+            instance,
+            "fmi3SetBinary",
+            "Binary",
+            Function::SetInteger,
+            valueReferences,
+            nValueReferences,
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -857,7 +943,9 @@ pub unsafe extern "C" fn fmi3GetClock(
 ) -> fmi3Status {
     let _ = values;
     // SAFETY: see the module's safety section; nothing is written.
-    unsafe { no_variables_of_type(instance, "fmi3GetClock", "Clock", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(instance, "fmi3GetClock", "Clock", Function::GetClock, valueReferences, nValueReferences)
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -869,7 +957,9 @@ pub unsafe extern "C" fn fmi3SetClock(
 ) -> fmi3Status {
     let _ = values;
     // SAFETY: see the module's safety section; nothing is read.
-    unsafe { no_variables_of_type(instance, "fmi3SetClock", "Clock", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(instance, "fmi3SetClock", "Clock", Function::SetClock, valueReferences, nValueReferences)
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -912,7 +1002,16 @@ pub unsafe extern "C" fn fmi3GetIntervalFraction(
 ) -> fmi3Status {
     let _ = (counters, resolutions, qualifiers);
     // SAFETY: see the module's safety section; nothing is read or written.
-    unsafe { no_variables_of_type(instance, "fmi3GetIntervalFraction", "Clock", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(
+            instance,
+            "fmi3GetIntervalFraction",
+            "Clock",
+            Function::GetIntervalDecimal,
+            valueReferences,
+            nValueReferences,
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -922,9 +1021,16 @@ pub unsafe extern "C" fn fmi3GetShiftDecimal(
     nValueReferences: usize,
     shifts: *mut fmi3Float64,
 ) -> fmi3Status {
-    let _ = shifts;
-    // SAFETY: see the module's safety section; nothing is read or written.
-    unsafe { no_variables_of_type(instance, "fmi3GetShiftDecimal", "Clock", valueReferences, nValueReferences) }
+    let f = Function::GetShiftDecimal;
+    // SAFETY: the arrays are NULL or hold `nValueReferences` elements (see the module's safety section).
+    unsafe {
+        with_instance(instance, f, |i| {
+            match (slice(valueReferences, nValueReferences), slice_mut(shifts, nValueReferences)) {
+                (Some(clocks), Some(shifts)) => i.get_shift_decimal(clocks, shifts),
+                _ => i.reject(f, NULL_ARRAY),
+            }
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -937,7 +1043,16 @@ pub unsafe extern "C" fn fmi3GetShiftFraction(
 ) -> fmi3Status {
     let _ = (counters, resolutions);
     // SAFETY: see the module's safety section; nothing is read or written.
-    unsafe { no_variables_of_type(instance, "fmi3GetShiftFraction", "Clock", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(
+            instance,
+            "fmi3GetShiftFraction",
+            "Clock",
+            Function::GetShiftDecimal,
+            valueReferences,
+            nValueReferences,
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -949,7 +1064,16 @@ pub unsafe extern "C" fn fmi3SetIntervalDecimal(
 ) -> fmi3Status {
     let _ = intervals;
     // SAFETY: see the module's safety section; nothing is read or written.
-    unsafe { no_variables_of_type(instance, "fmi3SetIntervalDecimal", "Clock", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(
+            instance,
+            "fmi3SetIntervalDecimal",
+            "Clock",
+            Function::SetIntervalDecimal,
+            valueReferences,
+            nValueReferences,
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -962,7 +1086,16 @@ pub unsafe extern "C" fn fmi3SetIntervalFraction(
 ) -> fmi3Status {
     let _ = (counters, resolutions);
     // SAFETY: see the module's safety section; nothing is read or written.
-    unsafe { no_variables_of_type(instance, "fmi3SetIntervalFraction", "Clock", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(
+            instance,
+            "fmi3SetIntervalFraction",
+            "Clock",
+            Function::SetIntervalDecimal,
+            valueReferences,
+            nValueReferences,
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -974,7 +1107,16 @@ pub unsafe extern "C" fn fmi3SetShiftDecimal(
 ) -> fmi3Status {
     let _ = shifts;
     // SAFETY: see the module's safety section; nothing is read or written.
-    unsafe { no_variables_of_type(instance, "fmi3SetShiftDecimal", "Clock", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(
+            instance,
+            "fmi3SetShiftDecimal",
+            "Clock",
+            Function::SetIntervalDecimal,
+            valueReferences,
+            nValueReferences,
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -987,7 +1129,16 @@ pub unsafe extern "C" fn fmi3SetShiftFraction(
 ) -> fmi3Status {
     let _ = (counters, resolutions);
     // SAFETY: see the module's safety section; nothing is read or written.
-    unsafe { no_variables_of_type(instance, "fmi3SetShiftFraction", "Clock", valueReferences, nValueReferences) }
+    unsafe {
+        no_variables_of_type(
+            instance,
+            "fmi3SetShiftFraction",
+            "Clock",
+            Function::SetIntervalDecimal,
+            valueReferences,
+            nValueReferences,
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -1415,12 +1566,18 @@ pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
 unsafe fn count(instance: fmi3Instance, name: &'static str, out: *mut usize, states: bool) -> fmi3Status {
     // SAFETY: guaranteed by the caller.
     unsafe {
-        with_instance(instance, Function::SetDebugLogging, |i| match out.as_mut() {
-            None => i.reject_named(name, "the output argument is NULL"),
-            Some(out) => {
-                let (continuous_states, event_indicators) = i.sizes();
-                *out = if states { continuous_states } else { event_indicators };
-                Status::Ok
+        let f = if states { Function::GetNumberOfContinuousStates } else { Function::GetNumberOfEventIndicators };
+        with_instance(instance, f, |i| {
+            if let Err(status) = i.admit_as(f, name) {
+                return status;
+            }
+            match out.as_mut() {
+                None => i.reject_named(name, "the output argument is NULL"),
+                Some(out) => {
+                    let (continuous_states, event_indicators) = i.sizes();
+                    *out = if states { continuous_states } else { event_indicators };
+                    Status::Ok
+                }
             }
         })
     }
