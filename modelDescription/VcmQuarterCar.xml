@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VcmQuarterCar" guid="{075d1720-a187-1c74-e7d4-4d3ae3a9548a}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VcmQuarterCar" guid="{4abd475d-3ca2-5b06-17c1-8278c1bd5bad}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="VcmQuarterCar" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="VcmQuarterCar" canHandleVariableCommunicationStepSize="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -43,6 +43,12 @@
       <BaseUnit kg="1" m="1" s="-2" A="-1"/>
     </Unit>
     <Unit name="A/s"/>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="V/m">
+      <BaseUnit kg="1" m="1" s="-3" A="-1"/>
+    </Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logStatusError" description="Messages of calls that return fmi2Error (always sent)"/>
@@ -121,6 +127,33 @@
     <ScalarVariable name="coil_current_rate" valueReference="22" description="rate of the coil current ia&apos; (a state derivative in Model Exchange)" causality="local" variability="continuous">
       <Real unit="A/s" derivative="10"/>
     </ScalarVariable>
+    <ScalarVariable name="measured_displacement" valueReference="23" description="body displacement as the bench&apos;s sensor reads it: noise, range, resolution, DAQ (wire it to a controller&apos;s measured_displacement)" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="sensor_resolution" valueReference="24" description="sensor resolution: the reading is rounded to a multiple of it; 0: ideal (the bench&apos;s laser: 20e-6)" causality="parameter" variability="fixed">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sensor_range" valueReference="25" description="sensor range: the reading is clipped to +-range; 0: unlimited (the bench&apos;s laser: 0.05)" causality="parameter" variability="fixed">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sensor_noise" valueReference="26" description="standard deviation of the sensor&apos;s white noise; 0: none" causality="parameter" variability="fixed">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sensor_noise_interval" valueReference="27" description="one noise value holds over each such interval from the start time (the measurement&apos;s sampling)" causality="parameter" variability="fixed">
+      <Real unit="s" start="0.001"/>
+    </ScalarVariable>
+    <ScalarVariable name="sensor_seed" valueReference="28" description="seed of the sensor noise (the same seed, the same noise on every platform)" causality="parameter" variability="fixed">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="daq_bits" valueReference="29" description="resolution of the DAQ&apos;s converter in bits; 0: no DAQ (the bench&apos;s: 16)" causality="parameter" variability="fixed">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="daq_span" valueReference="30" description="the DAQ converts -daq_span to +daq_span (the bench&apos;s: 10)" causality="parameter" variability="fixed">
+      <Real unit="V" start="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="sensor_gain" valueReference="31" description="the sensor&apos;s output voltage per metre, into the DAQ (the bench&apos;s: 10 V per 50 mm)" causality="parameter" variability="fixed">
+      <Real unit="V/m" start="200"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -134,6 +167,7 @@
       <Unknown index="10" dependencies="10" dependenciesKind="dependent"/>
       <Unknown index="11" dependencies="10" dependenciesKind="dependent"/>
       <Unknown index="22" dependencies="2 3 4 6 7 10" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="24" dependencies="3" dependenciesKind="dependent"/>
     </Outputs>
     <Derivatives>
       <Unknown index="4" dependencies="4" dependenciesKind="dependent"/>
@@ -154,6 +188,7 @@
       <Unknown index="11" dependencies="" dependenciesKind=""/>
       <Unknown index="22"/>
       <Unknown index="23"/>
+      <Unknown index="24" dependencies="" dependenciesKind=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,8 +1,9 @@
 //! Voice-coil-motor active suspension (Pan, Luo, Wu, *Actuators* 2022, 11, 351): the
 //! quarter-car plant with its motor ([`plant`]), Han's nonlinear ADRC ([`adrc`]), the PID
 //! baseline and the passive reference ([`control`]), Gao's linear ADRC ([`ladrc`]), roads
-//! ([`road`]), figures of merit ([`metrics`]), the native closed loop ([`simulate`]) and the
-//! sampling of a controller inside co-simulation steps ([`sampling`]). Pure Rust: no FFI, no I/O.
+//! ([`road`]), figures of merit ([`metrics`]), the native closed loop ([`simulate`]), the
+//! sampling of a controller inside co-simulation steps ([`sampling`]) and the bench's
+//! displacement measurement ([`sensor`]). Pure Rust: no FFI, no I/O.
 //!
 //! Features: `std` (default) for hosts. Without it the crate is `no_std`, its float functions
 //! from `libm` ([`math`]), for microcontrollers; `alloc` (part of `std`) adds what needs a
@@ -35,5 +36,6 @@ pub mod metrics;
 pub mod plant;
 pub mod road;
 pub mod sampling;
+pub mod sensor;
 #[cfg(feature = "alloc")]
 pub mod simulate;

@@ -23,6 +23,8 @@ unary! {
     sqrt => sqrt;
     /// e^x.
     exp => exp;
+    /// Natural logarithm.
+    ln => log;
     /// Sine.
     sin => sin;
     /// Cosine.

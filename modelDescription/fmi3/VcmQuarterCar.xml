@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="VcmQuarterCar" instantiationToken="{aea3e331-3a64-b67c-0cc5-f2df55c159e7}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="VcmQuarterCar" instantiationToken="{01735e7a-d99e-b2da-af0e-0e001fd6d658}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" hasEventMode="true"/>
   <UnitDefinitions>
@@ -43,6 +43,12 @@
       <BaseUnit kg="1" m="1" s="-2" A="-1"/>
     </Unit>
     <Unit name="A/s"/>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="V/m">
+      <BaseUnit kg="1" m="1" s="-3" A="-1"/>
+    </Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logStatusError" description="Messages of calls that return fmi3Error (always sent)"/>
@@ -52,7 +58,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="23" description="Simulation time" causality="independent" variability="continuous"/>
+    <Float64 name="time" valueReference="32" description="Simulation time" causality="independent" variability="continuous"/>
     <Float64 name="voltage" valueReference="0" description="coil voltage va, held over the communication step" causality="input" variability="continuous" unit="V" start="0"/>
     <Float64 name="road_height" valueReference="1" description="road height under the tyre xr, held over the communication step" causality="input" variability="continuous" unit="m" start="0"/>
     <Float64 name="body_displacement" valueReference="2" description="body displacement x from static equilibrium" causality="output" variability="continuous" unit="m"/>
@@ -76,6 +82,15 @@
     <Boolean name="paper_back_emf_sign" valueReference="20" description="use the paper&apos;s ve = kb*(xw&apos; - x&apos;), which creates energy, instead of ve = kb*(x&apos; - xw&apos;)" causality="parameter" variability="fixed" start="false"/>
     <Float64 name="wheel_acceleration" valueReference="21" description="wheel acceleration xw&apos;&apos;" causality="output" variability="continuous" unit="m/s2" derivative="6"/>
     <Float64 name="coil_current_rate" valueReference="22" description="rate of the coil current ia&apos; (a state derivative in Model Exchange)" causality="local" variability="continuous" unit="A/s" derivative="9"/>
+    <Float64 name="measured_displacement" valueReference="23" description="body displacement as the bench&apos;s sensor reads it: noise, range, resolution, DAQ (wire it to a controller&apos;s measured_displacement)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="sensor_resolution" valueReference="24" description="sensor resolution: the reading is rounded to a multiple of it; 0: ideal (the bench&apos;s laser: 20e-6)" causality="parameter" variability="fixed" unit="m" start="0"/>
+    <Float64 name="sensor_range" valueReference="25" description="sensor range: the reading is clipped to +-range; 0: unlimited (the bench&apos;s laser: 0.05)" causality="parameter" variability="fixed" unit="m" start="0"/>
+    <Float64 name="sensor_noise" valueReference="26" description="standard deviation of the sensor&apos;s white noise; 0: none" causality="parameter" variability="fixed" unit="m" start="0"/>
+    <Float64 name="sensor_noise_interval" valueReference="27" description="one noise value holds over each such interval from the start time (the measurement&apos;s sampling)" causality="parameter" variability="fixed" unit="s" start="0.001"/>
+    <Int32 name="sensor_seed" valueReference="28" description="seed of the sensor noise (the same seed, the same noise on every platform)" causality="parameter" variability="fixed" start="0"/>
+    <Int32 name="daq_bits" valueReference="29" description="resolution of the DAQ&apos;s converter in bits; 0: no DAQ (the bench&apos;s: 16)" causality="parameter" variability="fixed" start="0"/>
+    <Float64 name="daq_span" valueReference="30" description="the DAQ converts -daq_span to +daq_span (the bench&apos;s: 10)" causality="parameter" variability="fixed" unit="V" start="10"/>
+    <Float64 name="sensor_gain" valueReference="31" description="the sensor&apos;s output voltage per metre, into the DAQ (the bench&apos;s: 10 V per 50 mm)" causality="parameter" variability="fixed" unit="V/m" start="200"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies="2" dependenciesKind="dependent"/>
@@ -88,6 +103,7 @@
     <Output valueReference="9" dependencies="9" dependenciesKind="dependent"/>
     <Output valueReference="10" dependencies="9" dependenciesKind="dependent"/>
     <Output valueReference="21" dependencies="1 2 3 5 6 9" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="23" dependencies="2" dependenciesKind="dependent"/>
     <ContinuousStateDerivative valueReference="3" dependencies="3" dependenciesKind="dependent"/>
     <ContinuousStateDerivative valueReference="4" dependencies="2 3 5 6 9" dependenciesKind="dependent dependent dependent dependent dependent"/>
     <ContinuousStateDerivative valueReference="6" dependencies="6" dependenciesKind="dependent"/>
@@ -104,5 +120,6 @@
     <InitialUnknown valueReference="10" dependencies="" dependenciesKind=""/>
     <InitialUnknown valueReference="21"/>
     <InitialUnknown valueReference="22"/>
+    <InitialUnknown valueReference="23" dependencies="" dependenciesKind=""/>
   </ModelStructure>
 </fmiModelDescription>

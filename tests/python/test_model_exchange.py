@@ -34,7 +34,8 @@ from cosim import PLANT_OUTPUTS, SCENARIOS, metrics
 STATES = ("body_displacement", "body_velocity", "wheel_displacement", "wheel_velocity", "coil_current")
 DERIVATIVES = ("body_velocity", "body_acceleration", "wheel_velocity", "wheel_acceleration", "coil_current_rate")
 INPUTS = ("voltage", "road_height")
-OUTPUTS = PLANT_OUTPUTS + ("wheel_acceleration",)
+# measured_displacement is x as the sensor reads it; with the default (ideal) sensor, x.
+OUTPUTS = PLANT_OUTPUTS + ("wheel_acceleration", "measured_displacement")
 BUMP_END = 0.1 + math.pi / 10
 
 
@@ -260,6 +261,7 @@ def model_md(paper_sign=False):
             unit[4],
             kf * unit[4],
             a[3],
+            unit[0],  # the ideal sensor's reading
         ]
     )
     d = np.zeros((len(OUTPUTS), 2))

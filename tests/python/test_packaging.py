@@ -9,6 +9,7 @@ so `target/fmu` is not touched while other tests read it.
 import os
 import random
 import signal
+import stat
 import subprocess
 import time
 import zipfile
@@ -22,9 +23,17 @@ def package_command(out: Path) -> list[str]:
 
 
 def snapshot(folder: Path) -> dict[str, tuple[int, int]]:
-    """Every file under `folder` (the FMI 2.0 archives and the FMI 3.0 ones in `fmi3/`)."""
-    return {str(p.relative_to(folder)): (p.stat().st_size, p.stat().st_mtime_ns)
-            for p in folder.rglob("*") if p.is_file()} if folder.is_dir() else {}
+    """Every file under `folder` (the FMI 2.0 archives and the FMI 3.0 ones in `fmi3/`), read
+    while the packaging runs: a temporary it renames between the listing and the stat is gone."""
+    files = {}
+    for p in folder.rglob("*") if folder.is_dir() else ():
+        try:
+            status = p.stat()
+        except FileNotFoundError:
+            continue
+        if stat.S_ISREG(status.st_mode):
+            files[str(p.relative_to(folder))] = (status.st_size, status.st_mtime_ns)
+    return files
 
 
 def run_and_watch(project_root: Path, out: Path, kill_after: float | None) -> tuple[float, float]:

@@ -7,8 +7,9 @@
 //!
 //! - `name` and `version="1.0"` on the root (libcosim requires both);
 //! - components `road`, `controller`, `plant` with `type="application/x-fmu-sharedlibrary"`
-//!   (OMSimulator) and a typed connector (`ssc:Real`, ...) for every input and output of the FMU,
-//!   types read from the model description (libcosim and ecos refuse untyped connectors);
+//!   (OMSimulator) and a typed connector (`ssc:Real`, ...) for every input and output of the FMU
+//!   (but the plant's later `measured_displacement`, see `NOT_CONNECTORS`), types read from the
+//!   model description (libcosim and ecos refuse untyped connectors);
 //! - the three connections component to component (libcosim supports no system connectors);
 //! - the scenario as one inline parameter set named `step` per component (the reference 20 mm
 //!   step on a flat road at the 1 ms sample time): FMU variable names, as SSP 1.0 prescribes for
@@ -56,6 +57,11 @@ const CONNECTIONS: [(&str, &str, &str, &str); 3] = [
 
 /// Inputs that are bound as start values instead of being connectors.
 const BOUND_INPUTS: [&str; 1] = ["reference"];
+
+/// Outputs that are not connectors: the plant's sensor reading, added after the packages'
+/// interface was published, so that a user's replacement plant with that interface (the paper's
+/// loop reads `body_displacement`) still fits the package; fmpy.ssp reads every connector.
+const NOT_CONNECTORS: [(&str, &str); 1] = [("plant", "measured_displacement")];
 
 /// A parameter value of the scenario.
 #[derive(Debug, Clone, Copy)]
@@ -220,7 +226,9 @@ fn system_structure(name: &str, components: &[(&str, &str)]) -> Result<String, D
         )?;
         start(&mut w, "ssd:Connectors", &[])?;
         for (variable, kind, ty) in &interfaces[component] {
-            if kind == "input" && BOUND_INPUTS.contains(&variable.as_str()) {
+            if kind == "input" && BOUND_INPUTS.contains(&variable.as_str())
+                || NOT_CONNECTORS.contains(&(*component, variable.as_str()))
+            {
                 continue;
             }
             start(&mut w, "ssd:Connector", &[("name", variable), ("kind", kind)])?;

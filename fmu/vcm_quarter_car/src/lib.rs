@@ -6,6 +6,7 @@ use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, StateFields
 use vcm_adrc::plant::{
     BackEmfSign, Mat5, Mat5x2, Plant, PlantInputs, PlantParams, PlantState, STATE_NAMES, rate_of, system_matrices,
 };
+use vcm_adrc::sensor::{Sensor, SensorParams};
 
 /// The FMU's variables and the plant.
 #[derive(Debug)]
@@ -19,6 +20,13 @@ pub struct VcmQuarterCar {
     a: Mat5,
     b: Mat5x2,
     plant: Option<Plant>,
+    /// The bench's displacement measurement (`measured_displacement`); ideal by default.
+    sensor_params: SensorParams,
+    /// Once initialised: the validated measurement, the start time and the time now (the
+    /// noise is a function of the time).
+    sensor: Option<Sensor>,
+    start_time: f64,
+    time: f64,
 }
 
 impl VcmQuarterCar {
@@ -72,6 +80,12 @@ impl VcmQuarterCar {
         self.rate_of(4)
     }
 
+    /// The body displacement as the sensor reads it (before initialisation: the displacement).
+    fn measured_displacement(&self) -> f64 {
+        let x = self.state().body_displacement;
+        self.sensor.map_or(x, |sensor| sensor.read(x, self.time, self.start_time))
+    }
+
     /// `s' = A s + B u`, the one source of the accelerations, the coil's rate and the Model
     /// Exchange derivatives.
     fn rate(&self) -> PlantState {
@@ -108,6 +122,8 @@ impl VcmQuarterCar {
             "coil_current" => unit(4),
             "coil_current_rate" => row_of(4),
             "actuator_force" => [0.0, 0.0, 0.0, 0.0, self.params.force_constant, 0.0, 0.0],
+            // A quantised or noisy reading has no derivative; the ideal one is x.
+            "measured_displacement" if self.sensor_params.is_ideal() => unit(0),
             _ => return None,
         })
     }
@@ -130,7 +146,7 @@ const ALL_STATES: &[&str] =
 
 type V = Var<VcmQuarterCar>;
 
-static VARIABLES: [V; 23] = [
+static VARIABLES: [V; 32] = [
     V::real("voltage", Input, |s| s.inputs.voltage)
         .set_real(|s, v| s.inputs.voltage = v)
         .unit("V")
@@ -229,6 +245,43 @@ static VARIABLES: [V; 23] = [
         .unit("A/s")
         .depends_on(&["body_velocity", "wheel_velocity", "coil_current", "voltage"])
         .describe("rate of the coil current ia' (a state derivative in Model Exchange)"),
+    // The bench's measurement (vcm_adrc::sensor), after the variables above so that their
+    // value references stay. Every part off by default: measured_displacement is then
+    // body_displacement, bit for bit.
+    V::real("measured_displacement", Output, VcmQuarterCar::measured_displacement)
+        .unit("m")
+        .depends_on(&["body_displacement"])
+        .describe("body displacement as the bench's sensor reads it: noise, range, resolution, DAQ (wire it to a controller's measured_displacement)"),
+    V::real("sensor_resolution", Parameter, |s| s.sensor_params.resolution)
+        .set_real(|s, v| s.sensor_params.resolution = v)
+        .unit("m")
+        .describe("sensor resolution: the reading is rounded to a multiple of it; 0: ideal (the bench's laser: 20e-6)"),
+    V::real("sensor_range", Parameter, |s| s.sensor_params.range)
+        .set_real(|s, v| s.sensor_params.range = v)
+        .unit("m")
+        .describe("sensor range: the reading is clipped to +-range; 0: unlimited (the bench's laser: 0.05)"),
+    V::real("sensor_noise", Parameter, |s| s.sensor_params.noise_std)
+        .set_real(|s, v| s.sensor_params.noise_std = v)
+        .unit("m")
+        .describe("standard deviation of the sensor's white noise; 0: none"),
+    V::real("sensor_noise_interval", Parameter, |s| s.sensor_params.noise_interval)
+        .set_real(|s, v| s.sensor_params.noise_interval = v)
+        .unit("s")
+        .describe("one noise value holds over each such interval from the start time (the measurement's sampling)"),
+    V::integer("sensor_seed", Parameter, |s| s.sensor_params.noise_seed as i32)
+        .set_integer(|s, v| s.sensor_params.noise_seed = u64::from(v as u32))
+        .describe("seed of the sensor noise (the same seed, the same noise on every platform)"),
+    V::integer("daq_bits", Parameter, |s| s.sensor_params.daq_bits as i32)
+        .set_integer(|s, v| s.sensor_params.daq_bits = u32::try_from(v).unwrap_or(u32::MAX))
+        .describe("resolution of the DAQ's converter in bits; 0: no DAQ (the bench's: 16)"),
+    V::real("daq_span", Parameter, |s| s.sensor_params.daq_span)
+        .set_real(|s, v| s.sensor_params.daq_span = v)
+        .unit("V")
+        .describe("the DAQ converts -daq_span to +daq_span (the bench's: 10)"),
+    V::real("sensor_gain", Parameter, |s| s.sensor_params.gain)
+        .set_real(|s, v| s.sensor_params.gain = v)
+        .unit("V/m")
+        .describe("the sensor's output voltage per metre, into the DAQ (the bench's: 10 V per 50 mm)"),
 ];
 
 impl Slave for VcmQuarterCar {
@@ -242,30 +295,52 @@ impl Slave for VcmQuarterCar {
     fn new() -> Self {
         let params = PlantParams::default();
         let (a, b) = system_matrices(&params);
-        Self { inputs: PlantInputs::default(), params, paper_back_emf_sign: false, a, b, plant: None }
+        Self {
+            inputs: PlantInputs::default(),
+            params,
+            paper_back_emf_sign: false,
+            a,
+            b,
+            plant: None,
+            sensor_params: SensorParams::IDEAL,
+            sensor: None,
+            start_time: 0.0,
+            time: 0.0,
+        }
     }
 
-    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
+    fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
         self.params = self.model_params();
+        let sensor = self.sensor_params.validate().map_err(|e| e.to_string())?;
         self.plant = Some(Plant::new(self.params).map_err(|e| e.to_string())?);
+        (self.sensor, self.start_time, self.time) = (Some(sensor), start_time, start_time);
         Ok(())
     }
 
     #[inline] // into the layer's fmi2DoStep: it is on every communication point's path
-    fn do_step(&mut self, _current_time: f64, step: f64) -> Result<(), ModelError> {
+    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
         let inputs = self.inputs;
         let plant = self.plant.as_mut().ok_or("the plant was not initialised")?;
         plant.step(&inputs, step).map_err(|e| e.to_string())?;
+        self.time = current_time + step;
         Ok(())
     }
 
-    /// Once initialised: the five plant states. The discretisations cached per step size are
-    /// rebuilt on the first step after a restore.
+    /// Once initialised: the five plant states, and with sensor noise the time (the noise is a
+    /// function of it). The discretisations cached per step size are rebuilt on the first step
+    /// after a restore.
     fn state_fields(&mut self, fields: &mut StateFields<'_>) {
         let Some(plant) = &mut self.plant else { return };
         let mut state = plant.state().to_array();
         fields.reals("plant", &STATE_NAMES, &mut state);
         plant.set_state(PlantState::from_array(state));
+        if self.sensor_params.noise_std > 0.0 {
+            fields.real("sensor.time", &mut self.time);
+        }
+    }
+
+    fn set_time(&mut self, time: f64) {
+        self.time = time;
     }
 
     const MODEL_EXCHANGE: bool = true;

@@ -176,6 +176,12 @@ impl TestInstance {
         unsafe { fmi2EnterInitializationMode(self.c) }
     }
 
+    /// `fmi2ExitInitializationMode` (to see a model's refusal of its parameters).
+    pub fn exit_initialization_mode(&self) -> fmi2Status {
+        // SAFETY: live instance.
+        unsafe { fmi2ExitInitializationMode(self.c) }
+    }
+
     pub fn do_step(&self, t: f64, h: f64) -> fmi2Status {
         // SAFETY: live instance.
         unsafe { fmi2DoStep(self.c, t, h, 0) }
