@@ -13,6 +13,7 @@ use crate::ladrc::{Ladrc, LadrcParams};
 use crate::math::round;
 use crate::plant::{ActuatorLimits, ParamError, Plant, PlantInputs, PlantOutputs, PlantParams, require_positive};
 use crate::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadProfile};
+use crate::sensor::{Sensor, SensorParams};
 
 /// What a closed-loop run drives: a setpoint step at t = 0 and a road.
 #[derive(Clone, Debug, PartialEq)]
@@ -183,6 +184,20 @@ pub fn simulate(
     scenario: &Scenario,
     h: f64,
 ) -> Result<Trace, SimError> {
+    simulate_measured(plant, &SensorParams::IDEAL, controller, scenario, h)
+}
+
+/// [`simulate`] with the controller reading the body displacement through `sensor` (as
+/// `VcmQuarterCar`'s `measured_displacement`, at t_k); the trace keeps the true displacement.
+/// With [`SensorParams::IDEAL`] it is [`simulate`], bit for bit.
+pub fn simulate_measured(
+    plant: &PlantParams,
+    sensor: &SensorParams,
+    controller: &mut dyn Controller,
+    scenario: &Scenario,
+    h: f64,
+) -> Result<Trace, SimError> {
+    let sensor: Sensor = sensor.validate()?;
     let timing_ok = h.is_finite()
         && h > 0.0
         && scenario.duration.is_finite()
@@ -198,7 +213,7 @@ pub fn simulate(
     for k in 0..=samples {
         let time = k as f64 * h;
         let inputs = PlantInputs { voltage: 0.0, road_height: scenario.road.height(time) };
-        let measurement = plant.state().body_displacement;
+        let measurement = sensor.read(plant.state().body_displacement, time, 0.0);
         let voltage = controller.step(scenario.setpoint, measurement, h);
         if !voltage.is_finite() {
             return Err(SimError::ControllerDiverged { sample: k as u64 + 1, command: voltage });

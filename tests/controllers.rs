@@ -138,3 +138,29 @@ fn the_bench_scenario_respects_its_24_volt_supply() {
     let pid = metrics(ControllerKind::Pid, &Scenario::cam());
     assert!(adrc.peak_body_displacement < pid.peak_body_displacement);
 }
+
+/// The controller reading the body displacement through the bench's sensor: with the ideal
+/// sensor the loop is `simulate`'s bit for bit; the 20 um sensor leaves ADRC's advantage over
+/// PID on the cam but costs voltage.
+#[test]
+fn the_sensor_sits_between_plant_and_controller() {
+    use vcm_adrc::sensor::SensorParams;
+    use vcm_adrc::simulate::simulate_measured;
+    let scenario = Scenario::cam();
+    let run = |kind: ControllerKind, sensor: &SensorParams| {
+        let mut controller = kind.build(H, scenario.voltage_limit).unwrap();
+        simulate_measured(&PlantParams::default(), sensor, controller.as_mut(), &scenario, H).unwrap()
+    };
+    let ideal = run(ControllerKind::Adrc, &SensorParams::IDEAL);
+    let plain = {
+        let mut controller = ControllerKind::Adrc.build(H, scenario.voltage_limit).unwrap();
+        simulate(&PlantParams::default(), controller.as_mut(), &scenario, H).unwrap()
+    };
+    assert_eq!(format!("{ideal:?}"), format!("{plain:?}"), "the ideal sensor is no sensor");
+    let laser = SensorParams { resolution: 20e-6, ..SensorParams::IDEAL };
+    let (adrc, pid) = (Metrics::of(&run(ControllerKind::Adrc, &laser)), Metrics::of(&run(ControllerKind::Pid, &laser)));
+    let adrc_ideal = Metrics::of(&ideal);
+    assert!(adrc.peak_body_displacement < 0.1 * pid.peak_body_displacement, "{adrc:?} vs {pid:?}");
+    assert!(adrc.peak_voltage > adrc_ideal.peak_voltage, "quantisation costs voltage");
+    assert!(adrc.peak_voltage <= 24.0 && pid.peak_voltage <= 24.0);
+}

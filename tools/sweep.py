@@ -501,8 +501,13 @@ def _fmu_case(case: dict, fmus: dict) -> dict:
     n = round(case["stop_time"] / h)
     road_vr, plant_road_vr, plant_volt_vr = road.vr("road_height"), plant.vr("road_height"), plant.vr("voltage")
     out_vr = plant.vr(*PLANT_OUTPUTS)
+    # The controller reads the plant's sensor where the plant has one (VcmQuarterCar's
+    # measured_displacement: the body displacement itself unless the study sets plant.sensor_*),
+    # else the body displacement.
+    sensed_vr = plant.vr("measured_displacement") if "measured_displacement" in plant.vars else None
     ctrl_in_vr, ctrl_out_vr = ctrl.vr("reference", "measured_displacement"), ctrl.vr("voltage")
     xr, u, inputs, out = (ctypes.c_double * 1)(), (ctypes.c_double * 1)(), (ctypes.c_double * 2)(), (ctypes.c_double * 5)()
+    sensed = (ctypes.c_double * 1)()
     inputs[0] = case["setpoint"]
     cols = [[] for _ in PLANT_OUTPUTS]
     volts = []
@@ -512,7 +517,11 @@ def _fmu_case(case: dict, fmus: dict) -> dict:
     for k in range(n + 1):
         t = k * h
         status = rg(rc, road_vr, 1, xr) | ps(pc, plant_road_vr, 1, xr) | pg(pc, out_vr, 5, out)
-        inputs[1] = out[0]
+        if sensed_vr is None:
+            inputs[1] = out[0]
+        else:
+            status |= pg(pc, sensed_vr, 1, sensed)
+            inputs[1] = sensed[0]
         status |= cs(cc, ctrl_in_vr, 2, inputs)
         if cd(cc, t, h, 1) > 1:
             raise ctrl.error(f"fmi2DoStep at t = {t:g} s failed")
@@ -827,7 +836,9 @@ def summarize(out: Path) -> str:
             lines.append(f"| {r['case']} | {r['scenario']} | {label(r['voltage_limit'])} | {r['controller']} | "
                          f"{r['error'][:200]} |")
     lines.append("")
-    pictures = _plots(out, ok, groups, label)
+    grid_lines, grid_pictures = _grid_section(out, ok, study_text, label)
+    lines += grid_lines
+    pictures = grid_pictures + _plots(out, ok, groups, label)
     if pictures:
         lines += ["## Distributions", ""] + [f"![{p}]({p})" for p in pictures] + [""]
     if study_text:
@@ -835,6 +846,72 @@ def summarize(out: Path) -> str:
     text = "\n".join(lines)
     (out / "summary.md").write_text(text)
     return text
+
+
+def _grid_names(study_text: str) -> list:
+    """The study's grid parameters, in its order (none for a study without one)."""
+    if not study_text:
+        return []
+    parameters = tomllib.loads(study_text).get("parameters", {})
+    return [name for name, spec in parameters.items() if isinstance(spec, dict) and "grid" in spec]
+
+
+GRID_METRICS = (("peak_body_displacement", "peak body [mm]", 1e3), ("peak_voltage", "peak voltage [V]", 1.0))
+
+
+def _grid_section(out, ok, study_text, label):
+    """Per grid point: the medians of ADRC and PID and the median of their paired ratio (the same
+    sample and grid point), and a plot of the peak-body ratio against the first grid parameter."""
+    grid = _grid_names(study_text)
+    if not grid:
+        return [], []
+    key = lambda r: (r["scenario"], r["voltage_limit"], *(r[g] for g in grid))
+    points = sorted({key(r) for r in ok}, key=lambda k: (k[0], _f(k[1]), *(_f(v) for v in k[2:])))
+    by = {(key(r), r["sample"], r["controller"]): r for r in ok}
+    header = "| scenario | limit | " + " | ".join(grid) + " | " + " | ".join(
+        f"ADRC {t} | PID {t} | ADRC/PID" for _, t, _ in GRID_METRICS) + " |"
+    lines = ["## ADRC / PID at each grid point (medians; the ratio paired by sample)", "", header,
+             "|---|---|" + "---|" * (len(grid) + 3 * len(GRID_METRICS))]
+    ratio_of = {}
+    for point in points:
+        samples = sorted({s for (k, s, c) in by if k == point})
+        cells = []
+        for metric, _, scale in GRID_METRICS:
+            adrc = [_f(by[point, s, "ADRC"][metric]) for s in samples if (point, s, "ADRC") in by]
+            pid = [_f(by[point, s, "PID"][metric]) for s in samples if (point, s, "PID") in by]
+            ratios = [_f(by[point, s, "ADRC"][metric]) / _f(by[point, s, "PID"][metric]) for s in samples
+                      if (point, s, "ADRC") in by and (point, s, "PID") in by and _f(by[point, s, "PID"][metric]) > 0]
+            median = lambda v: float(np.median(v)) if v else math.nan
+            cells += [f"{median(adrc) * scale:.4g}", f"{median(pid) * scale:.4g}", f"{median(ratios):.3g}"]
+            if metric == "peak_body_displacement":
+                ratio_of[point] = median(ratios)
+        lines.append(f"| {point[0]} | {label(point[1])} | " + " | ".join(f"{_f(v):g}" for v in point[2:]) + " | "
+                     + " | ".join(cells) + " |")
+    lines.append("")
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return lines, []
+    fig, ax = plt.subplots(figsize=(6, 3.8))
+    curves = sorted({(p[0], p[1], *p[3:]) for p in ratio_of}, key=str)
+    for curve in curves:
+        xs = sorted((_f(p[2]), r) for p, r in ratio_of.items() if (p[0], p[1], *p[3:]) == curve)
+        rest = ", ".join(f"{g}={_f(v):g}" for g, v in zip(grid[1:], curve[2:]))
+        ax.plot([x for x, _ in xs], [r for _, r in xs], marker="o",
+                label=f"{curve[0]}, {label(curve[1])}" + (f", {rest}" if rest else ""))
+    ax.set_xlabel(grid[0])
+    ax.set_ylabel("ADRC / PID peak body displacement")
+    ax.axhline(1.0, color="grey", lw=0.8)
+    ax.set_yscale("log")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    name = "ratio_peak_body_displacement.png"
+    fig.savefig(out / name, dpi=90)
+    plt.close(fig)
+    return lines, [name]
 
 
 def _plots(out, ok, groups, label):

@@ -13,7 +13,9 @@
 //! those of `AdrcController` or `PidController`, `road.*` those of `RoadProfile`, each with the
 //! FMU's default when absent (the road's default profile is the bump, as the FMU's). The
 //! communication step is `controller.sample_time` (default 1 ms). The loop is
-//! `vcm_adrc::simulate::simulate`, which the Gauss-Seidel fmpy master reproduces.
+//! `vcm_adrc::simulate::simulate_measured` (the controller reads the plant's sensor, ideal
+//! unless `plant.sensor_*`/`plant.daq_*` say otherwise), which the Gauss-Seidel fmpy master
+//! reproduces.
 //!
 //! Output, per input line, in order: `{"case":17,"status":"ok","metrics":{...}}` with
 //! `vcm_adrc::metrics::Metrics` (null for a figure that does not exist), or
@@ -30,7 +32,8 @@ use vcm_adrc::control::{Controller, Pid, PidParams, voltage_limit};
 use vcm_adrc::metrics::Metrics;
 use vcm_adrc::plant::{BackEmfSign, PlantParams};
 use vcm_adrc::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadClass, RoadProfile};
-use vcm_adrc::simulate::{Scenario, simulate};
+use vcm_adrc::sensor::SensorParams;
+use vcm_adrc::simulate::{Scenario, simulate_measured};
 
 /// The controller FMUs' default saturation voltage (Table 1's 63.4 V), used when
 /// `limit_voltage` is set without `voltage_limit`.
@@ -43,6 +46,8 @@ struct Case {
     setpoint: f64,
     stop_time: f64,
     plant: PlantParams,
+    /// `VcmQuarterCar`'s sensor: what the controller reads (`measured_displacement`).
+    sensor: SensorParams,
     adrc: AdrcParams,
     pid: (f64, f64, f64, bool),
     sample_time: f64,
@@ -93,6 +98,7 @@ impl Case {
             setpoint: f64::NAN,
             stop_time: f64::NAN,
             plant: PlantParams::default(),
+            sensor: SensorParams::IDEAL,
             adrc: AdrcParams { beta01: 0.0, beta02: 0.0, beta03: 0.0, ..AdrcParams::default() },
             pid: (PidParams::PAPER_KP, PidParams::PAPER_INTEGRAL_GAIN, PidParams::PAPER_DERIVATIVE_GAIN, false),
             sample_time: 0.001,
@@ -167,6 +173,17 @@ impl Case {
             "plant.paper_back_emf_sign" => {
                 p.back_emf_sign = if boolean(name, value)? { BackEmfSign::Paper } else { BackEmfSign::EnergyConsistent }
             }
+            "plant.sensor_resolution" => self.sensor.resolution = real()?,
+            "plant.sensor_range" => self.sensor.range = real()?,
+            "plant.sensor_noise" => self.sensor.noise_std = real()?,
+            "plant.sensor_noise_interval" => self.sensor.noise_interval = real()?,
+            // As the FMU's Int32 parameters: the seed's bits, a negative count refused.
+            "plant.sensor_seed" => self.sensor.noise_seed = u64::from(integer(name, value)? as i32 as u32),
+            "plant.daq_bits" => {
+                self.sensor.daq_bits = u32::try_from(integer(name, value)?).unwrap_or(u32::MAX);
+            }
+            "plant.daq_span" => self.sensor.daq_span = real()?,
+            "plant.sensor_gain" => self.sensor.gain = real()?,
             "controller.sample_time" => self.sample_time = real()?,
             "controller.limit_voltage" => self.limit_voltage = boolean(name, value)?,
             "controller.voltage_limit" => self.voltage_limit = real()?,
@@ -266,8 +283,8 @@ impl Case {
             voltage_limit: None,
         };
         let mut controller = self.controller()?;
-        let trace =
-            simulate(&self.plant, controller.as_mut(), &scenario, self.sample_time).map_err(|e| e.to_string())?;
+        let trace = simulate_measured(&self.plant, &self.sensor, controller.as_mut(), &scenario, self.sample_time)
+            .map_err(|e| e.to_string())?;
         Ok(Metrics::of(&trace))
     }
 }

@@ -4,6 +4,7 @@ resuming, failing cases, and the fmu engine against the native one.
 The native engine is target/release/sweep_cases (`cargo xtask test` builds it and passes
 SWEEP_NATIVE_BIN); the tests that need it are skipped when it is missing.
 """
+import json
 import math
 import os
 import shutil
@@ -280,3 +281,51 @@ def test_summary_has_tables_worst_cases_and_plots(tmp_path, fmu_dir):
     png = (tmp_path / "out" / "box_peak_body_displacement.png").read_bytes()
     assert png.startswith(b"\x89PNG")
     assert not math.isnan(float(rows(tmp_path / "out")[0]["peak_body_displacement"]))
+
+
+@needs_native
+def test_the_bench_study_runs_and_its_engines_agree(tmp_path, fmu_dir):
+    """studies/bench.toml (the controllers read the plant's sensor) through both engines: every
+    case runs, the engines agree as on the robustness study, the ideal sensor's cases equal the
+    same cases run without any sensor setting (bit for bit), and the summary has the grid table
+    and the ratio plot."""
+    study = sweep.load_study(sweep.PROJECT_ROOT / "studies" / "bench.toml", fmu_dir)
+    assert study.total == 128 and [p.name for p in study.grid] == ["plant.sensor_resolution", "plant.sensor_noise"]
+    sweep.run_study(study, tmp_path / "fmu", engine="fmu", workers=0, progress=False)
+    sweep.run_study(study, tmp_path / "native", engine="native", workers=0, native_bin=NATIVE, progress=False)
+    keys = ["case", "controller", "scenario", "plant.sensor_resolution", "plant.sensor_noise", "plant.sensor_seed",
+            *sweep.METRICS, "status"]
+    fmu, native = by_case(tmp_path / "fmu", keys), by_case(tmp_path / "native", keys)
+    assert fmu.keys() == native.keys() and len(fmu) == 128
+    worst = 0.0
+    for case, a in fmu.items():
+        b = native[case]
+        assert a["status"] == b["status"] == "ok", case
+        for m in sweep.METRICS:
+            if a[m] == "" or b[m] == "":
+                assert a[m] == b[m], (case, m)
+                continue
+            x, y = float(a[m]), float(b[m])
+            worst = max(worst, abs(x - y) / max(abs(x), abs(y), 1e-300))
+    assert worst <= ENGINE_TOLERANCE, worst
+    # The ideal sensor is no sensor: the same cases with every sensor setting removed.
+    ideal = [c for c, r in native.items()
+             if float(r["plant.sensor_resolution"]) == 0.0 and float(r["plant.sensor_noise"]) == 0.0]
+    lines = []
+    for c in ideal:
+        case = study.case(int(c))
+        case["values"] = {k: v for k, v in case["values"].items() if not k.startswith("plant.sensor")}
+        lines.append(sweep._native_line(case))
+    done = subprocess.run([str(NATIVE)], input="\n".join(lines) + "\n", capture_output=True, text=True, check=True)
+    for c, line in zip(ideal, done.stdout.splitlines()):
+        metrics = json.loads(line)["metrics"]
+        assert float(native[c]["peak_body_displacement"]) == metrics["peak_body_displacement"], c
+        assert float(native[c]["peak_voltage"]) == metrics["peak_voltage"], c
+    # A coarse sensor changes the loop: ADRC on the cam needs more voltage than with the ideal one.
+    peak_voltage = {(r["scenario"], r["controller"], float(r["plant.sensor_resolution"]), float(r["plant.sensor_noise"]),
+                     r["plant.sensor_seed"]): float(r["peak_voltage"]) for r in native.values()}
+    seeds = {k[4] for k in peak_voltage}
+    assert all(peak_voltage["cam", "ADRC", 5e-5, 0.0, s] > peak_voltage["cam", "ADRC", 0.0, 0.0, s] for s in seeds)
+    text = sweep.summarize(tmp_path / "native")
+    assert "## ADRC / PID at each grid point" in text and "| cam | 24 V | 5e-05 | 0 |" in text
+    assert (tmp_path / "native" / "ratio_peak_body_displacement.png").read_bytes().startswith(b"\x89PNG")
