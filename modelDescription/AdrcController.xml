@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AdrcController" guid="{65d213b2-f5b5-5f1c-70aa-6eef32dd1970}" description="Han&apos;s nonlinear ADRC (tracking differentiator, extended state observer, nonlinear state-error feedback) for a voice-coil-motor active suspension, Pan, Luo, Wu, Actuators 2022, 11, 351" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AdrcController" guid="{3d9f0ae1-55f5-c2e7-b870-73de50819ec8}" description="Han&apos;s nonlinear ADRC (tracking differentiator, extended state observer, nonlinear state-error feedback) for a voice-coil-motor active suspension, Pan, Luo, Wu, Actuators 2022, 11, 351" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="AdrcController" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="AdrcController" canHandleVariableCommunicationStepSize="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -105,6 +105,9 @@
     <ScalarVariable name="beta03_used" valueReference="25" description="ESO gain on z3 the controller uses (beta03, or Han&apos;s rule if beta03 = 0)" causality="calculatedParameter" variability="fixed">
       <Real/>
     </ScalarVariable>
+    <ScalarVariable name="eso_bandwidth_scale" valueReference="26" description="ESO bandwidth scale k: the gains beta01..03 times k, k^2, k^3 (1: as given or Han&apos;s rule)" causality="parameter" variability="fixed">
+      <Real unit="1" start="1"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -116,9 +119,9 @@
       <Unknown index="3" dependencies="" dependenciesKind=""/>
       <Unknown index="4" dependencies="" dependenciesKind=""/>
       <Unknown index="5" dependencies="" dependenciesKind=""/>
-      <Unknown index="24" dependencies="6 13" dependenciesKind="dependent dependent"/>
-      <Unknown index="25" dependencies="6 14" dependenciesKind="dependent dependent"/>
-      <Unknown index="26" dependencies="6 15" dependenciesKind="dependent dependent"/>
+      <Unknown index="24" dependencies="6 13 27" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="25" dependencies="6 14 27" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="26" dependencies="6 15 27" dependenciesKind="dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

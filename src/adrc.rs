@@ -212,6 +212,13 @@ impl AdrcParams {
         }
     }
 
+    /// These parameters with the ESO's bandwidth scaled by `k`: beta01, beta02, beta03 times k,
+    /// k^2, k^3, which moves the poles of the observer's linear part by the factor k (the
+    /// bandwidth parametrisation). `k = 1` changes nothing, bit for bit.
+    pub fn with_eso_bandwidth_scale(self, k: f64) -> Self {
+        Self { beta01: self.beta01 * k, beta02: self.beta02 * (k * k), beta03: self.beta03 * (k * k * k), ..self }
+    }
+
     /// Rejects non-finite values, non-positive r0, h0, delta, delta1, b0 and limits, negative
     /// gains, and exponents outside (0, 2].
     pub fn validate(&self) -> Result<(), ParamError> {

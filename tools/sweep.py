@@ -894,22 +894,23 @@ def _grid_section(out, ok, study_text, label):
         import matplotlib.pyplot as plt
     except ImportError:
         return lines, []
-    fig, ax = plt.subplots(figsize=(6, 3.8))
+    fig, ax = plt.subplots(figsize=(9, 4.2))
     curves = sorted({(p[0], p[1], *p[3:]) for p in ratio_of}, key=str)
+    short = lambda name: name.partition(".")[2]
     for curve in curves:
         xs = sorted((_f(p[2]), r) for p, r in ratio_of.items() if (p[0], p[1], *p[3:]) == curve)
-        rest = ", ".join(f"{g}={_f(v):g}" for g, v in zip(grid[1:], curve[2:]))
+        rest = ", ".join(f"{short(g)}={_f(v):g}" for g, v in zip(grid[1:], curve[2:]))
         ax.plot([x for x, _ in xs], [r for _, r in xs], marker="o",
                 label=f"{curve[0]}, {label(curve[1])}" + (f", {rest}" if rest else ""))
-    ax.set_xlabel(grid[0])
+    ax.set_xlabel(short(grid[0]))
     ax.set_ylabel("ADRC / PID peak body displacement")
     ax.axhline(1.0, color="grey", lw=0.8)
     ax.set_yscale("log")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     name = "ratio_peak_body_displacement.png"
-    fig.savefig(out / name, dpi=90)
+    fig.savefig(out / name, dpi=90, bbox_inches="tight")
     plt.close(fig)
     return lines, [name]
 

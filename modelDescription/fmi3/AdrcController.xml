@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="AdrcController" instantiationToken="{3c570572-99cd-2ccf-1b76-c5fd1f1688ab}" description="Han&apos;s nonlinear ADRC (tracking differentiator, extended state observer, nonlinear state-error feedback) for a voice-coil-motor active suspension, Pan, Luo, Wu, Actuators 2022, 11, 351" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="AdrcController" instantiationToken="{992aee73-3d35-9f1f-59d6-54d1ab2b5473}" description="Han&apos;s nonlinear ADRC (tracking differentiator, extended state observer, nonlinear state-error feedback) for a voice-coil-motor active suspension, Pan, Luo, Wu, Actuators 2022, 11, 351" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="AdrcController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="AdrcController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" hasEventMode="true"/>
   <ScheduledExecution modelIdentifier="AdrcController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true"/>
@@ -28,7 +28,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="26" description="Simulation time" causality="independent" variability="continuous"/>
+    <Float64 name="time" valueReference="27" description="Simulation time" causality="independent" variability="continuous"/>
     <Float64 name="reference" valueReference="0" description="body-height setpoint v0" causality="input" variability="continuous" unit="m" start="0"/>
     <Float64 name="measured_displacement" valueReference="1" description="measured body displacement y = x" causality="input" variability="continuous" unit="m" start="0"/>
     <Float64 name="voltage" valueReference="2" description="coil voltage command u of the latest sample, held until the next" causality="output" variability="discrete" unit="V"/>
@@ -55,7 +55,8 @@
     <Float64 name="beta01_used" valueReference="23" description="ESO gain on z1 the controller uses (beta01, or Han&apos;s rule if beta01 = 0)" causality="calculatedParameter" variability="fixed"/>
     <Float64 name="beta02_used" valueReference="24" description="ESO gain on z2 the controller uses (beta02, or Han&apos;s rule if beta02 = 0)" causality="calculatedParameter" variability="fixed"/>
     <Float64 name="beta03_used" valueReference="25" description="ESO gain on z3 the controller uses (beta03, or Han&apos;s rule if beta03 = 0)" causality="calculatedParameter" variability="fixed"/>
-    <Clock name="sample_clock" valueReference="27" description="ticks the controller&apos;s samples: one sample per activation (Scheduled Execution); interval sample_time" causality="input" intervalVariability="fixed"/>
+    <Float64 name="eso_bandwidth_scale" valueReference="26" description="ESO bandwidth scale k: the gains beta01..03 times k, k^2, k^3 (1: as given or Han&apos;s rule)" causality="parameter" variability="fixed" unit="1" start="1"/>
+    <Clock name="sample_clock" valueReference="28" description="ticks the controller&apos;s samples: one sample per activation (Scheduled Execution); interval sample_time" causality="input" intervalVariability="fixed"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies="" dependenciesKind=""/>
@@ -64,8 +65,8 @@
     <InitialUnknown valueReference="2" dependencies="" dependenciesKind=""/>
     <InitialUnknown valueReference="3" dependencies="" dependenciesKind=""/>
     <InitialUnknown valueReference="4" dependencies="" dependenciesKind=""/>
-    <InitialUnknown valueReference="23" dependencies="5 12" dependenciesKind="dependent dependent"/>
-    <InitialUnknown valueReference="24" dependencies="5 13" dependenciesKind="dependent dependent"/>
-    <InitialUnknown valueReference="25" dependencies="5 14" dependenciesKind="dependent dependent"/>
+    <InitialUnknown valueReference="23" dependencies="5 12 26" dependenciesKind="dependent dependent dependent"/>
+    <InitialUnknown valueReference="24" dependencies="5 13 26" dependenciesKind="dependent dependent dependent"/>
+    <InitialUnknown valueReference="25" dependencies="5 14 26" dependenciesKind="dependent dependent dependent"/>
   </ModelStructure>
 </fmiModelDescription>

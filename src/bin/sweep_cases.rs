@@ -49,6 +49,8 @@ struct Case {
     /// `VcmQuarterCar`'s sensor: what the controller reads (`measured_displacement`).
     sensor: SensorParams,
     adrc: AdrcParams,
+    /// `AdrcController`'s `eso_bandwidth_scale`.
+    eso_bandwidth_scale: f64,
     pid: (f64, f64, f64, bool),
     sample_time: f64,
     limit_voltage: bool,
@@ -100,6 +102,7 @@ impl Case {
             plant: PlantParams::default(),
             sensor: SensorParams::IDEAL,
             adrc: AdrcParams { beta01: 0.0, beta02: 0.0, beta03: 0.0, ..AdrcParams::default() },
+            eso_bandwidth_scale: 1.0,
             pid: (PidParams::PAPER_KP, PidParams::PAPER_INTEGRAL_GAIN, PidParams::PAPER_DERIVATIVE_GAIN, false),
             sample_time: 0.001,
             limit_voltage: false,
@@ -196,6 +199,10 @@ impl Case {
                     _ => self.pid.3 = boolean(name, value)?,
                 }
             }
+            "controller.eso_bandwidth_scale" => {
+                self.eso_bandwidth_scale = real()?;
+                adrc_names.push(name.to_string());
+            }
             _ if name.starts_with("controller.") => {
                 let field = match &name["controller.".len()..] {
                     "r0" => &mut a.r0,
@@ -264,7 +271,12 @@ impl Case {
         let h = self.sample_time;
         let limit = voltage_limit(self.limit_voltage, self.voltage_limit).map_err(|e| e.to_string())?;
         let controller: Box<dyn Controller> = if self.controller == "ADRC" {
-            let params = AdrcParams { voltage_limit: limit, ..self.adrc.with_automatic_eso_gains(h) };
+            let k = self.eso_bandwidth_scale;
+            if !(k.is_finite() && k > 0.0) {
+                return Err(format!("parameter eso_bandwidth_scale = {k} is invalid: expected a finite value > 0"));
+            }
+            let designed = self.adrc.with_automatic_eso_gains(h).with_eso_bandwidth_scale(k);
+            let params = AdrcParams { voltage_limit: limit, ..designed };
             Box::new(Adrc::new(params).map_err(|e| e.to_string())?)
         } else {
             let (kp, integral, derivative, anti_windup) = self.pid;

@@ -290,13 +290,14 @@ def test_the_bench_study_runs_and_its_engines_agree(tmp_path, fmu_dir):
     same cases run without any sensor setting (bit for bit), and the summary has the grid table
     and the ratio plot."""
     study = sweep.load_study(sweep.PROJECT_ROOT / "studies" / "bench.toml", fmu_dir)
-    assert study.total == 128 and [p.name for p in study.grid] == ["plant.sensor_resolution", "plant.sensor_noise"]
+    assert study.total == 384 and [p.name for p in study.grid] == [
+        "plant.sensor_resolution", "plant.sensor_noise", "controller.eso_bandwidth_scale"]
     sweep.run_study(study, tmp_path / "fmu", engine="fmu", workers=0, progress=False)
     sweep.run_study(study, tmp_path / "native", engine="native", workers=0, native_bin=NATIVE, progress=False)
     keys = ["case", "controller", "scenario", "plant.sensor_resolution", "plant.sensor_noise", "plant.sensor_seed",
-            *sweep.METRICS, "status"]
+            "controller.eso_bandwidth_scale", *sweep.METRICS, "status"]
     fmu, native = by_case(tmp_path / "fmu", keys), by_case(tmp_path / "native", keys)
-    assert fmu.keys() == native.keys() and len(fmu) == 128
+    assert fmu.keys() == native.keys() and len(fmu) == 384
     worst = 0.0
     for case, a in fmu.items():
         b = native[case]
@@ -308,13 +309,15 @@ def test_the_bench_study_runs_and_its_engines_agree(tmp_path, fmu_dir):
             x, y = float(a[m]), float(b[m])
             worst = max(worst, abs(x - y) / max(abs(x), abs(y), 1e-300))
     assert worst <= ENGINE_TOLERANCE, worst
-    # The ideal sensor is no sensor: the same cases with every sensor setting removed.
-    ideal = [c for c, r in native.items()
-             if float(r["plant.sensor_resolution"]) == 0.0 and float(r["plant.sensor_noise"]) == 0.0]
+    # The ideal sensor at the designed bandwidth is the plain loop: the same cases with every
+    # sensor and bandwidth setting removed.
+    ideal = [c for c, r in native.items() if float(r["plant.sensor_resolution"]) == 0.0
+             and float(r["plant.sensor_noise"]) == 0.0 and float(r["controller.eso_bandwidth_scale"]) == 1.0]
     lines = []
     for c in ideal:
         case = study.case(int(c))
-        case["values"] = {k: v for k, v in case["values"].items() if not k.startswith("plant.sensor")}
+        case["values"] = {k: v for k, v in case["values"].items()
+                          if not k.startswith("plant.sensor") and k != "controller.eso_bandwidth_scale"}
         lines.append(sweep._native_line(case))
     done = subprocess.run([str(NATIVE)], input="\n".join(lines) + "\n", capture_output=True, text=True, check=True)
     for c, line in zip(ideal, done.stdout.splitlines()):
@@ -323,9 +326,14 @@ def test_the_bench_study_runs_and_its_engines_agree(tmp_path, fmu_dir):
         assert float(native[c]["peak_voltage"]) == metrics["peak_voltage"], c
     # A coarse sensor changes the loop: ADRC on the cam needs more voltage than with the ideal one.
     peak_voltage = {(r["scenario"], r["controller"], float(r["plant.sensor_resolution"]), float(r["plant.sensor_noise"]),
-                     r["plant.sensor_seed"]): float(r["peak_voltage"]) for r in native.values()}
-    seeds = {k[4] for k in peak_voltage}
-    assert all(peak_voltage["cam", "ADRC", 5e-5, 0.0, s] > peak_voltage["cam", "ADRC", 0.0, 0.0, s] for s in seeds)
+                     float(r["controller.eso_bandwidth_scale"]), r["plant.sensor_seed"]): float(r["peak_voltage"])
+                    for r in native.values()}
+    seeds = {k[5] for k in peak_voltage}
+    assert all(peak_voltage["cam", "ADRC", 5e-5, 0.0, 1.0, s] > peak_voltage["cam", "ADRC", 0.0, 0.0, 1.0, s]
+               for s in seeds)
+    # The PID has no observer: the bandwidth changes nothing of it.
+    assert all(peak_voltage["bump", "PID", 2e-5, 5e-6, k, s] == peak_voltage["bump", "PID", 2e-5, 5e-6, 1.0, s]
+               for k in (0.25, 0.5) for s in seeds)
     text = sweep.summarize(tmp_path / "native")
     assert "## ADRC / PID at each grid point" in text and "| cam | 24 V | 5e-05 | 0 |" in text
     assert (tmp_path / "native" / "ratio_peak_body_displacement.png").read_bytes().startswith(b"\x89PNG")

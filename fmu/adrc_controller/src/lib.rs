@@ -18,6 +18,8 @@ const DEFAULT_SAMPLE_TIME: f64 = 0.001;
 pub struct AdrcController {
     sampled: SampledLoop<Adrc>,
     params: AdrcParams,
+    /// The ESO's bandwidth relative to its gains' (`AdrcParams::with_eso_bandwidth_scale`).
+    eso_bandwidth_scale: f64,
 }
 
 impl AdrcController {
@@ -34,15 +36,20 @@ impl AdrcController {
             Some(adrc) => *adrc.params(),
             // An invalid sample time reads the 1 ms gains until fmi2ExitInitializationMode
             // reports it, rather than NaN (as the road reads 0 for an invalid profile).
-            None if !(h.is_finite() && h > 0.0) => self.params.with_automatic_eso_gains(DEFAULT_SAMPLE_TIME),
-            None => self.params.with_automatic_eso_gains(h),
+            None if !(h.is_finite() && h > 0.0) => self.designed(DEFAULT_SAMPLE_TIME),
+            None => self.designed(h),
         }
+    }
+
+    /// The parameters for sample time `h`: the automatic ESO gains, then the bandwidth scale.
+    fn designed(&self, h: f64) -> AdrcParams {
+        self.params.with_automatic_eso_gains(h).with_eso_bandwidth_scale(self.eso_bandwidth_scale)
     }
 }
 
 type V = Var<AdrcController>;
 
-static VARIABLES: [V; 26] = [
+static VARIABLES: [V; 27] = [
     V::real("reference", Input, |s| s.sampled.setpoint)
         .set_real(|s, v| s.sampled.setpoint = v)
         .unit("m")
@@ -125,14 +132,19 @@ static VARIABLES: [V; 26] = [
         .unit("V")
         .describe("saturation voltage when limit_voltage (Table 1: 63.4; bench supply: 24)"),
     V::real("beta01_used", CalculatedParameter, |s| s.effective_params().beta01)
-        .depends_on(&["sample_time", "beta01"])
+        .depends_on(&["sample_time", "beta01", "eso_bandwidth_scale"])
         .describe("ESO gain on z1 the controller uses (beta01, or Han's rule if beta01 = 0)"),
     V::real("beta02_used", CalculatedParameter, |s| s.effective_params().beta02)
-        .depends_on(&["sample_time", "beta02"])
+        .depends_on(&["sample_time", "beta02", "eso_bandwidth_scale"])
         .describe("ESO gain on z2 the controller uses (beta02, or Han's rule if beta02 = 0)"),
     V::real("beta03_used", CalculatedParameter, |s| s.effective_params().beta03)
-        .depends_on(&["sample_time", "beta03"])
+        .depends_on(&["sample_time", "beta03", "eso_bandwidth_scale"])
         .describe("ESO gain on z3 the controller uses (beta03, or Han's rule if beta03 = 0)"),
+    // After the variables above, so that their value references stay.
+    V::real("eso_bandwidth_scale", Parameter, |s| s.eso_bandwidth_scale)
+        .set_real(|s, v| s.eso_bandwidth_scale = v)
+        .unit("1")
+        .describe("ESO bandwidth scale k: the gains beta01..03 times k, k^2, k^3 (1: as given or Han's rule)"),
 ];
 
 impl Slave for AdrcController {
@@ -146,14 +158,19 @@ impl Slave for AdrcController {
     fn new() -> Self {
         // Table 3; ESO gains 0 = automatic (Han's rule for whatever sample_time is set).
         let params = AdrcParams { beta01: 0.0, beta02: 0.0, beta03: 0.0, ..AdrcParams::default() };
-        Self { sampled: SampledLoop::new(DEFAULT_SAMPLE_TIME, 63.4), params }
+        Self { sampled: SampledLoop::new(DEFAULT_SAMPLE_TIME, 63.4), params, eso_bandwidth_scale: 1.0 }
     }
 
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
+        let k = self.eso_bandwidth_scale;
+        if !(k.is_finite() && k > 0.0) {
+            return Err(format!("parameter eso_bandwidth_scale = {k} is invalid: expected a finite value > 0").into());
+        }
         let params = self.params;
         self.sampled
             .start(start_time, |voltage_limit, h| {
-                Adrc::new(AdrcParams { voltage_limit, ..params.with_automatic_eso_gains(h) })
+                let designed = params.with_automatic_eso_gains(h).with_eso_bandwidth_scale(k);
+                Adrc::new(AdrcParams { voltage_limit, ..designed })
             })
             .map_err(|e| e.to_string().into())
     }
@@ -233,13 +250,29 @@ mod tests {
     }
 
     #[test]
+    fn the_eso_bandwidth_scale_multiplies_the_gains_by_its_powers() {
+        assert_eq!(initialised(|fmu| fmu.eso_bandwidth_scale = 1.0), Ok(AdrcParams::for_sample_time(0.001)));
+        let (beta01, beta02, beta03) = AdrcParams::eso_gains(0.001);
+        let half = initialised(|fmu| fmu.eso_bandwidth_scale = 0.5).unwrap();
+        assert_eq!((half.beta01, half.beta02, half.beta03), (beta01 * 0.5, beta02 * 0.25, beta03 * 0.125));
+        // Given gains are scaled too, and the *_used values before initialisation say so.
+        let mut fmu = AdrcController::new();
+        (fmu.eso_bandwidth_scale, fmu.params.beta01) = (2.0, 300.0);
+        assert_eq!(fmu.effective_params().beta01, 600.0);
+        for bad in [0.0, -1.0, f64::NAN] {
+            let refused = initialised(|fmu| fmu.eso_bandwidth_scale = bad).unwrap_err();
+            assert!(refused.0.starts_with("parameter eso_bandwidth_scale = "), "{refused}");
+        }
+    }
+
+    #[test]
     fn used_gains_are_read_only_calculated_parameters() {
         // Their values (effective_params) are checked through fmpy in tests/python.
         for (name, gain) in [("beta01_used", "beta01"), ("beta02_used", "beta02"), ("beta03_used", "beta03")] {
             let v = VARIABLES.iter().find(|v| v.name() == name).unwrap();
             assert_eq!(v.causality(), CalculatedParameter, "{name}");
             assert!(!v.is_settable() && !v.has_start(), "{name}");
-            assert_eq!(v.dependencies(), ["sample_time", gain], "{name}");
+            assert_eq!(v.dependencies(), ["sample_time", gain, "eso_bandwidth_scale"], "{name}");
         }
     }
 }
