@@ -48,6 +48,9 @@ class Scenario:
     road_profile: int  # RoadProfile's `profile` parameter
     duration: float
     voltage_limit: float | None = None
+    # The plant's sensor settings, (name, value) pairs; with any, the controller reads the
+    # plant's measured_displacement instead of body_displacement.
+    sensor: tuple = ()
 
 
 SCENARIOS = {
@@ -55,6 +58,11 @@ SCENARIOS = {
     "bump": Scenario("bump", setpoint=0.0, road_profile=1, duration=1.0),
     "cam": Scenario("cam", setpoint=0.0, road_profile=2, duration=3.6, voltage_limit=24.0),
 }
+
+# The bench as the paper measured it, as far as it is modelled: the cam at 24 V, read through the
+# 20 um laser (+-50 mm) and the 16-bit DAQ (vcm_adrc::sensor::SensorParams::BENCH).
+BENCH_SENSOR = Scenario("cam_bench_sensor", setpoint=0.0, road_profile=2, duration=3.6, voltage_limit=24.0,
+                        sensor=(("sensor_resolution", 20e-6), ("sensor_range", 0.05), ("daq_bits", 16)))
 
 CONTROLLERS = {"ADRC": "AdrcController", "PID": "PidController"}
 
@@ -144,7 +152,7 @@ def run_closed_loop(
     limit = {} if scenario.voltage_limit is None else {"limit_voltage": True, "voltage_limit": scenario.voltage_limit}
     road = Fmu(fmu_dir / "RoadProfile.fmu", "road", {"profile": scenario.road_profile})
     ctrl = Fmu(controller_path or fmu_dir / f"{CONTROLLERS[controller]}.fmu", "controller", {"sample_time": h, **limit})
-    plant = Fmu(plant_path or fmu_dir / "VcmQuarterCar.fmu", "plant")
+    plant = Fmu(plant_path or fmu_dir / "VcmQuarterCar.fmu", "plant", dict(scenario.sensor))
     samples = round(scenario.duration / h)
     rows, roads, voltages = [], [], []
     try:
@@ -155,7 +163,8 @@ def run_closed_loop(
             plant.set(road_height=xr)
             outputs = plant.get(*PLANT_OUTPUTS)
             (previous_command,) = ctrl.get("voltage")
-            ctrl.set(reference=scenario.setpoint, measured_displacement=outputs[0])
+            measured = plant.get("measured_displacement")[0] if scenario.sensor else outputs[0]
+            ctrl.set(reference=scenario.setpoint, measured_displacement=measured)
             ctrl.step(t, h)
             (command,) = ctrl.get("voltage")
             rows.append(outputs)

@@ -5,7 +5,8 @@ use std::process::ExitCode;
 
 use vcm_adrc::metrics::Metrics;
 use vcm_adrc::plant::PlantParams;
-use vcm_adrc::simulate::{ControllerKind, Scenario, simulate};
+use vcm_adrc::sensor::SensorParams;
+use vcm_adrc::simulate::{ControllerKind, Scenario, simulate_measured};
 
 const SAMPLE_TIME: f64 = 0.001;
 
@@ -23,12 +24,20 @@ fn main() -> ExitCode {
         "| scenario | controller | overshoot [mm] | rise 50 % [s] | settling 5 % [s] | settling 2 % [s] | peak body [mm] | peak susp. defl. [mm] | peak tyre defl. [mm] | RMS body acc. [m/s2] | peak voltage [V] | peak current [A] |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for scenario in [Scenario::step(), Scenario::bump(), Scenario::cam()] {
+    // The last row: the cam read through the bench's sensor (the paper's bench as far as modelled).
+    let bench = Scenario { name: "cam_bench_sensor", ..Scenario::cam() };
+    let runs = [
+        (Scenario::step(), SensorParams::IDEAL),
+        (Scenario::bump(), SensorParams::IDEAL),
+        (Scenario::cam(), SensorParams::IDEAL),
+        (bench, SensorParams::BENCH),
+    ];
+    for (scenario, sensor) in runs {
         for kind in ControllerKind::ALL {
             let run = kind
                 .build(SAMPLE_TIME, scenario.voltage_limit)
                 .map_err(|e| e.into())
-                .and_then(|mut c| simulate(&plant, c.as_mut(), &scenario, SAMPLE_TIME));
+                .and_then(|mut c| simulate_measured(&plant, &sensor, c.as_mut(), &scenario, SAMPLE_TIME));
             let trace = match run {
                 Ok(trace) => trace,
                 Err(e) => {
