@@ -30,6 +30,7 @@ extern crate alloc;
 pub mod adrc;
 pub mod control;
 pub mod ladrc;
+pub mod limits;
 pub mod math;
 #[cfg(feature = "alloc")]
 pub mod metrics;

@@ -1,0 +1,486 @@
+//! The bench's physical limits around the linear plant (MODEL.md, Table 1), as options: the
+//! coil driver's current limit, the motor's thrust limit, and the stroke end-stops. With any of
+//! them on, the plant is piecewise linear: each combination of "in contact with a stop" and
+//! "driver at its current limit" is its own affine system `s' = A_m s + w_m`, stepped exactly
+//! (a matrix exponential) between switches, and every switch is located inside the step by
+//! bisection on the exact solution to a few ulps of the time.
+//!
+//! **Current and thrust.** The H-bridge drives a voltage; at `|ia| = I` (the smaller of the
+//! current limit and thrust limit / kF) it clamps its output to the voltage that holds the
+//! current there (`ve + Ra*I`), as a current-limited driver does, for as long as the commanded
+//! voltage would push the current further; then `ia' = 0` and the motor force is `kF*I`.
+//! (Table 1's 87 N and 10.6 A are the same limit: 87/8.2 = 10.61 A.)
+//!
+//! **End-stops.** The suspension deflection `d = xw - x` is limited to the motor stroke, +-S/2
+//! about its centre (56.3 mm in all), by a stiff stop: past it a spring `Kc` and a damper `Cc`
+//! act in parallel with the suspension (Kelvin-Voigt contact). Defaults `Kc = 1e5 N/m`, 240
+//! times the suspension spring and twice the tyre, so that the stop's mode (about 45 Hz on the
+//! two masses) stays below the coil's bandwidth and a 1 ms step resolves it; `Cc = 150 N s/m`,
+//! a coefficient of restitution of about 0.5 for that mode. Contact starts and ends where `d`
+//! crosses the stop (a damper force may then pull briefly, as Kelvin-Voigt contacts do).
+
+use core::fmt;
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::math::expm;
+use crate::plant::{
+    ParamError, PlantInputs, PlantParams, PlantState, StepError, require_non_negative, require_positive,
+    system_matrices,
+};
+
+type Mat5 = SMatrix<f64, 5, 5>;
+type Mat7 = SMatrix<f64, 7, 7>;
+type Vec5 = SVector<f64, 5>;
+type Vec7 = SVector<f64, 7>;
+
+/// The limits; 0 turns one off. [`Limits::NONE`] is the linear plant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// The driver's current limit \[A\]; 0: none.
+    pub current_limit: f64,
+    /// The motor's thrust limit \[N\], a current limit of thrust/kF; 0: none.
+    pub thrust_limit: f64,
+    /// The total motor stroke S \[m\]: end-stops at a deflection of +-S/2; 0: none.
+    pub stroke: f64,
+    /// The stops' stiffness Kc \[N/m\].
+    pub stop_stiffness: f64,
+    /// The stops' damping Cc \[N s/m\].
+    pub stop_damping: f64,
+}
+
+impl Limits {
+    /// None: the linear plant.
+    pub const NONE: Self =
+        Self { current_limit: 0.0, thrust_limit: 0.0, stroke: 0.0, stop_stiffness: 1e5, stop_damping: 150.0 };
+
+    /// Table 1: 10.6 A, 87 N, 56.3 mm.
+    pub const TABLE_1: Self = Self { current_limit: 10.6, thrust_limit: 87.0, stroke: 56.3e-3, ..Self::NONE };
+
+    fn validate(&self) -> Result<(), ParamError> {
+        require_non_negative("current_limit", self.current_limit)?;
+        require_non_negative("thrust_limit", self.thrust_limit)?;
+        require_non_negative("motor_stroke", self.stroke)?;
+        if self.stroke > 0.0 {
+            require_positive("stop_stiffness", self.stop_stiffness)?;
+            require_non_negative("stop_damping", self.stop_damping)?;
+        }
+        Ok(())
+    }
+}
+
+/// Where the suspension is against its stops.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Contact {
+    Free,
+    /// `d > S/2`: the stop pulls the wheel back towards the body.
+    Extension,
+    /// `d < -S/2`.
+    Compression,
+}
+
+/// Whether the driver clamps the current.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Drive {
+    Free,
+    /// `ia = +I`.
+    PositiveLimit,
+    /// `ia = -I`.
+    NegativeLimit,
+}
+
+/// The plant's mode: which affine system holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Mode {
+    pub contact: Contact,
+    pub drive: Drive,
+}
+
+impl Mode {
+    pub const FREE: Self = Self { contact: Contact::Free, drive: Drive::Free };
+}
+
+/// A mode switch inside a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Switch {
+    /// Time from the step's start \[s\].
+    pub after: f64,
+    /// The mode entered.
+    pub to: Mode,
+}
+
+/// More switches in one step than [`MAX_SWITCHES_PER_STEP`]: the limits chatter faster than
+/// the step can follow (or a parameter makes a mode leave itself at once).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Chattering {
+    pub step: f64,
+}
+
+impl fmt::Display for Chattering {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "more than {MAX_SWITCHES_PER_STEP} limit switches within a step of {} s", self.step)
+    }
+}
+
+/// The most mode switches one step may contain.
+pub const MAX_SWITCHES_PER_STEP: usize = 1000;
+
+/// Why a limited step failed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LimitedStepError {
+    Step(StepError),
+    Chattering(Chattering),
+}
+
+impl fmt::Display for LimitedStepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Step(e) => e.fmt(f),
+            Self::Chattering(e) => e.fmt(f),
+        }
+    }
+}
+
+impl core::error::Error for LimitedStepError {}
+
+/// Sub-intervals a step's segment is divided into to bracket a switch (each then located by
+/// bisection): one every 62.5 us of a 1 ms step, far inside the stop's and the coil's times.
+const BRACKETS: usize = 16;
+
+/// The plant with its limits.
+#[derive(Clone, Debug)]
+pub struct LimitedPlant {
+    params: PlantParams,
+    limits: Limits,
+    /// The current limit in force: min(current_limit, thrust_limit/kF) of those set; inf if none.
+    current_limit: f64,
+    a: Mat5,
+    b: SMatrix<f64, 5, 2>,
+    state: PlantState,
+    mode: Mode,
+}
+
+impl LimitedPlant {
+    /// At rest (in the mode the rest state is in), or an error naming a bad parameter.
+    pub fn new(params: PlantParams, limits: Limits) -> Result<Self, ParamError> {
+        params.validate()?;
+        limits.validate()?;
+        let by_thrust = if limits.thrust_limit > 0.0 && params.force_constant > 0.0 {
+            limits.thrust_limit / params.force_constant
+        } else {
+            f64::INFINITY
+        };
+        let by_current = if limits.current_limit > 0.0 { limits.current_limit } else { f64::INFINITY };
+        let (a, b) = system_matrices(&params);
+        Ok(Self {
+            params,
+            limits,
+            current_limit: by_current.min(by_thrust),
+            a,
+            b,
+            state: PlantState::default(),
+            mode: Mode::FREE,
+        })
+    }
+
+    pub fn state(&self) -> &PlantState {
+        &self.state
+    }
+
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// The current limit in force \[A\] (infinite without one).
+    pub fn current_limit(&self) -> f64 {
+        self.current_limit
+    }
+
+    /// Sets the state and the mode that state is in (a state exactly on a boundary counts as
+    /// outside the limit).
+    pub fn set_state(&mut self, state: PlantState) {
+        self.state = state;
+        let d = state.wheel_displacement - state.body_displacement;
+        let half = 0.5 * self.limits.stroke;
+        let contact = match () {
+            _ if self.limits.stroke > 0.0 && d > half => Contact::Extension,
+            _ if self.limits.stroke > 0.0 && d < -half => Contact::Compression,
+            _ => Contact::Free,
+        };
+        self.mode = Mode { contact, drive: Drive::Free };
+    }
+
+    /// The voltage the driver applies for commanded `voltage` in the current state and mode.
+    pub fn applied_voltage(&self, voltage: f64) -> f64 {
+        match self.mode.drive {
+            Drive::Free => voltage,
+            Drive::PositiveLimit | Drive::NegativeLimit => {
+                self.back_emf(&self.state) + self.params.coil_resistance * self.state.coil_current
+            }
+        }
+    }
+
+    /// The force of the stops on the body \[N\] (its reaction on the wheel).
+    pub fn stop_force(&self) -> f64 {
+        let s = &self.state;
+        let d = s.wheel_displacement - s.body_displacement;
+        let rate = s.wheel_velocity - s.body_velocity;
+        match self.mode.contact {
+            Contact::Free => 0.0,
+            Contact::Extension => {
+                self.limits.stop_stiffness * (d - 0.5 * self.limits.stroke) + self.limits.stop_damping * rate
+            }
+            Contact::Compression => {
+                self.limits.stop_stiffness * (d + 0.5 * self.limits.stroke) + self.limits.stop_damping * rate
+            }
+        }
+    }
+
+    fn back_emf(&self, s: &PlantState) -> f64 {
+        let sign = match self.params.back_emf_sign {
+            crate::plant::BackEmfSign::EnergyConsistent => 1.0,
+            crate::plant::BackEmfSign::Paper => -1.0,
+        };
+        sign * self.params.back_emf_constant * (s.body_velocity - s.wheel_velocity)
+    }
+
+    /// `s' = A_m s + w_m` of mode `m` with inputs `u` held.
+    pub fn affine(&self, m: Mode, u: &PlantInputs) -> (Mat5, Vec5) {
+        let mut a = self.a;
+        let mut w = self.b * SVector::<f64, 2>::new(u.voltage, u.road_height);
+        let (mb, mw) = (self.params.body_mass, self.params.wheel_mass);
+        let stop = match m.contact {
+            Contact::Free => None,
+            Contact::Extension => Some(0.5 * self.limits.stroke),
+            Contact::Compression => Some(-0.5 * self.limits.stroke),
+        };
+        if let Some(at) = stop {
+            // F = Kc (d - at) + Cc d' on the body, -F on the wheel; d = xw - x.
+            let (kc, cc) = (self.limits.stop_stiffness, self.limits.stop_damping);
+            let on_body = [-kc, -cc, kc, cc];
+            for (j, &c) in on_body.iter().enumerate() {
+                a[(1, j)] += c / mb;
+                a[(3, j)] -= c / mw;
+            }
+            w[1] -= kc * at / mb;
+            w[3] += kc * at / mw;
+        }
+        if m.drive != Drive::Free {
+            // The driver holds the current: ia' = 0.
+            for j in 0..5 {
+                a[(4, j)] = 0.0;
+            }
+            w[4] = 0.0;
+        }
+        (a, w)
+    }
+
+    /// The guards of mode `m` at state `s`: each is > 0 while the mode holds; the first to
+    /// reach 0 is a switch, to the mode it names.
+    fn guards(&self, m: Mode, s: &PlantState, u: &PlantInputs) -> [(f64, Mode); 4] {
+        let off = (f64::INFINITY, m);
+        let d = s.wheel_displacement - s.body_displacement;
+        let half = 0.5 * self.limits.stroke;
+        let with_contact = |contact| Mode { contact, ..m };
+        let with_drive = |drive| Mode { drive, ..m };
+        let stops = self.limits.stroke > 0.0;
+        let contact = match m.contact {
+            Contact::Free if stops => {
+                [(half - d, with_contact(Contact::Extension)), (d + half, with_contact(Contact::Compression))]
+            }
+            Contact::Free => [off, off],
+            Contact::Extension => [(d - half, with_contact(Contact::Free)), off],
+            Contact::Compression => [(-half - d, with_contact(Contact::Free)), off],
+        };
+        let limit = self.current_limit;
+        let ra = self.params.coil_resistance;
+        let drive = match m.drive {
+            Drive::Free if limit.is_finite() => [
+                (limit - s.coil_current, with_drive(Drive::PositiveLimit)),
+                (s.coil_current + limit, with_drive(Drive::NegativeLimit)),
+            ],
+            Drive::Free => [off, off],
+            // Clamping while the command would push the current further.
+            Drive::PositiveLimit => [(u.voltage - self.back_emf(s) - ra * limit, with_drive(Drive::Free)), off],
+            Drive::NegativeLimit => [(self.back_emf(s) - ra * limit - u.voltage, with_drive(Drive::Free)), off],
+        };
+        [contact[0], contact[1], drive[0], drive[1]]
+    }
+
+    /// Advances by `step` with `inputs` held; returns the switches inside the step, in order.
+    pub fn step(&mut self, inputs: &PlantInputs, step: f64) -> Result<Switches, LimitedStepError> {
+        if !(step > 0.0 && step <= f64::MAX) {
+            return Err(LimitedStepError::Step(StepError { step, overflow: false }));
+        }
+        let mut switches = Switches::default();
+        let mut done = 0.0;
+        while done < step {
+            // A guard already at or below 0 (a state set on a boundary, a command that no
+            // longer clamps): switch before moving.
+            if let Some(&(_, to)) = self.guards(self.mode, &self.state, inputs).iter().find(|(g, _)| *g < 0.0) {
+                self.enter(to, done, step, &mut switches)?;
+                continue;
+            }
+            let rest = step - done;
+            let (a, w) = self.affine(self.mode, inputs);
+            let flow = Flow::new(&a, &w);
+            let start = self.state;
+            match self.first_switch(&flow, &start, inputs, rest) {
+                Err(Some(end)) => {
+                    self.state = end;
+                    done = step;
+                }
+                Err(None) => return Err(LimitedStepError::Step(StepError { step, overflow: true })),
+                Ok((after, state, to)) => {
+                    self.state = state;
+                    done += after;
+                    self.enter(to, done, step, &mut switches)?;
+                }
+            }
+        }
+        Ok(switches)
+    }
+
+    fn enter(&mut self, to: Mode, at: f64, step: f64, switches: &mut Switches) -> Result<(), LimitedStepError> {
+        if switches.len() >= MAX_SWITCHES_PER_STEP {
+            return Err(LimitedStepError::Chattering(Chattering { step }));
+        }
+        // Entering a current limit: the current is there, to rounding.
+        match to.drive {
+            Drive::PositiveLimit => self.state.coil_current = self.current_limit,
+            Drive::NegativeLimit => self.state.coil_current = -self.current_limit,
+            Drive::Free => {}
+        }
+        self.mode = to;
+        switches.push(Switch { after: at, to });
+        Ok(())
+    }
+
+    /// The first switch of the current mode within `[0, rest]` from `start`: its time, the
+    /// state then and the mode entered; `None` if the mode holds to `rest`.
+    /// `Err(state)`: no switch, the state at `rest`.
+    fn first_switch(
+        &self,
+        flow: &Flow,
+        start: &PlantState,
+        u: &PlantInputs,
+        rest: f64,
+    ) -> Result<(f64, PlantState, Mode), Option<PlantState>> {
+        let dt = rest / BRACKETS as f64;
+        // One exponential for the brackets, applied 16 times; bisection then evaluates its own.
+        let phi = flow.exp(dt);
+        let mut x = Flow::augmented(start);
+        let mut before = 0.0;
+        for k in 1..=BRACKETS {
+            x = phi * x;
+            let s = Flow::state(&x).ok_or(None)?;
+            if self.guards(self.mode, &s, u).iter().any(|(g, _)| *g <= 0.0) {
+                // Several guards may cross in one bracket: the bisection finds the earliest.
+                let t = if k == BRACKETS { rest } else { k as f64 * dt };
+                return Ok(self.bisect(flow, start, u, before, t, s));
+            }
+            before = k as f64 * dt;
+            if k == BRACKETS {
+                return Err(Some(s));
+            }
+        }
+        Err(None)
+    }
+
+    /// Bisection on `[lo, hi]` where no guard is <= 0 at `lo` and one is at `hi`, to adjacent
+    /// floating-point times: the first time with a guard at or below 0, its state and mode.
+    fn bisect(
+        &self,
+        flow: &Flow,
+        start: &PlantState,
+        u: &PlantInputs,
+        mut lo: f64,
+        mut hi: f64,
+        at: PlantState,
+    ) -> (f64, PlantState, Mode) {
+        let crossed = |s: PlantState| {
+            let guards = self.guards(self.mode, &s, u);
+            let first = guards.iter().filter(|(g, _)| *g <= 0.0).min_by(|a, b| a.0.total_cmp(&b.0));
+            first.map(|&(_, to)| (s, to))
+        };
+        let Some(mut at_hi) = crossed(at) else { unreachable!("a guard is at or below 0 at hi") };
+        for _ in 0..200 {
+            let mid = lo + 0.5 * (hi - lo);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            match flow.at(start, mid).and_then(crossed) {
+                Some(found) => {
+                    hi = mid;
+                    at_hi = found;
+                }
+                None => lo = mid,
+            }
+        }
+        (hi, at_hi.0, at_hi.1)
+    }
+}
+
+/// The exact flow of one affine mode: `s(t) = e^{A t} s0 + (integral) w`, by the matrix
+/// exponential of `[A w 0; 0 0 0; 0 0 0] t` (7x7, as the plant's).
+struct Flow {
+    m: Mat7,
+}
+
+impl Flow {
+    fn new(a: &Mat5, w: &Vec5) -> Self {
+        let mut m = Mat7::zeros();
+        m.fixed_view_mut::<5, 5>(0, 0).copy_from(a);
+        m.fixed_view_mut::<5, 1>(0, 5).copy_from(w);
+        Self { m }
+    }
+
+    fn exp(&self, t: f64) -> Mat7 {
+        expm(&(self.m * t))
+    }
+
+    fn augmented(s: &PlantState) -> Vec7 {
+        let s = s.to_array();
+        Vec7::from([s[0], s[1], s[2], s[3], s[4], 1.0, 0.0])
+    }
+
+    fn state(x: &Vec7) -> Option<PlantState> {
+        let out = [x[0], x[1], x[2], x[3], x[4]];
+        out.iter().all(|v| v.abs() <= f64::MAX).then(|| PlantState::from_array(out))
+    }
+
+    fn at(&self, s0: &PlantState, t: f64) -> Option<PlantState> {
+        Self::state(&(self.exp(t) * Self::augmented(s0)))
+    }
+}
+
+/// The switches of one step, without a heap (the crate's `no_std` build has none): the first
+/// eight and the count.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Switches {
+    first: [Option<Switch>; 8],
+    count: usize,
+}
+
+impl Switches {
+    fn push(&mut self, s: Switch) {
+        if let Some(slot) = self.first.get_mut(self.count) {
+            *slot = Some(s);
+        }
+        self.count += 1;
+    }
+
+    /// How many switches the step had.
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// The first (up to 8) switches, in order.
+    pub fn first(&self) -> impl Iterator<Item = &Switch> {
+        self.first.iter().flatten()
+    }
+}
