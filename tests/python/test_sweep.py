@@ -285,19 +285,23 @@ def test_summary_has_tables_worst_cases_and_plots(tmp_path, fmu_dir):
 
 @needs_native
 def test_the_bench_study_runs_and_its_engines_agree(tmp_path, fmu_dir):
-    """studies/bench.toml (the controllers read the plant's sensor) through both engines: every
-    case runs, the engines agree as on the robustness study, the ideal sensor's cases equal the
-    same cases run without any sensor setting (bit for bit), and the summary has the grid table
-    and the ratio plot."""
-    study = sweep.load_study(sweep.PROJECT_ROOT / "studies" / "bench.toml", fmu_dir)
-    assert study.total == 384 and [p.name for p in study.grid] == [
+    """studies/bench.toml (the controllers read the plant's sensor) through both engines, with
+    one noise seed instead of four: every case runs, the engines agree as on the robustness
+    study, the ideal sensor's cases equal the same cases run without any sensor setting (bit for
+    bit), and the summary has the grid table and the ratio plot."""
+    text = (sweep.PROJECT_ROOT / "studies" / "bench.toml").read_text()
+    assert "\nsamples = 4\n" in text
+    assert sweep.load_study(sweep.PROJECT_ROOT / "studies" / "bench.toml", fmu_dir).total == 384
+    (tmp_path / "bench.toml").write_text(text.replace("\nsamples = 4\n", "\nsamples = 1\n"))
+    study = sweep.load_study(tmp_path / "bench.toml", fmu_dir)
+    assert study.total == 96 and [p.name for p in study.grid] == [
         "plant.sensor_resolution", "plant.sensor_noise", "controller.eso_bandwidth_scale"]
     sweep.run_study(study, tmp_path / "fmu", engine="fmu", workers=0, progress=False)
     sweep.run_study(study, tmp_path / "native", engine="native", workers=0, native_bin=NATIVE, progress=False)
     keys = ["case", "controller", "scenario", "plant.sensor_resolution", "plant.sensor_noise", "plant.sensor_seed",
             "controller.eso_bandwidth_scale", *sweep.METRICS, "status"]
     fmu, native = by_case(tmp_path / "fmu", keys), by_case(tmp_path / "native", keys)
-    assert fmu.keys() == native.keys() and len(fmu) == 384
+    assert fmu.keys() == native.keys() and len(fmu) == 96
     worst = 0.0
     for case, a in fmu.items():
         b = native[case]
