@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Where the instructions of one set+doStep+get go, FMI layer against model, by callgrind:
-#   benches/call_cost_split.sh
+#   benches/call_cost_split.sh [--build-only]
+# (--build-only: only the unstripped builds below, and adrc_histogram.sh's, then exit; `cargo
+# xtask test` runs it beside the first tests, so that the benchmark tests find them built.)
 # Builds the three FMU cdylibs for the host with symbols (the release profile strips them; a
 # separate target directory keeps the normal build) and the bench benches/model_cost.rs, then
 # counts per iteration, each as the difference of a 1 000- and an 11 000-iteration run:
@@ -21,6 +23,10 @@ export CARGO_PROFILE_RELEASE_STRIP=none CARGO_PROFILE_BENCH_STRIP=none CARGO_TAR
 cargo build --quiet --release -p vcm_quarter_car -p pid_controller -p adrc_controller
 model_bin=$(cargo bench -p vcm_adrc --bench model_cost --no-run 2>&1 | sed -n 's/.*Executable .*(\(.*\))$/\1/p' | tail -1)
 [ -x "$model_bin" ] || { echo "call_cost_split.sh: model_cost bench binary not found" >&2; exit 1; }
+if [ "${1:-}" = --build-only ]; then
+    cargo bench --quiet -p vcm_adrc --bench adrc_sample_histogram --no-run
+    exit 0
+fi
 model_count() { # loop n -> instructions inside its iteration function
     valgrind --tool=callgrind --callgrind-out-file="$work/model.out" --toggle-collect="model_cost::$1_iteration" \
         "$model_bin" "$1" "$2" >/dev/null 2>"$work/log"

@@ -30,6 +30,7 @@ mod ssp;
 mod venv;
 
 use std::env;
+use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use std::time::Instant;
@@ -244,10 +245,25 @@ fn test() -> Result<(), DynError> {
         rust_fmi.join().map_err(|_| DynError::from("the rust-fmi thread panicked"))?.map_err(DynError::from);
     // fmi2_host's outcomes go into COMPATIBILITY.md, which pytest writes at the end.
     let outcome = |r: &Result<(), DynError>| if r.is_ok() { "passed" } else { "failed" };
+    // The benchmark tests build the FMUs unstripped for callgrind (a minute of compiling): that
+    // build starts now, beside the other tests, which leave a core idle; test_benchmarks.py runs
+    // last, and its cargo waits for the build if it is not done.
+    let prebuild = std::thread::spawn(|| {
+        run(Command::new("bash").current_dir(project_root()).args(["benches/call_cost_split.sh", "--build-only"]))
+            .map_err(|e| e.to_string())
+    });
+    let mut test_files: Vec<String> = fs::read_dir(project_root().join("tests/python"))?
+        .filter_map(|entry| entry.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .filter(|name| name.starts_with("test_") && name.ends_with(".py"))
+        .collect();
+    test_files.sort_by_key(|name| (name == "test_benchmarks.py", name.clone()));
+    let test_paths: Vec<String> = test_files.iter().map(|name| format!("tests/python/{name}")).collect();
     timed("pytest", || {
         run(Command::new(&python)
             .current_dir(project_root())
-            .args(["-m", "pytest", "tests/python", "-q", "--durations=15"])
+            .args(["-m", "pytest"])
+            .args(&test_paths)
+            .args(["-q", "--durations=15"])
             .env("FMU_DIR", fmu_dir())
             .env("FMI2_HOST_MATRIX", outcome(&matrix))
             .env("FMI2_HOST_FUZZ", outcome(&fuzz))
@@ -256,8 +272,12 @@ fn test() -> Result<(), DynError> {
             .env("ZIG_PYTHON", &zig)
             .env("PROJECT_ROOT", project_root()))
     })?;
+    if let Ok(Err(e)) = prebuild.join() {
+        println!("xtask: the benchmarks' unstripped prebuild failed ({e}); their tests built it themselves");
+    }
     println!("xtask: test took {:.0} s in all", started.elapsed().as_secs_f64());
-    matrix.and(fuzz)
+    // The independent importers' verdicts, reported in COMPATIBILITY.md, fail the run too.
+    matrix.and(fuzz).and(rust_fmi)
 }
 
 /// Runs one phase of `test` and prints how long it took (CI's cost, phase by phase).
