@@ -201,29 +201,6 @@ fn test() -> Result<(), DynError> {
     // The FMI 3.0 FMUs: beside the FMI 2.0 ones, with the same file names.
     let fmi3_fmus: Vec<PathBuf> =
         fmus.iter().filter_map(|f| f.file_name()).map(|name| fmu_dir().join("fmi3").join(name)).collect();
-    // The FMI 3.0 FMUs through rust-fmi, an FMI 3.0 importer independent of this project
-    // (`tests/rust_fmi`), beside what follows: its `fmi` crate takes half a minute to build,
-    // in its own target directory (nothing else builds it in the dev profile) while fmi2_host
-    // runs and pip fills the venv. Reported after pytest as well.
-    let rust_fmi = {
-        let (fmus, reference, target) =
-            (fmi3_fmus.clone(), project_root().join("reference"), target_dir().join("rust-fmi"));
-        std::thread::spawn(move || {
-            let started = Instant::now();
-            let check =
-                |command: &mut Command| run(command.env("CARGO_TARGET_DIR", &target)).map_err(|e| e.to_string());
-            let outcome = check(cargo().args(["test", "--quiet", "-p", "rust_fmi_check"])).and_then(|()| {
-                check(
-                    cargo()
-                        .args(["run", "--quiet", "-p", "rust_fmi_check", "--", "--reference"])
-                        .arg(&reference)
-                        .args(&fmus),
-                )
-            });
-            println!("xtask: rust-fmi took {:.0} s (beside fmi2_host and the venv)", started.elapsed().as_secs_f64());
-            outcome
-        })
-    };
     // The packaged FMUs through an independent importer (fmu/host): every function in every
     // state and the bad inputs, regenerating docs/boundary.md and docs/boundary_fmi3.md, then a
     // short fuzz, for each standard. Their failures are reported after pytest, so one run shows
@@ -238,11 +215,19 @@ fn test() -> Result<(), DynError> {
         let fuzz3 = host(&["fuzz3", "--sequences", "3000", "--seed", "1"], &fmi3_fmus);
         Ok::<_, DynError>((matrix2.and(matrix3), fuzz2.and(fuzz3)))
     })?;
+    // The FMI 3.0 FMUs through rust-fmi, an FMI 3.0 importer independent of this project
+    // (`tests/rust_fmi`); reported after pytest as well, and failing the run as the host's do.
+    let rust_fmi = timed("rust-fmi", || {
+        Ok::<_, DynError>(run(cargo().args(["test", "--quiet", "-p", "rust_fmi_check"])).and_then(|()| {
+            run(cargo()
+                .args(["run", "--quiet", "-p", "rust_fmi_check", "--", "--reference"])
+                .arg(project_root().join("reference"))
+                .args(&fmi3_fmus))
+        }))
+    })?;
     let native = build_sweep_cases()?;
     let python = timed("venv", || venv::ensure(venv::Purpose::All))?;
     let zig = venv::zig_tools()?; // the Windows test host is compiled by the same zig
-    let rust_fmi: Result<(), DynError> =
-        rust_fmi.join().map_err(|_| DynError::from("the rust-fmi thread panicked"))?.map_err(DynError::from);
     // fmi2_host's outcomes go into COMPATIBILITY.md, which pytest writes at the end.
     let outcome = |r: &Result<(), DynError>| if r.is_ok() { "passed" } else { "failed" };
     // The benchmark tests build the FMUs unstripped for callgrind (a minute of compiling): that

@@ -1,5 +1,5 @@
 //! The `no_std` build of `vcm_adrc` (for microcontrollers, float functions from `libm`): it
-//! builds and passes clippy for a Cortex-M4F target, its unit tests pass on the host, and its
+//! compiles and passes clippy for a Cortex-M4F target, its unit tests pass on the host, and its
 //! ADRC closed loop stays within rounding of the std build's.
 
 use std::process::Command;
@@ -17,7 +17,8 @@ const BODY_TOLERANCE: f64 = 1e-14;
 pub fn check() -> Result<(), DynError> {
     setup::rustup_targets(&[TARGET])?;
     let no_std = ["-p", "vcm_adrc", "--no-default-features", "--lib"];
-    run(cargo().args(["build", "--quiet", "--target", TARGET]).args(no_std))?;
+    // Clippy compiles the crate for the target (all but code generation, which a library's
+    // build for a target without std adds nothing to check with).
     run(cargo().args(["clippy", "--quiet", "--target", TARGET]).args(no_std).args(["--", "-D", "warnings"]))?;
     // The unit tests with libm on the host, with and without the heap parts.
     run(cargo().args(["test", "--quiet"]).args(no_std))?;
