@@ -185,9 +185,6 @@ fn test() -> Result<(), DynError> {
     // Everything the tests need from the machine first, so a missing piece stops the run
     // before any long build.
     timed("setup", setup_for_tests)?;
-    // pip fills the venv while cargo compiles (mostly unpacking wheels: a core's work beside
-    // builds that do not keep both busy all the time); pytest is the first to need it.
-    let venv = std::thread::spawn(|| venv::ensure(venv::Purpose::All).map_err(|e| e.to_string()));
     timed("fmt and clippy", || {
         run(cargo().args(["fmt", "--all", "--check"]))?;
         run(cargo().args(["clippy", "--quiet", "--workspace", "--all-targets", "--", "-D", "warnings"]))
@@ -229,9 +226,7 @@ fn test() -> Result<(), DynError> {
         }))
     })?;
     let native = build_sweep_cases()?;
-    let python = timed("venv (the rest of its time, beside the phases above)", || {
-        venv.join().map_err(|_| DynError::from("the venv thread panicked"))?.map_err(DynError::from)
-    })?;
+    let python = timed("venv", || venv::ensure(venv::Purpose::All))?;
     let zig = venv::zig_tools()?; // the Windows test host is compiled by the same zig
     // fmi2_host's outcomes go into COMPATIBILITY.md, which pytest writes at the end.
     let outcome = |r: &Result<(), DynError>| if r.is_ok() { "passed" } else { "failed" };
