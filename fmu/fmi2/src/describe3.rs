@@ -45,49 +45,36 @@ fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()
     ];
     element(w, "fmiModelDescription", root, |w| {
         let flag = |b: bool| b.to_string();
-        if S::MODEL_EXCHANGE {
-            empty(
-                w,
-                "ModelExchange",
-                vec![
-                    ("modelIdentifier", S::MODEL_NAME.into()),
-                    ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
-                    ("canGetAndSetFMUState", flag(true)),
-                    ("canSerializeFMUState", flag(true)),
-                    ("providesDirectionalDerivatives", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)),
-                    ("providesAdjointDerivatives", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)),
-                    // No iteration inside the FMU: every equation is explicit.
-                    ("needsCompletedIntegratorStep", flag(false)),
-                ],
-            )?;
-        }
-        empty(
-            w,
-            "CoSimulation",
+        // What every interface element declares alike, then the derivatives' flags (not for
+        // Scheduled Execution, which offers none), then the element's own.
+        let common = || -> Attrs {
             vec![
                 ("modelIdentifier", S::MODEL_NAME.into()),
                 ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
                 ("canGetAndSetFMUState", flag(true)),
                 ("canSerializeFMUState", flag(true)),
-                ("providesDirectionalDerivatives", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)),
-                ("providesAdjointDerivatives", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)),
-                ("canHandleVariableCommunicationStepSize", flag(S::CAN_HANDLE_VARIABLE_COMMUNICATION_STEP_SIZE)),
-                // The model's time events (a controller's samples, the bump's edges) are handed
-                // to the importer's Event Mode when it asks for it (eventModeUsed).
-                ("hasEventMode", flag(true)),
-            ],
-        )?;
+            ]
+        };
+        let with_derivatives = |own: Vec<(&'static str, String)>| -> Attrs {
+            let mut attrs = common();
+            attrs.push(("providesDirectionalDerivatives", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)));
+            attrs.push(("providesAdjointDerivatives", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)));
+            attrs.extend(own);
+            attrs
+        };
+        if S::MODEL_EXCHANGE {
+            // No iteration inside the FMU: every equation is explicit.
+            empty(w, "ModelExchange", with_derivatives(vec![("needsCompletedIntegratorStep", flag(false))]))?;
+        }
+        let co_simulation = vec![
+            ("canHandleVariableCommunicationStepSize", flag(S::CAN_HANDLE_VARIABLE_COMMUNICATION_STEP_SIZE)),
+            // The model's time events (a controller's samples, the bump's edges) are handed to
+            // the importer's Event Mode when it asks for it (eventModeUsed).
+            ("hasEventMode", flag(true)),
+        ];
+        empty(w, "CoSimulation", with_derivatives(co_simulation))?;
         if S::SAMPLE_CLOCK.is_some() {
-            empty(
-                w,
-                "ScheduledExecution",
-                vec![
-                    ("modelIdentifier", S::MODEL_NAME.into()),
-                    ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
-                    ("canGetAndSetFMUState", flag(true)),
-                    ("canSerializeFMUState", flag(true)),
-                ],
-            )?;
+            empty(w, "ScheduledExecution", common())?;
         }
         write_units(w, S::VARIABLES)?;
         write_log_categories_and_experiment::<S>(w, "fmi3")?;
