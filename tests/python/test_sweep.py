@@ -65,6 +65,21 @@ def by_case(out, keys=KEYS):
     return table
 
 
+def assert_engines_agree(fmu, native):
+    """Every case ran in both engines, and every metric agrees to ENGINE_TOLERANCE (relative)."""
+    worst = 0.0
+    for case, a in fmu.items():
+        b = native[case]
+        assert a["status"] == b["status"] == "ok", case
+        for m in sweep.METRICS:
+            if a[m] == "" or b[m] == "":
+                assert a[m] == b[m], (case, m)
+                continue
+            x, y = float(a[m]), float(b[m])
+            worst = max(worst, abs(x - y) / max(abs(x), abs(y), 1e-300))
+    assert worst <= ENGINE_TOLERANCE, worst
+
+
 # ---------------------------------------------------------------------------- study-file errors
 
 GOOD_PARAMS = '"plant.body_mass" = { distribution = "uniform", low = 3.92, high = 7.28 }'
@@ -239,17 +254,7 @@ def test_fmu_and_native_engines_agree(tmp_path, fmu_dir):
     sweep.run_study(study, tmp_path / "native", engine="native", workers=0, native_bin=NATIVE, progress=False)
     fmu, native = by_case(tmp_path / "fmu"), by_case(tmp_path / "native")
     assert fmu.keys() == native.keys() and len(fmu) == 24
-    worst = 0.0
-    for case, a in fmu.items():
-        b = native[case]
-        assert a["status"] == b["status"] == "ok"
-        for m in sweep.METRICS:
-            if a[m] == "" or b[m] == "":
-                assert a[m] == b[m], (case, m)
-                continue
-            x, y = float(a[m]), float(b[m])
-            worst = max(worst, abs(x - y) / max(abs(x), abs(y), 1e-300))
-    assert worst <= ENGINE_TOLERANCE, worst
+    assert_engines_agree(fmu, native)
 
 
 def test_a_users_plant_fmu_replaces_ours(tmp_path, fmu_dir):
@@ -302,17 +307,7 @@ def test_the_bench_study_runs_and_its_engines_agree(tmp_path, fmu_dir):
             "controller.eso_bandwidth_scale", *sweep.METRICS, "status"]
     fmu, native = by_case(tmp_path / "fmu", keys), by_case(tmp_path / "native", keys)
     assert fmu.keys() == native.keys() and len(fmu) == 96
-    worst = 0.0
-    for case, a in fmu.items():
-        b = native[case]
-        assert a["status"] == b["status"] == "ok", case
-        for m in sweep.METRICS:
-            if a[m] == "" or b[m] == "":
-                assert a[m] == b[m], (case, m)
-                continue
-            x, y = float(a[m]), float(b[m])
-            worst = max(worst, abs(x - y) / max(abs(x), abs(y), 1e-300))
-    assert worst <= ENGINE_TOLERANCE, worst
+    assert_engines_agree(fmu, native)
     # The ideal sensor at the designed bandwidth is the plain loop: the same cases with every
     # sensor and bandwidth setting removed.
     ideal = [c for c, r in native.items() if float(r["plant.sensor_resolution"]) == 0.0
