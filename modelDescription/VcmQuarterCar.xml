@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VcmQuarterCar" guid="{4abd475d-3ca2-5b06-17c1-8278c1bd5bad}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="VcmQuarterCar" guid="{e9cdd16e-84a3-0be4-0791-4fc2eb3f2e24}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="4">
   <ModelExchange modelIdentifier="VcmQuarterCar" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="VcmQuarterCar" canHandleVariableCommunicationStepSize="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -154,6 +154,39 @@
     <ScalarVariable name="sensor_gain" valueReference="31" description="the sensor&apos;s output voltage per metre, into the DAQ (the bench&apos;s: 10 V per 50 mm)" causality="parameter" variability="fixed">
       <Real unit="V/m" start="200"/>
     </ScalarVariable>
+    <ScalarVariable name="current_limit" valueReference="32" description="the driver&apos;s current limit: it clamps its voltage so that |ia| stays at or below it; 0: none (the bench&apos;s: 10.6)" causality="parameter" variability="fixed">
+      <Real unit="A" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="thrust_limit" valueReference="33" description="the motor&apos;s thrust limit, enforced as a current limit of thrust_limit/force_constant; 0: none (the bench&apos;s: 87)" causality="parameter" variability="fixed">
+      <Real unit="N" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="motor_stroke" valueReference="34" description="total motor stroke: end-stops at a suspension deflection of +-motor_stroke/2; 0: none (the bench&apos;s: 0.0563)" causality="parameter" variability="fixed">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="stop_stiffness" valueReference="35" description="stiffness of the end-stops&apos; contact (a spring beside the suspension past the stop)" causality="parameter" variability="fixed">
+      <Real unit="N/m" start="100000"/>
+    </ScalarVariable>
+    <ScalarVariable name="stop_damping" valueReference="36" description="damping of the end-stops&apos; contact (a damper beside the spring while in contact)" causality="parameter" variability="fixed">
+      <Real unit="N.s/m" start="150"/>
+    </ScalarVariable>
+    <ScalarVariable name="stop_force" valueReference="37" description="force of the end-stops on the body, upward positive (its reaction acts on the wheel); 0 off the stops" causality="output" variability="continuous">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="driver_voltage" valueReference="38" description="voltage the driver applies to the coil: the command, or less while it holds the current at its limit" causality="output" variability="continuous">
+      <Real unit="V"/>
+    </ScalarVariable>
+    <ScalarVariable name="extension_stop_indicator" valueReference="39" description="event indicator: &gt; 0 while the suspension stays on its side of the extension stop (1 without stops)" causality="local" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="compression_stop_indicator" valueReference="40" description="event indicator: &gt; 0 while the suspension stays on its side of the compression stop (1 without stops)" causality="local" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="positive_current_limit_indicator" valueReference="41" description="event indicator: &gt; 0 while the driver stays in its mode at the positive current limit: the margin to the limit, or, at it, the command&apos;s push beyond it (1 without a limit)" causality="local" variability="continuous">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="negative_current_limit_indicator" valueReference="42" description="event indicator: &gt; 0 while the driver stays in its mode at the negative current limit (1 without a limit)" causality="local" variability="continuous">
+      <Real/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -168,6 +201,8 @@
       <Unknown index="11" dependencies="10" dependenciesKind="dependent"/>
       <Unknown index="22" dependencies="2 3 4 6 7 10" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="24" dependencies="3" dependenciesKind="dependent"/>
+      <Unknown index="38" dependencies="3 4 6 7" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="39" dependencies="1 4 7 10" dependenciesKind="dependent dependent dependent dependent"/>
     </Outputs>
     <Derivatives>
       <Unknown index="4" dependencies="4" dependenciesKind="dependent"/>
@@ -189,6 +224,8 @@
       <Unknown index="22"/>
       <Unknown index="23"/>
       <Unknown index="24" dependencies="" dependenciesKind=""/>
+      <Unknown index="38" dependencies="" dependenciesKind=""/>
+      <Unknown index="39" dependencies="1" dependenciesKind="dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -98,6 +98,25 @@ pub struct Mode {
 
 impl Mode {
     pub const FREE: Self = Self { contact: Contact::Free, drive: Drive::Free };
+
+    const CONTACTS: [Contact; 3] = [Contact::Free, Contact::Extension, Contact::Compression];
+    const DRIVES: [Drive; 3] = [Drive::Free, Drive::PositiveLimit, Drive::NegativeLimit];
+
+    /// How many modes there are: [`Mode::code`] is below it.
+    pub const COUNT: i32 = 9;
+
+    /// The mode as one number, 0..9 (an FMU state saves it): 3 x contact + drive.
+    pub fn code(self) -> i32 {
+        let contact = Self::CONTACTS.iter().position(|&c| c == self.contact).unwrap_or(0);
+        let drive = Self::DRIVES.iter().position(|&d| d == self.drive).unwrap_or(0);
+        (3 * contact + drive) as i32
+    }
+
+    /// The mode of a [`Mode::code`]; `None` outside 0..9.
+    pub fn from_code(code: i32) -> Option<Self> {
+        let code = usize::try_from(code).ok().filter(|&c| c < 9)?;
+        Some(Self { contact: Self::CONTACTS[code / 3], drive: Self::DRIVES[code % 3] })
+    }
 }
 
 /// A mode switch inside a step.
@@ -244,10 +263,11 @@ impl LimitedPlant {
         sign * self.params.back_emf_constant * (s.body_velocity - s.wheel_velocity)
     }
 
-    /// `s' = A_m s + w_m` of mode `m` with inputs `u` held.
-    pub fn affine(&self, m: Mode, u: &PlantInputs) -> (Mat5, Vec5) {
-        let mut a = self.a;
-        let mut w = self.b * SVector::<f64, 2>::new(u.voltage, u.road_height);
+    /// `s' = A_m s + B_m u + c_m` of mode `m`: the matrices of the linear plant with the stop's
+    /// spring and damper added in contact, and the coil's row zeroed while the driver holds the
+    /// current; `c_m` is the stop's offset (its spring is relaxed at the stop, not at 0).
+    pub fn system(&self, m: Mode) -> (Mat5, SMatrix<f64, 5, 2>, Vec5) {
+        let (mut a, mut b, mut c) = (self.a, self.b, Vec5::zeros());
         let (mb, mw) = (self.params.body_mass, self.params.wheel_mass);
         let stop = match m.contact {
             Contact::Free => None,
@@ -258,21 +278,68 @@ impl LimitedPlant {
             // F = Kc (d - at) + Cc d' on the body, -F on the wheel; d = xw - x.
             let (kc, cc) = (self.limits.stop_stiffness, self.limits.stop_damping);
             let on_body = [-kc, -cc, kc, cc];
-            for (j, &c) in on_body.iter().enumerate() {
-                a[(1, j)] += c / mb;
-                a[(3, j)] -= c / mw;
+            for (j, &k) in on_body.iter().enumerate() {
+                a[(1, j)] += k / mb;
+                a[(3, j)] -= k / mw;
             }
-            w[1] -= kc * at / mb;
-            w[3] += kc * at / mw;
+            c[1] -= kc * at / mb;
+            c[3] += kc * at / mw;
         }
         if m.drive != Drive::Free {
             // The driver holds the current: ia' = 0.
             for j in 0..5 {
                 a[(4, j)] = 0.0;
             }
-            w[4] = 0.0;
+            b[(4, 0)] = 0.0;
+            b[(4, 1)] = 0.0;
         }
-        (a, w)
+        (a, b, c)
+    }
+
+    /// `s' = A_m s + w_m` of mode `m` with inputs `u` held.
+    pub fn affine(&self, m: Mode, u: &PlantInputs) -> (Mat5, Vec5) {
+        let (a, b, c) = self.system(m);
+        (a, b * SVector::<f64, 2>::new(u.voltage, u.road_height) + c)
+    }
+
+    /// `s'` in the current mode and state (Model Exchange's derivatives).
+    pub fn rate(&self, u: &PlantInputs) -> PlantState {
+        let (a, w) = self.affine(self.mode, u);
+        let r = a * Vec5::from(self.state.to_array()) + w;
+        PlantState::from_array([r[0], r[1], r[2], r[3], r[4]])
+    }
+
+    /// Sets the state and keeps the mode (Model Exchange: the solver moves the states, and
+    /// modes change only in Event Mode, [`LimitedPlant::settle`]).
+    pub fn set_state_in_mode(&mut self, state: PlantState) {
+        self.state = state;
+    }
+
+    /// Sets the mode as saved with the state (an FMU state restored).
+    pub fn set_mode(&mut self, mode: Mode) {
+        self.mode = mode;
+    }
+
+    /// Switches the mode until every guard holds with inputs `u` (Model Exchange's Event Mode,
+    /// and where a step starts): true if that moved a state (the current set to its limit).
+    pub fn settle(&mut self, u: &PlantInputs) -> Result<bool, Chattering> {
+        let before = self.state;
+        let mut switches = Switches::default();
+        while let Some(&(_, to)) = self.guards(self.mode, &self.state, u).iter().find(|(g, _)| *g < 0.0) {
+            // No step: any time, a count of the switches.
+            self.enter(to, 0.0, 0.0, &mut switches).map_err(|e| match e {
+                LimitedStepError::Chattering(c) => c,
+                LimitedStepError::Step(_) => Chattering { step: 0.0 },
+            })?;
+        }
+        Ok(self.state != before)
+    }
+
+    /// The event indicators of the current mode (Model Exchange): the four guards, each > 0
+    /// while the mode holds, 1 for a guard the mode does not have. In order: the extension stop,
+    /// the compression stop, the positive and the negative current limit.
+    pub fn indicators(&self, u: &PlantInputs) -> [f64; 4] {
+        self.guards(self.mode, &self.state, u).map(|(g, _)| if g.is_finite() { g } else { 1.0 })
     }
 
     /// The guards of mode `m` at state `s`: each is > 0 while the mode holds; the first to

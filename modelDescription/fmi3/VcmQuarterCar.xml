@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="VcmQuarterCar" instantiationToken="{01735e7a-d99e-b2da-af0e-0e001fd6d658}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="VcmQuarterCar" instantiationToken="{aaae7ce1-afaa-6d16-62bf-dc0578a39595}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" hasEventMode="true"/>
   <UnitDefinitions>
@@ -58,7 +58,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="32" description="Simulation time" causality="independent" variability="continuous"/>
+    <Float64 name="time" valueReference="43" description="Simulation time" causality="independent" variability="continuous"/>
     <Float64 name="voltage" valueReference="0" description="coil voltage va, held over the communication step" causality="input" variability="continuous" unit="V" start="0"/>
     <Float64 name="road_height" valueReference="1" description="road height under the tyre xr, held over the communication step" causality="input" variability="continuous" unit="m" start="0"/>
     <Float64 name="body_displacement" valueReference="2" description="body displacement x from static equilibrium" causality="output" variability="continuous" unit="m"/>
@@ -91,6 +91,17 @@
     <Int32 name="daq_bits" valueReference="29" description="resolution of the DAQ&apos;s converter in bits; 0: no DAQ (the bench&apos;s: 16)" causality="parameter" variability="fixed" start="0"/>
     <Float64 name="daq_span" valueReference="30" description="the DAQ converts -daq_span to +daq_span (the bench&apos;s: 10)" causality="parameter" variability="fixed" unit="V" start="10"/>
     <Float64 name="sensor_gain" valueReference="31" description="the sensor&apos;s output voltage per metre, into the DAQ (the bench&apos;s: 10 V per 50 mm)" causality="parameter" variability="fixed" unit="V/m" start="200"/>
+    <Float64 name="current_limit" valueReference="32" description="the driver&apos;s current limit: it clamps its voltage so that |ia| stays at or below it; 0: none (the bench&apos;s: 10.6)" causality="parameter" variability="fixed" unit="A" start="0"/>
+    <Float64 name="thrust_limit" valueReference="33" description="the motor&apos;s thrust limit, enforced as a current limit of thrust_limit/force_constant; 0: none (the bench&apos;s: 87)" causality="parameter" variability="fixed" unit="N" start="0"/>
+    <Float64 name="motor_stroke" valueReference="34" description="total motor stroke: end-stops at a suspension deflection of +-motor_stroke/2; 0: none (the bench&apos;s: 0.0563)" causality="parameter" variability="fixed" unit="m" start="0"/>
+    <Float64 name="stop_stiffness" valueReference="35" description="stiffness of the end-stops&apos; contact (a spring beside the suspension past the stop)" causality="parameter" variability="fixed" unit="N/m" start="100000"/>
+    <Float64 name="stop_damping" valueReference="36" description="damping of the end-stops&apos; contact (a damper beside the spring while in contact)" causality="parameter" variability="fixed" unit="N.s/m" start="150"/>
+    <Float64 name="stop_force" valueReference="37" description="force of the end-stops on the body, upward positive (its reaction acts on the wheel); 0 off the stops" causality="output" variability="continuous" unit="N"/>
+    <Float64 name="driver_voltage" valueReference="38" description="voltage the driver applies to the coil: the command, or less while it holds the current at its limit" causality="output" variability="continuous" unit="V"/>
+    <Float64 name="extension_stop_indicator" valueReference="39" description="event indicator: &gt; 0 while the suspension stays on its side of the extension stop (1 without stops)" causality="local" variability="continuous" unit="m"/>
+    <Float64 name="compression_stop_indicator" valueReference="40" description="event indicator: &gt; 0 while the suspension stays on its side of the compression stop (1 without stops)" causality="local" variability="continuous" unit="m"/>
+    <Float64 name="positive_current_limit_indicator" valueReference="41" description="event indicator: &gt; 0 while the driver stays in its mode at the positive current limit: the margin to the limit, or, at it, the command&apos;s push beyond it (1 without a limit)" causality="local" variability="continuous"/>
+    <Float64 name="negative_current_limit_indicator" valueReference="42" description="event indicator: &gt; 0 while the driver stays in its mode at the negative current limit (1 without a limit)" causality="local" variability="continuous"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies="2" dependenciesKind="dependent"/>
@@ -104,6 +115,8 @@
     <Output valueReference="10" dependencies="9" dependenciesKind="dependent"/>
     <Output valueReference="21" dependencies="1 2 3 5 6 9" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
     <Output valueReference="23" dependencies="2" dependenciesKind="dependent"/>
+    <Output valueReference="37" dependencies="2 3 5 6" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="38" dependencies="0 3 6 9" dependenciesKind="dependent dependent dependent dependent"/>
     <ContinuousStateDerivative valueReference="3" dependencies="3" dependenciesKind="dependent"/>
     <ContinuousStateDerivative valueReference="4" dependencies="2 3 5 6 9" dependenciesKind="dependent dependent dependent dependent dependent"/>
     <ContinuousStateDerivative valueReference="6" dependencies="6" dependenciesKind="dependent"/>
@@ -121,5 +134,11 @@
     <InitialUnknown valueReference="21"/>
     <InitialUnknown valueReference="22"/>
     <InitialUnknown valueReference="23" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="37" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="38" dependencies="0" dependenciesKind="dependent"/>
+    <EventIndicator valueReference="39"/>
+    <EventIndicator valueReference="40"/>
+    <EventIndicator valueReference="41"/>
+    <EventIndicator valueReference="42"/>
   </ModelStructure>
 </fmiModelDescription>

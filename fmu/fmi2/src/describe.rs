@@ -25,7 +25,7 @@ pub fn model_description<S: Slave>(generation_tool: &str) -> String {
 /// The checked table of `S` written by `write` as an indented XML document; both standards'
 /// model descriptions are made this way.
 pub(crate) fn render<S: Slave>(write: impl FnOnce(&mut Xml) -> io::Result<()>) -> String {
-    if let Err(message) = check_table(S::VARIABLES, S::CONTINUOUS_STATES) {
+    if let Err(message) = check_table(S::VARIABLES, S::CONTINUOUS_STATES, S::EVENT_INDICATORS) {
         panic!("{}: invalid variable table: {message}", S::MODEL_NAME);
     }
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
@@ -71,8 +71,18 @@ pub(crate) fn dependency_attributes<S>(
     [("dependencies", deps.join(" ")), ("dependenciesKind", kinds.join(" "))]
 }
 
-pub(crate) fn check_table<S>(vars: &[Var<S>], states: &[(&str, &str)]) -> Result<(), String> {
+pub(crate) fn check_table<S>(vars: &[Var<S>], states: &[(&str, &str)], indicators: &[&str]) -> Result<(), String> {
     let is_state = |name: &str| states.iter().any(|&(x, _)| x == name);
+    for &name in indicators {
+        let v = vars
+            .iter()
+            .find(|v| v.name() == name)
+            .ok_or_else(|| format!("event indicator {name} is not declared"))?;
+        let readable = matches!(v.causality(), Causality::Local | Causality::Output);
+        if v.var_type() != crate::VarType::Real || v.get_variability() != crate::Variability::Continuous || !readable {
+            return Err(format!("event indicator {name} must be a continuous Real local or output"));
+        }
+    }
     for &(x, dx) in states {
         for name in [x, dx] {
             let v = vars
@@ -127,7 +137,7 @@ fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()
         ("description", S::DESCRIPTION.into()),
         ("generationTool", generation_tool.into()),
         ("variableNamingConvention", "flat".into()),
-        ("numberOfEventIndicators", S::EVENT_INDICATORS.to_string()),
+        ("numberOfEventIndicators", S::EVENT_INDICATORS.len().to_string()),
     ];
     element(w, "fmiModelDescription", root, |w| {
         if S::MODEL_EXCHANGE {
@@ -430,19 +440,19 @@ mod tests {
             C::real("k", Causality::Parameter, |s| s.k).set_real(|s, v| s.k = v),
             C::real("y", Causality::Output, |s| s.u).depends_on(&["k"]),
         ];
-        let err = check_table(&OUTPUT_ON_PARAMETER, &[]).unwrap_err();
+        let err = check_table(&OUTPUT_ON_PARAMETER, &[], &[]).unwrap_err();
         assert!(err.contains("y depends on k, which is not an input or a continuous state"), "{err}");
         static CALCULATED_ON_OUTPUT: [C; 2] = [
             C::real("y", Causality::Output, |s| s.u),
             C::real("c", Causality::CalculatedParameter, |s| s.k).depends_on(&["y"]),
         ];
-        let err = check_table(&CALCULATED_ON_OUTPUT, &[]).unwrap_err();
+        let err = check_table(&CALCULATED_ON_OUTPUT, &[], &[]).unwrap_err();
         assert!(err.contains("c depends on y, which is not an input or exact parameter"), "{err}");
         static LOCAL_WITH_DEPENDENCIES: [C; 2] = [
             C::real("u", Causality::Input, |s| s.u).set_real(|s, v| s.u = v),
             C::real("l", Causality::Local, |s| s.k).depends_on(&["u"]),
         ];
-        let err = check_table(&LOCAL_WITH_DEPENDENCIES, &[]).unwrap_err();
+        let err = check_table(&LOCAL_WITH_DEPENDENCIES, &[], &[]).unwrap_err();
         assert!(err.contains("only outputs, state derivatives"), "{err}");
         // A state derivative may depend on inputs and states.
         static DERIVATIVE: [C; 3] = [
@@ -450,8 +460,8 @@ mod tests {
             C::real("x", Causality::Output, |s| s.k).depends_on(&["x"]),
             C::real("der_x", Causality::Local, |s| s.k).depends_on(&["x", "u"]),
         ];
-        assert_eq!(check_table(&DERIVATIVE, &[("x", "der_x")]), Ok(()));
-        assert!(check_table(&DERIVATIVE, &[]).is_err(), "without the state, x is no known");
+        assert_eq!(check_table(&DERIVATIVE, &[("x", "der_x")], &[]), Ok(()));
+        assert!(check_table(&DERIVATIVE, &[], &[]).is_err(), "without the state, x is no known");
     }
 
     #[test]

@@ -79,7 +79,9 @@ fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()
         write_units(w, S::VARIABLES)?;
         write_log_categories_and_experiment::<S>(w, "fmi3")?;
         write_variables::<S>(w)?;
-        write_structure(w, S::VARIABLES, if S::MODEL_EXCHANGE { S::CONTINUOUS_STATES } else { &[] })
+        let (states, indicators) =
+            if S::MODEL_EXCHANGE { (S::CONTINUOUS_STATES, S::EVENT_INDICATORS) } else { (&[][..], &[][..]) };
+        write_structure(w, S::VARIABLES, states, indicators)
     })
 }
 
@@ -154,11 +156,12 @@ pub fn clock_value_reference<S: Slave>() -> u32 {
 
 /// `<Output>` for every output, `<ContinuousStateDerivative>` for every state derivative (Model
 /// Exchange), `<InitialUnknown>` for the outputs with initial approx or calculated, the state
-/// derivatives and the calculated parameters. The knowns are the inputs and, in Model Exchange,
+/// derivatives and the calculated parameters, then `<EventIndicator>` for each event indicator
+/// (Model Exchange; it depends on every known). The knowns are the inputs and, in Model Exchange,
 /// the continuous states (a Co-Simulation importer has no states to know, as in FMI 2.0's shared
 /// structure); in Initialization Mode the inputs and exact parameters, and a state derivative
 /// depends on all of them (no `dependencies` attribute), as in FMI 2.0.
-fn write_structure<S>(w: &mut Xml, vars: &[Var<S>], states: &[(&str, &str)]) -> io::Result<()> {
+fn write_structure<S>(w: &mut Xml, vars: &[Var<S>], states: &[(&str, &str)], indicators: &[&str]) -> io::Result<()> {
     let is_state = |k: &Var<S>| states.iter().any(|&(x, _)| x == k.name());
     let is_derivative = |v: &Var<S>| states.iter().any(|&(_, dx)| dx == v.name());
     let known_while_running = |k: &Var<S>| k.causality() == Causality::Input || is_state(k);
@@ -177,6 +180,11 @@ fn write_structure<S>(w: &mut Xml, vars: &[Var<S>], states: &[(&str, &str)]) -> 
                 empty(w, "InitialUnknown", vec![("valueReference", vr.to_string())])?;
             } else {
                 write_unknown(w, "InitialUnknown", vars, vr, v, known_at_init)?;
+            }
+        }
+        for &name in indicators {
+            if let Some(vr) = vars.iter().position(|v| v.name() == name) {
+                empty(w, "EventIndicator", vec![("valueReference", vr.to_string())])?;
             }
         }
         Ok(())

@@ -17,8 +17,8 @@ use crate::slave::Slave;
 /// The Model Exchange calls of an instance behind the C ABI (slave type erased).
 pub trait ModelExchangeCalls {
     fn enter_event_mode(&mut self) -> Status;
-    /// `fmi2NewDiscreteStates`: the next time event, if any.
-    fn new_discrete_states(&mut self) -> Result<Option<f64>, Status>;
+    /// `fmi2NewDiscreteStates`: the next time event, if any, and whether a state changed.
+    fn new_discrete_states(&mut self) -> Result<EventUpdate, Status>;
     fn enter_continuous_time_mode(&mut self) -> Status;
     fn completed_integrator_step(&mut self) -> Status;
     fn set_time(&mut self, time: f64) -> Status;
@@ -44,6 +44,14 @@ pub trait ModelExchangeCalls {
         seed: &[f64],
         sensitivity: &mut [f64],
     ) -> Status;
+}
+
+/// What an event iteration tells the importer (one iteration always suffices here).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EventUpdate {
+    pub next_event: Option<f64>,
+    /// `valuesOfContinuousStatesChanged`: a mode switch moved a state.
+    pub states_changed: bool,
 }
 
 fn expect_len(what: &str, given: usize, expected: usize) -> Result<(), Failure> {
@@ -86,11 +94,12 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
         }))
     }
 
-    fn new_discrete_states(&mut self) -> Result<Option<f64>, Status> {
+    fn new_discrete_states(&mut self) -> Result<EventUpdate, Status> {
         self.call(Function::NewDiscreteStates, no_args, |this| {
             let next = this.slave.update_discrete_states(this.time).map_err(|e| Failure::model(e.0))?;
             this.next_event = next.filter(|&t| t.is_finite());
-            Ok(this.next_event)
+            let states_changed = this.slave.settle_modes().map_err(|e| Failure::model(e.0))?;
+            Ok(EventUpdate { next_event: this.next_event, states_changed })
         })
     }
 
@@ -143,7 +152,8 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
     }
 
     fn get_event_indicators(&mut self, z: &mut [f64]) -> Status {
-        self.fill(Function::GetEventIndicators, ("eventIndicators", "ni"), z, S::EVENT_INDICATORS, S::event_indicators)
+        let n = S::EVENT_INDICATORS.len();
+        self.fill(Function::GetEventIndicators, ("eventIndicators", "ni"), z, n, event_indicators::<S>)
     }
 
     fn get_continuous_states(&mut self, x: &mut [f64]) -> Status {
@@ -185,6 +195,18 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
                 *out = unknowns.iter().zip(seed).map(|(&u, &s)| s * j(u, k)).sum();
             }
         })
+    }
+}
+
+/// The values of the event indicators' variables (checked by the model description's
+/// generation to be Reals of the table).
+fn event_indicators<S: Slave>(slave: &S, z: &mut [f64]) {
+    for (out, name) in z.iter_mut().zip(S::EVENT_INDICATORS) {
+        let value = S::VARIABLES.iter().find(|v| v.name() == *name).map(|v| v.value(slave));
+        *out = match value {
+            Some(crate::fmu_state::format::Value::Real(v)) => v,
+            _ => f64::NAN,
+        };
     }
 }
 

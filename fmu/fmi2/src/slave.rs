@@ -94,8 +94,11 @@ pub trait Slave: Sized + Send + 'static {
     /// listed in `<Derivatives>`.
     const CONTINUOUS_STATES: &'static [(&'static str, &'static str)] = &[];
 
-    /// `numberOfEventIndicators`.
-    const EVENT_INDICATORS: usize = 0;
+    /// The event indicators, as names of continuous Real variables of the table (locals or
+    /// outputs) whose values they are: `numberOfEventIndicators` in FMI 2.0, `<EventIndicator>`
+    /// in FMI 3.0. An event where one changes domain (> 0 or <= 0); the model then switches its
+    /// modes in [`Slave::settle_modes`].
+    const EVENT_INDICATORS: &'static [&'static str] = &[];
 
     /// Model Exchange: the time the equations are evaluated at (`fmi2SetTime`; the start time at
     /// `fmi2ExitInitializationMode`).
@@ -115,14 +118,19 @@ pub trait Slave: Sized + Send + 'static {
         x.fill(1.0);
     }
 
-    /// Model Exchange: the event indicators (an event where one changes sign).
-    fn event_indicators(&self, _z: &mut [f64]) {}
-
     /// Model Exchange, Event Mode at `time` (the initial event after initialization, a time
     /// event, a step or state event): updates the discrete states with the current inputs and
     /// returns the next time event, if there is one.
     fn update_discrete_states(&mut self, _time: f64) -> Result<Option<f64>, ModelError> {
         Ok(None)
+    }
+
+    /// Model Exchange, Event Mode (after [`Slave::update_discrete_states`]): switches the
+    /// model's modes to those its states and inputs now imply (a state event: an event indicator
+    /// changed domain). True if that changed a continuous state (the importer then reads them
+    /// again: `valuesOfContinuousStatesChanged`).
+    fn settle_modes(&mut self) -> Result<bool, ModelError> {
+        Ok(false)
     }
 
     // --- FMI 3.0 Scheduled Execution (optional): the importer's clock ticks the model. ---

@@ -1,11 +1,15 @@
 //! The `VcmQuarterCar` FMU: [`vcm_adrc::plant::Plant`], advanced exactly over any
-//! communication step with its inputs held (zero-order hold).
+//! communication step with its inputs held (zero-order hold). With the bench's limits on (any of
+//! `current_limit`, `thrust_limit`, `motor_stroke` > 0) it is [`vcm_adrc::limits::LimitedPlant`]:
+//! each switch (a stop reached or left, the driver's current limit) is located inside the step
+//! in Co-Simulation, and is a state event of its four event indicators in Model Exchange.
 #![forbid(unsafe_code)]
 
 use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, StateFields, Var};
 use vcm_adrc::plant::{
     BackEmfSign, Mat5, Mat5x2, Plant, PlantInputs, PlantParams, PlantState, STATE_NAMES, rate_of, system_matrices,
 };
+use vcm_adrc::limits::{Contact, Drive, LimitedPlant, Limits, Mode};
 use vcm_adrc::sensor::{Sensor, SensorParams};
 
 /// The FMU's variables and the plant.
@@ -27,6 +31,11 @@ pub struct VcmQuarterCar {
     sensor: Option<Sensor>,
     start_time: f64,
     time: f64,
+    /// The bench's limits; all off by default.
+    limits: Limits,
+    /// Once initialised with a limit on: the plant that advances (and `plant` holds its state,
+    /// which every output reads).
+    limited: Option<LimitedPlant>,
 }
 
 impl VcmQuarterCar {
@@ -58,6 +67,9 @@ impl VcmQuarterCar {
     /// into the one-value get, which then calls nothing and saves no registers.
     #[inline(always)]
     fn rate_of(&self, i: usize) -> f64 {
+        if let Some(limited) = &self.limited {
+            return limited.rate(&self.inputs).to_array()[i];
+        }
         let at_rest = PlantState::default();
         let state = self.plant.as_ref().map_or(&at_rest, Plant::state);
         rate_of(&self.a, &self.b, state, &self.inputs, i)
@@ -89,16 +101,50 @@ impl VcmQuarterCar {
     /// `s' = A s + B u`, the one source of the accelerations, the coil's rate and the Model
     /// Exchange derivatives.
     fn rate(&self) -> PlantState {
-        match &self.plant {
-            Some(plant) => plant.rate(&self.inputs),
-            None => PlantState::from_array(std::array::from_fn(|i| self.rate_of(i))),
+        match (&self.limited, &self.plant) {
+            (Some(limited), _) => limited.rate(&self.inputs),
+            (None, Some(plant)) => plant.rate(&self.inputs),
+            (None, None) => PlantState::from_array(std::array::from_fn(|i| self.rate_of(i))),
         }
     }
 
+    /// The mode the limits are in (free without limits, and before initialisation).
+    fn mode(&self) -> Mode {
+        self.limited.as_ref().map_or(Mode::FREE, LimitedPlant::mode)
+    }
+
+    /// The force of the end-stops on the body (0 without them, or off the stops).
+    fn stop_force(&self) -> f64 {
+        self.limited.as_ref().map_or(0.0, LimitedPlant::stop_force)
+    }
+
+    /// The voltage the driver applies: the command, or what holds the current at its limit.
+    fn driver_voltage(&self) -> f64 {
+        self.limited.as_ref().map_or(self.inputs.voltage, |l| l.applied_voltage(self.inputs.voltage))
+    }
+
+    /// Event indicator `k` of [`LimitedPlant::indicators`] (1 without limits: no events).
+    fn indicator(&self, k: usize) -> f64 {
+        self.limited.as_ref().map_or(1.0, |l| l.indicators(&self.inputs)[k])
+    }
+
+    /// The driver's back-EMF sign: ve = sign * kb * (x' - xw').
+    fn back_emf_sign(&self) -> f64 {
+        if self.paper_back_emf_sign { -1.0 } else { 1.0 }
+    }
+
     /// d(unknown)/d[x, x', xw, xw', ia, va, xr] for an output or state derivative, from A, B and
-    /// the output equations (C, D); `None` for any other variable.
+    /// the output equations (C, D) of the current mode; `None` for any other variable.
     fn jacobian_row(&self, unknown: &str) -> Option<[f64; 7]> {
-        let (a, b) = self.matrices();
+        let (a, b) = match &self.limited {
+            Some(limited) => {
+                let (a, b, _) = limited.system(limited.mode());
+                let a: [[f64; 5]; 5] = std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)]));
+                (a, std::array::from_fn(|i| [b[(i, 0)], b[(i, 1)]]))
+            }
+            None => self.matrices(),
+        };
+        let mode = self.mode();
         let row_of = |i: usize| {
             let mut r = [0.0; 7];
             r[..5].copy_from_slice(&a[i]);
@@ -124,6 +170,21 @@ impl VcmQuarterCar {
             "actuator_force" => [0.0, 0.0, 0.0, 0.0, self.params.force_constant, 0.0, 0.0],
             // A quantised or noisy reading has no derivative; the ideal one is x.
             "measured_displacement" if self.sensor_params.is_ideal() => unit(0),
+            "stop_force" => match mode.contact {
+                Contact::Free => [0.0; 7],
+                Contact::Extension | Contact::Compression => {
+                    let (kc, cc) = (self.limits.stop_stiffness, self.limits.stop_damping);
+                    [-kc, -cc, kc, cc, 0.0, 0.0, 0.0]
+                }
+            },
+            "driver_voltage" => match mode.drive {
+                Drive::Free => unit(5),
+                // ve + Ra*ia, the current held at the limit.
+                Drive::PositiveLimit | Drive::NegativeLimit => {
+                    let kb = self.back_emf_sign() * self.params.back_emf_constant;
+                    [0.0, kb, 0.0, -kb, self.params.coil_resistance, 0.0, 0.0]
+                }
+            },
             _ => return None,
         })
     }
@@ -146,7 +207,7 @@ const ALL_STATES: &[&str] =
 
 type V = Var<VcmQuarterCar>;
 
-static VARIABLES: [V; 32] = [
+static VARIABLES: [V; 43] = [
     V::real("voltage", Input, |s| s.inputs.voltage)
         .set_real(|s, v| s.inputs.voltage = v)
         .unit("V")
@@ -282,6 +343,46 @@ static VARIABLES: [V; 32] = [
         .set_real(|s, v| s.sensor_params.gain = v)
         .unit("V/m")
         .describe("the sensor's output voltage per metre, into the DAQ (the bench's: 10 V per 50 mm)"),
+    // The bench's limits (vcm_adrc::limits), appended as the sensor was; all off by default,
+    // and then the plant is the linear one, bit for bit.
+    V::real("current_limit", Parameter, |s| s.limits.current_limit)
+        .set_real(|s, v| s.limits.current_limit = v)
+        .unit("A")
+        .describe("the driver's current limit: it clamps its voltage so that |ia| stays at or below it; 0: none (the bench's: 10.6)"),
+    V::real("thrust_limit", Parameter, |s| s.limits.thrust_limit)
+        .set_real(|s, v| s.limits.thrust_limit = v)
+        .unit("N")
+        .describe("the motor's thrust limit, enforced as a current limit of thrust_limit/force_constant; 0: none (the bench's: 87)"),
+    V::real("motor_stroke", Parameter, |s| s.limits.stroke)
+        .set_real(|s, v| s.limits.stroke = v)
+        .unit("m")
+        .describe("total motor stroke: end-stops at a suspension deflection of +-motor_stroke/2; 0: none (the bench's: 0.0563)"),
+    V::real("stop_stiffness", Parameter, |s| s.limits.stop_stiffness)
+        .set_real(|s, v| s.limits.stop_stiffness = v)
+        .unit("N/m")
+        .describe("stiffness of the end-stops' contact (a spring beside the suspension past the stop)"),
+    V::real("stop_damping", Parameter, |s| s.limits.stop_damping)
+        .set_real(|s, v| s.limits.stop_damping = v)
+        .unit("N.s/m")
+        .describe("damping of the end-stops' contact (a damper beside the spring while in contact)"),
+    V::real("stop_force", Output, VcmQuarterCar::stop_force)
+        .unit("N")
+        .depends_on(&["body_displacement", "body_velocity", "wheel_displacement", "wheel_velocity"])
+        .describe("force of the end-stops on the body, upward positive (its reaction acts on the wheel); 0 off the stops"),
+    V::real("driver_voltage", Output, VcmQuarterCar::driver_voltage)
+        .unit("V")
+        .depends_on(&["voltage", "body_velocity", "wheel_velocity", "coil_current"])
+        .describe("voltage the driver applies to the coil: the command, or less while it holds the current at its limit"),
+    V::real("extension_stop_indicator", Local, |s| s.indicator(0))
+        .unit("m")
+        .describe("event indicator: > 0 while the suspension stays on its side of the extension stop (1 without stops)"),
+    V::real("compression_stop_indicator", Local, |s| s.indicator(1))
+        .unit("m")
+        .describe("event indicator: > 0 while the suspension stays on its side of the compression stop (1 without stops)"),
+    V::real("positive_current_limit_indicator", Local, |s| s.indicator(2))
+        .describe("event indicator: > 0 while the driver stays in its mode at the positive current limit: the margin to the limit, or, at it, the command's push beyond it (1 without a limit)"),
+    V::real("negative_current_limit_indicator", Local, |s| s.indicator(3))
+        .describe("event indicator: > 0 while the driver stays in its mode at the negative current limit (1 without a limit)"),
 ];
 
 impl Slave for VcmQuarterCar {
@@ -306,6 +407,8 @@ impl Slave for VcmQuarterCar {
             sensor: None,
             start_time: 0.0,
             time: 0.0,
+            limits: Limits::NONE,
+            limited: None,
         }
     }
 
@@ -313,6 +416,10 @@ impl Slave for VcmQuarterCar {
         self.params = self.model_params();
         let sensor = self.sensor_params.validate().map_err(|e| e.to_string())?;
         self.plant = Some(Plant::new(self.params).map_err(|e| e.to_string())?);
+        let limits_on = self.limits.current_limit > 0.0 || self.limits.thrust_limit > 0.0 || self.limits.stroke > 0.0;
+        // Validated even when off, so that a negative limit is an error, not a silent "none".
+        let limited = LimitedPlant::new(self.params, self.limits).map_err(|e| e.to_string())?;
+        self.limited = limits_on.then_some(limited);
         (self.sensor, self.start_time, self.time) = (Some(sensor), start_time, start_time);
         Ok(())
     }
@@ -321,7 +428,13 @@ impl Slave for VcmQuarterCar {
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
         let inputs = self.inputs;
         let plant = self.plant.as_mut().ok_or("the plant was not initialised")?;
-        plant.step(&inputs, step).map_err(|e| e.to_string())?;
+        match &mut self.limited {
+            None => plant.step(&inputs, step).map_err(|e| e.to_string())?,
+            Some(limited) => {
+                limited.step(&inputs, step).map_err(|e| e.to_string())?;
+                plant.set_state(*limited.state());
+            }
+        }
         self.time = current_time + step;
         Ok(())
     }
@@ -334,6 +447,12 @@ impl Slave for VcmQuarterCar {
         let mut state = plant.state().to_array();
         fields.reals("plant", &STATE_NAMES, &mut state);
         plant.set_state(PlantState::from_array(state));
+        if let Some(limited) = &mut self.limited {
+            let mut code = limited.mode().code();
+            fields.choice("limits.mode", &mut code, Mode::COUNT);
+            limited.set_state_in_mode(PlantState::from_array(state));
+            limited.set_mode(Mode::from_code(code).unwrap_or(Mode::FREE));
+        }
         if self.sensor_params.noise_std > 0.0 {
             fields.real("sensor.time", &mut self.time);
         }
@@ -360,7 +479,25 @@ impl Slave for VcmQuarterCar {
     fn set_continuous_states(&mut self, x: &[f64]) {
         if let (Some(plant), Ok(x)) = (&mut self.plant, <[f64; 5]>::try_from(x)) {
             plant.set_state(PlantState::from_array(x));
+            // The mode stays: it changes in Event Mode only (settle_modes).
+            if let Some(limited) = &mut self.limited {
+                limited.set_state_in_mode(PlantState::from_array(x));
+            }
         }
+    }
+
+    const EVENT_INDICATORS: &'static [&'static str] = &[
+        "extension_stop_indicator",
+        "compression_stop_indicator",
+        "positive_current_limit_indicator",
+        "negative_current_limit_indicator",
+    ];
+
+    fn settle_modes(&mut self) -> Result<bool, ModelError> {
+        let (Some(limited), Some(plant)) = (&mut self.limited, &mut self.plant) else { return Ok(false) };
+        let moved = limited.settle(&self.inputs).map_err(|e| e.to_string())?;
+        plant.set_state(*limited.state());
+        Ok(moved)
     }
 
     fn derivatives(&self, dx: &mut [f64]) {

@@ -22,14 +22,14 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, fmi2eventInfo: 
         with_instance(c, f, |i| match fmi2eventInfo.as_mut() {
             None => i.reject(f, "fmi2eventInfo is NULL"),
             Some(info) => match i.new_discrete_states() {
-                Ok(next) => {
+                Ok(update) => {
                     *info = fmi2EventInfo {
                         newDiscreteStatesNeeded: fmi2False,
                         terminateSimulation: fmi2False,
                         nominalsOfContinuousStatesChanged: fmi2False,
-                        valuesOfContinuousStatesChanged: fmi2False,
-                        nextEventTimeDefined: fmi2Boolean::from(next.is_some()),
-                        nextEventTime: next.unwrap_or(0.0),
+                        valuesOfContinuousStatesChanged: fmi2Boolean::from(update.states_changed),
+                        nextEventTimeDefined: fmi2Boolean::from(update.next_event.is_some()),
+                        nextEventTime: update.next_event.unwrap_or(0.0),
                     };
                     Status::Ok
                 }

@@ -99,6 +99,19 @@ impl<'a> StateFields<'a> {
         }
     }
 
+    /// An Integer field that is one of `0..choices` (a mode): a stored value outside is refused.
+    pub fn choice(&mut self, name: &str, value: &mut i32, choices: i32) {
+        if let Some(Value::Integer(v)) = self.visit(name, Value::Integer(*value)) {
+            if !(0..choices).contains(&v) {
+                if let Mode::Restore { error, .. } = &mut self.mode {
+                    *error = Some(format!("model state field {name} is {v}, not one of 0..{choices}"));
+                }
+                return;
+            }
+            *value = v;
+        }
+    }
+
     /// A Boolean field.
     pub fn boolean(&mut self, name: &str, value: &mut bool) {
         if let Some(Value::Boolean(v)) = self.visit(name, Value::Boolean(*value)) {
@@ -106,7 +119,6 @@ impl<'a> StateFields<'a> {
         }
     }
 
-    /// A counter (sample instants taken, steps).
     /// A counter (sample instants taken, steps). A stored count above 2^53 (exact as a Real;
     /// 285 years of 1 us samples) is refused: no run reaches it, and the models compute with
     /// counts as Reals.

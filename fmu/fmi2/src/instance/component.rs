@@ -233,7 +233,7 @@ impl<S: Slave> Component for Instance<S> {
     }
 
     fn sizes(&self) -> (usize, usize) {
-        (S::CONTINUOUS_STATES.len(), S::EVENT_INDICATORS)
+        (S::CONTINUOUS_STATES.len(), S::EVENT_INDICATORS.len())
     }
 
     fn interface(&self) -> Interface {

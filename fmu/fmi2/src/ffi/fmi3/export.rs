@@ -1415,7 +1415,7 @@ pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Statu
 }
 
 /// `fmi3UpdateDiscreteStates`: the Model Exchange event iteration, as `fmi2NewDiscreteStates`
-/// (one pass always suffices: nothing needs another update, no state value or nominal changes).
+/// (one pass always suffices: nothing needs another update, no nominal changes).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     instance: fmi3Instance,
@@ -1442,10 +1442,11 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
                 return i.reject(f, "an output argument is NULL");
             };
             match i.new_discrete_states() {
-                Ok(time) => {
-                    (*again, *terminate, *nominals, *values) = (false, false, false, false);
-                    *defined = time.is_some();
-                    *next = time.unwrap_or(0.0);
+                Ok(update) => {
+                    (*again, *terminate, *nominals) = (false, false, false);
+                    *values = update.states_changed;
+                    *defined = update.next_event.is_some();
+                    *next = update.next_event.unwrap_or(0.0);
                     Status::Ok
                 }
                 Err(status) => status,
