@@ -446,10 +446,11 @@ def test_plant_step_is_exact_for_any_step_size(unzipped):
 
 
 def test_plant_direct_feedthrough_is_the_road_into_tyre_deflection_and_wheel_acceleration(unzipped):
-    """Only the road height feeds through, into xr - xw and into xw'' (the tyre force
-    Kt*(xr - xw) acts on the wheel at once); the voltage acts through the coil's current, a state.
-    The declared dependencies say the same: inputs appear only there (states are knowns too, for
-    Model Exchange)."""
+    """The road height feeds through into xr - xw and into xw'' (the tyre force Kt*(xr - xw) acts
+    on the wheel at once); the voltage acts on the motion through the coil's current, a state, and
+    feeds through only into driver_voltage, the voltage the driver applies (the command, off the
+    current limit). The declared dependencies say the same: inputs appear only there (states are
+    knowns too, for Model Exchange)."""
     u = unzipped["VcmQuarterCar"]
     fmu = u.slave()
     fmu.instantiate(callbacks=CALLBACKS)
@@ -461,12 +462,14 @@ def test_plant_direct_feedthrough_is_the_road_into_tyre_deflection_and_wheel_acc
     assert values.pop("tire_deflection") == 0.01  # xr - xw with xw = 0
     kt, mw = 48000.0, 1.6
     assert values.pop("wheel_acceleration") == pytest.approx(kt / mw * 0.01, rel=1e-15)
+    assert values.pop("driver_voltage") == 2.0
     assert all(v == 0.0 for v in values.values()), values
     inputs = {"voltage", "road_height"}
     by_output = {o.variable.name: [d.name for d in o.dependencies if d.name in inputs] for o in u.md.outputs}
     assert by_output["tire_deflection"] == ["road_height"]
     assert by_output["wheel_acceleration"] == ["road_height"]
-    feedthrough = ("tire_deflection", "wheel_acceleration")
+    assert by_output["driver_voltage"] == ["voltage"]
+    feedthrough = ("tire_deflection", "wheel_acceleration", "driver_voltage")
     assert all(d == [] for n, d in by_output.items() if n not in feedthrough), by_output
     fmu.exitInitializationMode()
     stop(fmu)

@@ -347,8 +347,11 @@ def test_declared_dependencies_are_the_jacobians_sparsity(me):
         expected = {k for k, v in zip(knowns, rows[unknown.variable.name]) if v != 0}
         assert {x.name for x in unknown.dependencies} == expected, unknown.variable.name
     output_rows = dict(zip(OUTPUTS, np.hstack([c, d])))
-    assert sorted(x.variable.name for x in u.md.outputs) == sorted(OUTPUTS)
-    for unknown in u.md.outputs:
+    # The limits' outputs are checked in the modes they act in (test_limits.py): off them, the
+    # stops' force is 0 and the driver's voltage the command.
+    limits_outputs = {"stop_force", "driver_voltage"}
+    assert sorted(x.variable.name for x in u.md.outputs) == sorted(OUTPUTS + tuple(limits_outputs))
+    for unknown in (x for x in u.md.outputs if x.variable.name not in limits_outputs):
         expected = {k for k, v in zip(knowns, output_rows[unknown.variable.name]) if v != 0}
         assert {x.name for x in unknown.dependencies} == expected, unknown.variable.name
 
@@ -505,7 +508,9 @@ def test_me_calls_out_of_sequence_are_errors_that_change_nothing(me, name):
     fails(fmu.setContinuousStates, reals(nx + 1), nx + 1, text=f"x has {nx + 1} elements, but this model has {nx}")
     fails(fmu.getContinuousStates, reals(nx + 2), nx + 2, text=f"x has {nx + 2} elements")
     fails(fmu.getNominalsOfContinuousStates, reals(nx + 1), nx + 1, text=f"x_nominal has {nx + 1} elements")
-    fails(fmu.getEventIndicators, reals(1), 1, text="eventIndicators has 1 elements, but this model has 0")
+    ni = u.md.numberOfEventIndicators
+    fails(fmu.getEventIndicators, reals(ni + 1), ni + 1,
+          text=f"eventIndicators has {ni + 1} elements, but this model has {ni}")
     assert fmu.completedIntegratorStep() == (False, False)
     fmu.enterEventMode()
     assert fmu.newDiscreteStates() == first  # at the same time: nothing new
