@@ -320,12 +320,19 @@ impl LimitedPlant {
         self.mode = mode;
     }
 
-    /// Switches the mode until every guard holds with inputs `u` (Model Exchange's Event Mode,
-    /// and where a step starts): true if that moved a state (the current set to its limit).
+    /// Switches the mode until every guard holds with inputs `u` (Model Exchange's Event Mode):
+    /// true if that moved a state (the current set to its limit). A guard below 0 switches; so
+    /// does one at exactly 0 that the mode's flow drives below (a solver's root can land on the
+    /// boundary itself), while one at 0 that the flow leaves, as the current limit's is on
+    /// leaving the clamp, does not.
     pub fn settle(&mut self, u: &PlantInputs) -> Result<bool, Chattering> {
         let before = self.state;
         let mut switches = Switches::default();
-        while let Some(&(_, to)) = self.guards(self.mode, &self.state, u).iter().find(|(g, _)| *g < 0.0) {
+        loop {
+            let guards = self.guards(self.mode, &self.state, u);
+            let ahead = self.guards(self.mode, &self.ahead(u), u);
+            let crossed = guards.iter().zip(&ahead).find(|((g, _), (next, _))| *g < 0.0 || (*g == 0.0 && *next < 0.0));
+            let Some((&(_, to), _)) = crossed else { break };
             // No step: any time, a count of the switches.
             self.enter(to, 0.0, 0.0, &mut switches).map_err(|e| match e {
                 LimitedStepError::Chattering(c) => c,
@@ -333,6 +340,12 @@ impl LimitedPlant {
             })?;
         }
         Ok(self.state != before)
+    }
+
+    /// The state a nanosecond ahead along the current mode's rate: where a guard at 0 goes.
+    fn ahead(&self, u: &PlantInputs) -> PlantState {
+        let (s, r) = (self.state.to_array(), self.rate(u).to_array());
+        PlantState::from_array(std::array::from_fn(|i| s[i] + 1e-9 * r[i]))
     }
 
     /// The event indicators of the current mode (Model Exchange): the four guards, each > 0

@@ -74,10 +74,8 @@ pub(crate) fn dependency_attributes<S>(
 pub(crate) fn check_table<S>(vars: &[Var<S>], states: &[(&str, &str)], indicators: &[&str]) -> Result<(), String> {
     let is_state = |name: &str| states.iter().any(|&(x, _)| x == name);
     for &name in indicators {
-        let v = vars
-            .iter()
-            .find(|v| v.name() == name)
-            .ok_or_else(|| format!("event indicator {name} is not declared"))?;
+        let v =
+            vars.iter().find(|v| v.name() == name).ok_or_else(|| format!("event indicator {name} is not declared"))?;
         let readable = matches!(v.causality(), Causality::Local | Causality::Output);
         if v.var_type() != crate::VarType::Real || v.get_variability() != crate::Variability::Continuous || !readable {
             return Err(format!("event indicator {name} must be a continuous Real local or output"));

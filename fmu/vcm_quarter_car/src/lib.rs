@@ -6,10 +6,10 @@
 #![forbid(unsafe_code)]
 
 use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, StateFields, Var};
+use vcm_adrc::limits::{Contact, Drive, LimitedPlant, Limits, Mode};
 use vcm_adrc::plant::{
     BackEmfSign, Mat5, Mat5x2, Plant, PlantInputs, PlantParams, PlantState, STATE_NAMES, rate_of, system_matrices,
 };
-use vcm_adrc::limits::{Contact, Drive, LimitedPlant, Limits, Mode};
 use vcm_adrc::sensor::{Sensor, SensorParams};
 
 /// The FMU's variables and the plant.

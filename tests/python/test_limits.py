@@ -1,0 +1,349 @@
+"""The plant FMU with the bench's limits on (current clamp, end-stops): against an independent
+model written here from MODEL.md and the limits' documented semantics (RK4 at a fine step, each
+switch located by bisection), in Co-Simulation (the FMU's exact steps with switches located
+inside `fmi2DoStep`) and in Model Exchange (fmpy's CVode finding the switches through the event
+indicators, FMI 2.0 and FMI 3.0); a body resting on a stop without chattering; the limits' FMU
+state; and their parameters' errors.
+
+The limits' semantics (`vcm_adrc::limits`): past a stop at a deflection d = xw - x of +-S/2, a
+spring Kc and a damper Cc act beside the suspension; at |ia| = I the driver holds the current
+(ia' = 0) for as long as the command would push it further (va - ve - Ra*I > 0 at +I).
+"""
+import math
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Model
+from test_fmu_api import MESSAGES, errors, initialise, start, stop
+from test_model_exchange import reals
+from test_fmu_api import unzipped  # noqa: F401  (the fixture)
+
+P = dict(mb=5.6, mw=1.6, ks=420.0, cs=40.0, kt=48000.0, la=4.2e-3, ra=5.9, kf=8.2, kb=8.2)  # Table 1
+STATES = ("body_displacement", "body_velocity", "wheel_displacement", "wheel_velocity", "coil_current")
+# The bench's stroke and the documented contact; a 3 A clamp so that the +-24 V command
+# reaches it (24 V / 5.9 Ohm = 4.1 A: the bench's 10.6 A is out of the 24 V supply's reach).
+LIMITS = dict(current_limit=3.0, motor_stroke=56.3e-3, stop_stiffness=1e5, stop_damping=150.0)
+H = 1e-3
+T_END = 0.12
+
+
+def voltage_at(k):
+    """The command over communication interval k: +-24 V, 20 ms each."""
+    return 24.0 if (k // 20) % 2 == 0 else -24.0
+
+
+def road_at(k):
+    """A 60 mm road step at 10 ms: the wheel hops into both stops."""
+    return 0.06 if k >= 10 else 0.0
+
+
+class Bench:
+    """The independent model: MODEL.md's quarter car (energy-consistent back-EMF) with the stops
+    and the clamp written out; mode = (contact: 0, +1 past +S/2, -1 past -S/2; drive: 0, +1 at
+    +I, -1 at -I)."""
+
+    def __init__(self, current_limit, motor_stroke, stop_stiffness, stop_damping):
+        self.i_max, self.half, self.kc, self.cc = current_limit, 0.5 * motor_stroke, stop_stiffness, stop_damping
+
+    def rhs(self, s, mode, va, xr):
+        x, v, xw, vw, ia = s
+        contact, drive = mode
+        d, dd = xw - x, vw - v
+        stop = self.kc * (d - contact * self.half) + self.cc * dd if contact else 0.0
+        force = P["kf"] * ia
+        acc = (force + P["ks"] * d + P["cs"] * dd + stop) / P["mb"]
+        accw = (P["kt"] * (xr - xw) - P["ks"] * d - P["cs"] * dd - force - stop) / P["mw"]
+        dia = 0.0 if drive else (va - P["kb"] * (v - vw) - P["ra"] * ia) / P["la"]
+        return (v, acc, vw, accw, dia)
+
+    def guards(self, s, mode, va):
+        """(value, mode entered when it reaches 0): every way out of `mode`."""
+        x, v, xw, vw, ia = s
+        contact, drive = mode
+        d, i_max, ve = xw - x, self.i_max, P["kb"] * (v - vw)
+        out = []
+        if contact == 0:
+            out += [(self.half - d, (1, drive)), (d + self.half, (-1, drive))]
+        else:
+            out += [(contact * (d - contact * self.half), (0, drive))]
+        if drive == 0:
+            out += [(i_max - ia, (contact, 1)), (ia + i_max, (contact, -1))]
+        else:
+            out += [(drive * (va - ve) - P["ra"] * i_max, (contact, 0))]
+        return out
+
+    def rk4(self, s, mode, va, xr, h):
+        f = self.rhs
+        k1 = f(s, mode, va, xr)
+        k2 = f(tuple(a + 0.5 * h * b for a, b in zip(s, k1)), mode, va, xr)
+        k3 = f(tuple(a + 0.5 * h * b for a, b in zip(s, k2)), mode, va, xr)
+        k4 = f(tuple(a + h * b for a, b in zip(s, k3)), mode, va, xr)
+        return tuple(a + h / 6.0 * (b + 2 * c + 2 * d + e) for a, b, c, d, e in zip(s, k1, k2, k3, k4))
+
+    def enter(self, s, to):
+        if to[1]:  # the current is at the limit
+            s = s[:4] + (to[1] * self.i_max,)
+        return s, to
+
+    def settle(self, s, mode, va):
+        for _ in range(10):
+            crossed = [(g, to) for g, to in self.guards(s, mode, va) if g < 0]
+            if not crossed:
+                return s, mode
+            s, mode = self.enter(s, min(crossed)[1])
+        raise AssertionError("the modes do not settle")
+
+    def advance(self, s, mode, va, xr, t0, span, h):
+        """From t0 over `span` at RK4 steps of `h` or less; each switch located by bisection of
+        the step it falls in. Returns the state, the mode and the switches [(time, mode)]."""
+        s, mode = self.settle(s, mode, va)
+        t, events = 0.0, []
+        while span - t > 1e-15:
+            dt = min(h, span - t)
+            end = self.rk4(s, mode, va, xr, dt)
+            if all(g > 0 for g, _ in self.guards(end, mode, va)):
+                s, t = end, t + dt
+                continue
+            lo, hi = 0.0, dt
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                if all(g > 0 for g, _ in self.guards(self.rk4(s, mode, va, xr, mid), mode, va)):
+                    lo = mid
+                else:
+                    hi = mid
+            s = self.rk4(s, mode, va, xr, hi)
+            s, mode = self.enter(s, min((g, to) for g, to in self.guards(s, mode, va) if g <= 0)[1])
+            s, mode = self.settle(s, mode, va)
+            t += hi
+            events.append((t0 + t, mode))
+        return s, mode, events
+
+
+@pytest.fixture(scope="module")
+def independent():
+    """The scenario through the independent model at 2 us: states at every communication point
+    and the switch times."""
+    bench = Bench(**LIMITS)
+    s, mode, events = (0.0,) * 5, (0, 0), []
+    states = [s]
+    for k in range(round(T_END / H)):
+        s, mode, found = bench.advance(s, mode, voltage_at(k), road_at(k), k * H, H, 2e-6)
+        states.append(s)
+        events += found
+    return np.array(states), events
+
+
+def run_cs(u, reals, n, inputs=(voltage_at, road_at), fmu=None, start_k=0):
+    """The plant in Co-Simulation through fmpy's FMI 2.0 API: states at every communication point."""
+    fmu = fmu or start(u, reals=reals)
+    vr = [u.vr[n] for n in STATES]
+    out = [fmu.getReal(vr)]
+    for k in range(start_k, start_k + n):
+        fmu.setReal([u.vr["voltage"], u.vr["road_height"]], [inputs[0](k), inputs[1](k)])
+        fmu.doStep(k * H, H)
+        out.append(fmu.getReal(vr))
+    return fmu, np.array(out)
+
+
+def test_cosimulation_follows_the_independent_model_through_every_contact_and_clamp(unzipped, independent):
+    expected, events = independent
+    kinds = {to for _, to in events}
+    # The scenario reaches both stops and both current limits.
+    assert {c for c, _ in kinds} == {-1, 0, 1} and {d for _, d in kinds} == {-1, 0, 1}, kinds
+    fmu, got = run_cs(unzipped["VcmQuarterCar"], LIMITS, len(expected) - 1)
+    stop(fmu)
+    for j, name in enumerate(STATES):
+        scale = np.max(np.abs(expected[:, j]))
+        np.testing.assert_allclose(got[:, j], expected[:, j], rtol=0, atol=1e-10 * scale, err_msg=name)
+    assert np.max(np.abs(got[:, 4])) == pytest.approx(3.0, abs=1e-12), "the clamp holds the current at 3 A"
+    fmu, free = run_cs(unzipped["VcmQuarterCar"], {}, len(expected) - 1)
+    stop(fmu)
+    reach, free_reach = (np.max(np.abs(r[:, 2] - r[:, 0])) for r in (got, free))
+    assert 0.0563 / 2 < reach < 0.0563 / 2 + 0.6 * (free_reach - 0.0563 / 2), (reach, free_reach)
+
+
+def input_changes(inputs, stop_time):
+    """The communication points where the stepped inputs change."""
+    v, r = inputs
+    return [k * H for k in range(1, round(stop_time / H)) if (v(k), r(k)) != (v(k - 1), r(k - 1))]
+
+
+def me_result(fmu_path, reals, stop_time=T_END, relative_tolerance=1e-10, inputs=(voltage_at, road_at)):
+    """The plant in Model Exchange under fmpy's CVode, the inputs as the Co-Simulation's
+    (stepped: each change at a repeated time), every event recorded."""
+    v, r = inputs
+    rows = [(0.0, v(0), r(0))]
+    for t in input_changes(inputs, stop_time):
+        k = round(t / H)
+        rows += [(t, *rows[-1][1:]), (t, v(k), r(k))]
+    rows.append((stop_time, *rows[-1][1:]))
+    signals = np.array(rows, dtype=[("time", float), ("voltage", float), ("road_height", float)])
+    return simulate_fmu(str(fmu_path), fmi_type="ModelExchange", start_values=reals, input=signals,
+                        stop_time=stop_time, output_interval=H, relative_tolerance=relative_tolerance,
+                        record_events=True, output=list(STATES))
+
+
+def state_events(result, input_times):
+    """Times recorded twice (an event), less the input changes."""
+    t = result["time"]
+    doubled = t[1:][np.diff(t) == 0.0]
+    return [x for x in np.unique(doubled) if not any(math.isclose(x, i, abs_tol=1e-12) for i in input_times)]
+
+
+@pytest.mark.parametrize("standard", ["fmi2", "fmi3"])
+def test_cvode_finds_every_switch_through_the_event_indicators(fmu_dir, independent, standard):
+    """The switches' times as CVode locates them from the event indicators, against the
+    independent model's; and the states at the output points."""
+    expected, events = independent
+    path = fmu_dir / ("fmi3" if standard == "fmi3" else "") / "VcmQuarterCar.fmu"
+    result = me_result(path, LIMITS)
+    inputs = input_changes((voltage_at, road_at), T_END)
+    found = state_events(result, inputs)
+    switch_times = sorted({t for t, _ in events if not any(math.isclose(t, i, abs_tol=1e-12) for i in inputs)})
+    assert len(found) == len(switch_times), (found, switch_times)
+    np.testing.assert_allclose(found, switch_times, rtol=0, atol=1e-8)
+    # The states at the output points (the last of a repeated time: after the event).
+    t = result["time"]
+    last = [np.flatnonzero(np.isclose(t, k * H, rtol=0, atol=1e-12))[-1] for k in range(len(expected))]
+    for j, name in enumerate(STATES):
+        scale = np.max(np.abs(expected[:, j]))
+        np.testing.assert_allclose(result[name][last], expected[:, j], rtol=0, atol=1e-6 * scale, err_msg=name)
+
+
+def test_a_body_pushed_onto_a_stop_stays_on_it_without_chattering(unzipped, fmu_dir):
+    """24 V pushes the body up onto the compression stop and keeps it there. It bounces off a
+    few times (the contact's restitution is about 0.5), each bounce shorter, and then stays:
+    the switches end. (The tyre is undamped, so the two masses go on oscillating together on it;
+    the stop holds through that.) The same in Co-Simulation, at every communication point, and
+    in Model Exchange, where CVode's events end."""
+    reals = dict(motor_stroke=56.3e-3)
+    u = unzipped["VcmQuarterCar"]
+    fmu, cs = run_cs(u, reals, 2000, inputs=(lambda k: 24.0, lambda k: 0.0))
+    stop(fmu)
+    on_stop = (cs[:, 2] - cs[:, 0]) < -0.0563 / 2
+    changes = np.flatnonzero(np.diff(on_stop.astype(int)))
+    assert 2 <= len(changes) < 20 and on_stop[-1], changes
+    assert changes[-1] < 1000, f"still bouncing after 1 s: {changes}"
+    off = np.diff(changes)[1::2]  # the flights between contacts
+    assert np.all(np.diff(off) < 0), f"each flight shorter: {off}"
+    constant = (lambda k: 24.0, lambda k: 0.0)
+    me = me_result(fmu_dir / "VcmQuarterCar.fmu", reals, stop_time=2.0, relative_tolerance=1e-8, inputs=constant)
+    events = state_events(me, [])
+    assert len(changes) <= len(events) < 40 and events[-1] < 1.0, f"events: {events}"
+
+
+def test_the_static_equilibrium_on_a_stop_is_a_rest_point(unzipped):
+    """At the static equilibrium on the compression stop (kF*ia + Ks*d + Kc*(d + S/2) = 0 on
+    the body, no tyre force, ia = 24 V/Ra), set as Model Exchange states, the event iteration
+    enters the stop's mode, every derivative is 0 and no event indicator is at its boundary."""
+    u = unzipped["VcmQuarterCar"]
+    fmu = initialise(FMU2Model(guid=u.md.guid, unzipDirectory=u.directory, modelIdentifier="VcmQuarterCar",
+                               instanceName="rest"), u, reals=dict(motor_stroke=56.3e-3))
+    fmu.setReal([u.vr["voltage"]], [24.0])
+    fmu.newDiscreteStates()
+    fmu.enterContinuousTimeMode()
+    ia = 24.0 / P["ra"]
+    d = -(P["kf"] * ia + 1e5 * 0.0563 / 2) / (P["ks"] + 1e5)
+    fmu.setContinuousStates(reals(5, [-d, 0.0, 0.0, 0.0, ia]), 5)
+    fmu.enterEventMode()
+    fmu.newDiscreteStates()
+    fmu.enterContinuousTimeMode()
+    dx, z = reals(5), reals(4)
+    fmu.getDerivatives(dx, 5)
+    fmu.getEventIndicators(z, 4)
+    force = fmu.getReal([u.vr["stop_force"]])[0]
+    fmu.terminate()
+    fmu.freeInstance()
+    assert max(abs(v) for v in dx) < 1e-9, list(dx)
+    assert force == pytest.approx(-P["kf"] * ia - P["ks"] * d, rel=1e-12)
+    assert z[1] > 0 and min(abs(v) for v in z) > 1e-4, list(z)
+
+
+def test_a_saved_state_in_contact_and_at_the_clamp_continues_bit_for_bit(unzipped, independent):
+    """An FMU state serialized inside a contact (the mode is part of it) and restored into a fresh
+    instance continues exactly as the original."""
+    u = unzipped["VcmQuarterCar"]
+    _, events = independent
+    fmu, _ = run_cs(u, LIMITS, 30)
+    blob = fmu.serializeFMUstate(fmu.getFMUstate())
+    _, original = run_cs(u, LIMITS, 40, fmu=fmu, start_k=30)
+    stop(fmu)
+    fresh = start(u, reals=LIMITS)
+    fresh.setFMUstate(fresh.deSerializeFMUstate(blob))
+    _, restored = run_cs(u, LIMITS, 40, fmu=fresh, start_k=30)
+    stop(fresh)
+    np.testing.assert_array_equal(restored, original)
+    assert any(30 * H < t < 70 * H for t, _ in events), "the continuation switches modes"
+
+
+@pytest.mark.parametrize(
+    ("reals", "text"),
+    [
+        (dict(current_limit=-1.0), "current_limit"),
+        (dict(thrust_limit=-87.0), "thrust_limit"),
+        (dict(motor_stroke=-0.05), "motor_stroke"),
+        (dict(motor_stroke=0.05, stop_stiffness=0.0), "stop_stiffness"),
+        (dict(motor_stroke=0.05, stop_damping=-1.0), "stop_damping"),
+    ],
+)
+def test_bad_limits_are_refused_at_initialisation(unzipped, reals, text):
+    u = unzipped["VcmQuarterCar"]
+    with pytest.raises(FMICallException):
+        start(u, instance_name="bad_limits", reals=reals)
+    assert any(text in m.text for m in errors("bad_limits")), [m.text for m in MESSAGES]
+
+
+def test_thrust_limit_is_a_current_limit_and_the_smaller_one_holds(unzipped):
+    """87 N at kF = 8.2 N/A is 10.61 A; a 16.4 N thrust limit under a 10.6 A current limit
+    holds the current at 2 A, and the driver's voltage drops to what holds it there."""
+    u = unzipped["VcmQuarterCar"]
+    fmu, cs = run_cs(u, dict(current_limit=10.6, thrust_limit=16.4), 50, inputs=(lambda k: 24.0, lambda k: 0.0))
+    force, applied = fmu.getReal([u.vr["actuator_force"], u.vr["driver_voltage"]])
+    x, v, xw, vw, ia = cs[-1]
+    stop(fmu)
+    assert np.max(cs[:, 4]) == 2.0 and force == pytest.approx(16.4, rel=1e-15)
+    assert applied == pytest.approx(P["kb"] * (v - vw) + P["ra"] * 2.0, rel=1e-12) and applied < 24.0
+
+
+def test_limits_directional_derivatives_are_the_modes_jacobian(unzipped):
+    """In contact and at the clamp, the directional derivatives of the state derivatives and of
+    stop_force and driver_voltage equal central differences of the same mode (the mode holds
+    while the importer moves the states), and are non-zero only where dependencies are declared."""
+    u = unzipped["VcmQuarterCar"]
+    fmu = initialise(FMU2Model(guid=u.md.guid, unzipDirectory=u.directory, modelIdentifier=u.md.modelExchange.modelIdentifier,
+                               instanceName="jacobian"), u, reals=dict(LIMITS, current_limit=1.0))
+    fmu.setReal([u.vr["voltage"]], [24.0])
+    fmu.newDiscreteStates()
+    fmu.enterContinuousTimeMode()
+    # A state past the extension stop with the current above the clamp: the event settles both.
+    x0 = [0.0, 0.1, 0.03, -0.2, 1.5]
+    fmu.setContinuousStates(reals(5, x0), 5)
+    fmu.enterEventMode()
+    moved = fmu.newDiscreteStates()[3]
+    fmu.enterContinuousTimeMode()
+    got = reals(5)
+    fmu.getContinuousStates(got, 5)
+    x = np.array(got)
+    assert moved and x[4] == 1.0, "the clamp set the current to its limit and said so"
+    unknowns = ["body_acceleration", "wheel_acceleration", "coil_current_rate", "stop_force", "driver_voltage"]
+    uvr = [u.vr[n] for n in unknowns]
+    declared = {o.variable.name: {d.name for d in o.dependencies} for o in u.md.outputs + u.md.derivatives}
+    for j, name in enumerate(STATES):
+        seed = np.zeros(5)
+        seed[j] = 1.0
+        dv = fmu.getDirectionalDerivative(uvr, [u.vr[name]], [1.0])
+        step = 1e-6 * max(1.0, abs(x[j]))
+        values = []
+        for sign in (1, -1):
+            fmu.setContinuousStates(reals(5, x + sign * step * seed), 5)
+            values.append(np.array(fmu.getReal(uvr)))
+        fmu.setContinuousStates(reals(5, x), 5)
+        central = (values[0] - values[1]) / (2 * step)
+        np.testing.assert_allclose(dv, central, rtol=1e-6, atol=1e-6, err_msg=name)
+        for unknown, value in zip(unknowns, dv):
+            if value != 0.0:
+                assert name in declared[unknown], (unknown, name)
+    fmu.terminate()
+    fmu.freeInstance()
