@@ -57,6 +57,11 @@ impl Limits {
     /// Table 1: 10.6 A, 87 N, 56.3 mm.
     pub const TABLE_1: Self = Self { current_limit: 10.6, thrust_limit: 87.0, stroke: 56.3e-3, ..Self::NONE };
 
+    /// Whether any limit is on (otherwise the plant is the linear one).
+    pub fn any(&self) -> bool {
+        self.current_limit > 0.0 || self.thrust_limit > 0.0 || self.stroke > 0.0
+    }
+
     fn validate(&self) -> Result<(), ParamError> {
         require_non_negative("current_limit", self.current_limit)?;
         require_non_negative("thrust_limit", self.thrust_limit)?;
@@ -227,6 +232,15 @@ impl LimitedPlant {
             _ => Contact::Free,
         };
         self.mode = Mode { contact, drive: Drive::Free };
+    }
+
+    /// The outputs at the current state and mode with inputs `u` held (the accelerations with
+    /// the stop's force).
+    pub fn outputs(&self, u: &PlantInputs) -> crate::plant::PlantOutputs {
+        let rate = self.rate(u);
+        let mut out = crate::plant::outputs(&self.params, &self.state, u);
+        out.body_acceleration = rate.body_velocity;
+        out
     }
 
     /// The voltage the driver applies for commanded `voltage` in the current state and mode.

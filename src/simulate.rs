@@ -11,6 +11,7 @@ use crate::adrc::{Adrc, AdrcParams};
 use crate::control::{Controller, Passive, Pid, PidParams};
 use crate::ladrc::{Ladrc, LadrcParams};
 use crate::math::round;
+use crate::limits::{LimitedPlant, LimitedStepError, Limits};
 use crate::plant::{ActuatorLimits, ParamError, Plant, PlantInputs, PlantOutputs, PlantParams, require_positive};
 use crate::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadProfile};
 use crate::sensor::{Sensor, SensorParams};
@@ -145,6 +146,8 @@ pub enum SimError {
     /// The controller's command stopped being finite at its `sample`-th sample (reported as
     /// the controller FMUs report it).
     ControllerDiverged { sample: u64, command: f64 },
+    /// The plant's limits switched more often within one step than it can follow, at `time`.
+    Chattering { time: f64 },
 }
 
 /// The longest run [`simulate`] records (about 28 h at 1 ms).
@@ -164,6 +167,11 @@ impl fmt::Display for SimError {
             &Self::ControllerDiverged { sample, command } => {
                 crate::sampling::LoopError::Diverged { sample, command }.fmt(f)
             }
+            Self::Chattering { time } => write!(
+                f,
+                "the plant's limits switched more than {} times within the step from t = {time} s",
+                crate::limits::MAX_SWITCHES_PER_STEP
+            ),
         }
     }
 }
@@ -197,6 +205,56 @@ pub fn simulate_measured(
     scenario: &Scenario,
     h: f64,
 ) -> Result<Trace, SimError> {
+    simulate_bench(plant, sensor, &Limits::NONE, controller, scenario, h)
+}
+
+/// The plant the loop advances: the linear one, or with the bench's limits.
+enum Dynamics {
+    Linear(Plant),
+    Limited(LimitedPlant),
+}
+
+impl Dynamics {
+    fn state(&self) -> &crate::plant::PlantState {
+        match self {
+            Self::Linear(p) => p.state(),
+            Self::Limited(p) => p.state(),
+        }
+    }
+
+    fn outputs(&self, u: &PlantInputs) -> crate::plant::PlantOutputs {
+        match self {
+            Self::Linear(p) => p.outputs(u),
+            Self::Limited(p) => p.outputs(u),
+        }
+    }
+
+    fn step(&mut self, u: &PlantInputs, h: f64, time: f64, duration: f64) -> Result<(), SimError> {
+        let step_error = |e: crate::plant::StepError| match e.overflow {
+            true => SimError::Diverged { time },
+            false => SimError::Timing { sample_time: e.step, duration },
+        };
+        match self {
+            Self::Linear(p) => p.step(u, h).map_err(step_error),
+            Self::Limited(p) => p.step(u, h).map(|_| ()).map_err(|e| match e {
+                LimitedStepError::Step(e) => step_error(e),
+                LimitedStepError::Chattering(_) => SimError::Chattering { time },
+            }),
+        }
+    }
+}
+
+/// [`simulate_measured`] on the plant with the bench's `limits` (the current and thrust clamp,
+/// the end-stops; [`crate::limits::LimitedPlant`], as `VcmQuarterCar` with them on). With
+/// [`Limits::NONE`] it is [`simulate_measured`], bit for bit (the linear plant).
+pub fn simulate_bench(
+    plant: &PlantParams,
+    sensor: &SensorParams,
+    limits: &Limits,
+    controller: &mut dyn Controller,
+    scenario: &Scenario,
+    h: f64,
+) -> Result<Trace, SimError> {
     let sensor: Sensor = sensor.validate()?;
     let timing_ok = h.is_finite()
         && h > 0.0
@@ -207,7 +265,10 @@ pub fn simulate_measured(
         return Err(SimError::Timing { sample_time: h, duration: scenario.duration });
     }
     scenario.road.validate()?;
-    let mut plant = Plant::new(*plant)?;
+    let mut plant = match limits.any() {
+        false => Dynamics::Linear(Plant::new(*plant)?),
+        true => Dynamics::Limited(LimitedPlant::new(*plant, *limits)?),
+    };
     let samples = round(scenario.duration / h) as usize;
     let mut trace = Vec::with_capacity(samples + 1);
     for k in 0..=samples {
@@ -228,10 +289,7 @@ pub fn simulate_measured(
         });
         if k < samples {
             // h was checked to be finite and > 0.
-            plant.step(&inputs, h).map_err(|e| match e.overflow {
-                true => SimError::Diverged { time },
-                false => SimError::Timing { sample_time: e.step, duration: scenario.duration },
-            })?;
+            plant.step(&inputs, h, time, scenario.duration)?;
         }
     }
     Ok(trace)

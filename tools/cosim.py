@@ -51,6 +51,8 @@ class Scenario:
     # The plant's sensor settings, (name, value) pairs; with any, the controller reads the
     # plant's measured_displacement instead of body_displacement.
     sensor: tuple = ()
+    # The plant's limits (current, thrust, end-stops), (name, value) pairs.
+    limits: tuple = ()
 
 
 SCENARIOS = {
@@ -63,6 +65,12 @@ SCENARIOS = {
 # 20 um laser (+-50 mm) and the 16-bit DAQ (vcm_adrc::sensor::SensorParams::BENCH).
 BENCH_SENSOR = Scenario("cam_bench_sensor", setpoint=0.0, road_profile=2, duration=3.6, voltage_limit=24.0,
                         sensor=(("sensor_resolution", 20e-6), ("sensor_range", 0.05), ("daq_bits", 16)))
+
+# That on the plant with Table 1's limits: the driver's 10.6 A, the motor's 87 N and its 56.3 mm
+# stroke with the end-stops (vcm_adrc::limits::Limits::TABLE_1).
+BENCH = Scenario("cam_bench", setpoint=0.0, road_profile=2, duration=3.6, voltage_limit=24.0,
+                 sensor=BENCH_SENSOR.sensor,
+                 limits=(("current_limit", 10.6), ("thrust_limit", 87.0), ("motor_stroke", 56.3e-3)))
 
 CONTROLLERS = {"ADRC": "AdrcController", "PID": "PidController"}
 
@@ -152,7 +160,7 @@ def run_closed_loop(
     limit = {} if scenario.voltage_limit is None else {"limit_voltage": True, "voltage_limit": scenario.voltage_limit}
     road = Fmu(fmu_dir / "RoadProfile.fmu", "road", {"profile": scenario.road_profile})
     ctrl = Fmu(controller_path or fmu_dir / f"{CONTROLLERS[controller]}.fmu", "controller", {"sample_time": h, **limit})
-    plant = Fmu(plant_path or fmu_dir / "VcmQuarterCar.fmu", "plant", dict(scenario.sensor))
+    plant = Fmu(plant_path or fmu_dir / "VcmQuarterCar.fmu", "plant", dict(scenario.sensor + scenario.limits))
     samples = round(scenario.duration / h)
     rows, roads, voltages = [], [], []
     try:

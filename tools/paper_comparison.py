@@ -10,7 +10,7 @@ import argparse
 import csv
 from pathlib import Path
 
-from cosim import BENCH_SENSOR, PLANT_OUTPUTS, SCENARIOS, metrics, run_closed_loop
+from cosim import BENCH, BENCH_SENSOR, PLANT_OUTPUTS, SCENARIOS, metrics, run_closed_loop
 
 COLUMNS = (
     ("overshoot", "overshoot [mm]", 1e3),
@@ -51,7 +51,7 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
 
     results = {}
-    for scenario in [*SCENARIOS.values(), BENCH_SENSOR]:
+    for scenario in [*SCENARIOS.values(), BENCH_SENSOR, BENCH]:
         for master in ("gauss-seidel", "jacobi"):
             for controller in ("ADRC", "PID"):
                 trace = run_closed_loop(args.fmu_dir, controller, scenario, master)
@@ -66,6 +66,7 @@ def main() -> None:
         "the native simulator). Jacobi: all FMUs stepped in parallel (one sample of delay).",
         "cam_bench_sensor: the cam at 24 V with the controllers reading the plant's measured_displacement",
         "through the bench's 20 um laser (+-50 mm) and 16-bit DAQ; the paper's bench: PID about 2 mm, ADRC below 1 mm.",
+        "cam_bench: that on the plant with Table 1's limits (10.6 A, 87 N, the 56.3 mm stroke's end-stops).",
         "",
         "| scenario | master | controller | " + " | ".join(c[1] for c in COLUMNS) + " |",
         "|---|---|---|" + "---|" * len(COLUMNS),
@@ -74,7 +75,8 @@ def main() -> None:
         cells = " | ".join(fmt(m[key], scale) for key, _, scale in COLUMNS)
         lines.append(f"| {scenario} | {master} | {controller} | {cells} |")
 
-    gs = {(s, c): results[s, "gauss-seidel", c] for s in [*SCENARIOS, BENCH_SENSOR.name] for c in ("ADRC", "PID")}
+    gs = {(s, c): results[s, "gauss-seidel", c] for s in [*SCENARIOS, BENCH_SENSOR.name, BENCH.name]
+          for c in ("ADRC", "PID")}
     step_a, step_p, bump_a, bump_p = gs["step", "ADRC"], gs["step", "PID"], gs["bump", "ADRC"], gs["bump", "PID"]
     lines += [
         "",
@@ -86,8 +88,8 @@ def main() -> None:
         f"| bump body peak ADRC/PID | 0.17 | {ratio(bump_a['peak_body_displacement'], bump_p['peak_body_displacement'])} |",
         f"| bump suspension deflection ADRC/PID | 1.1715 | {ratio(bump_a['peak_suspension_deflection'], bump_p['peak_suspension_deflection'])} |",
         f"| bench (cam, 50 rpm) body peak, PID / ADRC [mm] | about 2 / below 1 | "
-        f"{fmt(gs[BENCH_SENSOR.name, 'PID']['peak_body_displacement'], 1e3)} / "
-        f"{fmt(gs[BENCH_SENSOR.name, 'ADRC']['peak_body_displacement'], 1e3)} (with the bench's sensor; limits and end-stops not modelled) |",
+        f"{fmt(gs[BENCH.name, 'PID']['peak_body_displacement'], 1e3)} / "
+        f"{fmt(gs[BENCH.name, 'ADRC']['peak_body_displacement'], 1e3)} (with the bench's sensor, 24 V and Table 1's limits) |",
     ]
     table = "\n".join(lines) + "\n"
     (args.out / "paper_comparison.md").write_text(table)

@@ -3,10 +3,11 @@
 
 use std::process::ExitCode;
 
+use vcm_adrc::limits::Limits;
 use vcm_adrc::metrics::Metrics;
 use vcm_adrc::plant::PlantParams;
 use vcm_adrc::sensor::SensorParams;
-use vcm_adrc::simulate::{ControllerKind, Scenario, simulate_measured};
+use vcm_adrc::simulate::{ControllerKind, Scenario, simulate_bench};
 
 const SAMPLE_TIME: f64 = 0.001;
 
@@ -24,20 +25,22 @@ fn main() -> ExitCode {
         "| scenario | controller | overshoot [mm] | rise 50 % [s] | settling 5 % [s] | settling 2 % [s] | peak body [mm] | peak susp. defl. [mm] | peak tyre defl. [mm] | RMS body acc. [m/s2] | peak voltage [V] | peak current [A] |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
-    // The last row: the cam read through the bench's sensor (the paper's bench as far as modelled).
-    let bench = Scenario { name: "cam_bench_sensor", ..Scenario::cam() };
+    // The last rows: the cam read through the bench's sensor, then that on the plant with Table
+    // 1's current and thrust limits and end-stops (the paper's bench as modelled).
+    let (ideal, none) = (SensorParams::IDEAL, Limits::NONE);
     let runs = [
-        (Scenario::step(), SensorParams::IDEAL),
-        (Scenario::bump(), SensorParams::IDEAL),
-        (Scenario::cam(), SensorParams::IDEAL),
-        (bench, SensorParams::BENCH),
+        (Scenario::step(), ideal, none),
+        (Scenario::bump(), ideal, none),
+        (Scenario::cam(), ideal, none),
+        (Scenario { name: "cam_bench_sensor", ..Scenario::cam() }, SensorParams::BENCH, none),
+        (Scenario { name: "cam_bench", ..Scenario::cam() }, SensorParams::BENCH, Limits::TABLE_1),
     ];
-    for (scenario, sensor) in runs {
+    for (scenario, sensor, limits) in runs {
         for kind in ControllerKind::ALL {
             let run = kind
                 .build(SAMPLE_TIME, scenario.voltage_limit)
                 .map_err(|e| e.into())
-                .and_then(|mut c| simulate_measured(&plant, &sensor, c.as_mut(), &scenario, SAMPLE_TIME));
+                .and_then(|mut c| simulate_bench(&plant, &sensor, &limits, c.as_mut(), &scenario, SAMPLE_TIME));
             let trace = match run {
                 Ok(trace) => trace,
                 Err(e) => {

@@ -7,7 +7,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from cosim import BENCH_SENSOR, PLANT_OUTPUTS, SAMPLE_TIME, SCENARIOS, metrics, run_closed_loop
+from cosim import BENCH, BENCH_SENSOR, PLANT_OUTPUTS, SAMPLE_TIME, SCENARIOS, metrics, run_closed_loop
 
 
 def native_trace(project_root, controller, scenario, h=SAMPLE_TIME):
@@ -29,14 +29,14 @@ def runs(fmu_dir):
     def run(controller, scenario, master="gauss-seidel", h=SAMPLE_TIME):
         key = (controller, scenario, master, h)
         if key not in cache:
-            chosen = BENCH_SENSOR if scenario == BENCH_SENSOR.name else SCENARIOS[scenario]
+            chosen = {**SCENARIOS, BENCH_SENSOR.name: BENCH_SENSOR, BENCH.name: BENCH}[scenario]
             cache[key] = run_closed_loop(fmu_dir, controller, chosen, master, h)
         return cache[key]
 
     return run
 
 
-@pytest.mark.parametrize("scenario", ["step", "bump", "cam", "cam_bench_sensor"])
+@pytest.mark.parametrize("scenario", ["step", "bump", "cam", "cam_bench_sensor", "cam_bench"])
 @pytest.mark.parametrize("controller", ["ADRC", "PID"])
 def test_gauss_seidel_master_reproduces_the_native_loop_at_every_sample(runs, project_root, controller, scenario):
     cosim = runs(controller, scenario)

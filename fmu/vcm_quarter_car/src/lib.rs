@@ -416,7 +416,7 @@ impl Slave for VcmQuarterCar {
         self.params = self.model_params();
         let sensor = self.sensor_params.validate().map_err(|e| e.to_string())?;
         self.plant = Some(Plant::new(self.params).map_err(|e| e.to_string())?);
-        let limits_on = self.limits.current_limit > 0.0 || self.limits.thrust_limit > 0.0 || self.limits.stroke > 0.0;
+        let limits_on = self.limits.any();
         // Validated even when off, so that a negative limit is an error, not a silent "none".
         let limited = LimitedPlant::new(self.params, self.limits).map_err(|e| e.to_string())?;
         self.limited = limits_on.then_some(limited);
