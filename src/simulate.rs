@@ -210,7 +210,7 @@ pub fn simulate_measured(
 
 /// The plant the loop advances: the linear one, or with the bench's limits.
 enum Dynamics {
-    Linear(Plant),
+    Linear(Box<Plant>),
     Limited(LimitedPlant),
 }
 
@@ -266,7 +266,7 @@ pub fn simulate_bench(
     }
     scenario.road.validate()?;
     let mut plant = match limits.any() {
-        false => Dynamics::Linear(Plant::new(*plant)?),
+        false => Dynamics::Linear(Box::new(Plant::new(*plant)?)),
         true => Dynamics::Limited(LimitedPlant::new(*plant, *limits)?),
     };
     let samples = round(scenario.duration / h) as usize;
