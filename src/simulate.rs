@@ -209,8 +209,9 @@ pub fn simulate_measured(
 }
 
 /// The plant the loop advances: the linear one, or with the bench's limits.
+#[allow(clippy::large_enum_variant, reason = "one per run, on the stack; boxing would only add an allocation")]
 enum Dynamics {
-    Linear(Box<Plant>),
+    Linear(Plant),
     Limited(LimitedPlant),
 }
 
@@ -266,7 +267,7 @@ pub fn simulate_bench(
     }
     scenario.road.validate()?;
     let mut plant = match limits.any() {
-        false => Dynamics::Linear(Box::new(Plant::new(*plant)?)),
+        false => Dynamics::Linear(Plant::new(*plant)?),
         true => Dynamics::Limited(LimitedPlant::new(*plant, *limits)?),
     };
     let samples = round(scenario.duration / h) as usize;
