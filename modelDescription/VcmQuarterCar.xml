@@ -175,16 +175,16 @@
     <ScalarVariable name="driver_voltage" valueReference="38" description="voltage the driver applies to the coil: the command, or less while it holds the current at its limit" causality="output" variability="continuous">
       <Real unit="V"/>
     </ScalarVariable>
-    <ScalarVariable name="extension_stop_indicator" valueReference="39" description="event indicator: &gt; 0 while the suspension stays on its side of the extension stop (1 without stops)" causality="local" variability="continuous">
+    <ScalarVariable name="extension_stop_indicator" valueReference="39" description="event indicator: the clearance to the extension stop, motor_stroke/2 - (xw - x); &lt; 0 in contact (1 without stops)" causality="local" variability="continuous">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="compression_stop_indicator" valueReference="40" description="event indicator: &gt; 0 while the suspension stays on its side of the compression stop (1 without stops)" causality="local" variability="continuous">
+    <ScalarVariable name="compression_stop_indicator" valueReference="40" description="event indicator: the clearance to the compression stop, (xw - x) + motor_stroke/2; &lt; 0 in contact (1 without stops)" causality="local" variability="continuous">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="positive_current_limit_indicator" valueReference="41" description="event indicator: &gt; 0 while the driver stays in its mode at the positive current limit: the margin to the limit, or, at it, the command&apos;s push beyond it (1 without a limit)" causality="local" variability="continuous">
+    <ScalarVariable name="positive_current_limit_indicator" valueReference="41" description="event indicator: off the positive current limit I - ia [A]; at it ve + Ra*I - va [V], &lt; 0 while the command pushes the current further (1 without a limit)" causality="local" variability="continuous">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="negative_current_limit_indicator" valueReference="42" description="event indicator: &gt; 0 while the driver stays in its mode at the negative current limit (1 without a limit)" causality="local" variability="continuous">
+    <ScalarVariable name="negative_current_limit_indicator" valueReference="42" description="event indicator: off the negative current limit ia + I [A]; at it va + Ra*I - ve [V], &lt; 0 while the command pushes the current further (1 without a limit)" causality="local" variability="continuous">
       <Real/>
     </ScalarVariable>
   </ModelVariables>

@@ -362,11 +362,27 @@ impl LimitedPlant {
         PlantState::from_array(std::array::from_fn(|i| s[i] + 1e-9 * r[i]))
     }
 
-    /// The event indicators of the current mode (Model Exchange): the four guards, each > 0
-    /// while the mode holds, 1 for a guard the mode does not have. In order: the extension stop,
-    /// the compression stop, the positive and the negative current limit.
+    /// The event indicators (Model Exchange), each <= 0 exactly where its limit holds, so that
+    /// none changes sign when an event switches the mode (an importer that compares with the
+    /// values before the event sees no second event); 1 for a limit that is off. In order:
+    /// - the extension stop's clearance S/2 - d \[m\], < 0 in contact;
+    /// - the compression stop's, d + S/2;
+    /// - the positive current limit: off it, its margin I - ia \[A\]; at it, ve + Ra*I - va
+    ///   \[V\], < 0 for as long as the command would push the current further;
+    /// - the negative current limit: ia + I; at it, va + Ra*I - ve.
     pub fn indicators(&self, u: &PlantInputs) -> [f64; 4] {
-        self.guards(self.mode, &self.state, u).map(|(g, _)| if g.is_finite() { g } else { 1.0 })
+        let s = &self.state;
+        let (half, limit, ra) = (0.5 * self.limits.stroke, self.current_limit, self.params.coil_resistance);
+        let d = s.wheel_displacement - s.body_displacement;
+        let (extension, compression) = if self.limits.stroke > 0.0 { (half - d, d + half) } else { (1.0, 1.0) };
+        let ve = self.back_emf(s);
+        let (positive, negative) = match self.mode.drive {
+            _ if !limit.is_finite() => (1.0, 1.0),
+            Drive::Free => (limit - s.coil_current, s.coil_current + limit),
+            Drive::PositiveLimit => (ve + ra * limit - u.voltage, s.coil_current + limit),
+            Drive::NegativeLimit => (limit - s.coil_current, u.voltage + ra * limit - ve),
+        };
+        [extension, compression, positive, negative]
     }
 
     /// The guards of mode `m` at state `s`: each is > 0 while the mode holds; the first to

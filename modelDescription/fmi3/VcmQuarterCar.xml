@@ -98,10 +98,10 @@
     <Float64 name="stop_damping" valueReference="36" description="damping of the end-stops&apos; contact (a damper beside the spring while in contact)" causality="parameter" variability="fixed" unit="N.s/m" start="150"/>
     <Float64 name="stop_force" valueReference="37" description="force of the end-stops on the body, upward positive (its reaction acts on the wheel); 0 off the stops" causality="output" variability="continuous" unit="N"/>
     <Float64 name="driver_voltage" valueReference="38" description="voltage the driver applies to the coil: the command, or less while it holds the current at its limit" causality="output" variability="continuous" unit="V"/>
-    <Float64 name="extension_stop_indicator" valueReference="39" description="event indicator: &gt; 0 while the suspension stays on its side of the extension stop (1 without stops)" causality="local" variability="continuous" unit="m"/>
-    <Float64 name="compression_stop_indicator" valueReference="40" description="event indicator: &gt; 0 while the suspension stays on its side of the compression stop (1 without stops)" causality="local" variability="continuous" unit="m"/>
-    <Float64 name="positive_current_limit_indicator" valueReference="41" description="event indicator: &gt; 0 while the driver stays in its mode at the positive current limit: the margin to the limit, or, at it, the command&apos;s push beyond it (1 without a limit)" causality="local" variability="continuous"/>
-    <Float64 name="negative_current_limit_indicator" valueReference="42" description="event indicator: &gt; 0 while the driver stays in its mode at the negative current limit (1 without a limit)" causality="local" variability="continuous"/>
+    <Float64 name="extension_stop_indicator" valueReference="39" description="event indicator: the clearance to the extension stop, motor_stroke/2 - (xw - x); &lt; 0 in contact (1 without stops)" causality="local" variability="continuous" unit="m"/>
+    <Float64 name="compression_stop_indicator" valueReference="40" description="event indicator: the clearance to the compression stop, (xw - x) + motor_stroke/2; &lt; 0 in contact (1 without stops)" causality="local" variability="continuous" unit="m"/>
+    <Float64 name="positive_current_limit_indicator" valueReference="41" description="event indicator: off the positive current limit I - ia [A]; at it ve + Ra*I - va [V], &lt; 0 while the command pushes the current further (1 without a limit)" causality="local" variability="continuous"/>
+    <Float64 name="negative_current_limit_indicator" valueReference="42" description="event indicator: off the negative current limit ia + I [A]; at it va + Ra*I - ve [V], &lt; 0 while the command pushes the current further (1 without a limit)" causality="local" variability="continuous"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies="2" dependenciesKind="dependent"/>

@@ -170,7 +170,8 @@ def input_changes(inputs, stop_time):
     return [k * H for k in range(1, round(stop_time / H)) if (v(k), r(k)) != (v(k - 1), r(k - 1))]
 
 
-def me_result(fmu_path, reals, stop_time=T_END, relative_tolerance=1e-10, inputs=(voltage_at, road_at)):
+def me_result(fmu_path, reals, stop_time=T_END, relative_tolerance=1e-10, inputs=(voltage_at, road_at),
+              output_interval=H, **solver):
     """The plant in Model Exchange under fmpy's CVode, the inputs as the Co-Simulation's
     (stepped: each change at a repeated time), every event recorded."""
     v, r = inputs
@@ -181,8 +182,8 @@ def me_result(fmu_path, reals, stop_time=T_END, relative_tolerance=1e-10, inputs
     rows.append((stop_time, *rows[-1][1:]))
     signals = np.array(rows, dtype=[("time", float), ("voltage", float), ("road_height", float)])
     return simulate_fmu(str(fmu_path), fmi_type="ModelExchange", start_values=reals, input=signals,
-                        stop_time=stop_time, output_interval=H, relative_tolerance=relative_tolerance,
-                        record_events=True, output=list(STATES))
+                        stop_time=stop_time, output_interval=output_interval, relative_tolerance=relative_tolerance,
+                        record_events=True, output=list(STATES), **solver)
 
 
 def state_events(result, input_times):
@@ -210,6 +211,25 @@ def test_cvode_finds_every_switch_through_the_event_indicators(fmu_dir, independ
     for j, name in enumerate(STATES):
         scale = np.max(np.abs(expected[:, j]))
         np.testing.assert_allclose(result[name][last], expected[:, j], rtol=0, atol=1e-6 * scale, err_msg=name)
+
+
+def test_a_fixed_step_importer_finds_every_switch_once(fmu_dir, independent):
+    """fmpy's forward Euler at 10 us (its step is the output interval) detects an event, as a
+    fixed-step loop like fmusim's does, by comparing each indicator's sign with the one before
+    its step. Every switch is found once (the indicators keep their sign across the event that
+    switches the mode), near the independent time (within 20 steps: Euler's own first-order
+    error moves the later switches by up to 10). Its only other events come one step after an
+    input change, which it compares with the indicators before the change."""
+    _, events = independent
+    h = 1e-5
+    inputs = input_changes((voltage_at, road_at), T_END)
+    result = me_result(fmu_dir / "VcmQuarterCar.fmu", LIMITS, solver="Euler", step_size=h, output_interval=h)
+    found = state_events(result, inputs)
+    switches = sorted({t for t, _ in events if not any(math.isclose(t, i, abs_tol=1e-12) for i in inputs)})
+    after_input = [f for f in found if any(math.isclose(f, i + h, abs_tol=1e-12) for i in inputs)]
+    own = [f for f in found if f not in after_input]
+    assert len(own) == len(switches), (own, switches)
+    np.testing.assert_allclose(own, switches, rtol=0, atol=20 * h)
 
 
 def test_a_body_pushed_onto_a_stop_stays_on_it_without_chattering(unzipped, fmu_dir):
@@ -258,7 +278,7 @@ def test_the_static_equilibrium_on_a_stop_is_a_rest_point(unzipped):
     fmu.freeInstance()
     assert max(abs(v) for v in dx) < 1e-9, list(dx)
     assert force == pytest.approx(-P["kf"] * ia - P["ks"] * d, rel=1e-12)
-    assert z[1] > 0 and min(abs(v) for v in z) > 1e-4, list(z)
+    assert z[1] < 0 < min(z[0], z[2], z[3]) and min(abs(v) for v in z) > 1e-4, "in contact with the compression stop only"
 
 
 def test_a_saved_state_in_contact_and_at_the_clamp_continues_bit_for_bit(unzipped, independent):

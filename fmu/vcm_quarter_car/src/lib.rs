@@ -375,14 +375,14 @@ static VARIABLES: [V; 43] = [
         .describe("voltage the driver applies to the coil: the command, or less while it holds the current at its limit"),
     V::real("extension_stop_indicator", Local, |s| s.indicator(0))
         .unit("m")
-        .describe("event indicator: > 0 while the suspension stays on its side of the extension stop (1 without stops)"),
+        .describe("event indicator: the clearance to the extension stop, motor_stroke/2 - (xw - x); < 0 in contact (1 without stops)"),
     V::real("compression_stop_indicator", Local, |s| s.indicator(1))
         .unit("m")
-        .describe("event indicator: > 0 while the suspension stays on its side of the compression stop (1 without stops)"),
+        .describe("event indicator: the clearance to the compression stop, (xw - x) + motor_stroke/2; < 0 in contact (1 without stops)"),
     V::real("positive_current_limit_indicator", Local, |s| s.indicator(2))
-        .describe("event indicator: > 0 while the driver stays in its mode at the positive current limit: the margin to the limit, or, at it, the command's push beyond it (1 without a limit)"),
+        .describe("event indicator: off the positive current limit I - ia [A]; at it ve + Ra*I - va [V], < 0 while the command pushes the current further (1 without a limit)"),
     V::real("negative_current_limit_indicator", Local, |s| s.indicator(3))
-        .describe("event indicator: > 0 while the driver stays in its mode at the negative current limit (1 without a limit)"),
+        .describe("event indicator: off the negative current limit ia + I [A]; at it va + Ra*I - ve [V], < 0 while the command pushes the current further (1 without a limit)"),
 ];
 
 impl Slave for VcmQuarterCar {
