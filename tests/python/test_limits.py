@@ -10,6 +10,7 @@ spring Kc and a damper Cc act beside the suspension; at |ia| = I the driver hold
 (ia' = 0) for as long as the command would push it further (va - ve - Ra*I > 0 at +I).
 """
 import math
+import struct
 
 import numpy as np
 import pytest
@@ -296,6 +297,27 @@ def test_a_saved_state_in_contact_and_at_the_clamp_continues_bit_for_bit(unzippe
     stop(fresh)
     np.testing.assert_array_equal(restored, original)
     assert any(30 * H < t < 70 * H for t, _ in events), "the continuation switches modes"
+
+
+@pytest.mark.parametrize("code", [-1, 9, 1 << 30])
+def test_a_blob_with_a_mode_out_of_range_is_refused(unzipped, code):
+    """The saved mode (field `limits.mode`, an Int32 0..8) patched out of range, with the blob's
+    length and checksum made right: the restore is refused with a message naming the field, and
+    the instance keeps its own state."""
+    from test_fmu_state import patched, sealed
+    u = unzipped["VcmQuarterCar"]
+    fmu, _ = run_cs(u, LIMITS, 30)
+    blob = fmu.serializeFMUstate(fmu.getFMUstate())
+    name = b"limits.mode"
+    at = blob.index(struct.pack("<H", len(name)) + name + b"I") + 2 + len(name) + 1
+    assert 0 <= struct.unpack_from("<i", blob, at)[0] < 9
+    bad = sealed(patched(blob[:-4], at, "<i", code))
+    before = fmu.getReal([u.vr[n] for n in STATES])
+    with pytest.raises(FMICallException):
+        fmu.setFMUstate(fmu.deSerializeFMUstate(bad))
+    assert any("limits.mode" in m.text and str(code) in m.text for m in errors()), [m.text for m in MESSAGES]
+    assert fmu.getReal([u.vr[n] for n in STATES]) == before
+    stop(fmu)
 
 
 @pytest.mark.parametrize(
