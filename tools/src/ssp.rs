@@ -8,7 +8,8 @@
 //! - `name` and `version="1.0"` on the root (libcosim requires both);
 //! - components `road`, `controller`, `plant` with `type="application/x-fmu-sharedlibrary"`
 //!   (OMSimulator) and a typed connector (`ssc:Real`, ...) for every input and output of the FMU
-//!   (but the plant's later `measured_displacement`, see `NOT_CONNECTORS`), types read from the
+//!   (but the plant's later outputs, `measured_displacement`, `stop_force` and `driver_voltage`,
+//!   see `NOT_CONNECTORS`), types read from the
 //!   model description (libcosim and ecos refuse untyped connectors);
 //! - the three connections component to component (libcosim supports no system connectors);
 //! - the scenario as one inline parameter set named `step` per component (the reference 20 mm
@@ -58,10 +59,12 @@ const CONNECTIONS: [(&str, &str, &str, &str); 3] = [
 /// Inputs that are bound as start values instead of being connectors.
 const BOUND_INPUTS: [&str; 1] = ["reference"];
 
-/// Outputs that are not connectors: the plant's sensor reading, added after the packages'
-/// interface was published, so that a user's replacement plant with that interface (the paper's
-/// loop reads `body_displacement`) still fits the package; fmpy.ssp reads every connector.
-const NOT_CONNECTORS: [(&str, &str); 1] = [("plant", "measured_displacement")];
+/// Outputs that are not connectors: the plant's sensor reading and its limits' outputs, added
+/// after the packages' interface was published, so that a user's replacement plant with that
+/// interface (the paper's loop reads `body_displacement`) still fits the package; fmpy.ssp reads
+/// every connector.
+const NOT_CONNECTORS: [(&str, &str); 3] =
+    [("plant", "measured_displacement"), ("plant", "stop_force"), ("plant", "driver_voltage")];
 
 /// A parameter value of the scenario.
 #[derive(Debug, Clone, Copy)]
