@@ -359,7 +359,7 @@ impl LimitedPlant {
     /// The state a nanosecond ahead along the current mode's rate: where a guard at 0 goes.
     fn ahead(&self, u: &PlantInputs) -> PlantState {
         let (s, r) = (self.state.to_array(), self.rate(u).to_array());
-        PlantState::from_array(std::array::from_fn(|i| s[i] + 1e-9 * r[i]))
+        PlantState::from_array(core::array::from_fn(|i| s[i] + 1e-9 * r[i]))
     }
 
     /// The event indicators (Model Exchange), each <= 0 exactly where its limit holds, so that
