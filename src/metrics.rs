@@ -87,6 +87,67 @@ impl Metrics {
     }
 }
 
+/// One case of a sweep as the sweep's engines print it (`sweep_cases`, `cosim_master`): a JSON
+/// line `{"case":17,"status":"ok","metrics":{...}}` with the figures `tools/sweep.py` records
+/// (null for one that does not exist), or `{"case":17,"status":"failed","error":"..."}`. Every
+/// number in shortest round-trip form.
+pub fn report_json(id: Option<i64>, result: Result<Metrics, alloc::string::String>) -> alloc::string::String {
+    use core::fmt::Write as _;
+    let mut out = alloc::string::String::from("{\"case\":");
+    match id {
+        Some(id) => {
+            let _ = write!(out, "{id}");
+        }
+        None => out.push_str("null"),
+    }
+    match result {
+        Ok(m) => {
+            out.push_str(",\"status\":\"ok\",\"metrics\":{");
+            let figures = [
+                ("overshoot", Some(m.overshoot)),
+                ("rise_time_50", m.rise_time_50),
+                ("settling_time_5", m.settling_time_5),
+                ("settling_time_2", m.settling_time_2),
+                ("peak_body_displacement", Some(m.peak_body_displacement)),
+                ("peak_suspension_deflection", Some(m.peak_suspension_deflection)),
+                ("peak_tire_deflection", Some(m.peak_tire_deflection)),
+                ("rms_body_acceleration", Some(m.rms_body_acceleration)),
+                ("peak_voltage", Some(m.peak_voltage)),
+                ("peak_current", Some(m.peak_current)),
+            ];
+            for (i, (name, value)) in figures.into_iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                match value.filter(|v| v.is_finite()) {
+                    Some(v) => {
+                        let _ = write!(out, "\"{name}\":{v:?}");
+                    }
+                    None => {
+                        let _ = write!(out, "\"{name}\":null");
+                    }
+                }
+            }
+            out.push_str("}}");
+        }
+        Err(e) => {
+            out.push_str(",\"status\":\"failed\",\"error\":\"");
+            for c in e.chars() {
+                match c {
+                    '"' => out.push_str("\\\""),
+                    '\\' => out.push_str("\\\\"),
+                    c if (c as u32) < 0x20 => {
+                        let _ = write!(out, "\\u{:04x}", c as u32);
+                    }
+                    c => out.push(c),
+                }
+            }
+            out.push_str("\"}");
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -204,6 +204,10 @@ def _settling_time(time, x, target, band):
     return float(time[last + 1]) if last + 1 < len(time) else None
 
 
+def _rms(x) -> float:
+    return float(np.sqrt(np.cumsum(x * x)[-1] / len(x))) if len(x) else 0.0
+
+
 def metrics(trace: Trace) -> dict[str, float | None]:
     """The figures of `vcm_adrc::metrics::Metrics`, with the same definitions."""
     x = trace.plant["body_displacement"]
@@ -219,7 +223,9 @@ def metrics(trace: Trace) -> dict[str, float | None]:
         "peak_body_displacement": float(np.max(np.abs(x))),
         "peak_suspension_deflection": float(np.max(np.abs(trace.plant["suspension_deflection"]))),
         "peak_tire_deflection": float(np.max(np.abs(trace.plant["tire_deflection"]))),
-        "rms_body_acceleration": float(np.sqrt(np.mean(trace.plant["body_acceleration"] ** 2))),
+        # Summed in order (cumsum), as Rust's iterator sum: np.mean sums pairwise, which differs
+        # in the last bits, and the sweep's engines must agree bit for bit.
+        "rms_body_acceleration": _rms(trace.plant["body_acceleration"]),
         "peak_voltage": float(np.max(np.abs(trace.voltage))),
         "peak_current": float(np.max(np.abs(trace.plant["coil_current"]))),
     }

@@ -1,7 +1,8 @@
 """Monte Carlo and grid sweeps of the closed loop on dask.distributed: `cargo xtask sweep`.
 
     python tools/sweep.py STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT]
-                          [--engine fmu|native] [--batch N] [--fmu-dir D] [--native-bin B]
+                          [--engine fmu|fmpy|native] [--batch N] [--fmu-dir D] [--native-bin B]
+                          [--master-bin B] [--case-timeout S]
 
 The study file (TOML, see studies/robustness.toml) names the parameters that vary by FMU
 variable name (`plant.body_mass`, `controller.beta11`, `road.seed`), each with a distribution
@@ -16,9 +17,14 @@ spawn_key=(s,))): every case is reproducible from the seed and its case number a
 and PID see the same parameter sets (paired comparisons).
 
 Engines. `fmu` (default) co-simulates RoadProfile, the controller FMU and VcmQuarterCar (or the
-study's own plant FMU) through fmpy, Gauss-Seidel as tools/cosim.py; each worker process loads
-every FMU once and reuses its instances with fmi2Reset. `native` runs target/release/sweep_cases
-(the Rust library's simulator) on batches of cases.
+study's own FMUs, `[fmus]`) in target/release/cosim_master, a Rust master that calls the FMUs'
+C functions with no Python between the steps: each worker process starts one, which loads every
+FMU once and reuses its instances with fmi2Reset, and feeds it its batches; a case that does not
+finish within --case-timeout seconds is recorded as failed, the master is restarted and the
+batch goes on. `fmpy` is the same master written in Python over fmpy (the reference: both give
+the same metrics bit for bit). Both couple Gauss-Seidel (the controller stepped before the
+plant, as tools/cosim.py) or, with `master = "jacobi"` in the study, Jacobi. `native` runs
+target/release/sweep_cases (the Rust library's simulator, Gauss-Seidel) on batches of cases.
 
 Results. DIR/results.csv gets one row per finished case as soon as its batch finishes (flushed
 and fsynced): case number, sample, controller, scenario, voltage limit, every varied parameter,
@@ -80,7 +86,11 @@ DISTRIBUTIONS = {
     "lognormal": ("median", "sigma", "low", "high"),
 }
 TOP_LEVEL = {"name", "description", "seed", "samples", "stop_time", "controllers", "scenarios",
-             "voltage_limits", "fmus", "set", "parameters", "scenario"}
+             "voltage_limits", "fmus", "set", "parameters", "scenario", "master"}
+MASTERS = ("gauss-seidel", "jacobi")
+ENGINES = ("fmu", "fmpy", "native")
+# Cases per task: enough that dask's per-task cost (milliseconds) is small beside the batch.
+DEFAULT_BATCH = {"fmu": 500, "fmpy": 2, "native": 25}
 
 
 # --------------------------------------------------------------------------------------------
@@ -148,6 +158,7 @@ class Study:
     params: list  # [Param]
     fmus: dict  # role -> Path
     variables: dict = field(default_factory=dict)  # role -> {name: type}
+    master: str = "gauss-seidel"  # the coupling: "gauss-seidel" or "jacobi"
 
     @property
     def grid(self):
@@ -193,7 +204,7 @@ class Study:
         return {
             "case": n, "sample": sample, "controller": controller, "scenario": scenario,
             "voltage_limit": limit, "setpoint": sc["setpoint"], "stop_time": sc["stop_time"],
-            "values": values, "params": {**grid, **drawn},
+            "values": values, "params": {**grid, **drawn}, "master": self.master,
         }
 
 
@@ -378,12 +389,16 @@ def load_study(path: Path, fmu_dir: Path, engine: str = "fmu") -> Study:
         if kind == "lognormal" and not (spec["median"] > 0 and spec["sigma"] > 0 and low > 0):
             fail(f"{name}: lognormal needs median > 0, sigma > 0 and low > 0", table, key)
         params.append(Param(name, kind, dict(spec), integer_var))
-    if engine == "native":
-        # The native engine knows the project's variables only by the FMUs' names; the checks
-        # above used the same model descriptions, so every name is one it knows.
-        pass
+    master = data.get("master", "gauss-seidel")
+    if master not in MASTERS:
+        fail(f"master = {master!r}: expected one of {', '.join(map(repr, MASTERS))}", None, "master")
+    if engine == "native" and master != "gauss-seidel":
+        fail("the native engine is the Gauss-Seidel loop: use --engine fmu for a Jacobi study", None, "master")
+    # The native engine knows the project's variables only by the FMUs' names; the checks above
+    # used the same model descriptions, so every name is one it knows.
     return Study(path, text, data.get("name", path.stem), seed, samples, controllers, scenarios, limits,
-                 fixed, params, fmus, {role: {n: v.type for n, v in vs.items()} for role, vs in variables.items()})
+                 fixed, params, fmus, {role: {n: v.type for n, v in vs.items()} for role, vs in variables.items()},
+                 master)
 
 
 # --------------------------------------------------------------------------------------------
@@ -507,7 +522,9 @@ def _fmu_case(case: dict, fmus: dict) -> dict:
     sensed_vr = plant.vr("measured_displacement") if "measured_displacement" in plant.vars else None
     ctrl_in_vr, ctrl_out_vr = ctrl.vr("reference", "measured_displacement"), ctrl.vr("voltage")
     xr, u, inputs, out = (ctypes.c_double * 1)(), (ctypes.c_double * 1)(), (ctypes.c_double * 2)(), (ctypes.c_double * 5)()
-    sensed = (ctypes.c_double * 1)()
+    sensed, previous = (ctypes.c_double * 1)(), (ctypes.c_double * 1)()
+    # Jacobi: the plant gets the command from before the controller's step (one sample later).
+    jacobi = case.get("master") == "jacobi"
     inputs[0] = case["setpoint"]
     cols = [[] for _ in PLANT_OUTPUTS]
     volts = []
@@ -522,6 +539,8 @@ def _fmu_case(case: dict, fmus: dict) -> dict:
         else:
             status |= pg(pc, sensed_vr, 1, sensed)
             inputs[1] = sensed[0]
+        if jacobi:
+            status |= cg(cc, ctrl_out_vr, 1, previous)
         status |= cs(cc, ctrl_in_vr, 2, inputs)
         if cd(cc, t, h, 1) > 1:
             raise ctrl.error(f"fmi2DoStep at t = {t:g} s failed")
@@ -530,7 +549,7 @@ def _fmu_case(case: dict, fmus: dict) -> dict:
             cols[i].append(out[i])
         volts.append(u[0])
         if k < n:
-            status |= ps(pc, plant_volt_vr, 1, u)
+            status |= ps(pc, plant_volt_vr, 1, previous if jacobi else u)
             if pd(pc, t, h, 1) > 1:
                 raise plant.error(f"fmi2DoStep at t = {t:g} s failed")
             if rd(rc, t, h, 1) > 1:
@@ -544,11 +563,104 @@ def _fmu_case(case: dict, fmus: dict) -> dict:
 
 
 def _native_line(case: dict) -> str:
+    """The case as `sweep_cases` and `cosim_master` read it (every number round-trips)."""
     def text(v):
         return ("true" if v else "false") if isinstance(v, bool) else repr(v)
     tokens = [f"case={case['case']}", f"controller={case['controller']}", f"setpoint={case['setpoint']!r}",
               f"stop_time={case['stop_time']!r}"] + [f"{k}={text(v)}" for k, v in case["values"].items()]
+    if case.get("master", "gauss-seidel") != "gauss-seidel":
+        tokens.append(f"master={case['master']}")
     return " ".join(tokens)
+
+
+class _Master:
+    """A `cosim_master` process of this worker: started once, fed batch after batch; restarted
+    after a case that crashed it or ran past the time limit."""
+
+    def __init__(self, binary: str, fmus: dict):
+        self.args = [binary] + [f"{role}={fmus[role]}" for role in ("road", "adrc", "pid", "plant")]
+        self.proc = None
+
+    def _start(self):
+        import tempfile
+        self.stderr = tempfile.TemporaryFile()
+        self.proc = subprocess.Popen(self.args, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.stderr,
+                                     bufsize=0)
+        self.buffer = b""
+        self.answered = 0  # lines this process answered
+
+    def _stop(self):
+        if self.proc is not None:
+            self.proc.kill()
+            self.proc.wait()
+            self.proc = None
+
+    def _death(self) -> str:
+        self.proc.wait()
+        self.stderr.seek(0)
+        text = self.stderr.read().decode("utf-8", "replace").strip()
+        return f"cosim_master exited with {self.proc.returncode}" + (f": {text}" if text else "")
+
+    def _line(self, timeout: float):
+        """The next output line, or None at a timeout or the process's end."""
+        import select
+        fd = self.proc.stdout.fileno()
+        deadline = time.monotonic() + timeout
+        while b"\n" not in self.buffer:
+            left = deadline - time.monotonic()
+            if left <= 0 or not select.select([fd], [], [], left)[0]:
+                return None
+            chunk = os.read(fd, 1 << 16)
+            if not chunk:
+                return None
+            self.buffer += chunk
+        line, self.buffer = self.buffer.split(b"\n", 1)
+        return line
+
+    def run(self, lines: list, timeout: float) -> list:
+        """One (result, seconds) per line, in order; a result is the master's JSON, or a failure."""
+        import threading
+        out, i = [], 0
+        while i < len(lines):
+            if self.proc is None or self.proc.poll() is not None:
+                self._start()
+            pending = lines[i:]
+
+            def feed(proc=self.proc, pending=pending):
+                try:
+                    proc.stdin.write(("\n".join(pending) + "\n").encode())
+                except (BrokenPipeError, OSError):
+                    pass  # the process was stopped; its cases are redone or recorded
+
+            writer = threading.Thread(target=feed, daemon=True)
+            writer.start()
+            while i < len(lines):
+                started = time.perf_counter()
+                line = self._line(timeout)
+                seconds = time.perf_counter() - started
+                if line is not None:
+                    out.append((json.loads(line), seconds))
+                    self.answered += 1
+                    i += 1
+                    continue
+                if self.proc.poll() is None:  # still running: the case is past its time
+                    self._stop()
+                    out.append(({"status": "failed", "error": f"timed out after {timeout:g} s"}, seconds))
+                    i += 1
+                    break
+                error, code = self._death(), self.proc.returncode
+                self.proc = None
+                if self.answered == 0 and code == 2:  # it could not start (an FMU that does not load): every case
+                    out += [({"status": "failed", "error": error}, 0.0) for _ in lines[i:]]
+                    return out
+                out.append(({"status": "failed", "error": f"the case crashed the master: {error}"}, seconds))
+                i += 1
+                break
+            writer.join()
+        return out
+
+
+_MASTERS: dict = {}
 
 
 def run_batch(engine: str, config: dict, cases: list) -> list:
@@ -561,6 +673,13 @@ def run_batch(engine: str, config: dict, cases: list) -> list:
                 marker.write_text(str(os.getpid()))
                 os._exit(1)
     rows = []
+    if engine == "fmu":
+        fmus = config["fmus"]
+        key = (config["master_bin"], tuple(sorted(fmus.items())))
+        master = _MASTERS.get(key) or _MASTERS.setdefault(key, _Master(config["master_bin"], fmus))
+        for c, (r, seconds) in zip(cases, master.run([_native_line(c) for c in cases], config["case_timeout"])):
+            rows.append(_row(c, r.get("metrics", {}), r["status"], r.get("error", ""), engine, seconds))
+        return rows
     if engine == "native":
         start = time.perf_counter()
         try:
@@ -575,7 +694,7 @@ def run_batch(engine: str, config: dict, cases: list) -> list:
             r = results.get(c["case"], {"status": "failed", "error": error})
             rows.append(_row(c, r.get("metrics", {}), r["status"], r.get("error", ""), engine, seconds))
         return rows
-    for c in cases:
+    for c in cases:  # the fmpy engine
         start = time.perf_counter()
         try:
             m, status, error = _fmu_case(c, config["fmus"]), "ok", ""
@@ -683,17 +802,24 @@ def _progress(total, initial, desc):
 
 def run_study(study: Study, out: Path, engine: str = "fmu", workers: int | None = None,
               scheduler: str | None = None, batch: int | None = None, native_bin: Path | None = None,
-              progress: bool = True) -> dict:
+              progress: bool = True, master_bin: Path | None = None, case_timeout: float = 60.0) -> dict:
     """Runs every case of `study` not yet in `out`; returns counts and throughput."""
+    if engine not in ENGINES:
+        raise StudyError(f"unknown engine {engine!r}: expected one of {', '.join(ENGINES)}")
     results = Results(out, study, engine)
     todo = [n for n in range(study.total) if n not in results.done]
-    config = {"fmus": {k: str(v) for k, v in study.fmus.items()}}
+    config = {"fmus": {k: str(v) for k, v in study.fmus.items()}, "case_timeout": float(case_timeout)}
     if engine == "native":
         native_bin = Path(native_bin or os.environ.get("SWEEP_NATIVE_BIN", PROJECT_ROOT / "target/release/sweep_cases"))
         if not native_bin.is_file():
             raise StudyError(f"native engine binary {native_bin} not found (cargo build --release --bin sweep_cases)")
         config["native_bin"] = str(native_bin)
-    batch = batch or (25 if engine == "native" else 2)
+    if engine == "fmu":
+        master_bin = Path(master_bin or os.environ.get("SWEEP_MASTER_BIN", PROJECT_ROOT / "target/release/cosim_master"))
+        if not master_bin.is_file():
+            raise StudyError(f"co-simulation master {master_bin} not found (cargo build --release -p cosim_master)")
+        config["master_bin"] = str(master_bin)
+    batch = batch or DEFAULT_BATCH[engine]
     batches = [[study.case(n) for n in todo[i:i + batch]] for i in range(0, len(todo), batch)]
     bar = _progress(study.total, study.total - len(todo), study.name) if progress else None
     started = time.perf_counter()
@@ -966,10 +1092,14 @@ def main(argv=None) -> int:
     parser.add_argument("--workers", type=int, default=None,
                         help="LocalCluster worker processes (default: one per core; 0: serial, in this process)")
     parser.add_argument("--scheduler", help="address of an existing dask scheduler, e.g. tcp://host:8786")
-    parser.add_argument("--engine", choices=("fmu", "native"), default="fmu")
-    parser.add_argument("--batch", type=int, default=None, help="cases per task (default 2 fmu, 25 native)")
+    parser.add_argument("--engine", choices=ENGINES, default="fmu")
+    parser.add_argument("--batch", type=int, default=None,
+                        help="cases per task (default " + ", ".join(f"{n} {e}" for e, n in DEFAULT_BATCH.items()) + ")")
     parser.add_argument("--fmu-dir", type=Path, default=Path(os.environ.get("FMU_DIR", PROJECT_ROOT / "target/fmu")))
     parser.add_argument("--native-bin", type=Path, default=None)
+    parser.add_argument("--master-bin", type=Path, default=None, help="the fmu engine's cosim_master")
+    parser.add_argument("--case-timeout", type=float, default=60.0,
+                        help="seconds a case may take in the fmu engine before it is recorded as failed")
     parser.add_argument("--summary-only", action="store_true", help="rewrite the summary of DIR and stop")
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
@@ -982,7 +1112,7 @@ def main(argv=None) -> int:
         print(f"sweep: {study.name}: {study.total} cases ({study.samples} samples x {len(study.combos)} "
               f"combinations), engine {args.engine}", file=sys.stderr)
         info = run_study(study, args.out, args.engine, args.workers, args.scheduler, args.batch, args.native_bin,
-                         progress=not args.no_progress)
+                         progress=not args.no_progress, master_bin=args.master_bin, case_timeout=args.case_timeout)
     except StudyError as e:
         print(f"sweep: {e}", file=sys.stderr)
         return 2

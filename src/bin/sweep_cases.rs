@@ -23,13 +23,12 @@
 //! diverging loop (a command that is not finite, with the controller FMUs' message). Every
 //! number is printed in shortest round-trip form. Exit status 2 for an unreadable stdin only.
 
-use std::fmt::Write as _;
 use std::io::{self, BufRead, Write};
 use std::process::ExitCode;
 
 use vcm_adrc::adrc::{Adrc, AdrcParams};
 use vcm_adrc::control::{Controller, Pid, PidParams, voltage_limit};
-use vcm_adrc::metrics::Metrics;
+use vcm_adrc::metrics::{Metrics, report_json};
 use vcm_adrc::plant::{BackEmfSign, PlantParams};
 use vcm_adrc::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadClass, RoadProfile};
 use vcm_adrc::sensor::SensorParams;
@@ -301,70 +300,6 @@ impl Case {
     }
 }
 
-fn json_number(out: &mut String, value: f64) {
-    if value.is_finite() {
-        let _ = write!(out, "{value:?}");
-    } else {
-        out.push_str("null");
-    }
-}
-
-fn json_string(out: &mut String, text: &str) {
-    out.push('"');
-    for c in text.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            c if (c as u32) < 0x20 => {
-                let _ = write!(out, "\\u{:04x}", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-}
-
-fn report(id: Option<i64>, result: Result<Metrics, String>) -> String {
-    let mut out = String::from("{\"case\":");
-    match id {
-        Some(id) => {
-            let _ = write!(out, "{id}");
-        }
-        None => out.push_str("null"),
-    }
-    match result {
-        Ok(m) => {
-            out.push_str(",\"status\":\"ok\",\"metrics\":{");
-            let figures = [
-                ("overshoot", Some(m.overshoot)),
-                ("rise_time_50", m.rise_time_50),
-                ("settling_time_5", m.settling_time_5),
-                ("settling_time_2", m.settling_time_2),
-                ("peak_body_displacement", Some(m.peak_body_displacement)),
-                ("peak_suspension_deflection", Some(m.peak_suspension_deflection)),
-                ("peak_tire_deflection", Some(m.peak_tire_deflection)),
-                ("rms_body_acceleration", Some(m.rms_body_acceleration)),
-                ("peak_voltage", Some(m.peak_voltage)),
-                ("peak_current", Some(m.peak_current)),
-            ];
-            for (i, (name, value)) in figures.into_iter().enumerate() {
-                if i > 0 {
-                    out.push(',');
-                }
-                let _ = write!(out, "\"{name}\":");
-                json_number(&mut out, value.unwrap_or(f64::NAN));
-            }
-            out.push_str("}}");
-        }
-        Err(e) => {
-            out.push_str(",\"status\":\"failed\",\"error\":");
-            json_string(&mut out, &e);
-            out.push('}');
-        }
-    }
-    out
-}
-
 fn main() -> ExitCode {
     let stdout = io::stdout();
     let mut out = stdout.lock();
@@ -378,7 +313,7 @@ fn main() -> ExitCode {
         }
         let (id, case) = Case::parse(&line);
         let result = case.and_then(|c| c.run());
-        if writeln!(out, "{}", report(id, result)).and_then(|()| out.flush()).is_err() {
+        if writeln!(out, "{}", report_json(id, result)).and_then(|()| out.flush()).is_err() {
             return ExitCode::FAILURE;
         }
     }

@@ -1,8 +1,10 @@
 """tools/sweep.py: study-file checks, dask against serial, a killed worker, a killed client and
-resuming, failing cases, and the fmu engine against the native one.
+resuming, failing cases, the fmu engine (the Rust master) against the fmpy one bit for bit and
+against the native one, and the fmu engine's time limit and restarts.
 
-The native engine is target/release/sweep_cases (`cargo xtask test` builds it and passes
-SWEEP_NATIVE_BIN); the tests that need it are skipped when it is missing.
+The native engine is target/release/sweep_cases and the fmu engine's master
+target/release/cosim_master (`cargo xtask test` builds both and passes SWEEP_NATIVE_BIN and
+SWEEP_MASTER_BIN); the tests that need the native engine are skipped when it is missing.
 """
 import json
 import math
@@ -222,7 +224,7 @@ def test_a_killed_client_resumes_without_losing_or_duplicating(tmp_path, fmu_dir
     assert all(r["status"] == "ok" for r in table.values())
 
 
-@pytest.mark.parametrize("engine", ["fmu", pytest.param("native", marks=needs_native)])
+@pytest.mark.parametrize("engine", ["fmu", "fmpy", pytest.param("native", marks=needs_native)])
 def test_failing_cases_are_recorded_not_fatal(tmp_path, fmu_dir, engine):
     study_path = tmp_path / "failing.toml"
     # body_mass -1: the plant rejects it at initialisation; kp 1e9: the PID loop diverges and the
@@ -239,7 +241,7 @@ def test_failing_cases_are_recorded_not_fatal(tmp_path, fmu_dir, engine):
         assert table[key]["status"] == "failed"
         assert "body_mass = -1" in table[key]["error"], table[key]["error"]
     assert table[5.6, 1e9]["status"] == "failed"
-    # Both engines report it with the controller FMU's message.
+    # Every engine reports it with the controller FMU's message.
     assert "the controller diverged: its command at sample 194 is -inf V" in table[5.6, 1e9]["error"]
     assert table[5.6, 1e9]["peak_body_displacement"] == ""
     text = sweep.summarize(tmp_path / "out")
@@ -255,6 +257,91 @@ def test_fmu_and_native_engines_agree(tmp_path, fmu_dir):
     fmu, native = by_case(tmp_path / "fmu"), by_case(tmp_path / "native")
     assert fmu.keys() == native.keys() and len(fmu) == 24
     assert_engines_agree(fmu, native)
+
+
+def default_study(tmp_path, samples, master=None):
+    """studies/robustness.toml with `samples` samples (12 cases each: every scenario, limit and
+    controller), Gauss-Seidel or the given master."""
+    text = (sweep.PROJECT_ROOT / "studies/robustness.toml").read_text()
+    assert "samples = 100\n" in text
+    text = text.replace("samples = 100\n", f"samples = {samples}\n")
+    if master:
+        text = f'master = "{master}"\n' + text
+    path = tmp_path / f"robustness_{samples}_{master or 'gs'}.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("master", [None, "jacobi"])
+def test_the_rust_master_equals_the_fmpy_master_bit_for_bit(tmp_path, fmu_dir, master):
+    """The default study's cases (2 of its 100 samples: every scenario, saturation and
+    controller) through the fmu engine's Rust master and through the fmpy master: every metric
+    equal to the last bit (the CSV holds each in shortest round-trip form), Gauss-Seidel and
+    Jacobi. The Jacobi loop differs from the Gauss-Seidel one (a sample of delay)."""
+    study = sweep.load_study(default_study(tmp_path, 2, master), fmu_dir)
+    keys = ["case", "controller", "scenario", "voltage_limit", *sweep.METRICS, "status"]
+    results = {}
+    for engine in ("fmu", "fmpy"):
+        sweep.run_study(study, tmp_path / engine, engine=engine, workers=0, progress=False)
+        results[engine] = by_case(tmp_path / engine, keys)
+        assert {r["engine"] for r in rows(tmp_path / engine)} == {engine}
+    assert len(results["fmu"]) == 24 and all(r["status"] == "ok" for r in results["fmu"].values())
+    assert results["fmu"] == results["fmpy"]
+    if master == "jacobi":
+        gs = tmp_path / "gs"
+        sweep.run_study(sweep.load_study(default_study(tmp_path, 2), fmu_dir), gs, workers=0, progress=False)
+        gauss_seidel = by_case(gs, keys)
+        same = [c for c, r in results["fmu"].items() if gauss_seidel[c] == r]
+        assert same == [], same
+
+
+FAKE_MASTER = """\
+import json, os, sys, time
+# A stand-in for cosim_master: answers every case, but hangs on case HANG and dies on case
+# CRASH the first time each is asked (a marker file remembers), as a third-party FMU might.
+marker = sys.argv[1]
+for line in sys.stdin:
+    case = int(line.split()[0].split("=")[1])
+    if case in (HANG, CRASH) and not os.path.exists(f"{marker}.{case}"):
+        open(f"{marker}.{case}", "w").close()
+        if case == HANG:
+            time.sleep(600)
+        os._exit(139)
+    print(json.dumps({"case": case, "status": "ok", "metrics": {"peak_voltage": float(case)}}), flush=True)
+"""
+
+
+def test_a_hanging_case_is_cut_and_a_crash_restarts_the_master(tmp_path, fmu_dir):
+    """The fmu engine's driver: a case that does not answer within the time limit is recorded as
+    timed out and its master process killed; a case that kills the master is recorded as its
+    crash; a fresh master takes the rest of the batch, and every case is there once."""
+    script = tmp_path / "fake_master.py"
+    script.write_text(FAKE_MASTER.replace("HANG", "3").replace("CRASH", "7"))
+    wrapper = tmp_path / "cosim_master"
+    wrapper.write_text(f"#!/bin/sh\nexec {sys.executable} {script} {tmp_path / 'marker'}\n")
+    wrapper.chmod(0o755)
+    study = sweep.load_study(write_study(tmp_path, samples=3, scenarios='["bump"]'), fmu_dir)
+    started = time.monotonic()
+    info = sweep.run_study(study, tmp_path / "out", engine="fmu", workers=0, progress=False, master_bin=wrapper,
+                           case_timeout=1.0, batch=12)
+    assert time.monotonic() - started < 30
+    table = {int(r["case"]): r for r in rows(tmp_path / "out")}
+    assert info["ran"] == len(table) == 12
+    assert table[3]["status"] == "failed" and "timed out after 1 s" in table[3]["error"]
+    assert table[7]["status"] == "failed" and "crashed the master" in table[7]["error"] and "139" in table[7]["error"]
+    for case, r in table.items():
+        if case not in (3, 7):
+            assert r["status"] == "ok" and float(r["peak_voltage"]) == case
+
+
+def test_a_master_that_cannot_load_fails_every_case_with_its_message(tmp_path, fmu_dir):
+    broken = tmp_path / "Broken.fmu"
+    broken.write_bytes(b"not a zip")
+    study = sweep.load_study(write_study(tmp_path, samples=1, scenarios='["bump"]'), fmu_dir)
+    study.fmus["plant"] = broken
+    sweep.run_study(study, tmp_path / "out", engine="fmu", workers=0, progress=False)
+    errors = {r["error"] for r in rows(tmp_path / "out")}
+    assert len(errors) == 1 and "Broken.fmu" in errors.pop()
 
 
 def test_a_users_plant_fmu_replaces_ours(tmp_path, fmu_dir):

@@ -225,7 +225,7 @@ fn test() -> Result<(), DynError> {
                 .args(&fmi3_fmus))
         }))
     })?;
-    let native = build_sweep_cases()?;
+    let (native, master) = build_sweep_engines()?;
     let python = timed("venv", || venv::ensure(venv::Purpose::All))?;
     let zig = venv::zig_tools()?; // the Windows test host is compiled by the same zig
     // fmi2_host's outcomes go into COMPATIBILITY.md, which pytest writes at the end.
@@ -254,6 +254,7 @@ fn test() -> Result<(), DynError> {
             .env("FMI2_HOST_FUZZ", outcome(&fuzz))
             .env("RUST_FMI_CHECK", outcome(&rust_fmi))
             .env("SWEEP_NATIVE_BIN", native)
+            .env("SWEEP_MASTER_BIN", master)
             .env("ZIG_PYTHON", &zig)
             .env("PROJECT_ROOT", project_root()))
     })?;
@@ -273,10 +274,21 @@ fn timed<T>(phase: &str, body: impl FnOnce() -> Result<T, DynError>) -> Result<T
     result
 }
 
-/// The native engine of `tools/sweep.py`, built once in release.
-fn build_sweep_cases() -> Result<PathBuf, DynError> {
-    run(cargo().args(["build", "--quiet", "--release", "--package", "vcm_adrc", "--bin", "sweep_cases"]))?;
-    Ok(target_dir().join("release/sweep_cases"))
+/// The engines of `tools/sweep.py` in release, built in one cargo call: the native one
+/// (`sweep_cases`) and the fmu engine's co-simulation master (`cosim_master`).
+fn build_sweep_engines() -> Result<(PathBuf, PathBuf), DynError> {
+    run(cargo().args([
+        "build",
+        "--quiet",
+        "--release",
+        "--package",
+        "vcm_adrc",
+        "--bin",
+        "sweep_cases",
+        "--package",
+        "cosim_master",
+    ]))?;
+    Ok((target_dir().join("release/sweep_cases"), target_dir().join("release/cosim_master")))
 }
 
 fn sweep(args: Vec<String>) -> Result<(), DynError> {
@@ -284,7 +296,7 @@ fn sweep(args: Vec<String>) -> Result<(), DynError> {
         return Err(USAGE.into());
     }
     package::package(false, &fmu_dir())?;
-    let native = build_sweep_cases()?;
+    let (native, master) = build_sweep_engines()?;
     let python = venv::ensure(venv::Purpose::All)?;
     // Relative paths in the arguments are the caller's, as with any command.
     let caller = env::current_dir()?;
@@ -293,7 +305,8 @@ fn sweep(args: Vec<String>) -> Result<(), DynError> {
         .arg(project_root().join("tools/sweep.py"))
         .args(&args)
         .env("FMU_DIR", fmu_dir())
-        .env("SWEEP_NATIVE_BIN", native))
+        .env("SWEEP_NATIVE_BIN", native)
+        .env("SWEEP_MASTER_BIN", master))
 }
 
 /// Regenerates every checked-in generated file: each test that keeps one current rewrites it
