@@ -7,9 +7,10 @@ on 1, 2 and all workers, against the floor of the FMUs themselves.
 first; gcc.) Not part of the test run; tests/python/test_benchmarks.py runs it once with
 --quick.
 
-- The study is studies/robustness.toml with `--samples` samples (12 cases each: the step, the
-  bump and the ISO road, unsaturated and at 24 V, ADRC and PID; 1 s, 1 s and 2 s of closed
-  loop at 1 ms), run with `run_study` on a LocalCluster of N worker processes (N = 1, 2 and
+- The study is studies/robustness.toml's 1 s cases, its step and bump scenarios, with
+  `--samples` samples (8 cases each: unsaturated and at 24 V, ADRC and PID; 1 s of closed loop
+  at 1 ms; its third scenario, 2 s on the ISO road, is left out: summing the road's 200
+  harmonics at every step costs more than the loop itself), run with `run_study` on a LocalCluster of N worker processes (N = 1, 2 and
   the core count) into a fresh directory; the rate is the cases written per second after the
   cluster started (`info["rate"]`: results written, CSV included).
 - Engines: `fmu` (the Rust co-simulation master, cosim_master, in each worker) and `native`
@@ -60,16 +61,21 @@ def floor_ns(fmu_dir: Path, work: Path, runs: int) -> float:
 
 
 def study_file(work: Path, samples: int) -> Path:
+    """The default study's 1 s cases: its step and bump scenarios (8 cases per sample)."""
     text = (ROOT / "studies/robustness.toml").read_text()
-    path = work / f"robustness_{samples}.toml"
-    path.write_text(text.replace("samples = 100\n", f"samples = {samples}\n"))
+    for old, new in (("samples = 100\n", f"samples = {samples}\n"),
+                     ('scenarios = ["step", "bump", "iso_c"]\n', 'scenarios = ["step", "bump"]\n')):
+        assert old in text, old
+        text = text.replace(old, new)
+    path = work / f"robustness_1s_{samples}.toml"
+    path.write_text(text)
     return path
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--fmu-dir", type=Path, default=Path(os.environ.get("FMU_DIR", ROOT / "target/fmu")))
-    parser.add_argument("--samples", type=int, default=500, help="samples of the study (12 cases each)")
+    parser.add_argument("--samples", type=int, default=1000, help="samples of the study (8 cases each)")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--quick", action="store_true", help="1 repeat, 20 samples, 1 worker")
     args = parser.parse_args()

@@ -90,7 +90,7 @@ TOP_LEVEL = {"name", "description", "seed", "samples", "stop_time", "controllers
 MASTERS = ("gauss-seidel", "jacobi")
 ENGINES = ("fmu", "fmpy", "native")
 # Cases per task: enough that dask's per-task cost (milliseconds) is small beside the batch.
-DEFAULT_BATCH = {"fmu": 500, "fmpy": 2, "native": 25}
+DEFAULT_BATCH = {"fmu": 500, "fmpy": 2, "native": 500}
 
 
 # --------------------------------------------------------------------------------------------
@@ -170,12 +170,24 @@ class Study:
 
     @property
     def combos(self):
-        grids = [[(p.name, v) for v in p.values] for p in self.grid]
-        return [
-            (scenario, limit, dict(g), controller)
-            for scenario, limit, *g, controller in itertools.product(
-                self.scenarios, self.voltage_limits, *grids, self.controllers)
-        ]
+        # Computed once: case() reads it for every case.
+        cached = self.__dict__.get("_combos")
+        if cached is None:
+            grids = [[(p.name, v) for v in p.values] for p in self.grid]
+            cached = self.__dict__["_combos"] = [
+                (scenario, limit, dict(g), controller)
+                for scenario, limit, *g, controller in itertools.product(
+                    self.scenarios, self.voltage_limits, *grids, self.controllers)
+            ]
+        return cached
+
+    def _drawn(self, sample: int) -> dict:
+        """The random parameters of `sample` (the last sample's kept: its cases come together)."""
+        last = self.__dict__.get("_last_drawn")
+        if last is None or last[0] != sample:
+            rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(sample,)))
+            last = self.__dict__["_last_drawn"] = (sample, {p.name: p.draw(rng) for p in self.random})
+        return last[1]
 
     @property
     def total(self) -> int:
@@ -189,23 +201,50 @@ class Study:
         """Everything case n sets, from the seed and n alone."""
         combos = self.combos
         sample, (scenario, limit, grid, controller) = divmod(n, len(combos))[0], combos[n % len(combos)]
-        rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(sample,)))
-        drawn = {p.name: p.draw(rng) for p in self.random}
+        drawn = self._drawn(sample)
         sc = self.scenarios[scenario]
-        values = {f"road.{k}": v for k, v in sc["road"].items()}
-        if math.isfinite(limit):
-            values.update({"controller.limit_voltage": True, "controller.voltage_limit": limit})
-        values.update(self.fixed)
-        values.update(grid)
-        values.update(drawn)
-        ctrl_vars = self.variables[controller.lower()]
-        # controller.X applies to the controllers that have X.
-        values = {k: v for k, v in values.items() if not k.startswith("controller.") or k[11:] in ctrl_vars}
+        static, overlap = self._static(n % len(combos))
+        if overlap:  # a drawn parameter also set by the scenario or [set]: merged in that order
+            values = dict(static["unfiltered"])
+            values.update(drawn)
+            values = self._for_controller(values, controller)
+        else:  # the same dict, from the parts kept for the combination and the sample
+            values = dict(static["values"])
+            values.update(self._drawn_for(sample, controller))
         return {
             "case": n, "sample": sample, "controller": controller, "scenario": scenario,
             "voltage_limit": limit, "setpoint": sc["setpoint"], "stop_time": sc["stop_time"],
             "values": values, "params": {**grid, **drawn}, "master": self.master,
         }
+
+    def _for_controller(self, values: dict, controller: str) -> dict:
+        """controller.X applies to the controllers that have X."""
+        ctrl_vars = self.variables[controller.lower()]
+        return {k: v for k, v in values.items() if not k.startswith("controller.") or k[11:] in ctrl_vars}
+
+    def _static(self, combo: int):
+        """The values of combination `combo` that do not depend on the sample (scenario, limit,
+        [set], grid), for its controller, and whether a random parameter overlaps them."""
+        cache = self.__dict__.setdefault("_static_parts", {})
+        if combo not in cache:
+            scenario, limit, grid, controller = self.combos[combo]
+            values = {f"road.{k}": v for k, v in self.scenarios[scenario]["road"].items()}
+            if math.isfinite(limit):
+                values.update({"controller.limit_voltage": True, "controller.voltage_limit": limit})
+            values.update(self.fixed)
+            values.update(grid)
+            overlap = any(p.name in values for p in self.random)
+            cache[combo] = ({"unfiltered": values, "values": self._for_controller(values, controller)}, overlap)
+        return cache[combo]
+
+    def _drawn_for(self, sample: int, controller: str) -> dict:
+        cache = self.__dict__.setdefault("_drawn_for_cache", {})
+        key = (sample, controller)
+        if key not in cache:
+            if len(cache) > 64:
+                cache.clear()
+            cache[key] = self._for_controller(self._drawn(sample), controller)
+        return cache[key]
 
 
 def _model_variables(path: Path) -> dict:
@@ -663,6 +702,12 @@ class _Master:
 _MASTERS: dict = {}
 
 
+def run_cases(engine: str, config: dict, study: Study, numbers: list) -> list:
+    """Runs the cases numbered `numbers` of `study` in this process (the worker builds them: a
+    task carries case numbers, not cases); returns one row dict per case."""
+    return run_batch(engine, config, [study.case(n) for n in numbers])
+
+
 def run_batch(engine: str, config: dict, cases: list) -> list:
     """Runs `cases` in this process; returns one row dict per case. Never raises for a case."""
     if os.environ.get("SWEEP_TEST_FAIL_CASES"):
@@ -722,14 +767,6 @@ def columns(study: Study) -> list:
             + list(METRICS) + ["status", "error", "engine", "seconds"])
 
 
-def _cell(v):
-    if v is None:
-        return ""
-    if isinstance(v, float):
-        return repr(v)
-    return str(v)
-
-
 class Results:
     def __init__(self, out: Path, study: Study, engine: str):
         self.path = out / "results.csv"
@@ -775,7 +812,8 @@ class Results:
         for row in rows:
             if row["case"] in self.done:
                 continue
-            self.writer.writerow([_cell(row.get(c)) for c in self.columns])
+            # The csv module writes None as "" and a float in shortest round-trip form (repr).
+            self.writer.writerow([row.get(c) for c in self.columns])
             self.done.add(row["case"])
             written += 1
         self._sync()
@@ -820,7 +858,7 @@ def run_study(study: Study, out: Path, engine: str = "fmu", workers: int | None 
             raise StudyError(f"co-simulation master {master_bin} not found (cargo build --release -p cosim_master)")
         config["master_bin"] = str(master_bin)
     batch = batch or DEFAULT_BATCH[engine]
-    batches = [[study.case(n) for n in todo[i:i + batch]] for i in range(0, len(todo), batch)]
+    batches = [todo[i:i + batch] for i in range(0, len(todo), batch)]
     bar = _progress(study.total, study.total - len(todo), study.name) if progress else None
     started = time.perf_counter()
     info = {"cases": study.total, "skipped": study.total - len(todo), "ran": 0, "workers": 0, "startup": 0.0}
@@ -835,7 +873,7 @@ def run_study(study: Study, out: Path, engine: str = "fmu", workers: int | None 
     try:
         if workers == 0 and not scheduler:
             for b in batches:
-                take(run_batch(engine, config, b))
+                take(run_cases(engine, config, study, b))
         else:
             from dask.distributed import Client, LocalCluster, as_completed
             if scheduler:
@@ -849,15 +887,18 @@ def run_study(study: Study, out: Path, engine: str = "fmu", workers: int | None 
                 client = Client(cluster)
             info["workers"] = len(client.scheduler_info()["workers"])
             info["startup"] = time.perf_counter() - started
-            futures = [client.submit(run_batch, engine, config, b, pure=False,
-                                     key=f"sweep-{study.digest[:8]}-{b[0]['case']}") for b in batches]
+            # The study goes to every worker once; each task names its cases by number.
+            shared = client.scatter(study, broadcast=True, hash=False)
+            futures = [client.submit(run_cases, engine, config, shared, b, pure=False,
+                                     key=f"sweep-{study.digest[:8]}-{b[0]}") for b in batches]
             from distributed import KilledWorker
+            batch_of = {f.key: b for f, b in zip(futures, batches)}
             for future in as_completed(futures):
                 try:
                     rows = future.result()
                 except KilledWorker as e:  # the batch killed its workers repeatedly: record it
-                    b = batches[futures.index(future)]
-                    rows = [_row(c, {}, "failed", f"worker died running it ({e})", engine, 0.0) for c in b]
+                    b = batch_of[future.key]
+                    rows = [_row(study.case(n), {}, "failed", f"worker died running it ({e})", engine, 0.0) for n in b]
                 take(rows)
     finally:
         if bar:
