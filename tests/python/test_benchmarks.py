@@ -138,3 +138,14 @@ def test_adrc_histogram(project_root):
         assert row, stdout
         samples, low, median, p99, high = map(int, row.groups())
         assert samples > 0 and 0 < low <= median <= p99 <= high, row.group(0)
+
+
+def test_sweep_throughput(project_root, fmu_dir):
+    stdout, _ = run(project_root, sys.executable, "benches/sweep_throughput.py", "--quick", "--fmu-dir", fmu_dir)
+    result = json_line(stdout)
+    assert positive(result["floor_ns"]) and positive(result["floor_cases_per_s_per_core"])
+    assert result["cases"] == 160
+    for engine in ("fmu", "native"):
+        figure = result["engines"][engine]["1"]
+        assert positive(figure["cases_per_s"]) and positive(figure["floor_ratio"]), figure
+        assert figure["floor_ratio"] == pytest.approx(result["floor_cases_per_s_per_core"] / figure["cases_per_s"])
