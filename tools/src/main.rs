@@ -15,8 +15,8 @@
 //!   linked by zig; `--host-only` for this machine only.
 //! - `codegen`: regenerates every checked-in generated file (C header, model descriptions).
 //! - `venv`: creates or updates `.venv` only.
-//! - `sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|native]`:
-//!   packages the FMUs (and builds the native engine `sweep_cases` in release), then runs
+//! - `sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|fmpy|native]`:
+//!   packages the FMUs (and builds the engines `cosim_master` and `sweep_cases` in release), then runs
 //!   `tools/sweep.py` in `.venv` with the remaining arguments.
 //!
 //! Python tools run in a project virtual environment, `.venv`, created on first use from the
@@ -52,7 +52,7 @@ const FMUS: [Fmu; 4] = [
     Fmu { id: "RoadProfile", dir: "fmu/road_profile", package: "road_profile" },
 ];
 
-const USAGE: &str = "usage: cargo xtask <reproduce | test | setup | nostd | package [--host-only] [--out DIR] | codegen | venv | sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|native]>";
+const USAGE: &str = "usage: cargo xtask <reproduce | test | setup | nostd | package [--host-only] [--out DIR] | codegen | venv | sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|fmpy|native]>";
 
 fn main() -> ExitCode {
     match try_main() {
