@@ -702,10 +702,76 @@ class _Master:
 _MASTERS: dict = {}
 
 
+SHIPPED = "shipped:"  # a path in a task's config that names a file shipped to the workers
+
+
+try:  # the plugin's base class; dask is needed only to run on a cluster
+    from distributed.diagnostics.plugin import WorkerPlugin as _WorkerPlugin
+except ImportError:  # pragma: no cover
+    _WorkerPlugin = object
+
+
+class _ShipFiles(_WorkerPlugin):
+    """A dask worker plugin that writes files sent from the client into the worker's local
+    directory, on every worker, those that join later too: the FMUs and the master reach an
+    existing cluster's workers without a shared file system."""
+
+    def __init__(self, files: dict):
+        self.files = files  # shipped name -> (bytes, executable)
+        self.name = "vcm-sweep-files-" + hashlib.sha256("\n".join(sorted(files)).encode()).hexdigest()[:12]
+
+    def setup(self, worker):
+        for name, (data, executable) in self.files.items():
+            path = Path(worker.local_directory) / name
+            if not path.exists():
+                tmp = path.with_suffix(path.suffix + ".tmp")
+                tmp.write_bytes(data)
+                tmp.chmod(0o755 if executable else 0o644)
+                tmp.replace(path)
+
+
+
+def _ship(client, config: dict) -> dict:
+    """Sends the config's FMUs and master to every worker of `client`'s cluster; returns the
+    config with their paths replaced by shipped names (content-addressed: two files of one name
+    do not collide, and an unchanged file is not written twice)."""
+    files, shipped = {}, dict(config, fmus=dict(config["fmus"]))
+
+    def add(path: str, executable: bool) -> str:
+        data = Path(path).read_bytes()
+        name = f"{hashlib.sha256(data).hexdigest()[:16]}-{Path(path).name}"
+        files[name] = (data, executable)
+        return SHIPPED + name
+
+    for role, path in config["fmus"].items():
+        shipped["fmus"][role] = add(path, False)
+    if "master_bin" in config:
+        shipped["master_bin"] = add(config["master_bin"], True)
+    if "native_bin" in config:
+        shipped["native_bin"] = add(config["native_bin"], True)
+    client.register_plugin(_ShipFiles(files))
+    return shipped
+
+
+def _local(config: dict) -> dict:
+    """The config with shipped names resolved in this worker's local directory."""
+    def resolve(path: str) -> str:
+        if not path.startswith(SHIPPED):
+            return path
+        from distributed import get_worker
+        return str(Path(get_worker().local_directory) / path[len(SHIPPED):])
+
+    local = dict(config, fmus={role: resolve(p) for role, p in config["fmus"].items()})
+    for key in ("master_bin", "native_bin"):
+        if key in local:
+            local[key] = resolve(local[key])
+    return local
+
+
 def run_cases(engine: str, config: dict, study: Study, numbers: list) -> list:
     """Runs the cases numbered `numbers` of `study` in this process (the worker builds them: a
     task carries case numbers, not cases); returns one row dict per case."""
-    return run_batch(engine, config, [study.case(n) for n in numbers])
+    return run_batch(engine, _local(config), [study.case(n) for n in numbers])
 
 
 def run_batch(engine: str, config: dict, cases: list) -> list:
@@ -880,6 +946,8 @@ def run_study(study: Study, out: Path, engine: str = "fmu", workers: int | None 
                 client = Client(scheduler)
                 client.upload_file(str(TOOLS / "cosim.py"))
                 client.upload_file(str(Path(__file__).resolve()))
+                # The workers may not see the client's files: they get copies.
+                config = _ship(client, config)
             else:
                 n = workers or os.cpu_count() or 1
                 cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,

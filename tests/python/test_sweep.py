@@ -180,6 +180,64 @@ def test_a_killed_worker_still_gives_every_case_exactly_once(tmp_path, fmu_dir, 
     assert table == by_case(tmp_path / "serial")
 
 
+def test_an_existing_cluster_that_loses_a_worker_still_gives_every_case_once(tmp_path, fmu_dir):
+    """A scheduler and two workers started as their own processes (`dask scheduler`, `dask
+    worker --no-nanny`, each worker in its own local directory), the study run on them with
+    --scheduler; one worker is killed with SIGKILL while the study runs. The study finishes on
+    the other, every case once, equal to a serial run. The FMUs and the master reach the workers
+    as shipped copies, not as the client's paths."""
+    scheduler_file = tmp_path / "scheduler.json"
+    dask = [sys.executable, "-m", "dask"]
+    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    procs = [subprocess.Popen(dask + ["scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                                      "--scheduler-file", str(scheduler_file)], **quiet)]
+    try:
+        for k in range(2):
+            (tmp_path / f"worker{k}").mkdir()
+            procs.append(subprocess.Popen(dask + ["worker", "--scheduler-file", str(scheduler_file), "--nthreads", "1",
+                                                  "--no-nanny", "--no-dashboard", "--host", "127.0.0.1",
+                                                  "--local-directory", str(tmp_path / f"worker{k}")],
+                                          cwd=tmp_path / f"worker{k}", **quiet))
+        deadline = time.monotonic() + 60
+        while not scheduler_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        from dask.distributed import Client
+        with Client(scheduler_file=str(scheduler_file), timeout=30) as client:
+            client.wait_for_workers(2, timeout=60)
+            address = client.scheduler.address
+        study = sweep.load_study(write_study(tmp_path, samples=40, scenarios='["bump", "iso_c"]', stop_time=2.0),
+                                 fmu_dir)
+        out = tmp_path / "out"
+        import threading
+        done = {}
+        runner = threading.Thread(target=lambda: done.update(
+            info=sweep.run_study(study, out, scheduler=address, batch=8, progress=False)))
+        runner.start()
+        results = out / "results.csv"
+        while runner.is_alive() and (not results.exists() or len(results.read_text().splitlines()) < 9):
+            time.sleep(0.01)
+        written_at_kill = len(results.read_text().splitlines()) - 1
+        os.kill(procs[1].pid, signal.SIGKILL)
+        runner.join(timeout=120)
+        assert not runner.is_alive()
+        assert 0 < written_at_kill < study.total, "killed mid-study"
+        assert done["info"]["ran"] == study.total
+        table = by_case(out)  # asserts no duplicate
+        assert sorted(map(int, table)) == list(range(study.total))
+        assert all(r["status"] == "ok" for r in table.values())
+        sweep.run_study(study, tmp_path / "serial", workers=0, progress=False)
+        assert table == by_case(tmp_path / "serial")
+        shipped = sorted(p.name for p in (tmp_path / "worker1").rglob("*") if p.suffix == ".fmu")
+        assert len(shipped) == 4 and all(name.split("-", 1)[1] in {f"{m}.fmu" for m in sweep.FMU_ROLES.values()}
+                                         for name in shipped), shipped
+        assert any(p.name.endswith("-cosim_master") for p in (tmp_path / "worker1").rglob("*"))
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+
+
 def test_a_resumed_sweep_skips_finished_cases_and_redoes_a_cut_row(tmp_path, fmu_dir):
     study = sweep.load_study(write_study(tmp_path, samples=2), fmu_dir)
     full = tmp_path / "full"
