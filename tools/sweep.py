@@ -833,10 +833,46 @@ def columns(study: Study) -> list:
             + list(METRICS) + ["status", "error", "engine", "seconds"])
 
 
+class _Done:
+    """Which cases are finished: one bit per case, so the client's memory does not grow with the
+    study (a million cases: 125 kB)."""
+
+    def __init__(self, total: int):
+        self.bits = bytearray((total + 7) // 8)
+        self.count = 0
+
+    def __contains__(self, n: int) -> bool:
+        return 0 <= n < 8 * len(self.bits) and bool(self.bits[n >> 3] >> (n & 7) & 1)
+
+    def add(self, n: int) -> None:
+        if n not in self:
+            self.bits[n >> 3] |= 1 << (n & 7)
+            self.count += 1
+
+    def __len__(self) -> int:
+        return self.count
+
+
+FORMATS = ("csv", "parquet")
+PARQUET_DIR = "results.parquet"
+# Rows a Parquet part holds at most (one row group), and the longest a finished row waits in the
+# client before it is written (a killed client loses at most these rows, which are redone).
+PARQUET_ROWS, PARQUET_SECONDS = 50_000, 10.0
+
+
 class Results:
-    def __init__(self, out: Path, study: Study, engine: str):
-        self.path = out / "results.csv"
+    """The finished cases of a study in DIR, resumable: `results.csv` (one row per case, flushed
+    and fsynced per batch) or, with `--format parquet`, the dataset `results.parquet/` (parts
+    written whole and renamed into place, each one row group: a kill loses only unwritten
+    rows, never a part)."""
+
+    def __init__(self, out: Path, study: Study, engine: str, format: str = "csv"):
+        if format not in FORMATS:
+            raise StudyError(f"unknown results format {format!r}: expected csv or parquet")
+        self.format = format
+        self.path = out / ("results.csv" if format == "csv" else PARQUET_DIR)
         self.columns = columns(study)
+        self.types = _column_types(study) if format == "parquet" else None
         out.mkdir(parents=True, exist_ok=True)
         manifest = out / "study.json"
         info = {"study": str(study.path), "sha256": study.digest, "cases": study.total, "columns": self.columns}
@@ -848,26 +884,57 @@ class Results:
         else:
             manifest.write_text(json.dumps(info, indent=1) + "\n")
             (out / "study.toml").write_text(study.text)
-        self.done = set()
+        other = out / ("results.csv" if format == "parquet" else PARQUET_DIR)
+        if other.exists():
+            raise StudyError(f"{out} holds {other.name}: resume it with --format {'csv' if format == 'parquet' else 'parquet'}")
+        self.done = _Done(study.total)
         self.duplicates = 0
+        if format == "csv":
+            self._open_csv()
+        else:
+            self._open_parquet()
+
+    def _seen(self, n: int):
+        if n in self.done:
+            self.duplicates += 1
+        self.done.add(n)
+
+    def _open_csv(self):
         if self.path.exists():
-            data = self.path.read_bytes()
-            if data and not data.endswith(b"\n"):  # a row cut short by a kill: redo that case
-                data = data[: data.rfind(b"\n") + 1]
-                self.path.write_bytes(data)
-            lines = data.decode().splitlines()
-            if lines and lines[0].split(",") != self.columns:
-                raise StudyError(f"{self.path}: columns differ from the study's")
-            for row in csv.DictReader(lines):
-                if int(row["case"]) in self.done:
-                    self.duplicates += 1
-                self.done.add(int(row["case"]))
+            with self.path.open("rb+") as f:
+                data_end = f.seek(0, os.SEEK_END)
+                if data_end:
+                    f.seek(data_end - 1)
+                    if f.read(1) != b"\n":  # a row cut short by a kill: redo that case
+                        f.seek(0)
+                        data = f.read()
+                        f.seek(0)
+                        f.truncate(data.rfind(b"\n") + 1)
+            with self.path.open(newline="") as f:
+                reader = csv.reader(f)
+                header = next(reader, None)
+                if header is not None and header != self.columns:
+                    raise StudyError(f"{self.path}: columns differ from the study's")
+                for row in reader:
+                    self._seen(int(row[0]))
         new = not self.path.exists() or self.path.stat().st_size == 0
         self.file = self.path.open("a", newline="")
         self.writer = csv.writer(self.file)
         if new:
             self.writer.writerow(self.columns)
             self._sync()
+
+    def _open_parquet(self):
+        import pyarrow.parquet as pq
+        self.path.mkdir(exist_ok=True)
+        self.parts = 0
+        for part in sorted(self.path.glob("part-*.parquet")):
+            for n in pq.read_table(part, columns=["case"]).column("case").to_pylist():
+                self._seen(n)
+            self.parts = max(self.parts, int(part.stem.split("-")[1]) + 1)
+        for tmp in self.path.glob("*.tmp"):  # a part a kill cut short: its rows are redone
+            tmp.unlink()
+        self.pending, self.since = [], time.monotonic()
 
     def _sync(self):
         self.file.flush()
@@ -878,15 +945,57 @@ class Results:
         for row in rows:
             if row["case"] in self.done:
                 continue
-            # The csv module writes None as "" and a float in shortest round-trip form (repr).
-            self.writer.writerow([row.get(c) for c in self.columns])
+            if self.format == "csv":
+                # The csv module writes None as "" and a float in shortest round-trip form (repr).
+                self.writer.writerow([row.get(c) for c in self.columns])
+            else:
+                self.pending.append(row)
             self.done.add(row["case"])
             written += 1
-        self._sync()
+        if self.format == "csv":
+            self._sync()
+        elif len(self.pending) >= PARQUET_ROWS or time.monotonic() - self.since > PARQUET_SECONDS:
+            self._flush_parquet()
         return written
 
+    def _flush_parquet(self):
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+        self.since = time.monotonic()
+        if not self.pending:
+            return
+        schema = pa.schema([(c, self.types[c]) for c in self.columns])
+        table = pa.table({c: pa.array([r.get(c) for r in self.pending], type=self.types[c]) for c in self.columns},
+                         schema=schema)
+        part = self.path / f"part-{self.parts:06d}.parquet"
+        tmp = part.with_suffix(".tmp")
+        with tmp.open("wb") as f:
+            pq.write_table(table, f, row_group_size=len(self.pending))
+            f.flush()
+            os.fsync(f.fileno())
+        tmp.replace(part)
+        self.parts += 1
+        self.pending = []
+
     def close(self):
-        self.file.close()
+        if self.format == "csv":
+            self.file.close()
+        else:
+            self._flush_parquet()
+
+
+def _column_types(study: Study) -> dict:
+    """The Parquet type of each results column."""
+    import pyarrow as pa
+    types = {c: pa.float64() for c in columns(study)}
+    types.update(case=pa.int64(), sample=pa.int64(), controller=pa.string(), scenario=pa.string(),
+                 status=pa.string(), error=pa.string(), engine=pa.string())
+    for p in study.params:
+        if p.kind == "grid" and all(isinstance(v, bool) for v in p.values):
+            types[p.name] = pa.bool_()
+        elif p.integer:
+            types[p.name] = pa.int64()
+    return types
 
 
 def read_results(path: Path) -> list:
@@ -906,12 +1015,13 @@ def _progress(total, initial, desc):
 
 def run_study(study: Study, out: Path, engine: str = "fmu", workers: int | None = None,
               scheduler: str | None = None, batch: int | None = None, native_bin: Path | None = None,
-              progress: bool = True, master_bin: Path | None = None, case_timeout: float = 60.0) -> dict:
+              progress: bool = True, master_bin: Path | None = None, case_timeout: float = 60.0,
+              format: str = "csv") -> dict:
     """Runs every case of `study` not yet in `out`; returns counts and throughput."""
     if engine not in ENGINES:
         raise StudyError(f"unknown engine {engine!r}: expected one of {', '.join(ENGINES)}")
-    results = Results(out, study, engine)
-    todo = [n for n in range(study.total) if n not in results.done]
+    results = Results(out, study, engine, format)
+    remaining = study.total - len(results.done)
     config = {"fmus": {k: str(v) for k, v in study.fmus.items()}, "case_timeout": float(case_timeout)}
     if engine == "native":
         native_bin = Path(native_bin or os.environ.get("SWEEP_NATIVE_BIN", PROJECT_ROOT / "target/release/sweep_cases"))
@@ -924,10 +1034,23 @@ def run_study(study: Study, out: Path, engine: str = "fmu", workers: int | None 
             raise StudyError(f"co-simulation master {master_bin} not found (cargo build --release -p cosim_master)")
         config["master_bin"] = str(master_bin)
     batch = batch or DEFAULT_BATCH[engine]
-    batches = [todo[i:i + batch] for i in range(0, len(todo), batch)]
-    bar = _progress(study.total, study.total - len(todo), study.name) if progress else None
+
+    def batches():
+        """The unfinished cases in batches, made as they are needed (a million cases are never
+        all in memory)."""
+        b = []
+        for n in range(study.total):
+            if n not in results.done:
+                b.append(n)
+                if len(b) == batch:
+                    yield b
+                    b = []
+        if b:
+            yield b
+
+    bar = _progress(study.total, study.total - remaining, study.name) if progress else None
     started = time.perf_counter()
-    info = {"cases": study.total, "skipped": study.total - len(todo), "ran": 0, "workers": 0, "startup": 0.0}
+    info = {"cases": study.total, "skipped": study.total - remaining, "ran": 0, "workers": 0, "startup": 0.0}
 
     def take(rows):
         written = results.write(rows)
@@ -938,7 +1061,7 @@ def run_study(study: Study, out: Path, engine: str = "fmu", workers: int | None 
     cluster = client = None
     try:
         if workers == 0 and not scheduler:
-            for b in batches:
+            for b in list(batches()):
                 take(run_cases(engine, config, study, b))
         else:
             from dask.distributed import Client, LocalCluster, as_completed
@@ -955,19 +1078,35 @@ def run_study(study: Study, out: Path, engine: str = "fmu", workers: int | None 
                 client = Client(cluster)
             info["workers"] = len(client.scheduler_info()["workers"])
             info["startup"] = time.perf_counter() - started
-            # The study goes to every worker once; each task names its cases by number.
+            # The study goes to every worker once; each task names its cases by number. A few
+            # tasks per worker are in flight at a time, so the client's memory stays flat.
             shared = client.scatter(study, broadcast=True, hash=False)
-            futures = [client.submit(run_cases, engine, config, shared, b, pure=False,
-                                     key=f"sweep-{study.digest[:8]}-{b[0]}") for b in batches]
             from distributed import KilledWorker
-            batch_of = {f.key: b for f, b in zip(futures, batches)}
-            for future in as_completed(futures):
+            pending = batches()
+            batch_of = {}
+
+            def submit():
+                b = next(pending, None)
+                if b is None:
+                    return None
+                future = client.submit(run_cases, engine, config, shared, b, pure=False,
+                                       key=f"sweep-{study.digest[:8]}-{b[0]}")
+                batch_of[future.key] = b
+                return future
+
+            window = 4 * max(info["workers"], 1)
+            running = as_completed([f for f in (submit() for _ in range(window)) if f is not None])
+            for future in running:
+                b = batch_of.pop(future.key)
                 try:
                     rows = future.result()
                 except KilledWorker as e:  # the batch killed its workers repeatedly: record it
-                    b = batch_of[future.key]
                     rows = [_row(study.case(n), {}, "failed", f"worker died running it ({e})", engine, 0.0) for n in b]
+                future.release()
                 take(rows)
+                following = submit()
+                if following is not None:
+                    running.add(following)
     finally:
         if bar:
             bar.close()
@@ -1002,53 +1141,117 @@ def _f(v):
     return float(v) if v not in ("", None) else math.nan
 
 
+STRING_COLUMNS = ("controller", "scenario", "status", "error", "engine")
+
+
+def read_table(out: Path) -> dict:
+    """The results of DIR as columns (numpy arrays; floats with NaN for a missing figure, the
+    text columns as str), from results.csv or results.parquet/: a million rows in seconds."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+    if (out / PARQUET_DIR).is_dir():
+        import pyarrow.parquet as pq
+        parts = sorted((out / PARQUET_DIR).glob("part-*.parquet"))
+        table = pa.concat_tables([pq.read_table(p) for p in parts]) if parts else None
+    else:
+        import pyarrow.csv as pcsv
+        path = out / "results.csv"
+        header = path.open(newline="").readline().strip().split(",")
+        types = {c: pa.string() for c in STRING_COLUMNS if c in header}
+        table = pcsv.read_csv(path, convert_options=pcsv.ConvertOptions(column_types=types,
+                                                                        strings_can_be_null=False))
+    if table is None or table.num_rows == 0:
+        return {}
+    columns = {}
+    for name in table.column_names:
+        col = table.column(name)
+        if name in STRING_COLUMNS:
+            columns[name] = np.array(col.to_pylist(), dtype=object)
+        elif pa.types.is_boolean(col.type):
+            columns[name] = pc.cast(col, pa.float64()).to_numpy(zero_copy_only=False)
+        elif pa.types.is_null(col.type):
+            columns[name] = np.full(table.num_rows, np.nan)
+        elif name in ("case", "sample"):
+            columns[name] = col.to_numpy(zero_copy_only=False).astype(np.int64)
+        else:
+            columns[name] = pc.cast(col, pa.float64()).to_numpy(zero_copy_only=False)
+    return columns
+
+
+def _rows_of(table: dict, mask) -> list:
+    """Rows as results.csv holds them (text), for the parts of the summary that work per row."""
+    def text(v):
+        if isinstance(v, str):
+            return v
+        if isinstance(v, (float, np.floating)):
+            return "" if math.isnan(v) else repr(float(v))
+        return str(int(v))
+    names = list(table)
+    return [{k: text(table[k][i]) for k in names} for i in np.flatnonzero(mask)]
+
+
 def summarize(out: Path) -> str:
-    rows = read_results(out / "results.csv")
+    t = read_table(out)
     study_text = (out / "study.toml").read_text() if (out / "study.toml").exists() else ""
-    params = [c for c in (rows[0].keys() if rows else []) if c.startswith(("plant.", "controller.", "road."))]
-    groups = sorted({(r["scenario"], r["voltage_limit"]) for r in rows}, key=lambda g: (g[0], _f(g[1])))
-    ok = [r for r in rows if r["status"] == "ok"]
+    n = len(t.get("case", []))
+    params = [c for c in t if c.startswith(("plant.", "controller.", "road."))]
+    empty = np.zeros(0, dtype=object)
+    scen, lim, ctrl = t.get("scenario", empty), t.get("voltage_limit", np.zeros(0)), t.get("controller", empty)
+    status = t.get("status", empty)
+    ok = status == "ok"
+    groups = sorted(set(zip(scen.tolist(), lim.tolist())), key=lambda g: (g[0], g[1]))
     lines = [f"# Sweep summary: {out.name}", "",
-             f"{len(rows)} cases, {len(ok)} ok, {len(rows) - len(ok)} failed; engine(s) "
-             f"{', '.join(sorted({r['engine'] for r in rows}))}. Median [5th, 95th percentile] and worst "
+             f"{n} cases, {int(ok.sum())} ok, {n - int(ok.sum())} failed; engine(s) "
+             f"{', '.join(sorted(set(t.get('engine', empty).tolist())))}. Median [5th, 95th percentile] and worst "
              "(largest) value; `limit` inf = unsaturated.", ""]
 
     def label(limit):
         return "none" if math.isinf(_f(limit)) else f"{_f(limit):g} V"
+
+    member = {}  # (scenario, limit, controller) -> mask of its rows
+
+    def of(scenario, limit, controller):
+        key = (scenario, limit, controller)
+        if key not in member:
+            member[key] = (scen == scenario) & (lim == limit) & (ctrl == controller)
+        return member[key]
 
     for metric, title, scale in SUMMARY_METRICS:
         table = []
         for scenario, limit in groups:
             cells = []
             for controller in ("ADRC", "PID"):
-                v = np.array([_f(r[metric]) for r in ok if (r["scenario"], r["voltage_limit"], r["controller"])
-                              == (scenario, limit, controller)]) * scale
+                v = t[metric][ok & of(scenario, limit, controller)] * scale
                 v = v[np.isfinite(v)]
                 cells.append("-" if v.size == 0 else
                              f"{np.median(v):.3g} [{np.percentile(v, 5):.3g}, {np.percentile(v, 95):.3g}], {v.max():.3g}")
             if any(c != "-" for c in cells):
-                fails = {c: sum(1 for r in rows if (r["scenario"], r["voltage_limit"], r["controller"], r["status"])
-                                == (scenario, limit, c, "failed")) for c in ("ADRC", "PID")}
+                fails = {c: int(((status == "failed") & of(scenario, limit, c)).sum()) for c in ("ADRC", "PID")}
                 table.append(f"| {scenario} | {label(limit)} | {cells[0]} | {cells[1]} | "
                              f"{fails['ADRC']} / {fails['PID']} |")
         if table:
             lines += [f"## {title}", "", "| scenario | limit | ADRC | PID | failed ADRC / PID |",
                       "|---|---|---|---|---|", *table, ""]
 
-    # Paired: the same sampled parameters, ADRC against PID.
+    # Paired: the same sampled parameters, ADRC against PID (per sample the last row of each).
     lines += ["## ADRC / PID on the same parameter set (paired by sample)", "",
               "| scenario | limit | metric | median ratio | ADRC better in |", "|---|---|---|---|---|"]
-    index = {(r["scenario"], r["voltage_limit"], r["sample"], r["controller"]): r for r in ok}
+
+    def last_per_sample(mask, metric):
+        idx = np.flatnonzero(mask)
+        samples = t["sample"][idx]
+        keep = np.unique(samples[::-1], return_index=True)[1]  # the last row of each sample
+        chosen = idx[::-1][keep]
+        return t["sample"][chosen], t[metric][chosen]
+
     for scenario, limit in groups:
         for metric in ("peak_body_displacement", "rms_body_acceleration", "peak_suspension_deflection"):
-            ratios = []
-            for (s, lim, sample, c), r in index.items():
-                if (s, lim, c) == (scenario, limit, "ADRC") and (s, lim, sample, "PID") in index:
-                    p = _f(index[s, lim, sample, "PID"][metric])
-                    if p > 0:
-                        ratios.append(_f(r[metric]) / p)
-            if ratios:
-                ratios = np.array(ratios)
+            sa, va = last_per_sample(ok & of(scenario, limit, "ADRC"), metric)
+            sp, vp = last_per_sample(ok & of(scenario, limit, "PID"), metric)
+            common, ia, ip = np.intersect1d(sa, sp, return_indices=True)
+            a, p = va[ia], vp[ip]
+            ratios = a[p > 0] / p[p > 0]
+            if ratios.size:
                 lines.append(f"| {scenario} | {label(limit)} | {metric} | {np.median(ratios):.3f} | "
                              f"{np.mean(ratios < 1) * 100:.0f} % of {ratios.size} |")
     lines.append("")
@@ -1058,22 +1261,21 @@ def summarize(out: Path) -> str:
               "|---|---|---|---|---|" + "---|" * len(params)]
     for scenario, limit in groups:
         for controller in ("ADRC", "PID"):
-            sel = [r for r in ok if (r["scenario"], r["voltage_limit"], r["controller"]) == (scenario, limit, controller)]
-            for r in sorted(sel, key=lambda r: -_f(r["peak_body_displacement"]))[:2]:
-                lines.append(f"| {r['case']} | {scenario} | {label(limit)} | {controller} | "
-                             f"{_f(r['peak_body_displacement']) * 1e3:.3f} | "
-                             + " | ".join(f"{_f(r[p]):.4g}" for p in params) + " |")
-    failed = [r for r in rows if r["status"] != "ok"]
-    if failed:
+            idx = np.flatnonzero(ok & of(scenario, limit, controller))
+            for i in idx[np.argsort(-t["peak_body_displacement"][idx], kind="stable")[:2]]:
+                lines.append(f"| {t['case'][i]} | {scenario} | {label(limit)} | {controller} | "
+                             f"{t['peak_body_displacement'][i] * 1e3:.3f} | "
+                             + " | ".join(f"{t[p][i]:.4g}" for p in params) + " |")
+    failed = np.flatnonzero(status != "ok")
+    if failed.size:
         lines += ["", "## Failed cases (first 20)", "", "| case | scenario | limit | controller | error |",
                   "|---|---|---|---|---|"]
-        for r in failed[:20]:
-            lines.append(f"| {r['case']} | {r['scenario']} | {label(r['voltage_limit'])} | {r['controller']} | "
-                         f"{r['error'][:200]} |")
+        for i in failed[:20]:
+            lines.append(f"| {t['case'][i]} | {scen[i]} | {label(lim[i])} | {ctrl[i]} | {t['error'][i][:200]} |")
     lines.append("")
-    grid_lines, grid_pictures = _grid_section(out, ok, study_text, label)
+    grid_lines, grid_pictures = _grid_section(out, t, ok, study_text, label)
     lines += grid_lines
-    pictures = grid_pictures + _plots(out, ok, groups, label)
+    pictures = grid_pictures + _plots(out, t, ok, of, groups, label)
     if pictures:
         lines += ["## Distributions", ""] + [f"![{p}]({p})" for p in pictures] + [""]
     if study_text:
@@ -1094,12 +1296,13 @@ def _grid_names(study_text: str) -> list:
 GRID_METRICS = (("peak_body_displacement", "peak body [mm]", 1e3), ("peak_voltage", "peak voltage [V]", 1.0))
 
 
-def _grid_section(out, ok, study_text, label):
+def _grid_section(out, table, ok_mask, study_text, label):
     """Per grid point: the medians of ADRC and PID and the median of their paired ratio (the same
     sample and grid point), and a plot of the peak-body ratio against the first grid parameter."""
     grid = _grid_names(study_text)
     if not grid:
         return [], []
+    ok = _rows_of(table, ok_mask)  # a grid study is small: per row, as the CSV holds it
     key = lambda r: (r["scenario"], r["voltage_limit"], *(r[g] for g in grid))
     points = sorted({key(r) for r in ok}, key=lambda k: (k[0], _f(k[1]), *(_f(v) for v in k[2:])))
     by = {(key(r), r["sample"], r["controller"]): r for r in ok}
@@ -1150,7 +1353,7 @@ def _grid_section(out, ok, study_text, label):
     return lines, [name]
 
 
-def _plots(out, ok, groups, label):
+def _plots(out, table, ok, of, groups, label):
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -1163,8 +1366,7 @@ def _plots(out, ok, groups, label):
         for scenario, limit in groups:
             pair = []
             for controller in ("ADRC", "PID"):
-                v = np.array([_f(r[metric]) for r in ok if (r["scenario"], r["voltage_limit"], r["controller"])
-                              == (scenario, limit, controller)]) * scale
+                v = table[metric][ok & of(scenario, limit, controller)] * scale
                 pair.append(v[np.isfinite(v)])
             if all(p.size for p in pair):
                 data.append(pair)
@@ -1207,6 +1409,8 @@ def main(argv=None) -> int:
     parser.add_argument("--fmu-dir", type=Path, default=Path(os.environ.get("FMU_DIR", PROJECT_ROOT / "target/fmu")))
     parser.add_argument("--native-bin", type=Path, default=None)
     parser.add_argument("--master-bin", type=Path, default=None, help="the fmu engine's cosim_master")
+    parser.add_argument("--format", choices=FORMATS, default="csv",
+                        help="results.csv, or the Parquet dataset results.parquet/ (for large studies)")
     parser.add_argument("--case-timeout", type=float, default=60.0,
                         help="seconds a case may take in the fmu engine before it is recorded as failed")
     parser.add_argument("--summary-only", action="store_true", help="rewrite the summary of DIR and stop")
@@ -1221,7 +1425,8 @@ def main(argv=None) -> int:
         print(f"sweep: {study.name}: {study.total} cases ({study.samples} samples x {len(study.combos)} "
               f"combinations), engine {args.engine}", file=sys.stderr)
         info = run_study(study, args.out, args.engine, args.workers, args.scheduler, args.batch, args.native_bin,
-                         progress=not args.no_progress, master_bin=args.master_bin, case_timeout=args.case_timeout)
+                         progress=not args.no_progress, master_bin=args.master_bin, case_timeout=args.case_timeout,
+                         format=args.format)
     except StudyError as e:
         print(f"sweep: {e}", file=sys.stderr)
         return 2
