@@ -1171,7 +1171,7 @@ def read_table(out: Path) -> dict:
             columns[name] = pc.cast(col, pa.float64()).to_numpy(zero_copy_only=False)
         elif pa.types.is_null(col.type):
             columns[name] = np.full(table.num_rows, np.nan)
-        elif name in ("case", "sample"):
+        elif pa.types.is_integer(col.type) and col.null_count == 0:  # case, sample, integer parameters
             columns[name] = col.to_numpy(zero_copy_only=False).astype(np.int64)
         else:
             columns[name] = pc.cast(col, pa.float64()).to_numpy(zero_copy_only=False)

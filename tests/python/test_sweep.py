@@ -16,6 +16,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import sweep
@@ -236,6 +237,51 @@ def test_an_existing_cluster_that_loses_a_worker_still_gives_every_case_once(tmp
             if p.poll() is None:
                 os.killpg(p.pid, signal.SIGKILL)
             p.wait()
+
+
+def parquet_rows(out):
+    """The Parquet dataset's rows as results.csv would hold them (text), by case."""
+    table = sweep.read_table(out)
+    return {r["case"]: r for r in sweep._rows_of(table, np.ones(len(table["case"]), dtype=bool))}
+
+
+def test_parquet_results_equal_the_csv_resume_exactly_once_and_summarize_alike(tmp_path, fmu_dir, monkeypatch):
+    """--format parquet: the same rows as results.csv, part after part; a resumed run after a
+    lost part and a part a kill cut short redoes exactly their cases; the summary is the CSV's."""
+    study = sweep.load_study(write_study(tmp_path, samples=4, scenarios='["bump"]'), fmu_dir)
+    sweep.run_study(study, tmp_path / "csv", workers=0, progress=False)
+    monkeypatch.setattr(sweep, "PARQUET_ROWS", 4)  # several parts
+    pq_out = tmp_path / "pq"
+    sweep.run_study(study, pq_out, workers=0, progress=False, format="parquet", batch=3)
+    parts = sorted((pq_out / sweep.PARQUET_DIR).glob("part-*.parquet"))
+    assert len(parts) >= 3
+    csv_rows = {r["case"]: r for r in rows(tmp_path / "csv")}
+    seconds = {c: r.pop("seconds") for c, r in csv_rows.items()}
+    got = parquet_rows(pq_out)
+    for r in got.values():
+        r.pop("seconds")
+    assert got == csv_rows and seconds
+    summary_csv = sweep.summarize(tmp_path / "csv").replace("csv", "DIR")
+    assert sweep.summarize(pq_out).replace("pq", "DIR") == summary_csv
+    # Lose the second part, leave a torn one: the resume redoes exactly those cases.
+    lost = set(parquet_rows_of_part(parts[1]))
+    parts[1].unlink()
+    (pq_out / sweep.PARQUET_DIR / "part-999999.tmp").write_bytes(b"PAR1 torn")
+    with pytest.raises(sweep.StudyError, match="resume it with --format parquet"):
+        sweep.run_study(study, pq_out, workers=0, progress=False)
+    info = sweep.run_study(study, pq_out, workers=0, progress=False, format="parquet")
+    assert info["ran"] == len(lost) and info["skipped"] == study.total - len(lost)
+    again = parquet_rows(pq_out)
+    assert sorted(map(int, again)) == list(range(study.total))
+    for r in again.values():
+        r.pop("seconds")
+    assert again == csv_rows
+    assert not list((pq_out / sweep.PARQUET_DIR).glob("*.tmp"))
+
+
+def parquet_rows_of_part(part):
+    import pyarrow.parquet as pq
+    return [str(c) for c in pq.read_table(part, columns=["case"]).column("case").to_pylist()]
 
 
 def test_a_resumed_sweep_skips_finished_cases_and_redoes_a_cut_row(tmp_path, fmu_dir):
