@@ -857,7 +857,7 @@ FORMATS = ("csv", "parquet")
 PARQUET_DIR = "results.parquet"
 # Rows a Parquet part holds at most (one row group), and the longest a finished row waits in the
 # client before it is written (a killed client loses at most these rows, which are redone).
-PARQUET_ROWS, PARQUET_SECONDS = 50_000, 10.0
+PARQUET_ROWS, PARQUET_SECONDS = 20_000, 10.0
 
 
 class Results:
@@ -934,7 +934,7 @@ class Results:
             self.parts = max(self.parts, int(part.stem.split("-")[1]) + 1)
         for tmp in self.path.glob("*.tmp"):  # a part a kill cut short: its rows are redone
             tmp.unlink()
-        self.pending, self.since = [], time.monotonic()
+        self.pending, self.since = {c: [] for c in self.columns}, time.monotonic()
 
     def _sync(self):
         self.file.flush()
@@ -948,13 +948,14 @@ class Results:
             if self.format == "csv":
                 # The csv module writes None as "" and a float in shortest round-trip form (repr).
                 self.writer.writerow([row.get(c) for c in self.columns])
-            else:
-                self.pending.append(row)
+            else:  # kept by column: a value per cell, no dict per row
+                for c, values in self.pending.items():
+                    values.append(row.get(c))
             self.done.add(row["case"])
             written += 1
         if self.format == "csv":
             self._sync()
-        elif len(self.pending) >= PARQUET_ROWS or time.monotonic() - self.since > PARQUET_SECONDS:
+        elif len(self.pending["case"]) >= PARQUET_ROWS or time.monotonic() - self.since > PARQUET_SECONDS:
             self._flush_parquet()
         return written
 
@@ -962,20 +963,20 @@ class Results:
         import pyarrow as pa
         import pyarrow.parquet as pq
         self.since = time.monotonic()
-        if not self.pending:
+        rows = len(self.pending["case"])
+        if not rows:
             return
         schema = pa.schema([(c, self.types[c]) for c in self.columns])
-        table = pa.table({c: pa.array([r.get(c) for r in self.pending], type=self.types[c]) for c in self.columns},
-                         schema=schema)
+        table = pa.table({c: pa.array(self.pending[c], type=self.types[c]) for c in self.columns}, schema=schema)
         part = self.path / f"part-{self.parts:06d}.parquet"
         tmp = part.with_suffix(".tmp")
         with tmp.open("wb") as f:
-            pq.write_table(table, f, row_group_size=len(self.pending))
+            pq.write_table(table, f, row_group_size=rows)
             f.flush()
             os.fsync(f.fileno())
         tmp.replace(part)
         self.parts += 1
-        self.pending = []
+        self.pending = {c: [] for c in self.columns}
 
     def close(self):
         if self.format == "csv":
@@ -1016,8 +1017,9 @@ def _progress(total, initial, desc):
 def run_study(study: Study, out: Path, engine: str = "fmu", workers: int | None = None,
               scheduler: str | None = None, batch: int | None = None, native_bin: Path | None = None,
               progress: bool = True, master_bin: Path | None = None, case_timeout: float = 60.0,
-              format: str = "csv") -> dict:
-    """Runs every case of `study` not yet in `out`; returns counts and throughput."""
+              format: str = "csv", on_progress=None) -> dict:
+    """Runs every case of `study` not yet in `out`; returns counts and throughput.
+    `on_progress(ran)`, if given, is called after each batch is written."""
     if engine not in ENGINES:
         raise StudyError(f"unknown engine {engine!r}: expected one of {', '.join(ENGINES)}")
     results = Results(out, study, engine, format)
@@ -1057,6 +1059,8 @@ def run_study(study: Study, out: Path, engine: str = "fmu", workers: int | None 
         info["ran"] += written
         if bar:
             bar.update(written)
+        if on_progress:
+            on_progress(info["ran"])
 
     cluster = client = None
     try:
