@@ -96,3 +96,39 @@ def test_the_ssp_package_runs_with_the_plant_replaced(fmu_dir, third_party_plant
     x = result["plant.body_displacement"][:-1]
     worst = np.max(np.abs(x - ours[1 : len(x) + 1]))
     assert worst <= TOLERANCE, f"{worst:e} m"
+
+
+def test_sampled_cases_of_the_default_study_rerun_on_the_independent_plant(fmu_dir, third_party_plant, tmp_path):
+    """The default study's first sample (its 12 cases: step, bump and the ISO road, unsaturated
+    and at 24 V, ADRC and PID, with that sample's body mass, spring, damper and coil resistance
+    and road) through the sweep on our plant (the fmu engine, the Rust master) and again on the
+    independent numpy plant (the fmpy engine: pythonfmu runs in a Python host), its parameters
+    under their own names and drawn from the same seed: every metric within 1e-6."""
+    import sweep
+    text = (sweep.PROJECT_ROOT / "studies/robustness.toml").read_text().replace("samples = 100\n", "samples = 1\n")
+    ours_path = tmp_path / "ours.toml"
+    ours_path.write_text(text)
+    renamed = {"plant.body_mass": "plant.mb", "plant.spring_stiffness": "plant.Ks", "plant.damping": "plant.Cs",
+               "plant.coil_resistance": "plant.Ra"}
+    for old, new in renamed.items():
+        assert f'"{old}"' in text
+        text = text.replace(f'"{old}"', f'"{new}"')
+    theirs_path = tmp_path / "theirs.toml"
+    theirs_path.write_text(text.replace("[set]", f'[fmus]\nplant = "{third_party_plant}"\n\n[set]'))
+    sweep.run_study(sweep.load_study(ours_path, fmu_dir), tmp_path / "ours", engine="fmu", workers=0, progress=False)
+    sweep.run_study(sweep.load_study(theirs_path, fmu_dir), tmp_path / "theirs", engine="fmpy", workers=0,
+                    progress=False)
+    ours = {r["case"]: r for r in sweep.read_results(tmp_path / "ours" / "results.csv")}
+    theirs = {r["case"]: r for r in sweep.read_results(tmp_path / "theirs" / "results.csv")}
+    assert len(ours) == len(theirs) == 12
+    for case, a in ours.items():
+        b = theirs[case]
+        assert a["status"] == b["status"] == "ok", (case, b["error"])
+        for old, new in renamed.items():
+            assert a[old] == b[new]  # the same drawn parameters
+        for m in sweep.METRICS:
+            if a[m] == "":
+                assert b[m] == "", (case, m)
+                continue
+            x, y = float(a[m]), float(b[m])
+            assert abs(x - y) <= 1e-6 * max(abs(x), abs(y), 1e-3), (case, m, x, y)
