@@ -283,9 +283,12 @@ fn build_sweep_engines() -> Result<(PathBuf, PathBuf), DynError> {
         "--release",
         "--package",
         "vcm_adrc",
+        "--package",
+        "cosim_master",
+        // The bin filter applies to every package named: both binaries are named.
         "--bin",
         "sweep_cases",
-        "--package",
+        "--bin",
         "cosim_master",
     ]))?;
     Ok((target_dir().join("release/sweep_cases"), target_dir().join("release/cosim_master")))
