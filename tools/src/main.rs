@@ -10,6 +10,8 @@
 //!   `COMPATIBILITY.md` from the outcomes.
 //! - `setup`: only the first step of `test`, installing what the tests need.
 //! - `nostd`: only the `no_std` checks of `test`.
+//! - `miri`: the tests that call the exported C functions from Rust, under Miri ([`miri`]; not
+//!   part of `test`, too slow for its budget).
 //! - `package [--host-only] [--out DIR]`: builds the FMUs into `target/fmu/<Id>.fmu` (or
 //!   DIR), with binaries for linux64, win64, win32 and darwin64 ([`package::PLATFORMS`]), all
 //!   linked by zig; `--host-only` for this machine only.
@@ -23,6 +25,7 @@
 //! pinned `tools/requirements.txt` (see [`venv`]).
 
 mod docs;
+mod miri;
 mod nostd;
 mod package;
 mod setup;
@@ -52,7 +55,7 @@ const FMUS: [Fmu; 4] = [
     Fmu { id: "RoadProfile", dir: "fmu/road_profile", package: "road_profile" },
 ];
 
-const USAGE: &str = "usage: cargo xtask <reproduce | test | setup | nostd | package [--host-only] [--out DIR] | codegen | venv | sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|fmpy|native]>";
+const USAGE: &str = "usage: cargo xtask <reproduce | test | setup | nostd | miri | package [--host-only] [--out DIR] | codegen | venv | sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|fmpy|native]>";
 
 fn main() -> ExitCode {
     match try_main() {
@@ -71,6 +74,7 @@ fn try_main() -> Result<(), DynError> {
         Some("test") => test(),
         Some("setup") => setup_for_tests(),
         Some("nostd") => nostd::check(),
+        Some("miri") => miri::check(),
         Some("package") => package_command(env::args().skip(2).collect()),
         Some("codegen") => codegen(),
         Some("venv") => venv::ensure(venv::Purpose::All).map(drop),

@@ -24,7 +24,13 @@ pub(crate) struct Names {
 
 /// An FMU state handle as the safe core sees it: an opaque number, `None` for NULL.
 fn handle(state: *mut c_void) -> Option<usize> {
-    (!state.is_null()).then_some(state as usize)
+    (!state.is_null()).then_some(state.addr())
+}
+
+/// The handle the importer gets: the number as a pointer without provenance (it is only ever
+/// looked up, never dereferenced).
+fn pointer(state: usize) -> *mut c_void {
+    std::ptr::without_provenance_mut(state)
 }
 
 /// `*GetFMUstate`: a new state in `*slot`, or the state already there overwritten.
@@ -37,7 +43,7 @@ pub(crate) unsafe fn get(c: *mut c_void, slot: *mut *mut c_void, names: Names) -
             None => i.reject(f, &format!("{} is NULL (it must point to an {} variable)", names.argument, names.c_type)),
             Some(slot) => match i.get_fmu_state(handle(*slot)) {
                 Ok(state) => {
-                    *slot = state as *mut c_void;
+                    *slot = pointer(state);
                     Status::Ok
                 }
                 Err(status) => status,
@@ -125,7 +131,7 @@ pub(crate) unsafe fn deserialize(
         with_instance(c, f, |i| match (slice(bytes, size), slot.as_mut()) {
             (Some(bytes), Some(slot)) => match i.deserialize_fmu_state(bytes) {
                 Ok(state) => {
-                    *slot = state as *mut c_void;
+                    *slot = pointer(state);
                     Status::Ok
                 }
                 Err(status) => status,

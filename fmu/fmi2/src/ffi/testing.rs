@@ -64,6 +64,22 @@ unsafe extern "C" fn record(
     }
 }
 
+/// [`record`] as the C-variadic function the logger type is, for Miri, which checks that caller
+/// and callee agree on it (its nightly can define one; C-variadic definitions are stable from
+/// Rust 1.99, this project's stable is older).
+#[cfg(miri)]
+unsafe extern "C" fn record_variadic(
+    env: fmi2ComponentEnvironment,
+    name: fmi2String,
+    status: fmi2Status,
+    category: fmi2String,
+    format: fmi2String,
+    mut args: ...
+) {
+    // SAFETY: the FMU passes the format "%s" and one NUL-terminated string argument.
+    unsafe { record(env, name, status, category, format, args.next_arg::<*const c_char>()) }
+}
+
 /// The value reference of variable `name` of slave `S` (panics if there is none: a test bug).
 pub fn vr<S: crate::Slave>(name: &str) -> u32 {
     let index = S::VARIABLES.iter().position(|v| v.name() == name);
@@ -78,7 +94,10 @@ pub struct TestState(fmi2FMUstate);
 #[derive(Debug)]
 pub struct TestInstance {
     c: fmi2Component,
-    log: Box<Log>,
+    /// The instance's `componentEnvironment`, which its logger reads through a raw pointer: owned
+    /// as a raw pointer (`Box::into_raw`), not a `Box`, since moving a `Box` asserts it is the
+    /// only way to its `Log` and so invalidates the FMU's copy (as Miri reports).
+    log: ptr::NonNull<Log>,
 }
 
 // SAFETY: FMI 2.0 lets an instance be used from another thread than the one that created it, as
@@ -89,9 +108,10 @@ unsafe impl Send for TestInstance {}
 impl TestInstance {
     /// Instantiates a co-simulation instance of this binary's FMU; panics if that fails.
     pub fn new(name: &str) -> Self {
-        let log = Box::<Log>::default();
+        let log = ptr::NonNull::from(Box::leak(Box::<Log>::default()));
         let guid = CString::new(super::boundary::factory().token(crate::calls::Standard::Fmi2)).unwrap_or_default();
         let name = CString::new(name).unwrap_or_default();
+        #[cfg(not(miri))]
         type Fixed = unsafe extern "C" fn(
             fmi2ComponentEnvironment,
             fmi2String,
@@ -101,24 +121,35 @@ impl TestInstance {
             *const c_char,
         );
         // SAFETY: see the module docs: same ABI for the fixed arguments and the first variadic one.
+        #[cfg(not(miri))]
         let logger = unsafe {
             std::mem::transmute::<
                 Fixed,
                 unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
             >(record)
         };
+        #[cfg(miri)]
+        let logger: unsafe extern "C" fn(
+            fmi2ComponentEnvironment,
+            fmi2String,
+            fmi2Status,
+            fmi2String,
+            fmi2String,
+            ...
+        ) = record_variadic;
         let functions = fmi2CallbackFunctions {
             logger: Some(logger),
             allocateMemory: None,
             freeMemory: None,
             stepFinished: None,
-            componentEnvironment: ptr::from_ref::<Log>(&log).cast_mut().cast(),
+            componentEnvironment: log.as_ptr().cast(),
         };
         // SAFETY: valid strings and callbacks; the FMU copies `functions`; `log` outlives the instance.
         let c =
             unsafe { fmi2Instantiate(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), ptr::null(), &functions, 0, 0) };
-        assert!(!c.is_null(), "fmi2Instantiate failed: {:?}", log.texts());
-        Self { c, log }
+        let i = Self { c, log };
+        assert!(!c.is_null(), "fmi2Instantiate failed: {:?}", i.log().texts());
+        i
     }
 
     /// Instantiated, `setup` run in Initialization Mode (set parameters there), initialised at `start`.
@@ -129,13 +160,14 @@ impl TestInstance {
             assert_eq!(fmi2SetupExperiment(i.c, 0, 0.0, start, 0, 0.0), fmi2OK);
             assert_eq!(fmi2EnterInitializationMode(i.c), fmi2OK);
             setup(&i);
-            assert_eq!(fmi2ExitInitializationMode(i.c), fmi2OK, "{:?}", i.log.texts());
+            assert_eq!(fmi2ExitInitializationMode(i.c), fmi2OK, "{:?}", i.log().texts());
         }
         i
     }
 
     pub fn log(&self) -> &Log {
-        &self.log
+        // SAFETY: from `Box::into_raw`, freed only in `drop`; the FMU only reads through its copy.
+        unsafe { self.log.as_ref() }
     }
 
     pub fn set_real(&self, vr: &[u32], values: &[f64]) -> fmi2Status {
@@ -160,7 +192,7 @@ impl TestInstance {
     /// Reads Reals; panics unless the status is fmi2OK.
     pub fn get_real(&self, vr: &[u32]) -> Vec<f64> {
         let mut out = vec![f64::NAN; vr.len()];
-        assert_eq!(self.get_real_into(vr, &mut out), fmi2OK, "{:?}", self.log.last());
+        assert_eq!(self.get_real_into(vr, &mut out), fmi2OK, "{:?}", self.log().last());
         out
     }
 
@@ -255,8 +287,12 @@ impl TestInstance {
 
 impl Drop for TestInstance {
     fn drop(&mut self) {
-        // SAFETY: from fmi2Instantiate, freed once.
-        unsafe { fmi2FreeInstance(self.c) }
+        // SAFETY: from fmi2Instantiate (NULL if that failed, which fmi2FreeInstance ignores),
+        // freed once; then the log, which the instance no longer uses, from `Box::into_raw`.
+        unsafe {
+            fmi2FreeInstance(self.c);
+            drop(Box::from_raw(self.log.as_ptr()));
+        }
     }
 }
 
@@ -320,6 +356,12 @@ pub mod checks {
     /// Communication step of the checks \[s\].
     const H: f64 = 1e-3;
 
+    /// `full` normally; `miri` under Miri, which interprets every instruction (about a
+    /// hundred thousand times slower): the same checks on fewer instances and steps.
+    const fn counts(full: usize, miri: usize) -> usize {
+        if cfg!(miri) { miri } else { full }
+    }
+
     /// The checks of one test binary run one at a time: the FMU-state store is shared by the
     /// process, so another check growing it would show in this thread's memory counts.
     fn exclusive() -> std::sync::MutexGuard<'static, ()> {
@@ -350,8 +392,8 @@ pub mod checks {
     /// Instances stepped from four threads at once, interleaved, give exactly the serial traces.
     pub fn threads_match_serial(drive: fn(&TestInstance, usize), outputs: &'static [u32]) {
         let _one = exclusive();
-        const STEPS: usize = 300;
-        let serial: Vec<Vec<u64>> = (0..8)
+        const STEPS: usize = counts(300, 20);
+        let serial: Vec<Vec<u64>> = (0..counts(8, 2))
             .map(|n| trace(&TestInstance::initialized(&format!("serial{n}"), 0.0, |_| {}), 0, STEPS, drive, outputs))
             .collect();
         let threads: Vec<_> = (0..4)
@@ -380,13 +422,13 @@ pub mod checks {
     pub fn a_thousand_instances(drive: fn(&TestInstance, usize), outputs: &[u32]) {
         let _one = exclusive();
         let states_before = live_fmu_states();
-        let all: Vec<TestInstance> =
-            (0..1000).map(|n| TestInstance::initialized(&format!("i{n}"), 0.0, |_| {})).collect();
+        let n = counts(1000, 8);
+        let all: Vec<TestInstance> = (0..n).map(|n| TestInstance::initialized(&format!("i{n}"), 0.0, |_| {})).collect();
         let states: Vec<_> = all.iter().map(|i| i.get_state().expect("fmi2GetFMUstate")).collect();
         let traces: Vec<_> = all.iter().map(|i| trace(i, 0, 5, drive, outputs)).collect();
         assert!(traces.iter().all(|t| *t == traces[0]));
-        assert_eq!(states.len(), 1000);
-        assert_eq!(live_fmu_states(), states_before + 1000);
+        assert_eq!(states.len(), n);
+        assert_eq!(live_fmu_states(), states_before + n);
         drop(all);
         assert_eq!(live_fmu_states(), states_before, "fmi2FreeInstance frees the instance's states");
     }
@@ -404,6 +446,7 @@ pub mod checks {
         };
         cycle(0); // first-use allocations (lazy statics, thread-locals) happen here
         let before = CountingAllocator::live_bytes();
+        let cycles = counts(cycles, 4);
         for n in 0..cycles {
             cycle(n);
         }
@@ -414,6 +457,7 @@ pub mod checks {
     /// successful time is the master's last communication point plus H.
     pub fn long_run_allocates_nothing(steps: usize, drive: fn(&TestInstance, usize), outputs: &[u32]) -> TestInstance {
         let _one = exclusive();
+        let steps = counts(steps, 40);
         let i = TestInstance::initialized("long", 0.0, |_| {});
         trace(&i, 0, 3, drive, outputs); // warm: the plant caches its discretisation for H
         let mut out = vec![0.0; outputs.len()];
@@ -456,8 +500,8 @@ pub mod checks {
         let more = [H, H / 2.0, 2.0 * H, 1.5 * H, 0.7 * H, 3.0 * H, 0.25 * H];
         run(&cached, 1); // each size once: the plant computes and caches them
         let allocations = CountingAllocator::allocations();
-        run(&cached, 2000);
-        run(&more, 300);
+        run(&cached, counts(2000, 2));
+        run(&more, counts(300, 2));
         assert_eq!(CountingAllocator::allocations(), allocations, "allocations while changing step sizes");
     }
 
@@ -474,7 +518,7 @@ pub mod checks {
         let (mut real, mut integer) = ([0.0], [0]);
         let counted = i.log().count_only(true);
         let allocations = CountingAllocator::allocations();
-        let rounds = 1000;
+        let rounds = counts(1000, 3);
         for _ in 0..rounds {
             let statuses = [
                 i.get_real_into(&[missing], &mut real),

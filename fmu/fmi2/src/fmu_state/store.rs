@@ -30,7 +30,7 @@ struct Entry {
 impl Entry {
     fn handle(&self) -> usize {
         // The box's address: stable while the entry lives, distinct between live entries.
-        &*self.bytes as *const Vec<u8> as usize
+        std::ptr::from_ref::<Vec<u8>>(&self.bytes).addr()
     }
 }
 

@@ -1,0 +1,70 @@
+//! `cargo xtask miri`: the tests that call the exported C functions from Rust, under Miri (the
+//! nightly toolchain's interpreter, which reports undefined behaviour: out-of-bounds and
+//! use-after-free accesses, aliasing violations under Stacked Borrows, calls through a function
+//! pointer of the wrong type, pointers made from integers). Installs the nightly toolchain with
+//! Miri if it is missing. Not part of `cargo xtask test`: it takes about seven minutes here.
+//!
+//! What runs: the layer's unit tests (the state blob's format and store, the instance, the
+//! calling-sequence table) and `fmu/fmi2/tests/abi.rs` (every exported FMI 2.0 function, in
+//! process, on a toy slave), and each FMU crate's own boundary tests (threads, many instances,
+//! instantiate/free cycles, long runs, rejected calls; fewer instances and steps under Miri,
+//! see `ffi::testing::checks`) and the plant's sensor and rate tests through its C boundary.
+//! What cannot run under Miri: anything that loads a binary or runs C (`fmu/host`, the C hosts,
+//! the Python importers, `tests/rust_fmi`): Miri interprets Rust only.
+//!
+//! Flags: `-Zmiri-strict-provenance` (no pointer is made from an integer: the FMU-state handles
+//! are numbers the layer looks up, given out as pointers without provenance) and
+//! `-Zmiri-deterministic-floats` (Miri otherwise perturbs the last bits of `powf` and the like,
+//! which the tests that compare traces bit for bit would report).
+
+use std::process::Command;
+
+use crate::{DynError, project_root, run};
+
+/// The test runs, as `cargo miri test` arguments.
+const RUNS: &[&[&str]] = &[
+    &["-p", "fmi2_slave", "--lib"],
+    &["-p", "fmi2_slave", "--test", "abi"],
+    &["-p", "road_profile", "--test", "boundary"],
+    &["-p", "pid_controller", "--test", "boundary"],
+    &["-p", "adrc_controller", "--test", "boundary"],
+    &["-p", "vcm_quarter_car", "--test", "boundary", "--test", "sensor", "--test", "rates"],
+];
+
+const MIRIFLAGS: &str = "-Zmiri-strict-provenance -Zmiri-deterministic-floats";
+
+/// `rustup run nightly cargo ...`, with the stable toolchain's variables that cargo set for
+/// xtask removed, so the nightly cargo uses its own compiler.
+fn nightly_cargo() -> Command {
+    let mut command = Command::new("rustup");
+    command.current_dir(project_root()).args(["run", "nightly", "cargo"]);
+    for var in ["CARGO", "RUSTC", "RUSTDOC", "RUSTUP_TOOLCHAIN", "RUSTC_WRAPPER"] {
+        command.env_remove(var);
+    }
+    command
+}
+
+pub fn check() -> Result<(), DynError> {
+    let has_miri = nightly_cargo().args(["miri", "--version"]).output().is_ok_and(|o| o.status.success());
+    if !has_miri {
+        run(Command::new("rustup").args([
+            "toolchain",
+            "install",
+            "nightly",
+            "--profile",
+            "minimal",
+            "--component",
+            "miri",
+            "--component",
+            "rust-src",
+        ]))?;
+    }
+    run(nightly_cargo().args(["miri", "setup"]))?;
+    for args in RUNS {
+        let started = std::time::Instant::now();
+        run(nightly_cargo().args(["miri", "test", "--quiet"]).args(*args).env("MIRIFLAGS", MIRIFLAGS))?;
+        println!("xtask: miri {} took {:.0} s", args.join(" "), started.elapsed().as_secs_f64());
+    }
+    println!("xtask: miri: no undefined behaviour in {} runs", RUNS.len());
+    Ok(())
+}
