@@ -12,6 +12,8 @@
 //! - `nostd`: only the `no_std` checks of `test`.
 //! - `miri`: the tests that call the exported C functions from Rust, under Miri ([`miri`]; not
 //!   part of `test`, too slow for its budget).
+//! - `sanitize`: the C closed-loop host under ASan, UBSan and LSan with the FMU libraries built
+//!   with ASan ([`sanitize`]; not part of `test` yet).
 //! - `package [--host-only] [--out DIR]`: builds the FMUs into `target/fmu/<Id>.fmu` (or
 //!   DIR), with binaries for linux64, win64, win32 and darwin64 ([`package::PLATFORMS`]), all
 //!   linked by zig; `--host-only` for this machine only.
@@ -28,6 +30,7 @@ mod docs;
 mod miri;
 mod nostd;
 mod package;
+mod sanitize;
 mod setup;
 mod ssp;
 mod venv;
@@ -55,7 +58,7 @@ const FMUS: [Fmu; 4] = [
     Fmu { id: "RoadProfile", dir: "fmu/road_profile", package: "road_profile" },
 ];
 
-const USAGE: &str = "usage: cargo xtask <reproduce | test | setup | nostd | miri | package [--host-only] [--out DIR] | codegen | venv | sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|fmpy|native]>";
+const USAGE: &str = "usage: cargo xtask <reproduce | test | setup | nostd | miri | sanitize | package [--host-only] [--out DIR] | codegen | venv | sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|fmpy|native]>";
 
 fn main() -> ExitCode {
     match try_main() {
@@ -75,6 +78,7 @@ fn try_main() -> Result<(), DynError> {
         Some("setup") => setup_for_tests(),
         Some("nostd") => nostd::check(),
         Some("miri") => miri::check(),
+        Some("sanitize") => sanitize::check(),
         Some("package") => package_command(env::args().skip(2).collect()),
         Some("codegen") => codegen(),
         Some("venv") => venv::ensure(venv::Purpose::All).map(drop),
