@@ -83,6 +83,23 @@ def fmt(s, digits=3):
     return f"{s['median']:.{digits}g} ({s['min']:.{digits}g}..{s['max']:.{digits}g})"
 
 
+def build_fmu_host(fmu_dir: Path, work: Path) -> tuple[Path, list[str], list[str]]:
+    """benches/c/scaling.c compiled in `work`, with the three FMUs unzipped beside it: the host,
+    their directories and their GUIDs, in FMUS order (its arguments)."""
+    import fmpy
+    headers = Path(fmpy.__file__).parent / "c-code"
+    host = work / "scaling"
+    subprocess.run(["gcc", "-std=c99", "-O2", "-I", str(headers), str(ROOT / "benches/c/scaling.c"),
+                    str(ROOT / "benches/c/loop_native.c"), "-o", str(host), "-ldl", "-lm"], check=True)
+    dirs, guids = [], []
+    for name in FMUS:
+        with zipfile.ZipFile(fmu_dir / f"{name}.fmu") as z:
+            z.extractall(work / name)
+            guids.append(re.search(r'guid="([^"]*)"', z.read("modelDescription.xml").decode()).group(1))
+        dirs.append(str(work / name))
+    return host, dirs, guids
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--fmu-dir", type=Path, default=Path(os.environ.get("FMU_DIR", ROOT / "target/fmu")))
@@ -99,19 +116,9 @@ def main():
     target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
     native = (ROOT / target / ("debug" if args.cargo_profile == "dev" else args.cargo_profile) / "examples/scaling")
 
-    import fmpy
-    headers = Path(fmpy.__file__).parent / "c-code"
     work = Path(tempfile.mkdtemp(prefix="scaling_"))
     try:
-        host = work / "scaling"
-        subprocess.run(["gcc", "-std=c99", "-O2", "-I", str(headers), str(ROOT / "benches/c/scaling.c"),
-                        str(ROOT / "benches/c/loop_native.c"), "-o", str(host), "-ldl", "-lm"], check=True)
-        dirs, guids = [], []
-        for name in FMUS:
-            with zipfile.ZipFile(args.fmu_dir / f"{name}.fmu") as z:
-                z.extractall(work / name)
-                guids.append(re.search(r'guid="([^"]*)"', z.read("modelDescription.xml").decode()).group(1))
-            dirs.append(str(work / name))
+        host, dirs, guids = build_fmu_host(args.fmu_dir, work)
         env = dict(os.environ, GLIBC_TUNABLES="glibc.malloc.tcache_count=0")
 
         rows = {(e, s, d): [] for e in ENGINES for s in SCENARIOS for d in DURATIONS}

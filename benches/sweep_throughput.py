@@ -28,32 +28,22 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import statistics
 import subprocess
 import sys
 import tempfile
-import zipfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))
+sys.path.insert(0, str(ROOT / "benches"))
 import sweep  # noqa: E402
+from scaling import build_fmu_host  # noqa: E402
 
 
 def floor_ns(fmu_dir: Path, work: Path, runs: int) -> float:
-    """Median ns of one 1 s ADRC bump loop in the plain C host."""
-    import fmpy
-    headers = Path(fmpy.__file__).parent / "c-code"
-    host = work / "scaling"
-    subprocess.run(["gcc", "-std=c99", "-O2", "-I", str(headers), str(ROOT / "benches/c/scaling.c"),
-                    str(ROOT / "benches/c/loop_native.c"), "-o", str(host), "-ldl", "-lm"], check=True)
-    dirs, guids = [], []
-    for name in ("RoadProfile", "AdrcController", "VcmQuarterCar"):
-        with zipfile.ZipFile(fmu_dir / f"{name}.fmu") as z:
-            z.extractall(work / name)
-            guids.append(re.search(r'guid="([^"]*)"', z.read("modelDescription.xml").decode()).group(1))
-        dirs.append(str(work / name))
+    """Median ns of one 1 s ADRC bump loop in the plain C host (scaling.py's)."""
+    host, dirs, guids = build_fmu_host(fmu_dir, work)
     out = subprocess.run([str(host), *dirs, *guids, "bump", "1", str(runs)], capture_output=True, text=True,
                          check=True).stdout
     ns = [float(line.split()[3]) for line in out.splitlines() if line.startswith("run ")]

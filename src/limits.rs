@@ -348,10 +348,7 @@ impl LimitedPlant {
             let crossed = guards.iter().zip(&ahead).find(|((g, _), (next, _))| *g < 0.0 || (*g == 0.0 && *next < 0.0));
             let Some((&(_, to), _)) = crossed else { break };
             // No step: any time, a count of the switches.
-            self.enter(to, 0.0, 0.0, &mut switches).map_err(|e| match e {
-                LimitedStepError::Chattering(c) => c,
-                LimitedStepError::Step(_) => Chattering { step: 0.0 },
-            })?;
+            self.enter(to, 0.0, 0.0, &mut switches)?;
         }
         Ok(self.state != before)
     }
@@ -428,7 +425,7 @@ impl LimitedPlant {
             // A guard already at or below 0 (a state set on a boundary, a command that no
             // longer clamps): switch before moving.
             if let Some(&(_, to)) = self.guards(self.mode, &self.state, inputs).iter().find(|(g, _)| *g < 0.0) {
-                self.enter(to, done, step, &mut switches)?;
+                self.enter(to, done, step, &mut switches).map_err(LimitedStepError::Chattering)?;
                 continue;
             }
             let rest = step - done;
@@ -444,16 +441,16 @@ impl LimitedPlant {
                 Ok((after, state, to)) => {
                     self.state = state;
                     done += after;
-                    self.enter(to, done, step, &mut switches)?;
+                    self.enter(to, done, step, &mut switches).map_err(LimitedStepError::Chattering)?;
                 }
             }
         }
         Ok(switches)
     }
 
-    fn enter(&mut self, to: Mode, at: f64, step: f64, switches: &mut Switches) -> Result<(), LimitedStepError> {
+    fn enter(&mut self, to: Mode, at: f64, step: f64, switches: &mut Switches) -> Result<(), Chattering> {
         if switches.len() >= MAX_SWITCHES_PER_STEP {
-            return Err(LimitedStepError::Chattering(Chattering { step }));
+            return Err(Chattering { step });
         }
         // Entering a current limit: the current is there, to rounding.
         match to.drive {

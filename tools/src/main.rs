@@ -115,6 +115,17 @@ fn cargo() -> Command {
     command
 }
 
+/// `rustup run nightly cargo ...` (for `miri` and `sanitize`), with the variables cargo set for
+/// xtask's stable toolchain removed, so the nightly cargo uses its own compiler.
+fn nightly_cargo() -> Command {
+    let mut command = Command::new("rustup");
+    command.current_dir(project_root()).args(["run", "nightly", "cargo"]);
+    for var in ["CARGO", "RUSTC", "RUSTDOC", "RUSTUP_TOOLCHAIN", "RUSTC_WRAPPER"] {
+        command.env_remove(var);
+    }
+    command
+}
+
 /// Runs `command`, failing with its description if it fails.
 fn run(command: &mut Command) -> Result<(), DynError> {
     let status = command.status().map_err(|e| format!("{command:?}: {e}"))?;

@@ -19,7 +19,7 @@
 
 use std::process::Command;
 
-use crate::{DynError, project_root, run};
+use crate::{DynError, nightly_cargo, run};
 
 /// The test runs, as `cargo miri test` arguments.
 const RUNS: &[&[&str]] = &[
@@ -32,17 +32,6 @@ const RUNS: &[&[&str]] = &[
 ];
 
 const MIRIFLAGS: &str = "-Zmiri-strict-provenance -Zmiri-deterministic-floats";
-
-/// `rustup run nightly cargo ...`, with the stable toolchain's variables that cargo set for
-/// xtask removed, so the nightly cargo uses its own compiler.
-fn nightly_cargo() -> Command {
-    let mut command = Command::new("rustup");
-    command.current_dir(project_root()).args(["run", "nightly", "cargo"]);
-    for var in ["CARGO", "RUSTC", "RUSTDOC", "RUSTUP_TOOLCHAIN", "RUSTC_WRAPPER"] {
-        command.env_remove(var);
-    }
-    command
-}
 
 pub fn check() -> Result<(), DynError> {
     let has_miri = nightly_cargo().args(["miri", "--version"]).output().is_ok_and(|o| o.status.success());

@@ -13,24 +13,15 @@ use std::fs;
 use std::path::Path;
 use std::process::Command;
 
-use crate::{DynError, package, project_root, run, target_dir, venv};
+use crate::{DynError, nightly_cargo, package, project_root, run, target_dir, venv};
 
-/// FMU, its crate, and the controller it is run with (the road and the plant are in every loop).
+/// Each FMU and the crate it is built from.
 const FMUS: [(&str, &str); 4] = [
     ("RoadProfile", "road_profile"),
     ("AdrcController", "adrc_controller"),
     ("PidController", "pid_controller"),
     ("VcmQuarterCar", "vcm_quarter_car"),
 ];
-
-fn nightly_cargo() -> Command {
-    let mut command = Command::new("rustup");
-    command.current_dir(project_root()).args(["run", "nightly", "cargo"]);
-    for var in ["CARGO", "RUSTC", "RUSTDOC", "RUSTUP_TOOLCHAIN", "RUSTC_WRAPPER", "CARGO_TARGET_DIR"] {
-        command.env_remove(var);
-    }
-    command
-}
 
 fn guid(dir: &Path) -> Result<String, DynError> {
     let xml = fs::read_to_string(dir.join("modelDescription.xml"))?;

@@ -73,17 +73,15 @@ impl Role {
         self.fmu.md.by_name(name).is_some()
     }
 
-    /// What the FMU logged at Discard or worse since the case started, as the fmpy master
-    /// reports it: `<model>: <what>: <messages>`.
+    /// What the FMU logged at Discard or worse since the case started.
+    fn logged_errors(&self) -> impl Iterator<Item = String> {
+        let messages = self.instance().recorder().all().into_iter();
+        messages.filter(|m| matches!(m.status, Status::Discard | Status::Error | Status::Fatal)).map(|m| m.text)
+    }
+
+    /// The failure of `what`, as the fmpy master reports it: `<model>: <what>: <messages>`.
     fn error(&self, what: &str) -> String {
-        let texts: Vec<String> = self
-            .instance()
-            .recorder()
-            .all()
-            .into_iter()
-            .filter(|m| matches!(m.status, Status::Discard | Status::Error | Status::Fatal))
-            .map(|m| m.text)
-            .collect();
+        let texts: Vec<String> = self.logged_errors().collect();
         let detail = if texts.is_empty() { "no message".to_string() } else { texts.join("; ") };
         format!("{}: {what}: {detail}", self.fmu.md.model_name)
     }
@@ -293,12 +291,8 @@ impl Master {
                 road.check(r.do_step(t, h, true), || format!("fmi2DoStep at t = {t} s failed"))?;
             }
             if bad {
-                let messages: Vec<String> = [&*road, &*ctrl, &*plant]
-                    .iter()
-                    .flat_map(|role| role.instance().recorder().all())
-                    .filter(|m| matches!(m.status, Status::Discard | Status::Error | Status::Fatal))
-                    .map(|m| m.text)
-                    .collect();
+                let messages: Vec<String> =
+                    [&*road, &*ctrl, &*plant].iter().flat_map(|role| role.logged_errors()).collect();
                 return Err(format!("a get/set call failed at t = {t} s: {}", messages.join("; ")));
             }
         }
