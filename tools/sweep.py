@@ -640,8 +640,11 @@ class _Master:
         text = self.stderr.read().decode("utf-8", "replace").strip()
         return f"cosim_master exited with {self.proc.returncode}" + (f": {text}" if text else "")
 
+    _ENDED = object()  # what `_line` returns when the process closed its output
+
     def _line(self, timeout: float):
-        """The next output line, or None at a timeout or the process's end."""
+        """The next output line, None at a timeout, or `_ENDED` at the process's end (told apart
+        by the pipe, not by `poll`: a process that closed its output may not be reaped yet)."""
         import select
         fd = self.proc.stdout.fileno()
         deadline = time.monotonic() + timeout
@@ -651,7 +654,7 @@ class _Master:
                 return None
             chunk = os.read(fd, 1 << 16)
             if not chunk:
-                return None
+                return self._ENDED
             self.buffer += chunk
         line, self.buffer = self.buffer.split(b"\n", 1)
         return line
@@ -677,12 +680,12 @@ class _Master:
                 started = time.perf_counter()
                 line = self._line(timeout)
                 seconds = time.perf_counter() - started
-                if line is not None:
+                if line is not None and line is not self._ENDED:
                     out.append((json.loads(line), seconds))
                     self.answered += 1
                     i += 1
                     continue
-                if self.proc.poll() is None:  # still running: the case is past its time
+                if line is None:  # still running: the case is past its time
                     self._stop()
                     out.append(({"status": "failed", "error": f"timed out after {timeout:g} s"}, seconds))
                     i += 1

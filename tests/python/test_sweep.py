@@ -448,6 +448,19 @@ def test_a_master_that_cannot_load_fails_every_case_with_its_message(tmp_path, f
     assert len(errors) == 1 and "Broken.fmu" in errors.pop()
 
 
+def test_a_master_that_closes_its_output_before_it_exits_is_not_taken_for_a_hang(tmp_path, fmu_dir):
+    """The race CI once lost: a master that could not load closes its output, and is reaped
+    later. The end of its output is its end, not a timed-out case, however late `poll` sees it."""
+    wrapper = tmp_path / "cosim_master"
+    wrapper.write_text("#!/bin/sh\necho 'cosim_master: Broken.fmu: not a zip' >&2\nexec 1>&-\nsleep 1\nexit 2\n")
+    wrapper.chmod(0o755)
+    study = sweep.load_study(write_study(tmp_path, samples=1, scenarios='["bump"]'), fmu_dir)
+    sweep.run_study(study, tmp_path / "out", engine="fmu", workers=0, progress=False, master_bin=wrapper,
+                    case_timeout=30.0)
+    errors = [r["error"] for r in rows(tmp_path / "out")]
+    assert len(errors) >= 2 and all(e == "cosim_master exited with 2: cosim_master: Broken.fmu: not a zip" for e in errors)
+
+
 def test_a_users_plant_fmu_replaces_ours(tmp_path, fmu_dir):
     mine = tmp_path / "MyPlant.fmu"
     shutil.copy(fmu_dir / "VcmQuarterCar.fmu", mine)
