@@ -14,6 +14,9 @@
 //!   part of `test`, too slow for its budget).
 //! - `sanitize`: the C closed-loop host under ASan, UBSan and LSan with the FMU libraries built
 //!   with ASan ([`sanitize`]; not part of `test` yet).
+//! - `fuzz [--seconds N] [--runs N] [--fmu plant|adrc|pid|road|all] [--target T] [--merge]
+//!   [--negative-control]`: the coverage-guided fuzz targets of `tests/fuzz` under libFuzzer
+//!   and ASan ([`fuzz`]).
 //! - `package [--host-only] [--out DIR]`: builds the FMUs into `target/fmu/<Id>.fmu` (or
 //!   DIR), with binaries for linux64, win64, win32 and darwin64 ([`package::PLATFORMS`]), all
 //!   linked by zig; `--host-only` for this machine only.
@@ -27,6 +30,7 @@
 //! pinned `tools/requirements.txt` (see [`venv`]).
 
 mod docs;
+mod fuzz;
 mod miri;
 mod nostd;
 mod package;
@@ -58,7 +62,7 @@ const FMUS: [Fmu; 4] = [
     Fmu { id: "RoadProfile", dir: "fmu/road_profile", package: "road_profile" },
 ];
 
-const USAGE: &str = "usage: cargo xtask <reproduce | test | setup | nostd | miri | sanitize | package [--host-only] [--out DIR] | codegen | venv | sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|fmpy|native]>";
+const USAGE: &str = "usage: cargo xtask <reproduce | test | setup | nostd | miri | sanitize | fuzz [--seconds N] [--fmu F|all] [--target T] [--merge] [--negative-control] | package [--host-only] [--out DIR] | codegen | venv | sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|fmpy|native]>";
 
 fn main() -> ExitCode {
     match try_main() {
@@ -79,6 +83,7 @@ fn try_main() -> Result<(), DynError> {
         Some("nostd") => nostd::check(),
         Some("miri") => miri::check(),
         Some("sanitize") => sanitize::check(),
+        Some("fuzz") => fuzz::check(&fuzz::Options::parse(env::args().skip(2).collect())?),
         Some("package") => package_command(env::args().skip(2).collect()),
         Some("codegen") => codegen(),
         Some("venv") => venv::ensure(venv::Purpose::All).map(drop),

@@ -30,10 +30,16 @@ fn guid(dir: &Path) -> Result<String, DynError> {
     Ok(xml[start..end].to_string())
 }
 
-pub fn check() -> Result<(), DynError> {
+/// The nightly toolchain (the sanitizers are nightly options), installed if missing.
+pub fn ensure_nightly() -> Result<(), DynError> {
     if !nightly_cargo().arg("--version").output().is_ok_and(|o| o.status.success()) {
         run(Command::new("rustup").args(["toolchain", "install", "nightly", "--profile", "minimal"]))?;
     }
+    Ok(())
+}
+
+pub fn check() -> Result<(), DynError> {
+    ensure_nightly()?;
     let work = target_dir().join("sanitize");
     let host = package::host_platform().ok_or("sanitize runs this machine's FMUs; FMI 2.0 names no platform for it")?;
     if host != "linux64" {

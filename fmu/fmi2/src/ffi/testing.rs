@@ -90,6 +90,13 @@ pub fn vr<S: crate::Slave>(name: &str) -> u32 {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TestState(fmi2FMUstate);
 
+impl TestState {
+    /// A handle the FMU never gave (to see it refused).
+    pub fn forged(addr: usize) -> Self {
+        Self(ptr::without_provenance_mut(addr))
+    }
+}
+
 /// One FMU instance created through `fmi2Instantiate`, freed on drop.
 #[derive(Debug)]
 pub struct TestInstance {
@@ -163,6 +170,12 @@ impl TestInstance {
             assert_eq!(fmi2ExitInitializationMode(i.c), fmi2OK, "{:?}", i.log().texts());
         }
         i
+    }
+
+    /// The `fmi2Component`, for a test that calls an export this wrapper has no method for
+    /// (the fuzz targets' call sequences); valid while `self` lives.
+    pub fn component(&self) -> fmi2Component {
+        self.c
     }
 
     pub fn log(&self) -> &Log {

@@ -306,6 +306,11 @@ pub fn decode(bytes: &[u8], standard: Standard, expected_guid: &str) -> Result<S
     Ok(Snapshot { guid, model_name, fmi, variables, model })
 }
 
+/// How far past the end the reader's bound lets a read go: 0, or 1 with the feature
+/// `broken-length-check` (an off-by-one, the planted bug the blob fuzz target must find with
+/// `cargo xtask fuzz --negative-control`). Never enable it in an FMU.
+const BROKEN_BY: usize = if cfg!(feature = "broken-length-check") { 1 } else { 0 };
+
 struct Reader<'a> {
     bytes: &'a [u8],
     at: usize,
@@ -313,7 +318,7 @@ struct Reader<'a> {
 
 impl<'a> Reader<'a> {
     fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
-        let end = self.at.checked_add(n).filter(|&end| end <= self.bytes.len());
+        let end = self.at.checked_add(n).filter(|&end| end <= self.bytes.len() + BROKEN_BY);
         let end =
             end.ok_or_else(|| format!("the serialized FMU state ends early (needs {n} bytes at offset {})", self.at))?;
         let slice = &self.bytes[self.at..end];

@@ -1,0 +1,106 @@
+//! `fmi2DeSerializeFMUstate` on arbitrary bytes.
+//!
+//! Input: one byte of options, the rest the blob. Option bits 0-1 pick the stage of the instance
+//! that restores (`Stage`); bit 2 rewrites the blob's length field and bit 3 its CRC-32 to fit
+//! the bytes, so that mutated bodies get past those two checks and reach the field parser
+//! (random bytes almost never carry a right checksum).
+//!
+//! Checks: deserializing returns fmi2OK or fmi2Error with a message; a rejected restore
+//! (`fmi2SetFMUstate`) leaves the instance bit for bit as it was (no half-restored instance);
+//! an accepted one gives an instance whose reads are finite, that steps or refuses to with a
+//! status, and whose own state another instance restores to the same bytes.
+
+use fmi2_slave::VarType;
+use fmi2_slave::ffi::testing::TestInstance;
+use fmi2_slave::ffi::*;
+
+use crate::harness::{self, Stage, checked};
+
+/// Offset of the length field, and the checksum's size (`fmi2_slave::fmu_state::format`).
+const LENGTH_AT: usize = 10;
+const CHECKSUM_LEN: usize = 4;
+
+/// The blob with the fix-ups `options` asks for.
+pub fn prepared(options: u8, bytes: &[u8]) -> Vec<u8> {
+    let mut blob = bytes.to_vec();
+    if blob.len() >= LENGTH_AT + 4 + CHECKSUM_LEN {
+        if options & 4 != 0 {
+            let length = (blob.len() as u32).to_le_bytes();
+            blob[LENGTH_AT..LENGTH_AT + 4].copy_from_slice(&length);
+        }
+        if options & 8 != 0 {
+            let body = blob.len() - CHECKSUM_LEN;
+            let crc = crc32fast::hash(&blob[..body]).to_le_bytes();
+            blob[body..].copy_from_slice(&crc);
+        }
+    }
+    blob
+}
+
+/// The input that makes libFuzzer start from a valid state of this FMU: `options` then `blob`,
+/// with no fix-up bits set.
+pub fn input(stage: Stage, blob: &[u8]) -> Vec<u8> {
+    let options = Stage::ALL.iter().position(|&s| s == stage).unwrap_or(0) as u8;
+    [&[options][..], blob].concat()
+}
+
+/// Valid states of this FMU, one per stage, for the corpus.
+pub fn seeds() -> Vec<Vec<u8>> {
+    Stage::ALL.iter().map(|&stage| input(stage, &harness::snapshot(&harness::instance_at(stage).0))).collect()
+}
+
+pub fn run(data: &[u8]) {
+    let Some((&options, bytes)) = data.split_first() else { return };
+    let blob = prepared(options, bytes);
+    let (i, _) = harness::instance_at(Stage::from_byte(options & 3));
+    let before = harness::snapshot(&i);
+    let logged = i.log().texts().len();
+    let state = match i.deserialize(&blob) {
+        Ok(state) => state,
+        Err(status) => {
+            checked(&i, "fmi2DeSerializeFMUstate", status, logged, false);
+            assert_eq!(status, fmi2Error, "a refused blob must give fmi2Error");
+            assert_eq!(harness::snapshot(&i), before, "a refused blob changed the instance");
+            return;
+        }
+    };
+    let logged = i.log().texts().len();
+    let status = i.set_state(state);
+    checked(&i, "fmi2SetFMUstate", status, logged, false);
+    if status != fmi2OK {
+        assert_eq!(harness::snapshot(&i), before, "a refused fmi2SetFMUstate left a half-restored instance");
+    } else {
+        restored_instance_is_sound(&i);
+    }
+    assert_eq!(i.free_state(state), fmi2OK);
+}
+
+fn restored_instance_is_sound(i: &TestInstance) {
+    // What it holds reads as finite Reals (or is refused, with a message).
+    let reals = harness::references(VarType::Real);
+    let mut values = vec![0.0; reals.len()];
+    let logged = i.log().texts().len();
+    let status = i.get_real_into(&reals, &mut values);
+    checked(i, "fmi2GetReal", status, logged, false);
+    if status == fmi2OK {
+        assert!(values.iter().all(|v| v.is_finite()), "fmi2GetReal gave a non-finite value: {values:?}");
+    }
+    // Its own state round-trips through another instance, bit for bit.
+    let saved = harness::snapshot(i);
+    let other = TestInstance::new("other");
+    let state = other
+        .deserialize(&saved)
+        .unwrap_or_else(|s| panic!("its own state is refused ({s}): {:?}", other.log().last()));
+    assert_eq!(other.set_state(state), fmi2OK, "its own state does not restore: {:?}", other.log().last());
+    assert_eq!(harness::snapshot(&other), saved, "a restored state saves differently");
+    assert_eq!(other.free_state(state), fmi2OK);
+    // It steps on from where it is, or refuses to with a status.
+    let mut t = f64::NAN;
+    // SAFETY: a live instance, a writable out value.
+    let status = unsafe { fmi2GetRealStatus(i.component(), fmi2LastSuccessfulTime, &mut t) };
+    if status == fmi2OK && t.is_finite() {
+        let logged = i.log().texts().len();
+        let status = i.do_step(t, harness::H);
+        checked(i, "fmi2DoStep", status, logged, false);
+    }
+}

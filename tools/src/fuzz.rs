@@ -1,0 +1,238 @@
+//! `cargo xtask fuzz`: the coverage-guided fuzz targets of `tests/fuzz` under libFuzzer, with
+//! AddressSanitizer, on nightly (installed if missing).
+//!
+//! Built as cargo-fuzz builds them (its `RUSTFLAGS`: sanitizer-coverage with inline 8-bit
+//! counters, PC table and compare tracing, `--cfg fuzzing`, `-Zsanitizer=address`, release with
+//! debug assertions and overflow checks), so cargo-fuzz itself need not be installed; each FMU is
+//! a feature of the fuzz crate. Each run starts from the checked-in corpus
+//! (`tests/fuzz/corpus/<target>`), writes what it finds to `target/fuzz/corpus/<fmu>/<target>`
+//! and a crashing input to `target/fuzz/artifacts/`. `--merge` folds the new finds into the
+//! checked-in corpus, minimised (`-set_cover_merge=1`).
+//!
+//! `--negative-control` builds the blob target with the planted off-by-one of `fmi2_slave`'s
+//! feature `broken-length-check` and fails unless the fuzzer crashes on it within the time.
+//!
+//! Usage: `cargo xtask fuzz [--seconds N] [--runs N] [--fmu plant|adrc|pid|road|all]
+//! [--target fmu_state_blob|call_sequence|get_set] [--merge] [--negative-control]`.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::Instant;
+
+use crate::{DynError, nightly_cargo, project_root, run, target_dir};
+
+pub const TARGETS: [&str; 3] = ["fmu_state_blob", "call_sequence", "get_set"];
+/// The fuzz crate's FMU features.
+pub const FMUS: [&str; 4] = ["plant", "adrc", "pid", "road"];
+
+/// What `cargo fuzz build` passes (cargo-fuzz 0.12, `--sanitizer address`, the default).
+const RUSTFLAGS: &str = "-Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4 \
+    -Cllvm-args=-sanitizer-coverage-inline-8bit-counters -Cllvm-args=-sanitizer-coverage-pc-table \
+    -Cllvm-args=-sanitizer-coverage-trace-compares --cfg fuzzing -Zsanitizer=address \
+    -Cdebug-assertions -Coverflow-checks -Cforce-frame-pointers=yes";
+
+#[derive(Debug)]
+pub struct Options {
+    /// Per target and FMU.
+    pub seconds: u64,
+    /// Executions per target and FMU (0: no limit but the time).
+    pub runs: u64,
+    pub fmus: Vec<&'static str>,
+    pub targets: Vec<&'static str>,
+    pub merge: bool,
+    pub negative_control: bool,
+}
+
+impl Options {
+    pub fn parse(args: Vec<String>) -> Result<Self, DynError> {
+        let mut o = Self {
+            seconds: 30,
+            runs: 0,
+            fmus: vec!["plant"],
+            targets: TARGETS.to_vec(),
+            merge: false,
+            negative_control: false,
+        };
+        let mut args = args.into_iter();
+        while let Some(arg) = args.next() {
+            let mut value = || args.next().ok_or_else(|| format!("fuzz: {arg} needs a value"));
+            match arg.as_str() {
+                "--seconds" => o.seconds = value()?.parse()?,
+                "--runs" => o.runs = value()?.parse()?,
+                "--fmu" => {
+                    let v = value()?;
+                    o.fmus = if v == "all" {
+                        FMUS.to_vec()
+                    } else {
+                        vec![*FMUS.iter().find(|f| **f == v).ok_or(format!("fuzz: no FMU feature {v}"))?]
+                    }
+                }
+                "--target" => {
+                    let v = value()?;
+                    o.targets = vec![*TARGETS.iter().find(|t| **t == v).ok_or(format!("fuzz: no target {v}"))?];
+                }
+                "--merge" => o.merge = true,
+                "--negative-control" => o.negative_control = true,
+                other => return Err(format!("fuzz: unknown option {other}").into()),
+            }
+        }
+        Ok(o)
+    }
+}
+
+fn work() -> PathBuf {
+    target_dir().join("fuzz")
+}
+
+/// Builds the targets for `fmu` (with the planted bug if `broken`); returns their folder.
+fn build(fmu: &str, broken: bool) -> Result<PathBuf, DynError> {
+    let features = format!("libfuzzer,{fmu}{}", if broken { ",broken-length-check" } else { "" });
+    run(nightly_cargo()
+        .args(["build", "--quiet", "--release", "--target", "x86_64-unknown-linux-gnu", "-p", "fmu_fuzz", "--bins"])
+        .args(["--no-default-features", "--features", &features])
+        .env("RUSTFLAGS", RUSTFLAGS)
+        // The workspace's release profile strips symbols: keep them for the reports' stacks.
+        .env("CARGO_PROFILE_RELEASE_STRIP", "none")
+        .env("CARGO_PROFILE_RELEASE_DEBUG", "line-tables-only")
+        .env("CARGO_TARGET_DIR", work().join("build")))?;
+    // One build folder for every FMU (the dependencies are built once); the binaries, which
+    // each build overwrites, are kept per FMU.
+    let built = work().join("build/x86_64-unknown-linux-gnu/release");
+    let bins = work().join("bin").join(if broken { format!("{fmu}-broken") } else { fmu.to_string() });
+    fs::create_dir_all(&bins)?;
+    for target in TARGETS {
+        fs::copy(built.join(target), bins.join(target))?;
+    }
+    Ok(bins)
+}
+
+/// What one libFuzzer run ended with.
+struct Outcome {
+    crashed: bool,
+    executions: u64,
+    seconds: f64,
+    coverage: u64,
+    output: String,
+}
+
+fn fuzz(binary: &Path, corpus: &[PathBuf], artifacts: &Path, seconds: u64, runs: u64) -> Result<Outcome, DynError> {
+    fs::create_dir_all(artifacts)?;
+    let mut command = Command::new(binary);
+    command.args(corpus).args([
+        format!("-max_total_time={seconds}"),
+        format!("-artifact_prefix={}/", artifacts.display()),
+        "-print_final_stats=1".into(),
+        "-max_len=4096".into(),
+        "-rss_limit_mb=2048".into(),
+    ]);
+    if runs > 0 {
+        command.arg(format!("-runs={runs}"));
+    }
+    let started = Instant::now();
+    let out = command
+        .env("ASAN_OPTIONS", "detect_leaks=1:halt_on_error=1")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .output()
+        .map_err(|e| format!("{}: {e}", binary.display()))?;
+    let output = String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout);
+    let stat = |name: &str| {
+        output
+            .lines()
+            .find_map(|l| l.strip_prefix(name))
+            .and_then(|v| v.trim().trim_start_matches(':').trim().parse().ok())
+    };
+    Ok(Outcome {
+        crashed: !out.status.success(),
+        executions: stat("stat::number_of_executed_units").unwrap_or(0),
+        seconds: started.elapsed().as_secs_f64(),
+        coverage: output
+            .lines()
+            .rev()
+            .find_map(|l| l.split_once(" cov: ").and_then(|(_, r)| r.split_whitespace().next()?.parse().ok()))
+            .unwrap_or(0),
+        output,
+    })
+}
+
+pub fn check(o: &Options) -> Result<(), DynError> {
+    crate::sanitize::ensure_nightly()?;
+    let checked_in = project_root().join("tests/fuzz/corpus");
+    let mut failures = Vec::new();
+    for &fmu in &o.fmus {
+        let bins = build(fmu, false)?;
+        for &target in &o.targets {
+            let found = work().join("corpus").join(fmu).join(target);
+            fs::create_dir_all(&found)?;
+            let artifacts = work().join("artifacts").join(fmu).join(target);
+            let r = fuzz(&bins.join(target), &[found.clone(), checked_in.join(target)], &artifacts, o.seconds, o.runs)?;
+            println!(
+                "xtask: fuzz {target} ({fmu}): {} executions in {:.0} s, coverage {}, {}",
+                r.executions,
+                r.seconds,
+                r.coverage,
+                if r.crashed { "CRASHED" } else { "no crash" }
+            );
+            if r.crashed {
+                let tail: Vec<&str> = r.output.lines().rev().take(60).collect();
+                eprintln!("{}", tail.into_iter().rev().collect::<Vec<_>>().join("\n"));
+                failures.push(format!("{target} ({fmu}), input in {}", artifacts.display()));
+            } else if o.merge {
+                merge(&bins.join(target), &checked_in.join(target), &found)?;
+            }
+        }
+    }
+    if o.negative_control {
+        negative_control(o.seconds.max(30))?;
+    }
+    if failures.is_empty() { Ok(()) } else { Err(format!("fuzzing crashed: {}", failures.join("; ")).into()) }
+}
+
+/// Replaces the checked-in corpus by the smallest set of its inputs and `found`'s that keeps
+/// their coverage (libFuzzer's `-set_cover_merge=1`); the named seeds (`seed-*`) stay.
+fn merge(binary: &Path, checked_in: &Path, found: &Path) -> Result<(), DynError> {
+    let merged = work().join("merged");
+    let _ = fs::remove_dir_all(&merged);
+    fs::create_dir_all(&merged)?;
+    run(Command::new(binary)
+        .arg("-set_cover_merge=1")
+        .arg(&merged)
+        .arg(checked_in)
+        .arg(found)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null()))?;
+    for entry in fs::read_dir(checked_in)? {
+        let path = entry?.path();
+        if !path.file_name().is_some_and(|n| n.to_string_lossy().starts_with("seed-")) {
+            fs::remove_file(path)?;
+        }
+    }
+    for entry in fs::read_dir(&merged)? {
+        let path = entry?.path();
+        fs::copy(&path, checked_in.join(path.file_name().ok_or("a merged input without a name")?))?;
+    }
+    Ok(())
+}
+
+/// The blob target on the planted off-by-one: it must crash, with a slice index out of range
+/// in the state reader, within `seconds`.
+fn negative_control(seconds: u64) -> Result<(), DynError> {
+    let bins = build("plant", true)?;
+    let scratch = work().join("negative-control");
+    let _ = fs::remove_dir_all(&scratch);
+    fs::create_dir_all(scratch.join("corpus"))?;
+    let checked_in = project_root().join("tests/fuzz/corpus/fmu_state_blob");
+    let r = fuzz(&bins.join("fmu_state_blob"), &[scratch.join("corpus"), checked_in], &scratch, seconds, 0)?;
+    let found = r.crashed && r.output.contains("fmu_state/format.rs");
+    println!(
+        "xtask: fuzz negative control (the blob reader's length check off by one): {} after {} executions, {:.1} s",
+        if found { "found" } else { "NOT FOUND" },
+        r.executions,
+        r.seconds
+    );
+    if !found {
+        return Err(format!("the planted off-by-one was not found in {seconds} s:\n{}", r.output).into());
+    }
+    Ok(())
+}
