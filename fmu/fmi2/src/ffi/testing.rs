@@ -315,6 +315,9 @@ impl Drop for TestInstance {
 #[derive(Debug)]
 pub struct CountingAllocator;
 
+/// Live bytes over the whole process (every thread's allocations and frees).
+static PROCESS_LIVE_BYTES: std::sync::atomic::AtomicIsize = std::sync::atomic::AtomicIsize::new(0);
+
 thread_local! {
     static LIVE_BYTES: std::cell::Cell<isize> = const { std::cell::Cell::new(0) };
     static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
@@ -331,7 +334,15 @@ impl CountingAllocator {
         ALLOCATIONS.with(std::cell::Cell::get)
     }
 
+    /// Bytes the whole process allocated and freed, net: for memory handed between threads.
+    /// Only meaningful while no other thread of the process allocates (the boundary checks of a
+    /// test binary hold one lock, see `checks`).
+    pub fn process_live_bytes() -> isize {
+        PROCESS_LIVE_BYTES.load(Ordering::SeqCst)
+    }
+
     fn count(bytes: isize, calls: usize) {
+        PROCESS_LIVE_BYTES.fetch_add(bytes, Ordering::SeqCst);
         // `try_with`: a thread being torn down has no counters left; its frees are not counted.
         let _ = LIVE_BYTES.try_with(|b| b.set(b.get() + bytes));
         let _ = ALLOCATIONS.try_with(|a| a.set(a.get() + calls));
@@ -444,6 +455,65 @@ pub mod checks {
         assert_eq!(live_fmu_states(), states_before + n);
         drop(all);
         assert_eq!(live_fmu_states(), states_before, "fmi2FreeInstance frees the instance's states");
+    }
+
+    /// 1000 instances alive at once, stepped from 8 threads in groups (instance k on thread
+    /// (k + round) mod 8, so each one moves between threads from round to round), then freed in
+    /// a shuffled order: every trace equals the serial one bit for bit, and the process's heap
+    /// and the FMU-state store are back where they started.
+    pub fn a_thousand_instances_on_eight_threads(drive: fn(&TestInstance, usize), outputs: &'static [u32]) {
+        let _one = exclusive();
+        const THREADS: usize = 8;
+        const ROUNDS: usize = 4;
+        const STEPS: usize = 5;
+        let n = counts(1000, 16);
+        let serial = trace(&TestInstance::initialized("serial", 0.0, |_| {}), 0, ROUNDS * STEPS, drive, outputs);
+        type Item = (usize, TestInstance, Vec<u64>);
+        let step_groups = |items: Vec<Item>, round: usize| -> Vec<Item> {
+            let mut groups: Vec<Vec<Item>> = (0..THREADS).map(|_| Vec::new()).collect();
+            for item in items {
+                groups[(item.0 + round) % THREADS].push(item);
+            }
+            let threads: Vec<_> = groups
+                .into_iter()
+                .map(|mut group| {
+                    std::thread::spawn(move || {
+                        for (_, instance, trace_of) in &mut group {
+                            trace_of.extend(trace(instance, round * STEPS, STEPS, drive, outputs));
+                        }
+                        group
+                    })
+                })
+                .collect();
+            let mut items: Vec<Item> =
+                threads.into_iter().flat_map(|t| t.join().expect("a stepping thread panicked")).collect();
+            items.sort_by_key(|item| item.0);
+            items
+        };
+        // First use of threads and of the FMU (lazy statics, thread-locals) before measuring.
+        drop(step_groups(vec![(0, TestInstance::initialized("warm-up", 0.0, |_| {}), Vec::new())], 0));
+        let heap_before = CountingAllocator::process_live_bytes();
+        let states_before = live_fmu_states();
+        let mut items: Vec<Item> =
+            (0..n).map(|k| (k, TestInstance::initialized(&format!("i{k}"), 0.0, |_| {}), Vec::new())).collect();
+        for round in 0..ROUNDS {
+            items = step_groups(items, round);
+        }
+        for (k, _, trace_of) in &items {
+            assert_eq!(*trace_of, serial, "instance {k}'s trace differs from the serial one");
+        }
+        // Freed in a shuffled order (a fixed-seed Fisher-Yates shuffle: a failure reproduces).
+        let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
+        for k in (1..items.len()).rev() {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            items.swap(k, (seed >> 33) as usize % (k + 1));
+        }
+        while let Some(item) = items.pop() {
+            drop(item);
+        }
+        drop(items);
+        assert_eq!(live_fmu_states(), states_before);
+        assert_eq!(CountingAllocator::process_live_bytes(), heap_before, "live heap bytes after the thousand");
     }
 
     /// `cycles` instantiate / initialise / step / save / free cycles leave no memory behind.
@@ -577,6 +647,11 @@ macro_rules! boundary_checks {
         #[test]
         fn a_thousand_instances_at_once() {
             $crate::ffi::testing::checks::a_thousand_instances(DRIVE, outputs());
+        }
+
+        #[test]
+        fn a_thousand_instances_on_eight_threads_match_the_serial_run() {
+            $crate::ffi::testing::checks::a_thousand_instances_on_eight_threads(DRIVE, outputs());
         }
 
         #[test]
