@@ -19,7 +19,7 @@ KILLS = 4
 
 
 def package_command(out: Path) -> list[str]:
-    return ["cargo", "xtask", "package", "--out", str(out)]
+    return ["cargo", "xtask", "package", "--host-only", "--out", str(out)]
 
 
 def snapshot(folder: Path) -> dict[str, tuple[int, int]]:

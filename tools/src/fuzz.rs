@@ -1,7 +1,7 @@
 //! `cargo xtask fuzz`: the coverage-guided fuzz targets of `tests/fuzz` under libFuzzer, with
 //! AddressSanitizer, on nightly (installed if missing).
 //!
-//! Built as cargo-fuzz builds them (its `RUSTFLAGS`: sanitizer-coverage with inline 8-bit
+//! Built as cargo-fuzz builds them (linking Debian's prebuilt libFuzzer when apt can fetch it) (its `RUSTFLAGS`: sanitizer-coverage with inline 8-bit
 //! counters, PC table and compare tracing, `--cfg fuzzing`, `-Zsanitizer=address`, release with
 //! debug assertions and overflow checks), so cargo-fuzz itself need not be installed; each FMU is
 //! a feature of the fuzz crate. Each run starts from the checked-in corpus
@@ -13,7 +13,7 @@
 //! feature `broken-length-check` and fails unless the fuzzer crashes on it within the time.
 //!
 //! Usage: `cargo xtask fuzz [--seconds N] [--runs N] [--fmu plant|adrc|pid|road|all]
-//! [--target fmu_state_blob|call_sequence|get_set] [--merge] [--negative-control]`.
+//! [--target fmu_state_blob|call_sequence|get_set] [--seed N] [--merge] [--negative-control]`.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -42,6 +42,8 @@ pub struct Options {
     pub targets: Vec<&'static str>,
     pub merge: bool,
     pub negative_control: bool,
+    /// libFuzzer's `-seed` (0: a random one); fixed by default, so a run repeats.
+    pub seed: u64,
 }
 
 impl Options {
@@ -53,6 +55,7 @@ impl Options {
             targets: TARGETS.to_vec(),
             merge: false,
             negative_control: false,
+            seed: 1,
         };
         let mut args = args.into_iter();
         while let Some(arg) = args.next() {
@@ -60,6 +63,7 @@ impl Options {
             match arg.as_str() {
                 "--seconds" => o.seconds = value()?.parse()?,
                 "--runs" => o.runs = value()?.parse()?,
+                "--seed" => o.seed = value()?.parse()?,
                 "--fmu" => {
                     let v = value()?;
                     o.fmus = if v == "all" {
@@ -85,10 +89,39 @@ fn work() -> PathBuf {
     target_dir().join("fuzz")
 }
 
+/// Debian's build of libFuzzer (LLVM 19's `libFuzzer.a`, from the package `libfuzzer-19-dev`,
+/// fetched alone with `apt-get download`: 0.2 MB, where installing the package pulls in clang),
+/// so that libfuzzer-sys links it instead of compiling libFuzzer's C++ (75 s here). None where
+/// apt cannot fetch it: libfuzzer-sys then compiles its own copy.
+fn debian_libfuzzer() -> Option<PathBuf> {
+    const PACKAGE: &str = "libfuzzer-19-dev";
+    let dir = work().join("libfuzzer");
+    let archive = dir.join("usr/lib/llvm-19/lib/libFuzzer.a");
+    if archive.is_file() {
+        return Some(archive);
+    }
+    fs::create_dir_all(&dir).ok()?;
+    let fetched = Command::new("apt-get").arg("download").arg(PACKAGE).current_dir(&dir).output().ok()?;
+    let deb = fs::read_dir(&dir).ok()?.filter_map(Result::ok).map(|e| e.path()).find(|p| {
+        p.extension().is_some_and(|e| e == "deb")
+            && p.file_name().is_some_and(|n| n.to_string_lossy().starts_with(PACKAGE))
+    });
+    let Some(deb) = deb.filter(|_| fetched.status.success()) else {
+        println!("xtask: fuzz: apt-get download {PACKAGE} failed; libfuzzer-sys compiles libFuzzer itself");
+        return None;
+    };
+    let unpacked = Command::new("dpkg-deb").arg("-x").arg(&deb).arg(&dir).status().ok()?.success();
+    (unpacked && archive.is_file()).then_some(archive)
+}
+
 /// Builds the targets for `fmu` (with the planted bug if `broken`); returns their folder.
 fn build(fmu: &str, broken: bool) -> Result<PathBuf, DynError> {
     let features = format!("libfuzzer,{fmu}{}", if broken { ",broken-length-check" } else { "" });
-    run(nightly_cargo()
+    let mut cargo = nightly_cargo();
+    if let Some(archive) = debian_libfuzzer() {
+        cargo.env("CUSTOM_LIBFUZZER_PATH", archive);
+    }
+    run(cargo
         .args(["build", "--quiet", "--release", "--target", "x86_64-unknown-linux-gnu", "-p", "fmu_fuzz", "--bins"])
         .args(["--no-default-features", "--features", &features])
         .env("RUSTFLAGS", RUSTFLAGS)
@@ -116,7 +149,16 @@ struct Outcome {
     output: String,
 }
 
-fn fuzz(binary: &Path, corpus: &[PathBuf], artifacts: &Path, seconds: u64, runs: u64) -> Result<Outcome, DynError> {
+/// How long and how many runs a libFuzzer run may take, and its seed.
+#[derive(Debug, Clone, Copy)]
+struct Budget {
+    seconds: u64,
+    runs: u64,
+    seed: u64,
+}
+
+fn fuzz(binary: &Path, corpus: &[PathBuf], artifacts: &Path, budget: Budget) -> Result<Outcome, DynError> {
+    let Budget { seconds, runs, seed } = budget;
     fs::create_dir_all(artifacts)?;
     let mut command = Command::new(binary);
     command.args(corpus).args([
@@ -125,6 +167,7 @@ fn fuzz(binary: &Path, corpus: &[PathBuf], artifacts: &Path, seconds: u64, runs:
         "-print_final_stats=1".into(),
         "-max_len=4096".into(),
         "-rss_limit_mb=2048".into(),
+        format!("-seed={seed}"),
     ]);
     if runs > 0 {
         command.arg(format!("-runs={runs}"));
@@ -166,7 +209,8 @@ pub fn check(o: &Options) -> Result<(), DynError> {
             let found = work().join("corpus").join(fmu).join(target);
             fs::create_dir_all(&found)?;
             let artifacts = work().join("artifacts").join(fmu).join(target);
-            let r = fuzz(&bins.join(target), &[found.clone(), checked_in.join(target)], &artifacts, o.seconds, o.runs)?;
+            let budget = Budget { seconds: o.seconds, runs: o.runs, seed: o.seed };
+            let r = fuzz(&bins.join(target), &[found.clone(), checked_in.join(target)], &artifacts, budget)?;
             println!(
                 "xtask: fuzz {target} ({fmu}): {} executions in {:.0} s, coverage {}, {}",
                 r.executions,
@@ -184,7 +228,7 @@ pub fn check(o: &Options) -> Result<(), DynError> {
         }
     }
     if o.negative_control {
-        negative_control(o.seconds.max(30))?;
+        negative_control(Budget { seconds: NEGATIVE_CONTROL_SECONDS, runs: 0, seed: o.seed })?;
     }
     if failures.is_empty() { Ok(()) } else { Err(format!("fuzzing crashed: {}", failures.join("; ")).into()) }
 }
@@ -215,15 +259,26 @@ fn merge(binary: &Path, checked_in: &Path, found: &Path) -> Result<(), DynError>
     Ok(())
 }
 
+/// The most the negative control may take; it found the bug in 10 to 20 s here.
+const NEGATIVE_CONTROL_SECONDS: u64 = 60;
+
 /// The blob target on the planted off-by-one: it must crash, with a slice index out of range
-/// in the state reader, within `seconds`.
-fn negative_control(seconds: u64) -> Result<(), DynError> {
+/// in the state reader, within the budget.
+fn negative_control(budget: Budget) -> Result<(), DynError> {
+    let seconds = budget.seconds;
     let bins = build("plant", true)?;
     let scratch = work().join("negative-control");
     let _ = fs::remove_dir_all(&scratch);
     fs::create_dir_all(scratch.join("corpus"))?;
-    let checked_in = project_root().join("tests/fuzz/corpus/fmu_state_blob");
-    let r = fuzz(&bins.join("fmu_state_blob"), &[scratch.join("corpus"), checked_in], &scratch, seconds, 0)?;
+    // From the seeds only (valid states of each FMU), not the corpus, which may hold an input
+    // that trips the bug at once: the fuzzer has to find its way to it.
+    for entry in fs::read_dir(project_root().join("tests/fuzz/corpus/fmu_state_blob"))? {
+        let path = entry?.path();
+        if let Some(name) = path.file_name().filter(|n| n.to_string_lossy().starts_with("seed-")) {
+            fs::copy(&path, scratch.join("corpus").join(name))?;
+        }
+    }
+    let r = fuzz(&bins.join("fmu_state_blob"), &[scratch.join("corpus")], &scratch, budget)?;
     let found = r.crashed && r.output.contains("fmu_state/format.rs");
     println!(
         "xtask: fuzz negative control (the blob reader's length check off by one): {} after {} executions, {:.1} s",

@@ -12,24 +12,42 @@
 //! - [`matrix3`]: the same for FMI 3.0 FMUs ([`md3`], [`standard3`] written from the
 //!   FMI 3.0.2 standard, [`ffi3`], [`fmu3`], [`drive3`]).
 //!
-//! All `unsafe` code is in [`ffi`], [`fmu`], [`ffi3`] and [`fmu3`].
+//! All `unsafe` code is in [`ffi`], [`fmu`], [`ffi3`] and [`fmu3`]. Without the default feature
+//! `loader`, only the FMI 2.0 state table ([`standard`]) is built.
 
+#[cfg(feature = "loader")]
 pub mod drive;
+#[cfg(feature = "loader")]
 pub mod drive3;
+#[cfg(feature = "loader")]
 pub mod ffi;
+#[cfg(feature = "loader")]
 pub mod ffi3;
+#[cfg(feature = "loader")]
 pub mod fmu;
+#[cfg(feature = "loader")]
 pub mod fmu3;
+#[cfg(feature = "loader")]
 pub mod fuzz;
+#[cfg(feature = "loader")]
 pub mod fuzz3;
+#[cfg(feature = "loader")]
 pub mod matrix;
+#[cfg(feature = "loader")]
 pub mod matrix3;
+#[cfg(feature = "loader")]
 pub mod matrix_me;
+#[cfg(feature = "loader")]
 pub mod md;
+#[cfg(feature = "loader")]
 pub mod md3;
+#[cfg(feature = "loader")]
 pub mod mutate;
+#[cfg(feature = "loader")]
 pub mod rng;
 pub mod standard;
+#[cfg(feature = "loader")]
 pub mod standard3;
 
+#[cfg(feature = "loader")]
 pub use fmu::{Fmu, Instance, Message, Status};

@@ -324,6 +324,7 @@ pub enum Capability {
 }
 
 impl Capability {
+    #[cfg(feature = "loader")]
     pub fn holds(self, md: &crate::md::ModelDescription) -> bool {
         match self {
             Self::Flag(name) => md.flag(name),

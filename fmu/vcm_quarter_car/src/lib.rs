@@ -8,7 +8,8 @@
 use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, StateFields, Var};
 use vcm_adrc::limits::{Contact, Drive, LimitedPlant, Limits, Mode};
 use vcm_adrc::plant::{
-    BackEmfSign, Mat5, Mat5x2, Plant, PlantInputs, PlantParams, PlantState, STATE_NAMES, rate_of, system_matrices,
+    BackEmfSign, Mat5, Mat5x2, ParamError, Plant, PlantInputs, PlantParams, PlantState, STATE_NAMES, rate_of,
+    system_matrices,
 };
 use vcm_adrc::sensor::{Sensor, SensorParams};
 
@@ -26,6 +27,9 @@ pub struct VcmQuarterCar {
     plant: Option<Plant>,
     /// The bench's displacement measurement (`measured_displacement`); ideal by default.
     sensor_params: SensorParams,
+    /// `daq_bits` as the importer set it, so that it reads back (a negative one included, which
+    /// initialisation refuses); `sensor_params.daq_bits` holds it as the sensor's `u32`.
+    daq_bits: i32,
     /// Once initialised: the validated measurement, the start time and the time now (the
     /// noise is a function of the time).
     sensor: Option<Sensor>,
@@ -332,8 +336,8 @@ static VARIABLES: [V; 43] = [
     V::integer("sensor_seed", Parameter, |s| s.sensor_params.noise_seed as i32)
         .set_integer(|s, v| s.sensor_params.noise_seed = u64::from(v as u32))
         .describe("seed of the sensor noise (the same seed, the same noise on every platform)"),
-    V::integer("daq_bits", Parameter, |s| s.sensor_params.daq_bits as i32)
-        .set_integer(|s, v| s.sensor_params.daq_bits = u32::try_from(v).unwrap_or(u32::MAX))
+    V::integer("daq_bits", Parameter, |s| s.daq_bits)
+        .set_integer(|s, v| (s.daq_bits, s.sensor_params.daq_bits) = (v, u32::try_from(v).unwrap_or(u32::MAX)))
         .describe("resolution of the DAQ's converter in bits; 0: no DAQ (the bench's: 16)"),
     V::real("daq_span", Parameter, |s| s.sensor_params.daq_span)
         .set_real(|s, v| s.sensor_params.daq_span = v)
@@ -404,6 +408,7 @@ impl Slave for VcmQuarterCar {
             b,
             plant: None,
             sensor_params: SensorParams::IDEAL,
+            daq_bits: SensorParams::IDEAL.daq_bits as i32,
             sensor: None,
             start_time: 0.0,
             time: 0.0,
@@ -414,6 +419,10 @@ impl Slave for VcmQuarterCar {
 
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
         self.params = self.model_params();
+        if self.daq_bits < 0 {
+            let value = f64::from(self.daq_bits);
+            return Err(ParamError { name: "daq_bits", value, expected: "0 (no DAQ) to 32 bits" }.to_string().into());
+        }
         let sensor = self.sensor_params.validate().map_err(|e| e.to_string())?;
         self.plant = Some(Plant::new(self.params).map_err(|e| e.to_string())?);
         let limits_on = self.limits.any();

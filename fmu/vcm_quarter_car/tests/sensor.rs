@@ -64,6 +64,25 @@ fn a_bad_sensor_setting_fails_initialisation_with_its_name() {
     assert!(message.contains("parameter sensor_resolution = -0.000001 is invalid"), "{message}");
 }
 
+/// Found by the get/set fuzz target: a negative `daq_bits` read back as -1 and was reported at
+/// initialisation as 4294967295. It reads back as set and is refused as set.
+#[test]
+fn a_negative_daq_bits_reads_back_as_set_and_fails_initialisation() {
+    let i = TestInstance::new("negative");
+    let daq_bits = vr::<M>("daq_bits");
+    assert_eq!(i.enter_initialization_mode(), fmi2OK);
+    for bits in [-2090785242, -1, 0, 16, 33] {
+        assert_eq!(i.set_integer(&[daq_bits], &[bits]), fmi2OK);
+        let mut back = [0];
+        assert_eq!(i.get_integer_into(&[daq_bits], &mut back), fmi2OK);
+        assert_eq!(back[0], bits);
+    }
+    assert_eq!(i.set_integer(&[daq_bits], &[-5]), fmi2OK);
+    assert_eq!(i.exit_initialization_mode(), fmi2Error);
+    let message = i.log().last().unwrap_or_default();
+    assert!(message.contains("parameter daq_bits = -5 is invalid: expected 0 (no DAQ) to 32 bits"), "{message}");
+}
+
 #[test]
 fn noisy_readings_continue_after_a_restore() {
     let setup = |i: &TestInstance| {

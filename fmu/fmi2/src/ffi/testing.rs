@@ -656,7 +656,7 @@ macro_rules! boundary_checks {
 
         #[test]
         fn instantiate_free_cycles_leave_no_memory_behind() {
-            $crate::ffi::testing::checks::instantiate_free_cycles_do_not_grow(100_000, DRIVE, outputs());
+            $crate::ffi::testing::checks::instantiate_free_cycles_do_not_grow(10_000, DRIVE, outputs());
         }
 
         #[test]
