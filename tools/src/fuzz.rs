@@ -200,7 +200,7 @@ fn fuzz(binary: &Path, corpus: &[PathBuf], artifacts: &Path, budget: Budget) -> 
 }
 
 pub fn check(o: &Options) -> Result<(), DynError> {
-    crate::sanitize::ensure_nightly()?;
+    crate::ensure_nightly(&[])?;
     let checked_in = project_root().join("tests/fuzz/corpus");
     let mut failures = Vec::new();
     for &fmu in &o.fmus {

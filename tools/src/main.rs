@@ -120,15 +120,30 @@ fn cargo() -> Command {
     command
 }
 
-/// `rustup run nightly cargo ...` (for `miri` and `sanitize`), with the variables cargo set for
+/// The nightly toolchain of `miri`, `sanitize` and `fuzz` (their tools are nightly-only),
+/// pinned so that a new nightly cannot change what CI runs.
+const NIGHTLY: &str = "nightly-2026-11-11";
+
+/// `rustup run NIGHTLY cargo ...` (for `miri`, `sanitize` and `fuzz`), with the variables cargo set for
 /// xtask's stable toolchain removed, so the nightly cargo uses its own compiler.
 fn nightly_cargo() -> Command {
     let mut command = Command::new("rustup");
-    command.current_dir(project_root()).args(["run", "nightly", "cargo"]);
+    command.current_dir(project_root()).args(["run", NIGHTLY, "cargo"]);
     for var in ["CARGO", "RUSTC", "RUSTDOC", "RUSTUP_TOOLCHAIN", "RUSTC_WRAPPER"] {
         command.env_remove(var);
     }
     command
+}
+
+/// Installs the pinned nightly toolchain with `components`, if they are not there yet
+/// (rustup does nothing for what is installed).
+fn ensure_nightly(components: &[&str]) -> Result<(), DynError> {
+    let mut install = Command::new("rustup");
+    install.args(["toolchain", "install", NIGHTLY, "--profile", "minimal"]);
+    for component in components {
+        install.args(["--component", component]);
+    }
+    run(&mut install)
 }
 
 /// Runs `command`, failing with its description if it fails.

@@ -17,9 +17,7 @@
 //! `-Zmiri-deterministic-floats` (Miri otherwise perturbs the last bits of `powf` and the like,
 //! which the tests that compare traces bit for bit would report).
 
-use std::process::Command;
-
-use crate::{DynError, nightly_cargo, run};
+use crate::{DynError, ensure_nightly, nightly_cargo, run};
 
 /// The test runs, as `cargo miri test` arguments.
 const RUNS: &[&[&str]] = &[
@@ -34,20 +32,7 @@ const RUNS: &[&[&str]] = &[
 const MIRIFLAGS: &str = "-Zmiri-strict-provenance -Zmiri-deterministic-floats";
 
 pub fn check() -> Result<(), DynError> {
-    let has_miri = nightly_cargo().args(["miri", "--version"]).output().is_ok_and(|o| o.status.success());
-    if !has_miri {
-        run(Command::new("rustup").args([
-            "toolchain",
-            "install",
-            "nightly",
-            "--profile",
-            "minimal",
-            "--component",
-            "miri",
-            "--component",
-            "rust-src",
-        ]))?;
-    }
+    ensure_nightly(&["miri", "rust-src"])?;
     run(nightly_cargo().args(["miri", "setup"]))?;
     for args in RUNS {
         let started = std::time::Instant::now();

@@ -1,19 +1,22 @@
 //! `cargo xtask sanitize`: the C closed-loop host under AddressSanitizer, UndefinedBehaviorSanitizer
 //! and LeakSanitizer, with the FMU libraries themselves built with AddressSanitizer (the nightly
 //! toolchain's `-Zsanitizer=address`, installed if missing; the standard library is not
-//! instrumented). Not part of `cargo xtask test` yet.
+//! instrumented). Not part of `cargo xtask test`: about four minutes here, beyond its budget.
 //!
 //! The four FMUs are packaged for this machine into `target/sanitize/fmu`, unzipped, and their
 //! binaries replaced by the instrumented builds; `tests/c/closed_loop.c` (the ADRC and the PID
 //! loop, with FMU states saved, serialized and restored) is compiled with gcc
 //! `-fsanitize=address,undefined` (gcc's libasan serves the Rust libraries' instrumentation too)
-//! and run with leak detection: any report fails the command.
+//! and run with leak detection: any report fails the command. The libraries are checked to be
+//! instrumented. Then the FMU crates' thread and many-instance boundary tests run under
+//! `-Zsanitizer=address` and `-Zsanitizer=thread` (host and FMU instrumented), and
+//! `tests/c/sanitizer_canaries.c` plants one fault per sanitizer, each of which must be reported.
 
 use std::fs;
 use std::path::Path;
 use std::process::Command;
 
-use crate::{DynError, nightly_cargo, package, project_root, run, target_dir, venv};
+use crate::{DynError, ensure_nightly, nightly_cargo, package, project_root, run, target_dir, venv};
 
 /// Each FMU and the crate it is built from.
 const FMUS: [(&str, &str); 4] = [
@@ -30,16 +33,9 @@ fn guid(dir: &Path) -> Result<String, DynError> {
     Ok(xml[start..end].to_string())
 }
 
-/// The nightly toolchain (the sanitizers are nightly options), installed if missing.
-pub fn ensure_nightly() -> Result<(), DynError> {
-    if !nightly_cargo().arg("--version").output().is_ok_and(|o| o.status.success()) {
-        run(Command::new("rustup").args(["toolchain", "install", "nightly", "--profile", "minimal"]))?;
-    }
-    Ok(())
-}
-
 pub fn check() -> Result<(), DynError> {
-    ensure_nightly()?;
+    // rust-src: ThreadSanitizer needs the standard library built instrumented (-Zbuild-std).
+    ensure_nightly(&["rust-src"])?;
     let work = target_dir().join("sanitize");
     let host = package::host_platform().ok_or("sanitize runs this machine's FMUs; FMI 2.0 names no platform for it")?;
     if host != "linux64" {
@@ -101,5 +97,102 @@ pub fn check() -> Result<(), DynError> {
         }
         println!("xtask: sanitize: the {controller} loop with FMU states: no report");
     }
+    // The libraries the loops loaded are instrumented (their code calls ASan's checks).
+    for (id, dir) in &dirs {
+        let symbols = Command::new("nm")
+            .args(["-D", "--undefined-only"])
+            .arg(dir.join(format!("binaries/linux64/{id}.so")))
+            .output()?;
+        if !String::from_utf8_lossy(&symbols.stdout).contains("__asan_report_load") {
+            return Err(format!("{id}.so is not instrumented with AddressSanitizer").into());
+        }
+    }
+    rust_boundary_tests(&work, "address")?;
+    rust_boundary_tests(&work, "thread")?;
+    canaries(&work)?;
+    Ok(())
+}
+
+/// Reports of the sanitizers, as they begin.
+const REPORTS: [&str; 4] =
+    ["ERROR: AddressSanitizer", "ERROR: LeakSanitizer", "WARNING: ThreadSanitizer", "runtime error:"];
+
+/// The FMU crates' thread and many-instance checks through their C boundary (`boundary_checks!`:
+/// 8 instances on 4 threads against the serial traces, 1000 instances at once, 1000 on 8
+/// threads freed in a shuffled order), host and FMU in one test binary, both instrumented with
+/// `sanitizer` (`address`, with leak detection; `thread`, with the standard library rebuilt
+/// instrumented, `-Zbuild-std`, so that its synchronisation is seen).
+fn rust_boundary_tests(work: &Path, sanitizer: &str) -> Result<(), DynError> {
+    let started = std::time::Instant::now();
+    let mut test = nightly_cargo();
+    test.args(["test", "--quiet", "--target", "x86_64-unknown-linux-gnu"]);
+    if sanitizer == "thread" {
+        test.arg("-Zbuild-std");
+    }
+    for (_, krate) in FMUS {
+        test.args(["--package", krate]);
+    }
+    let out = test
+        .args(["--test", "boundary", "--", "thread", "thousand"])
+        .env("RUSTFLAGS", format!("-Zsanitizer={sanitizer}"))
+        .env("CARGO_TARGET_DIR", work.join(format!("{sanitizer}-tests")))
+        .env("ASAN_OPTIONS", "detect_leaks=1:halt_on_error=1")
+        .env("TSAN_OPTIONS", "halt_on_error=1")
+        .output()?;
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let passed: usize = stdout
+        .lines()
+        .filter_map(|l| l.strip_prefix("test result: ok. "))
+        .filter_map(|l| l.split_whitespace().next()?.parse::<usize>().ok())
+        .sum();
+    if !out.status.success() || REPORTS.iter().any(|r| stderr.contains(r) || stdout.contains(r)) || passed == 0 {
+        return Err(format!(
+            "the boundary tests under -Zsanitizer={sanitizer} failed ({}):\n{stdout}\n{stderr}",
+            out.status
+        )
+        .into());
+    }
+    println!(
+        "xtask: sanitize: {passed} thread and many-instance boundary tests of the four FMUs under -Zsanitizer={sanitizer}: no report ({:.0} s)",
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// Negative controls: `tests/c/sanitizer_canaries.c`, built as the C host is (and with
+/// `-fsanitize=thread` for the race), must get each sanitizer's report, so that "no report"
+/// above is a finding and not a sanitizer that never speaks.
+fn canaries(work: &Path) -> Result<(), DynError> {
+    let source = project_root().join("tests/c/sanitizer_canaries.c");
+    let build = |flags: &str, exe: &Path| {
+        run(Command::new("gcc")
+            .args(["-std=c99", "-O1", "-g", "-fno-omit-frame-pointer", flags])
+            .arg(&source)
+            .arg("-o")
+            .arg(exe)
+            .arg("-lpthread"))
+    };
+    let (asan, tsan) = (work.join("canaries_asan"), work.join("canaries_tsan"));
+    build("-fsanitize=address,undefined", &asan)?;
+    build("-fsanitize=thread", &tsan)?;
+    let cases = [
+        (&asan, "heap-overflow", "runtime error: store to address"),
+        (&asan, "use-after-free", "ERROR: AddressSanitizer: heap-use-after-free"),
+        (&asan, "leak", "ERROR: LeakSanitizer: detected memory leaks"),
+        (&asan, "signed-overflow", "runtime error: signed integer overflow"),
+        (&tsan, "race", "WARNING: ThreadSanitizer: data race"),
+    ];
+    for (exe, fault, report) in cases {
+        let out = Command::new(exe)
+            .arg(fault)
+            .env("ASAN_OPTIONS", "detect_leaks=1:halt_on_error=1")
+            .env("UBSAN_OPTIONS", "halt_on_error=1:print_stacktrace=1")
+            .env("TSAN_OPTIONS", "halt_on_error=1")
+            .output()?;
+        if out.status.success() || !String::from_utf8_lossy(&out.stderr).contains(report) {
+            return Err(format!("the sanitizers missed the planted {fault} (expected \"{report}\")").into());
+        }
+    }
+    println!("xtask: sanitize: negative controls: all {} planted faults reported", cases.len());
     Ok(())
 }
