@@ -47,16 +47,14 @@ pub struct Options {
 }
 
 impl Options {
+    /// What `cargo xtask test` runs: every target on the plant (the FMU with the most state:
+    /// modes, limits, sensor), then the negative control.
+    pub fn ci() -> Self {
+        Self { negative_control: true, ..Self::default() }
+    }
+
     pub fn parse(args: Vec<String>) -> Result<Self, DynError> {
-        let mut o = Self {
-            seconds: 30,
-            runs: 0,
-            fmus: vec!["plant"],
-            targets: TARGETS.to_vec(),
-            merge: false,
-            negative_control: false,
-            seed: 1,
-        };
+        let mut o = Self::default();
         let mut args = args.into_iter();
         while let Some(arg) = args.next() {
             let mut value = || args.next().ok_or_else(|| format!("fuzz: {arg} needs a value"));
@@ -82,6 +80,20 @@ impl Options {
             }
         }
         Ok(o)
+    }
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            seconds: 30,
+            runs: 0,
+            fmus: vec!["plant"],
+            targets: TARGETS.to_vec(),
+            merge: false,
+            negative_control: false,
+            seed: 1,
+        }
     }
 }
 

@@ -7,7 +7,8 @@
 //! - `test`: first installs what the tests need ([`setup`]: rustup targets, Debian packages),
 //!   then formatting and clippy checks, the `no_std` build of `vcm_adrc` for
 //!   `thumbv7em-none-eabihf` ([`nostd`]), then every test, Rust and Python; pytest writes
-//!   `COMPATIBILITY.md` from the outcomes.
+//!   `COMPATIBILITY.md` from the outcomes. Beside the later phases, a short run of each fuzz
+//!   target and the fuzzing negative control ([`fuzz`]).
 //! - `setup`: only the first step of `test`, installing what the tests need.
 //! - `nostd`: only the `no_std` checks of `test`.
 //! - `miri`: the tests that call the exported C functions from Rust, under Miri ([`miri`]; not
@@ -237,6 +238,16 @@ fn test() -> Result<(), DynError> {
         run(cargo().args(["test", "--quiet", "-p", "vcm_adrc", "--bench", "step_cost"])) // each criterion benchmark once
     })?;
     let fmus = timed("package", || package::package(false, &fmu_dir()))?;
+    // The coverage-guided fuzz targets, a short run of each on the plant and the negative
+    // control (nightly, ASan; about 3 minutes of mostly one core), beside the phases below,
+    // which leave a core idle much of the time; reported and failing the run after pytest.
+    let fuzzing = std::thread::spawn(|| {
+        let started = Instant::now();
+        let options = fuzz::Options { seconds: CI_FUZZ_SECONDS, ..fuzz::Options::ci() };
+        let result = fuzz::check(&options).map_err(|e| e.to_string());
+        println!("xtask: fuzz (beside the phases after package) took {:.0} s", started.elapsed().as_secs_f64());
+        result
+    });
     // The FMI 3.0 FMUs: beside the FMI 2.0 ones, with the same file names.
     let fmi3_fmus: Vec<PathBuf> =
         fmus.iter().filter_map(|f| f.file_name()).map(|name| fmu_dir().join("fmi3").join(name)).collect();
@@ -300,10 +311,18 @@ fn test() -> Result<(), DynError> {
     if let Ok(Err(e)) = prebuild.join() {
         println!("xtask: the benchmarks' unstripped prebuild failed ({e}); their tests built it themselves");
     }
+    let fuzzing: Result<(), DynError> = match fuzzing.join() {
+        Ok(result) => result.map_err(Into::into),
+        Err(_) => Err("the fuzzing thread panicked".into()),
+    };
     println!("xtask: test took {:.0} s in all", started.elapsed().as_secs_f64());
-    // The independent importers' verdicts, reported in COMPATIBILITY.md, fail the run too.
-    matrix.and(fuzz).and(rust_fmi)
+    // The independent importers' verdicts, reported in COMPATIBILITY.md, fail the run too, as
+    // does the fuzzing.
+    matrix.and(fuzz).and(rust_fmi).and(fuzzing)
 }
+
+/// Seconds of each fuzz target in `test` (the negative control has its own limit).
+const CI_FUZZ_SECONDS: u64 = 20;
 
 /// Runs one phase of `test` and prints how long it took (CI's cost, phase by phase).
 fn timed<T>(phase: &str, body: impl FnOnce() -> Result<T, DynError>) -> Result<T, DynError> {

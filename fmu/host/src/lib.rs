@@ -15,36 +15,17 @@
 //! All `unsafe` code is in [`ffi`], [`fmu`], [`ffi3`] and [`fmu3`]. Without the default feature
 //! `loader`, only the FMI 2.0 state table ([`standard`]) is built.
 
-#[cfg(feature = "loader")]
-pub mod drive;
-#[cfg(feature = "loader")]
-pub mod drive3;
-#[cfg(feature = "loader")]
-pub mod ffi;
-#[cfg(feature = "loader")]
-pub mod ffi3;
-#[cfg(feature = "loader")]
-pub mod fmu;
-#[cfg(feature = "loader")]
-pub mod fmu3;
-#[cfg(feature = "loader")]
-pub mod fuzz;
-#[cfg(feature = "loader")]
-pub mod fuzz3;
-#[cfg(feature = "loader")]
-pub mod matrix;
-#[cfg(feature = "loader")]
-pub mod matrix3;
-#[cfg(feature = "loader")]
-pub mod matrix_me;
-#[cfg(feature = "loader")]
-pub mod md;
-#[cfg(feature = "loader")]
-pub mod md3;
-#[cfg(feature = "loader")]
-pub mod mutate;
-#[cfg(feature = "loader")]
-pub mod rng;
+/// The modules that load and drive FMUs, built with the feature `loader` only.
+macro_rules! loader_modules {
+    ($($module:ident),+ $(,)?) => {
+        $(
+            #[cfg(feature = "loader")]
+            pub mod $module;
+        )+
+    };
+}
+
+loader_modules!(drive, drive3, ffi, ffi3, fmu, fmu3, fuzz, fuzz3, matrix, matrix3, matrix_me, md, md3, mutate, rng);
 pub mod standard;
 #[cfg(feature = "loader")]
 pub mod standard3;
