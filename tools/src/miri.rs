@@ -23,10 +23,10 @@ use crate::{DynError, ensure_nightly, nightly_cargo, run};
 const RUNS: &[&[&str]] = &[
     &["-p", "fmi2_slave", "--lib"],
     &["-p", "fmi2_slave", "--test", "abi"],
-    &["-p", "road_profile", "--test", "boundary"],
-    &["-p", "pid_controller", "--test", "boundary"],
-    &["-p", "adrc_controller", "--test", "boundary"],
-    &["-p", "vcm_quarter_car", "--test", "boundary", "--test", "sensor", "--test", "rates"],
+    &["-p", "road_profile", "--test", "boundary", "--test", "scale"],
+    &["-p", "pid_controller", "--test", "boundary", "--test", "scale"],
+    &["-p", "adrc_controller", "--test", "boundary", "--test", "scale"],
+    &["-p", "vcm_quarter_car", "--test", "boundary", "--test", "scale", "--test", "sensor", "--test", "rates"],
 ];
 
 const MIRIFLAGS: &str = "-Zmiri-strict-provenance -Zmiri-deterministic-floats";

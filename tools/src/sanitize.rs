@@ -117,7 +117,8 @@ pub fn check() -> Result<(), DynError> {
 const REPORTS: [&str; 4] =
     ["ERROR: AddressSanitizer", "ERROR: LeakSanitizer", "WARNING: ThreadSanitizer", "runtime error:"];
 
-/// The FMU crates' thread and many-instance checks through their C boundary (`boundary_checks!`:
+/// The FMU crates' thread and many-instance checks through their C boundary (`boundary_checks!`
+/// and `scale_check!`:
 /// 8 instances on 4 threads against the serial traces, 1000 instances at once, 1000 on 8
 /// threads freed in a shuffled order), host and FMU in one test binary, both instrumented with
 /// `sanitizer` (`address`, with leak detection; `thread`, with the standard library rebuilt
@@ -133,7 +134,7 @@ fn rust_boundary_tests(work: &Path, sanitizer: &str) -> Result<(), DynError> {
         test.args(["--package", krate]);
     }
     let out = test
-        .args(["--test", "boundary", "--", "thread", "thousand"])
+        .args(["--test", "boundary", "--test", "scale", "--", "thread", "thousand"])
         .env("RUSTFLAGS", format!("-Zsanitizer={sanitizer}"))
         .env("CARGO_TARGET_DIR", work.join(format!("{sanitizer}-tests")))
         .env("ASAN_OPTIONS", "detect_leaks=1:halt_on_error=1")

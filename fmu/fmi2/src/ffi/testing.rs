@@ -457,6 +457,24 @@ pub mod checks {
         assert_eq!(live_fmu_states(), states_before, "fmi2FreeInstance frees the instance's states");
     }
 
+    /// Sets every Real input of `S` to 0.01 sin(0.05 k + j) (j: the input's index) before step k.
+    pub fn generic_drive<S: crate::Slave>(i: &TestInstance, k: usize) {
+        let inputs = S::VARIABLES.iter().enumerate().filter(|(_, v)| {
+            matches!(v.causality(), crate::Causality::Input) && matches!(v.var_type(), crate::VarType::Real)
+        });
+        for (j, (vr, _)) in inputs.enumerate() {
+            assert_eq!(i.set_real(&[vr as u32], &[0.01 * (0.05 * k as f64 + j as f64).sin()]), fmi2OK);
+        }
+    }
+
+    /// The value references of every Real output of `S` (leaked: they live as long as the test).
+    pub fn real_outputs<S: crate::Slave>() -> &'static [u32] {
+        let outputs = S::VARIABLES.iter().enumerate().filter(|(_, v)| {
+            matches!(v.causality(), crate::Causality::Output) && matches!(v.var_type(), crate::VarType::Real)
+        });
+        Box::leak(outputs.map(|(vr, _)| vr as u32).collect::<Vec<_>>().into_boxed_slice())
+    }
+
     /// 1000 instances alive at once, stepped from 8 threads in groups (instance k on thread
     /// (k + round) mod 8, so each one moves between threads from round to round), then freed in
     /// a shuffled order: every trace equals the serial one bit for bit, and the process's heap
@@ -650,11 +668,6 @@ macro_rules! boundary_checks {
         }
 
         #[test]
-        fn a_thousand_instances_on_eight_threads_match_the_serial_run() {
-            $crate::ffi::testing::checks::a_thousand_instances_on_eight_threads(DRIVE, outputs());
-        }
-
-        #[test]
         fn instantiate_free_cycles_leave_no_memory_behind() {
             $crate::ffi::testing::checks::instantiate_free_cycles_do_not_grow(10_000, DRIVE, outputs());
         }
@@ -673,6 +686,28 @@ macro_rules! boundary_checks {
         fn rejected_calls_report_and_allocate_nothing() {
             let parameter = $crate::ffi::testing::vr::<$model>($parameter);
             $crate::ffi::testing::checks::rejected_calls_allocate_nothing(DRIVE, outputs(), parameter);
+        }
+    };
+}
+
+/// The scale check of FMU crate model `$model`, alone in its test binary (`tests/scale.rs`):
+/// [`checks::a_thousand_instances_on_eight_threads`] compares the whole process's heap before
+/// and after, which only holds where no other test runs (a test finishing beside it frees its
+/// thread's memory). Every Real input is driven ([`checks::generic_drive`]) and every Real
+/// output compared.
+#[macro_export]
+macro_rules! scale_check {
+    ($model:ty) => {
+        #[global_allocator]
+        static ALLOCATOR: $crate::ffi::testing::CountingAllocator = $crate::ffi::testing::CountingAllocator;
+
+        #[test]
+        fn a_thousand_instances_on_eight_threads_match_the_serial_run() {
+            let outputs = $crate::ffi::testing::checks::real_outputs::<$model>();
+            $crate::ffi::testing::checks::a_thousand_instances_on_eight_threads(
+                $crate::ffi::testing::checks::generic_drive::<$model>,
+                outputs,
+            );
         }
     };
 }
