@@ -467,12 +467,12 @@ pub mod checks {
         }
     }
 
-    /// The value references of every Real output of `S` (leaked: they live as long as the test).
-    pub fn real_outputs<S: crate::Slave>() -> &'static [u32] {
+    /// The value references of every Real output of `S`.
+    pub fn real_outputs<S: crate::Slave>() -> Vec<u32> {
         let outputs = S::VARIABLES.iter().enumerate().filter(|(_, v)| {
             matches!(v.causality(), crate::Causality::Output) && matches!(v.var_type(), crate::VarType::Real)
         });
-        Box::leak(outputs.map(|(vr, _)| vr as u32).collect::<Vec<_>>().into_boxed_slice())
+        outputs.map(|(vr, _)| vr as u32).collect()
     }
 
     /// 1000 instances alive at once, stepped from 8 threads in groups (instance k on thread
@@ -703,10 +703,12 @@ macro_rules! scale_check {
 
         #[test]
         fn a_thousand_instances_on_eight_threads_match_the_serial_run() {
-            let outputs = $crate::ffi::testing::checks::real_outputs::<$model>();
+            // In a static, so that it lives as long as the stepping threads need it.
+            static OUTPUTS: ::std::sync::LazyLock<::std::vec::Vec<u32>> =
+                ::std::sync::LazyLock::new($crate::ffi::testing::checks::real_outputs::<$model>);
             $crate::ffi::testing::checks::a_thousand_instances_on_eight_threads(
                 $crate::ffi::testing::checks::generic_drive::<$model>,
-                outputs,
+                &OUTPUTS,
             );
         }
     };
