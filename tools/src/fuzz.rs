@@ -271,8 +271,9 @@ fn merge(binary: &Path, checked_in: &Path, found: &Path) -> Result<(), DynError>
     Ok(())
 }
 
-/// The most the negative control may take; it found the bug in 10 to 20 s here.
-const NEGATIVE_CONTROL_SECONDS: u64 = 60;
+/// The most the negative control may take: it found the bug in 1 to 27 s here (8 seeds, one
+/// core free), slower beside the other tests of `cargo xtask test`.
+const NEGATIVE_CONTROL_SECONDS: u64 = 150;
 
 /// The blob target on the planted off-by-one: it must crash, with a slice index out of range
 /// in the state reader, within the budget.

@@ -10,6 +10,8 @@
 //! an accepted one gives an instance whose reads are finite, that steps or refuses to with a
 //! status, and whose own state another instance restores to the same bytes.
 
+use std::cell::RefCell;
+
 use fmi2_slave::VarType;
 use fmi2_slave::ffi::testing::TestInstance;
 use fmi2_slave::ffi::*;
@@ -49,37 +51,59 @@ pub fn seeds() -> Vec<Vec<u8>> {
     Stage::ALL.iter().map(|&stage| input(stage, &harness::snapshot(&harness::instance_at(stage).0))).collect()
 }
 
+thread_local! {
+    /// Per stage, an instance at that stage and its snapshot, kept from one input to the next
+    /// while no input changed it: most inputs are refused blobs, and making a fresh plant
+    /// (initialisation computes its matrix exponentials) cost more than the rest of the run.
+    static READY: RefCell<[Option<(TestInstance, Vec<u8>)>; 4]> = const { RefCell::new([None, None, None, None]) };
+}
+
 pub fn run(data: &[u8]) {
     let Some((&options, bytes)) = data.split_first() else { return };
     let blob = prepared(options, bytes);
-    let (i, _) = harness::instance_at(Stage::from_byte(options & 3));
-    let before = harness::snapshot(&i);
-    let logged = i.log().texts().len();
-    let state = match i.deserialize(&blob) {
+    let stage = Stage::from_byte(options & 3);
+    let slot = stage as usize;
+    let (i, before) = READY.with(|r| r.borrow_mut()[slot].take()).unwrap_or_else(|| {
+        let i = harness::instance_at(stage).0;
+        let before = harness::snapshot(&i);
+        (i, before)
+    });
+    i.log().clear();
+    if try_blob(&i, &before, &blob) {
+        READY.with(|r| r.borrow_mut()[slot] = Some((i, before)));
+    }
+}
+
+/// Checks one blob on `i` (whose snapshot is `before`); whether `i` is still as it was.
+fn try_blob(i: &TestInstance, before: &[u8], blob: &[u8]) -> bool {
+    let logged = i.log().len();
+    let state = match i.deserialize(blob) {
         Ok(state) => state,
         Err(status) => {
-            checked(&i, "fmi2DeSerializeFMUstate", status, logged, false);
+            checked(i, "fmi2DeSerializeFMUstate", status, logged, false);
             assert_eq!(status, fmi2Error, "a refused blob must give fmi2Error");
-            assert_eq!(harness::snapshot(&i), before, "a refused blob changed the instance");
-            return;
+            assert_eq!(harness::snapshot(i), before, "a refused blob changed the instance");
+            return true;
         }
     };
-    let logged = i.log().texts().len();
+    let logged = i.log().len();
     let status = i.set_state(state);
-    checked(&i, "fmi2SetFMUstate", status, logged, false);
-    if status != fmi2OK {
-        assert_eq!(harness::snapshot(&i), before, "a refused fmi2SetFMUstate left a half-restored instance");
+    checked(i, "fmi2SetFMUstate", status, logged, false);
+    let unchanged = status != fmi2OK;
+    if unchanged {
+        assert_eq!(harness::snapshot(i), before, "a refused fmi2SetFMUstate left a half-restored instance");
     } else {
-        restored_instance_is_sound(&i);
+        restored_instance_is_sound(i);
     }
     assert_eq!(i.free_state(state), fmi2OK);
+    unchanged
 }
 
 fn restored_instance_is_sound(i: &TestInstance) {
     // What it holds reads as finite Reals (or is refused, with a message).
     let reals = harness::references(VarType::Real);
     let mut values = vec![0.0; reals.len()];
-    let logged = i.log().texts().len();
+    let logged = i.log().len();
     let status = i.get_real_into(&reals, &mut values);
     checked(i, "fmi2GetReal", status, logged, false);
     if status == fmi2OK {
@@ -99,7 +123,7 @@ fn restored_instance_is_sound(i: &TestInstance) {
     // SAFETY: a live instance, a writable out value.
     let status = unsafe { fmi2GetRealStatus(i.component(), fmi2LastSuccessfulTime, &mut t) };
     if status == fmi2OK && t.is_finite() {
-        let logged = i.log().texts().len();
+        let logged = i.log().len();
         let status = i.do_step(t, harness::H);
         checked(i, "fmi2DoStep", status, logged, false);
     }

@@ -190,7 +190,7 @@ impl Run {
             return;
         }
         let f = call.function();
-        let before = self.i.log().texts().len();
+        let before = self.i.log().len();
         let allowed = f.allowed_in(self.state);
         let Some((status, effect)) = self.make(call) else { return };
         let what = format!("{call:?} in {}", self.state);
@@ -429,7 +429,7 @@ impl Run {
         let c = self.i.component();
         let mut signature = [false; 3];
         for (n, f) in PROBES.into_iter().enumerate() {
-            let before = self.i.log().texts().len();
+            let before = self.i.log().len();
             // SAFETY: live instance; empty arrays with n = 0; a writable out value.
             let status = unsafe {
                 match f {

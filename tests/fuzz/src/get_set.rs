@@ -109,7 +109,7 @@ fn apply(i: &TestInstance, op: &Operation) {
     let non_finite = op.set && matches!(op.kind, Kind::Real) && reals.iter().any(|x| !x.is_finite());
     let must_refuse = bad_reference || null || non_finite;
     let before = if op.set { everything(i) } else { None };
-    let logged = i.log().texts().len();
+    let logged = i.log().len();
     let what = format!("{op:?} (vr {vrs:?})");
     let text = CString::new("fuzz").unwrap_or_default();
     let mut read_reals = vec![f64::NAN; n];

@@ -76,8 +76,7 @@ pub fn snapshot(i: &TestInstance) -> Vec<u8> {
 /// a status FMI 2.0 defines and this layer uses (fmi2Discard only where `discard_allowed`), an
 /// error message with every fmi2Error, no panic reported. Returns the call's new messages.
 pub fn checked(i: &TestInstance, what: &str, status: fmi2Status, before: usize, discard_allowed: bool) -> Vec<String> {
-    let texts = i.log().texts();
-    let new: Vec<String> = texts[before.min(texts.len())..].to_vec();
+    let new = i.log().texts_since(before);
     match status {
         fmi2OK | fmi2Warning | fmi2Error => {}
         fmi2Discard if discard_allowed => {}

@@ -41,6 +41,26 @@ impl Log {
     pub fn last(&self) -> Option<String> {
         self.texts().pop()
     }
+
+    /// How many messages were recorded.
+    pub fn len(&self) -> usize {
+        self.messages.lock().unwrap_or_else(|e| e.into_inner()).len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The texts of the messages recorded after the first `n`.
+    pub fn texts_since(&self, n: usize) -> Vec<String> {
+        let messages = self.messages.lock().unwrap_or_else(|e| e.into_inner());
+        messages.iter().skip(n).map(|m| m.2.clone()).collect()
+    }
+
+    /// Forgets the messages recorded so far (an instance reused for many inputs).
+    pub fn clear(&self) {
+        self.messages.lock().unwrap_or_else(|e| e.into_inner()).clear();
+    }
 }
 
 unsafe extern "C" fn record(
