@@ -51,11 +51,14 @@ pub fn seeds() -> Vec<Vec<u8>> {
     Stage::ALL.iter().map(|&stage| input(stage, &harness::snapshot(&harness::instance_at(stage).0))).collect()
 }
 
+/// An instance ready for the next input, and its snapshot.
+type Ready = Option<(TestInstance, Vec<u8>)>;
+
 thread_local! {
     /// Per stage, an instance at that stage and its snapshot, kept from one input to the next
     /// while no input changed it: most inputs are refused blobs, and making a fresh plant
     /// (initialisation computes its matrix exponentials) cost more than the rest of the run.
-    static READY: RefCell<[Option<(TestInstance, Vec<u8>)>; 4]> = const { RefCell::new([None, None, None, None]) };
+    static READY: RefCell<[Ready; 4]> = const { RefCell::new([None, None, None, None]) };
 }
 
 pub fn run(data: &[u8]) {
