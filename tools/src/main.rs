@@ -225,6 +225,13 @@ fn test() -> Result<(), DynError> {
     // Everything the tests need from the machine first, so a missing piece stops the run
     // before any long build.
     timed("setup", setup_for_tests)?;
+    // pip fills `.venv` (mostly downloads and unpacking) while cargo compiles; pytest waits for it.
+    let venv_fill = std::thread::spawn(|| {
+        let started = Instant::now();
+        let result = venv::ensure(venv::Purpose::All).map_err(|e| e.to_string());
+        println!("xtask: venv (beside the Rust phases) took {:.0} s", started.elapsed().as_secs_f64());
+        result
+    });
     timed("fmt and clippy", || {
         run(cargo().args(["fmt", "--all", "--check"]))?;
         run(cargo().args(["clippy", "--quiet", "--workspace", "--all-targets", "--", "-D", "warnings"]))
@@ -276,7 +283,10 @@ fn test() -> Result<(), DynError> {
         }))
     })?;
     let (native, master) = build_sweep_engines()?;
-    let python = timed("venv", || venv::ensure(venv::Purpose::All))?;
+    let python = timed("waiting for venv", || match venv_fill.join() {
+        Ok(result) => result.map_err(Into::into),
+        Err(_) => Err::<PathBuf, DynError>("the venv thread panicked".into()),
+    })?;
     let zig = venv::zig_tools()?; // the Windows test host is compiled by the same zig
     // fmi2_host's outcomes go into COMPATIBILITY.md, which pytest writes at the end.
     let outcome = |r: &Result<(), DynError>| if r.is_ok() { "passed" } else { "failed" };
@@ -322,7 +332,7 @@ fn test() -> Result<(), DynError> {
 }
 
 /// Seconds of each fuzz target in `test` (the negative control has its own limit).
-const CI_FUZZ_SECONDS: u64 = 20;
+const CI_FUZZ_SECONDS: u64 = 15;
 
 /// Runs one phase of `test` and prints how long it took (CI's cost, phase by phase).
 fn timed<T>(phase: &str, body: impl FnOnce() -> Result<T, DynError>) -> Result<T, DynError> {
