@@ -245,6 +245,12 @@ pub fn check(o: &Options) -> Result<(), DynError> {
     if failures.is_empty() { Ok(()) } else { Err(format!("fuzzing crashed: {}", failures.join("; ")).into()) }
 }
 
+/// Whether a corpus file is one of the named seeds (`seed-*`, valid states of each FMU), which
+/// a merge keeps and the negative control starts from.
+fn is_seed(path: &Path) -> bool {
+    path.file_name().is_some_and(|n| n.to_string_lossy().starts_with("seed-"))
+}
+
 /// Replaces the checked-in corpus by the smallest set of its inputs and `found`'s that keeps
 /// their coverage (libFuzzer's `-set_cover_merge=1`); the named seeds (`seed-*`) stay.
 fn merge(binary: &Path, checked_in: &Path, found: &Path) -> Result<(), DynError> {
@@ -260,7 +266,7 @@ fn merge(binary: &Path, checked_in: &Path, found: &Path) -> Result<(), DynError>
         .stderr(Stdio::null()))?;
     for entry in fs::read_dir(checked_in)? {
         let path = entry?.path();
-        if !path.file_name().is_some_and(|n| n.to_string_lossy().starts_with("seed-")) {
+        if !is_seed(&path) {
             fs::remove_file(path)?;
         }
     }
@@ -287,7 +293,7 @@ fn negative_control(budget: Budget) -> Result<(), DynError> {
     // that trips the bug at once: the fuzzer has to find its way to it.
     for entry in fs::read_dir(project_root().join("tests/fuzz/corpus/fmu_state_blob"))? {
         let path = entry?.path();
-        if let Some(name) = path.file_name().filter(|n| n.to_string_lossy().starts_with("seed-")) {
+        if let Some(name) = path.file_name().filter(|_| is_seed(&path)) {
             fs::copy(&path, scratch.join("corpus").join(name))?;
         }
     }
