@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="VcmQuarterCar" instantiationToken="{aaae7ce1-afaa-6d16-62bf-dc0578a39595}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="VcmQuarterCar" instantiationToken="{ad9c62a2-a519-9040-f8e0-0ca375908ef2}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" hasEventMode="true"/>
   <UnitDefinitions>
@@ -58,87 +58,87 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="43" description="Simulation time" causality="independent" variability="continuous"/>
-    <Float64 name="voltage" valueReference="0" description="coil voltage va, held over the communication step" causality="input" variability="continuous" unit="V" start="0"/>
-    <Float64 name="road_height" valueReference="1" description="road height under the tyre xr, held over the communication step" causality="input" variability="continuous" unit="m" start="0"/>
-    <Float64 name="body_displacement" valueReference="2" description="body displacement x from static equilibrium" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="body_velocity" valueReference="3" description="body velocity x&apos;" causality="output" variability="continuous" unit="m/s" derivative="2"/>
-    <Float64 name="body_acceleration" valueReference="4" description="body acceleration x&apos;&apos;" causality="output" variability="continuous" unit="m/s2" derivative="3"/>
-    <Float64 name="wheel_displacement" valueReference="5" description="wheel displacement xw from static equilibrium" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="wheel_velocity" valueReference="6" description="wheel velocity xw&apos;" causality="output" variability="continuous" unit="m/s" derivative="5"/>
-    <Float64 name="suspension_deflection" valueReference="7" description="suspension deflection xw - x" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="tire_deflection" valueReference="8" description="tyre deflection xr - xw (direct feedthrough of road_height)" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="coil_current" valueReference="9" description="coil current ia" causality="output" variability="continuous" unit="A"/>
-    <Float64 name="actuator_force" valueReference="10" description="motor force kF*ia on the body, upward positive (its reaction acts on the wheel)" causality="output" variability="continuous" unit="N"/>
-    <Float64 name="body_mass" valueReference="11" description="sprung mass mb" causality="parameter" variability="fixed" unit="kg" start="5.6"/>
-    <Float64 name="wheel_mass" valueReference="12" description="unsprung mass mw" causality="parameter" variability="fixed" unit="kg" start="1.6"/>
-    <Float64 name="spring_stiffness" valueReference="13" description="suspension spring stiffness Ks" causality="parameter" variability="fixed" unit="N/m" start="420"/>
-    <Float64 name="damping" valueReference="14" description="suspension damping Cs" causality="parameter" variability="fixed" unit="N.s/m" start="40"/>
-    <Float64 name="tire_stiffness" valueReference="15" description="tyre stiffness Kt" causality="parameter" variability="fixed" unit="N/m" start="48000"/>
-    <Float64 name="coil_inductance" valueReference="16" description="coil inductance La" causality="parameter" variability="fixed" unit="H" start="0.0042"/>
-    <Float64 name="coil_resistance" valueReference="17" description="coil resistance Ra" causality="parameter" variability="fixed" unit="Ohm" start="5.9"/>
-    <Float64 name="force_constant" valueReference="18" description="motor force constant kF" causality="parameter" variability="fixed" unit="N/A" start="8.2"/>
-    <Float64 name="back_emf_constant" valueReference="19" description="back-EMF constant kb" causality="parameter" variability="fixed" unit="V.s/m" start="8.2"/>
-    <Boolean name="paper_back_emf_sign" valueReference="20" description="use the paper&apos;s ve = kb*(xw&apos; - x&apos;), which creates energy, instead of ve = kb*(x&apos; - xw&apos;)" causality="parameter" variability="fixed" start="false"/>
-    <Float64 name="wheel_acceleration" valueReference="21" description="wheel acceleration xw&apos;&apos;" causality="output" variability="continuous" unit="m/s2" derivative="6"/>
-    <Float64 name="coil_current_rate" valueReference="22" description="rate of the coil current ia&apos; (a state derivative in Model Exchange)" causality="local" variability="continuous" unit="A/s" derivative="9"/>
-    <Float64 name="measured_displacement" valueReference="23" description="body displacement as the bench&apos;s sensor reads it: noise, range, resolution, DAQ (wire it to a controller&apos;s measured_displacement)" causality="output" variability="continuous" unit="m"/>
-    <Float64 name="sensor_resolution" valueReference="24" description="sensor resolution: the reading is rounded to a multiple of it; 0: ideal (the bench&apos;s laser: 20e-6)" causality="parameter" variability="fixed" unit="m" start="0"/>
-    <Float64 name="sensor_range" valueReference="25" description="sensor range: the reading is clipped to +-range; 0: unlimited (the bench&apos;s laser: 0.05)" causality="parameter" variability="fixed" unit="m" start="0"/>
-    <Float64 name="sensor_noise" valueReference="26" description="standard deviation of the sensor&apos;s white noise; 0: none" causality="parameter" variability="fixed" unit="m" start="0"/>
-    <Float64 name="sensor_noise_interval" valueReference="27" description="one noise value holds over each such interval from the start time (the measurement&apos;s sampling)" causality="parameter" variability="fixed" unit="s" start="0.001"/>
-    <Int32 name="sensor_seed" valueReference="28" description="seed of the sensor noise (the same seed, the same noise on every platform)" causality="parameter" variability="fixed" start="0"/>
-    <Int32 name="daq_bits" valueReference="29" description="resolution of the DAQ&apos;s converter in bits; 0: no DAQ (the bench&apos;s: 16)" causality="parameter" variability="fixed" start="0"/>
-    <Float64 name="daq_span" valueReference="30" description="the DAQ converts -daq_span to +daq_span (the bench&apos;s: 10)" causality="parameter" variability="fixed" unit="V" start="10"/>
-    <Float64 name="sensor_gain" valueReference="31" description="the sensor&apos;s output voltage per metre, into the DAQ (the bench&apos;s: 10 V per 50 mm)" causality="parameter" variability="fixed" unit="V/m" start="200"/>
-    <Float64 name="current_limit" valueReference="32" description="the driver&apos;s current limit: it clamps its voltage so that |ia| stays at or below it; 0: none (the bench&apos;s: 10.6)" causality="parameter" variability="fixed" unit="A" start="0"/>
-    <Float64 name="thrust_limit" valueReference="33" description="the motor&apos;s thrust limit, enforced as a current limit of thrust_limit/force_constant; 0: none (the bench&apos;s: 87)" causality="parameter" variability="fixed" unit="N" start="0"/>
-    <Float64 name="motor_stroke" valueReference="34" description="total motor stroke: end-stops at a suspension deflection of +-motor_stroke/2; 0: none (the bench&apos;s: 0.0563)" causality="parameter" variability="fixed" unit="m" start="0"/>
-    <Float64 name="stop_stiffness" valueReference="35" description="stiffness of the end-stops&apos; contact (a spring beside the suspension past the stop)" causality="parameter" variability="fixed" unit="N/m" start="100000"/>
-    <Float64 name="stop_damping" valueReference="36" description="damping of the end-stops&apos; contact (a damper beside the spring while in contact)" causality="parameter" variability="fixed" unit="N.s/m" start="150"/>
-    <Float64 name="stop_force" valueReference="37" description="force of the end-stops on the body, upward positive (its reaction acts on the wheel); 0 off the stops" causality="output" variability="continuous" unit="N"/>
-    <Float64 name="driver_voltage" valueReference="38" description="voltage the driver applies to the coil: the command, or less while it holds the current at its limit" causality="output" variability="continuous" unit="V"/>
-    <Float64 name="extension_stop_indicator" valueReference="39" description="event indicator: the clearance to the extension stop, motor_stroke/2 - (xw - x); &lt; 0 in contact (1 without stops)" causality="local" variability="continuous" unit="m"/>
-    <Float64 name="compression_stop_indicator" valueReference="40" description="event indicator: the clearance to the compression stop, (xw - x) + motor_stroke/2; &lt; 0 in contact (1 without stops)" causality="local" variability="continuous" unit="m"/>
-    <Float64 name="positive_current_limit_indicator" valueReference="41" description="event indicator: off the positive current limit I - ia [A]; at it ve + Ra*I - va [V], &lt; 0 while the command pushes the current further (1 without a limit)" causality="local" variability="continuous"/>
-    <Float64 name="negative_current_limit_indicator" valueReference="42" description="event indicator: off the negative current limit ia + I [A]; at it va + Ra*I - ve [V], &lt; 0 while the command pushes the current further (1 without a limit)" causality="local" variability="continuous"/>
+    <Float64 name="voltage" valueReference="1" description="coil voltage va, held over the communication step" causality="input" variability="continuous" unit="V" start="0"/>
+    <Float64 name="road_height" valueReference="2" description="road height under the tyre xr, held over the communication step" causality="input" variability="continuous" unit="m" start="0"/>
+    <Float64 name="body_displacement" valueReference="3" description="body displacement x from static equilibrium" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="body_velocity" valueReference="4" description="body velocity x&apos;" causality="output" variability="continuous" unit="m/s" derivative="3"/>
+    <Float64 name="body_acceleration" valueReference="5" description="body acceleration x&apos;&apos;" causality="output" variability="continuous" unit="m/s2" derivative="4"/>
+    <Float64 name="wheel_displacement" valueReference="6" description="wheel displacement xw from static equilibrium" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="wheel_velocity" valueReference="7" description="wheel velocity xw&apos;" causality="output" variability="continuous" unit="m/s" derivative="6"/>
+    <Float64 name="suspension_deflection" valueReference="8" description="suspension deflection xw - x" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="tire_deflection" valueReference="9" description="tyre deflection xr - xw (direct feedthrough of road_height)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="coil_current" valueReference="10" description="coil current ia" causality="output" variability="continuous" unit="A"/>
+    <Float64 name="actuator_force" valueReference="11" description="motor force kF*ia on the body, upward positive (its reaction acts on the wheel)" causality="output" variability="continuous" unit="N"/>
+    <Float64 name="body_mass" valueReference="12" description="sprung mass mb" causality="parameter" variability="fixed" unit="kg" start="5.6"/>
+    <Float64 name="wheel_mass" valueReference="13" description="unsprung mass mw" causality="parameter" variability="fixed" unit="kg" start="1.6"/>
+    <Float64 name="spring_stiffness" valueReference="14" description="suspension spring stiffness Ks" causality="parameter" variability="fixed" unit="N/m" start="420"/>
+    <Float64 name="damping" valueReference="15" description="suspension damping Cs" causality="parameter" variability="fixed" unit="N.s/m" start="40"/>
+    <Float64 name="tire_stiffness" valueReference="16" description="tyre stiffness Kt" causality="parameter" variability="fixed" unit="N/m" start="48000"/>
+    <Float64 name="coil_inductance" valueReference="17" description="coil inductance La" causality="parameter" variability="fixed" unit="H" start="0.0042"/>
+    <Float64 name="coil_resistance" valueReference="18" description="coil resistance Ra" causality="parameter" variability="fixed" unit="Ohm" start="5.9"/>
+    <Float64 name="force_constant" valueReference="19" description="motor force constant kF" causality="parameter" variability="fixed" unit="N/A" start="8.2"/>
+    <Float64 name="back_emf_constant" valueReference="20" description="back-EMF constant kb" causality="parameter" variability="fixed" unit="V.s/m" start="8.2"/>
+    <Boolean name="paper_back_emf_sign" valueReference="21" description="use the paper&apos;s ve = kb*(xw&apos; - x&apos;), which creates energy, instead of ve = kb*(x&apos; - xw&apos;)" causality="parameter" variability="fixed" start="false"/>
+    <Float64 name="wheel_acceleration" valueReference="22" description="wheel acceleration xw&apos;&apos;" causality="output" variability="continuous" unit="m/s2" derivative="7"/>
+    <Float64 name="coil_current_rate" valueReference="23" description="rate of the coil current ia&apos; (a state derivative in Model Exchange)" causality="local" variability="continuous" unit="A/s" derivative="10"/>
+    <Float64 name="measured_displacement" valueReference="24" description="body displacement as the bench&apos;s sensor reads it: noise, range, resolution, DAQ (wire it to a controller&apos;s measured_displacement)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="sensor_resolution" valueReference="25" description="sensor resolution: the reading is rounded to a multiple of it; 0: ideal (the bench&apos;s laser: 20e-6)" causality="parameter" variability="fixed" unit="m" start="0"/>
+    <Float64 name="sensor_range" valueReference="26" description="sensor range: the reading is clipped to +-range; 0: unlimited (the bench&apos;s laser: 0.05)" causality="parameter" variability="fixed" unit="m" start="0"/>
+    <Float64 name="sensor_noise" valueReference="27" description="standard deviation of the sensor&apos;s white noise; 0: none" causality="parameter" variability="fixed" unit="m" start="0"/>
+    <Float64 name="sensor_noise_interval" valueReference="28" description="one noise value holds over each such interval from the start time (the measurement&apos;s sampling)" causality="parameter" variability="fixed" unit="s" start="0.001"/>
+    <Int32 name="sensor_seed" valueReference="29" description="seed of the sensor noise (the same seed, the same noise on every platform)" causality="parameter" variability="fixed" start="0"/>
+    <Int32 name="daq_bits" valueReference="30" description="resolution of the DAQ&apos;s converter in bits; 0: no DAQ (the bench&apos;s: 16)" causality="parameter" variability="fixed" start="0"/>
+    <Float64 name="daq_span" valueReference="31" description="the DAQ converts -daq_span to +daq_span (the bench&apos;s: 10)" causality="parameter" variability="fixed" unit="V" start="10"/>
+    <Float64 name="sensor_gain" valueReference="32" description="the sensor&apos;s output voltage per metre, into the DAQ (the bench&apos;s: 10 V per 50 mm)" causality="parameter" variability="fixed" unit="V/m" start="200"/>
+    <Float64 name="current_limit" valueReference="33" description="the driver&apos;s current limit: it clamps its voltage so that |ia| stays at or below it; 0: none (the bench&apos;s: 10.6)" causality="parameter" variability="fixed" unit="A" start="0"/>
+    <Float64 name="thrust_limit" valueReference="34" description="the motor&apos;s thrust limit, enforced as a current limit of thrust_limit/force_constant; 0: none (the bench&apos;s: 87)" causality="parameter" variability="fixed" unit="N" start="0"/>
+    <Float64 name="motor_stroke" valueReference="35" description="total motor stroke: end-stops at a suspension deflection of +-motor_stroke/2; 0: none (the bench&apos;s: 0.0563)" causality="parameter" variability="fixed" unit="m" start="0"/>
+    <Float64 name="stop_stiffness" valueReference="36" description="stiffness of the end-stops&apos; contact (a spring beside the suspension past the stop)" causality="parameter" variability="fixed" unit="N/m" start="100000"/>
+    <Float64 name="stop_damping" valueReference="37" description="damping of the end-stops&apos; contact (a damper beside the spring while in contact)" causality="parameter" variability="fixed" unit="N.s/m" start="150"/>
+    <Float64 name="stop_force" valueReference="38" description="force of the end-stops on the body, upward positive (its reaction acts on the wheel); 0 off the stops" causality="output" variability="continuous" unit="N"/>
+    <Float64 name="driver_voltage" valueReference="39" description="voltage the driver applies to the coil: the command, or less while it holds the current at its limit" causality="output" variability="continuous" unit="V"/>
+    <Float64 name="extension_stop_indicator" valueReference="40" description="event indicator: the clearance to the extension stop, motor_stroke/2 - (xw - x); &lt; 0 in contact (1 without stops)" causality="local" variability="continuous" unit="m"/>
+    <Float64 name="compression_stop_indicator" valueReference="41" description="event indicator: the clearance to the compression stop, (xw - x) + motor_stroke/2; &lt; 0 in contact (1 without stops)" causality="local" variability="continuous" unit="m"/>
+    <Float64 name="positive_current_limit_indicator" valueReference="42" description="event indicator: off the positive current limit I - ia [A]; at it ve + Ra*I - va [V], &lt; 0 while the command pushes the current further (1 without a limit)" causality="local" variability="continuous"/>
+    <Float64 name="negative_current_limit_indicator" valueReference="43" description="event indicator: off the negative current limit ia + I [A]; at it va + Ra*I - ve [V], &lt; 0 while the command pushes the current further (1 without a limit)" causality="local" variability="continuous"/>
+    <Float64 name="time" valueReference="44" description="Simulation time" causality="independent" variability="continuous"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="2" dependencies="2" dependenciesKind="dependent"/>
     <Output valueReference="3" dependencies="3" dependenciesKind="dependent"/>
-    <Output valueReference="4" dependencies="2 3 5 6 9" dependenciesKind="dependent dependent dependent dependent dependent"/>
-    <Output valueReference="5" dependencies="5" dependenciesKind="dependent"/>
+    <Output valueReference="4" dependencies="4" dependenciesKind="dependent"/>
+    <Output valueReference="5" dependencies="3 4 6 7 10" dependenciesKind="dependent dependent dependent dependent dependent"/>
     <Output valueReference="6" dependencies="6" dependenciesKind="dependent"/>
-    <Output valueReference="7" dependencies="2 5" dependenciesKind="dependent dependent"/>
-    <Output valueReference="8" dependencies="1 5" dependenciesKind="dependent dependent"/>
-    <Output valueReference="9" dependencies="9" dependenciesKind="dependent"/>
-    <Output valueReference="10" dependencies="9" dependenciesKind="dependent"/>
-    <Output valueReference="21" dependencies="1 2 3 5 6 9" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <Output valueReference="23" dependencies="2" dependenciesKind="dependent"/>
-    <Output valueReference="37" dependencies="2 3 5 6" dependenciesKind="dependent dependent dependent dependent"/>
-    <Output valueReference="38" dependencies="0 3 6 9" dependenciesKind="dependent dependent dependent dependent"/>
-    <ContinuousStateDerivative valueReference="3" dependencies="3" dependenciesKind="dependent"/>
-    <ContinuousStateDerivative valueReference="4" dependencies="2 3 5 6 9" dependenciesKind="dependent dependent dependent dependent dependent"/>
-    <ContinuousStateDerivative valueReference="6" dependencies="6" dependenciesKind="dependent"/>
-    <ContinuousStateDerivative valueReference="21" dependencies="1 2 3 5 6 9" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
-    <ContinuousStateDerivative valueReference="22" dependencies="0 3 6 9" dependenciesKind="dependent dependent dependent dependent"/>
-    <InitialUnknown valueReference="2" dependencies="" dependenciesKind=""/>
-    <InitialUnknown valueReference="3"/>
+    <Output valueReference="7" dependencies="7" dependenciesKind="dependent"/>
+    <Output valueReference="8" dependencies="3 6" dependenciesKind="dependent dependent"/>
+    <Output valueReference="9" dependencies="2 6" dependenciesKind="dependent dependent"/>
+    <Output valueReference="10" dependencies="10" dependenciesKind="dependent"/>
+    <Output valueReference="11" dependencies="10" dependenciesKind="dependent"/>
+    <Output valueReference="22" dependencies="2 3 4 6 7 10" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="24" dependencies="3" dependenciesKind="dependent"/>
+    <Output valueReference="38" dependencies="3 4 6 7" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="39" dependencies="1 4 7 10" dependenciesKind="dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="4" dependencies="4" dependenciesKind="dependent"/>
+    <ContinuousStateDerivative valueReference="5" dependencies="3 4 6 7 10" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="7" dependencies="7" dependenciesKind="dependent"/>
+    <ContinuousStateDerivative valueReference="22" dependencies="2 3 4 6 7 10" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="23" dependencies="1 4 7 10" dependenciesKind="dependent dependent dependent dependent"/>
+    <InitialUnknown valueReference="3" dependencies="" dependenciesKind=""/>
     <InitialUnknown valueReference="4"/>
-    <InitialUnknown valueReference="5" dependencies="" dependenciesKind=""/>
-    <InitialUnknown valueReference="6"/>
-    <InitialUnknown valueReference="7" dependencies="" dependenciesKind=""/>
-    <InitialUnknown valueReference="8" dependencies="1" dependenciesKind="dependent"/>
-    <InitialUnknown valueReference="9" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="5"/>
+    <InitialUnknown valueReference="6" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="7"/>
+    <InitialUnknown valueReference="8" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="9" dependencies="2" dependenciesKind="dependent"/>
     <InitialUnknown valueReference="10" dependencies="" dependenciesKind=""/>
-    <InitialUnknown valueReference="21"/>
+    <InitialUnknown valueReference="11" dependencies="" dependenciesKind=""/>
     <InitialUnknown valueReference="22"/>
-    <InitialUnknown valueReference="23" dependencies="" dependenciesKind=""/>
-    <InitialUnknown valueReference="37" dependencies="" dependenciesKind=""/>
-    <InitialUnknown valueReference="38" dependencies="0" dependenciesKind="dependent"/>
-    <EventIndicator valueReference="39"/>
+    <InitialUnknown valueReference="23"/>
+    <InitialUnknown valueReference="24" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="38" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="39" dependencies="1" dependenciesKind="dependent"/>
     <EventIndicator valueReference="40"/>
     <EventIndicator valueReference="41"/>
     <EventIndicator valueReference="42"/>
+    <EventIndicator valueReference="43"/>
   </ModelStructure>
 </fmiModelDescription>

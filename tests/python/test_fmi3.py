@@ -75,16 +75,37 @@ def test_archive_has_every_platform_and_the_checked_in_description(fmi3_dir, pro
     assert md.fmiVersion == "3.0" and md.coSimulation is not None and md.modelExchange is not None
     # The token is not the FMI 2.0 GUID: a state or instance of one standard is never the other's.
     assert md.guid != read_model_description(str(fmi3_dir.parent / f"{name}.fmu")).guid
-    # Exactly one independent variable, time, after the model's value references; a
-    # controller's clock after it.
+    # Exactly one independent variable, time, after the model's variables; no clock here (the
+    # clock is in the scheduled/ variant). Each value reference is the variable's 1-based
+    # position: the FMI 2.0 one plus one, then time (what OMSimulator reads dependencies as).
     independent = [v for v in md.modelVariables if v.causality == "independent"]
     assert [(v.name, v.type) for v in independent] == [("time", "Float64")]
-    clocks = [v for v in md.modelVariables if v.type == "Clock"]
-    model = [v for v in md.modelVariables if v.causality != "independent" and v.type != "Clock"]
-    assert sorted(v.valueReference for v in model) == list(range(len(model)))
-    assert independent[0].valueReference == len(model)
-    assert [(c.name, c.valueReference) for c in clocks] == (
-        [("sample_clock", len(model) + 1)] if name in ("AdrcController", "PidController") else [])
+    assert [v.valueReference for v in md.modelVariables] == list(range(1, len(md.modelVariables) + 1))
+    assert md.modelVariables[-1].name == "time"
+    assert not [v for v in md.modelVariables if v.type == "Clock"]
+    fmi2 = read_model_description(str(fmi3_dir.parent / f"{name}.fmu"))
+    assert [(v.name, v.valueReference + 1) for v in fmi2.modelVariables] == \
+        [(v.name, v.valueReference) for v in md.modelVariables[:-1]]
+
+
+@pytest.mark.parametrize("name", ["AdrcController", "PidController"])
+def test_the_scheduled_variant_adds_only_scheduled_execution_and_its_clock(fmi3_dir, project_root, name):
+    """The controllers' FMUs with Scheduled Execution: the same binaries, value references and
+    token; the clock after time."""
+    path = fmi3_dir / "scheduled" / f"{name}.fmu"
+    with zipfile.ZipFile(path) as z, zipfile.ZipFile(fmi3_dir / f"{name}.fmu") as plain:
+        description = z.read("modelDescription.xml").decode()
+        binaries = sorted(n for n in z.namelist() if n.startswith("binaries/"))
+        assert binaries == sorted(n for n in plain.namelist() if n.startswith("binaries/"))
+        assert all(z.read(n) == plain.read(n) for n in binaries)
+    assert description == (project_root / "modelDescription" / "fmi3" / "scheduled" / f"{name}.xml").read_text()
+    md, base = read_model_description(str(path)), read_model_description(str(fmi3_dir / f"{name}.fmu"))
+    assert md.scheduledExecution is not None and base.scheduledExecution is None
+    assert md.guid == base.guid
+    assert [(v.name, v.valueReference) for v in md.modelVariables[:-1]] == \
+        [(v.name, v.valueReference) for v in base.modelVariables]
+    clock = md.modelVariables[-1]
+    assert (clock.type, clock.name, clock.valueReference) == ("Clock", "sample_clock", len(md.modelVariables))
 
 
 # --- results ---------------------------------------------------------------------------------

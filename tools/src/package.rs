@@ -186,12 +186,20 @@ pub fn package(host_only: bool, out_dir: &Path) -> Result<Vec<PathBuf>, DynError
     let fmi3_dir = out_dir.join("fmi3");
     fs::create_dir_all(&fmi3_dir).map_err(|e| format!("{}: {e}", fmi3_dir.display()))?;
     remove_stale_temporaries(&fmi3_dir)?;
+    // The models with a clock also as FMI 3.0 FMUs that add Scheduled Execution (the same
+    // binaries, a description with the clock), beside the clock-free ones every importer reads.
+    let scheduled_dir = fmi3_dir.join(SCHEDULED_DIR);
+    fs::create_dir_all(&scheduled_dir).map_err(|e| format!("{}: {e}", scheduled_dir.display()))?;
+    remove_stale_temporaries(&scheduled_dir)?;
     for fmu in FMUS.iter() {
         let mut binaries = Vec::new();
         for platform in &platforms {
             binaries.extend(platform.fmi3_binaries(fmu)?);
         }
         write_fmu(&fmi3_dir, fmu, &inputs_fmi3(fmu)?, &binaries, &licence)?;
+        if let Some(scheduled) = inputs_fmi3_scheduled(fmu)? {
+            write_fmu(&scheduled_dir, fmu, &scheduled, &binaries, &licence)?;
+        }
     }
     let folders: Vec<&str> = platforms.iter().map(|p| p.folder).collect();
     println!("xtask: packaged {} in {:.0} s", folders.join(", "), started.elapsed().as_secs_f64());
@@ -485,6 +493,16 @@ fn inputs(fmu: &Fmu) -> Result<Inputs, DynError> {
 fn inputs_fmi3(fmu: &Fmu) -> Result<Inputs, DynError> {
     inputs_from(fmu, &project_root().join("modelDescription/fmi3"))
 }
+
+/// As [`inputs_fmi3`], with the description that adds Scheduled Execution
+/// (`modelDescription/fmi3/scheduled/`), for a model that has one.
+fn inputs_fmi3_scheduled(fmu: &Fmu) -> Result<Option<Inputs>, DynError> {
+    let descriptions = project_root().join("modelDescription/fmi3").join(SCHEDULED_DIR);
+    if descriptions.join(format!("{}.xml", fmu.id)).is_file() { inputs_from(fmu, &descriptions).map(Some) } else { Ok(None) }
+}
+
+/// The folder of the FMI 3.0 FMUs with Scheduled Execution (`fmi2_slave::generated::SCHEDULED_DIR`).
+pub const SCHEDULED_DIR: &str = "scheduled";
 
 fn inputs_from(fmu: &Fmu, descriptions: &Path) -> Result<Inputs, DynError> {
     let root = project_root();

@@ -60,6 +60,31 @@ pub enum Standard {
     Fmi3,
 }
 
+impl Standard {
+    /// The value reference this standard's importers use for the variable at `index` of the
+    /// model's table. FMI 2.0: the index. FMI 3.0: the variable's 1-based position in
+    /// `<ModelVariables>` (the table in order, then `time`, then the clock), so that an importer
+    /// that reads FMI 3.0's `dependencies` as FMI 2.0's 1-based indices (OMSimulator 3.0) and
+    /// one that reads them as value references, as the standard says, find the same variable.
+    pub const fn value_reference(self, index: u32) -> u32 {
+        match self {
+            Self::Fmi2 => index,
+            Self::Fmi3 => index.wrapping_add(1),
+        }
+    }
+
+    /// The index in the model's table (or past it: FMI 3.0's `time`, then the clock) of this
+    /// standard's value reference `vr`; the inverse of [`Self::value_reference`]. FMI 3.0's
+    /// value reference 0 names no variable: it maps to `u32::MAX`, which no table reaches.
+    #[inline(always)]
+    pub const fn index(self, vr: u32) -> u32 {
+        match self {
+            Self::Fmi2 => vr,
+            Self::Fmi3 => vr.wrapping_sub(1),
+        }
+    }
+}
+
 /// The interface an instance was created for (`fmuType` of `fmi2Instantiate`, FMI 3.0's
 /// instantiation function and its `eventModeUsed`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

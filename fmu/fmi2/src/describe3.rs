@@ -4,12 +4,15 @@
 //!
 //! What differs from FMI 2.0: the root carries `instantiationToken` instead of `guid`; a
 //! variable is one element named by its type (`Float64`, `Int32`, `Boolean`) with the type's
-//! attributes on it; `time` is declared as the independent variable (value reference = the
-//! number of model variables, after theirs); `<ModelStructure>` names unknowns and
-//! dependencies by value reference. Offered: Co-Simulation (with event mode if the importer
-//! asks), Model Exchange where the model offers it, Scheduled Execution where the model has a
-//! clock (its `<Clock>` follows `time`), with FMU state and, where the model has them,
-//! directional and adjoint derivatives.
+//! attributes on it; `time` is declared as the independent variable, after the model's
+//! variables; `<ModelStructure>` names unknowns and dependencies by value reference. A value
+//! reference is the variable's 1-based position in `<ModelVariables>`
+//! ([`Standard::value_reference`]): the FMI 2.0 value reference plus one, then `time`, then the
+//! clock. Offered: Co-Simulation (with event mode if the importer asks), Model Exchange where
+//! the model offers it, with FMU state and, where the model has them, directional and adjoint
+//! derivatives; Scheduled Execution, where the model has a clock, only in the
+//! [`Fmi3Variant::Scheduled`] description, because importers without clocks (OMSimulator 3.0)
+//! refuse a description that declares a `<Clock>`.
 
 use std::io;
 
@@ -19,21 +22,45 @@ use crate::describe::{
     Attrs, Xml, dependency_attributes, element, empty, is_initial_unknown, render, state_of,
     write_log_categories_and_experiment, write_units,
 };
+use crate::calls::Standard;
 use crate::slave::{Slave, instantiation_token};
 use crate::var::{Causality, Initial, Var, VarType};
 
-/// The FMI 3.0 modelDescription.xml text of slave `S`; panics on an invalid variable table, as
-/// [`crate::model_description`] does.
+/// Which of a model's FMI 3.0 descriptions: both are served by the same binary, with the same
+/// variables, value references and instantiation token.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fmi3Variant {
+    /// Co-Simulation and Model Exchange, no `<Clock>`: what every FMI 3.0 importer reads. A
+    /// sampled model's samples are time events here.
+    Plain,
+    /// As [`Self::Plain`], plus Scheduled Execution and the model's `<Clock>` (for a model
+    /// with [`Slave::SAMPLE_CLOCK`]; for one without, the same text as [`Self::Plain`]).
+    Scheduled,
+}
+
+/// The FMI 3.0 modelDescription.xml text of slave `S` (its [`Fmi3Variant::Plain`] form);
+/// panics on an invalid variable table, as [`crate::model_description`] does.
 pub fn model_description_fmi3<S: Slave>(generation_tool: &str) -> String {
-    render::<S>(|w| write_document::<S>(w, generation_tool))
+    model_description_fmi3_variant::<S>(generation_tool, Fmi3Variant::Plain)
+}
+
+/// The FMI 3.0 modelDescription.xml text of slave `S` in the form `variant`.
+pub fn model_description_fmi3_variant<S: Slave>(generation_tool: &str, variant: Fmi3Variant) -> String {
+    render::<S>(|w| write_document::<S>(w, generation_tool, variant == Fmi3Variant::Scheduled))
+}
+
+/// The FMI 3.0 value reference of the variable at `index` of the model's table.
+fn vr(index: usize) -> String {
+    Standard::Fmi3.value_reference(index as u32).to_string()
 }
 
 /// The value reference of `time`, the independent variable: the one after the model's.
 pub fn time_value_reference<S: Slave>() -> u32 {
-    S::VARIABLES.len() as u32
+    Standard::Fmi3.value_reference(S::VARIABLES.len() as u32)
 }
 
-fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()> {
+fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str, scheduled: bool) -> io::Result<()> {
+    let clock = S::SAMPLE_CLOCK.filter(|_| scheduled);
     w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
     let root: Attrs = vec![
         ("fmiVersion", "3.0".into()),
@@ -73,12 +100,12 @@ fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str) -> io::Result<()
             ("hasEventMode", flag(true)),
         ];
         empty(w, "CoSimulation", with_derivatives(co_simulation))?;
-        if S::SAMPLE_CLOCK.is_some() {
+        if clock.is_some() {
             empty(w, "ScheduledExecution", common())?;
         }
         write_units(w, S::VARIABLES)?;
         write_log_categories_and_experiment::<S>(w, "fmi3")?;
-        write_variables::<S>(w)?;
+        write_variables::<S>(w, clock)?;
         let (states, indicators) =
             if S::MODEL_EXCHANGE { (S::CONTINUOUS_STATES, S::EVENT_INDICATORS) } else { (&[][..], &[][..]) };
         write_structure(w, S::VARIABLES, states, indicators)
@@ -94,22 +121,13 @@ fn type_name(t: VarType) -> &'static str {
     }
 }
 
-fn write_variables<S: Slave>(w: &mut Xml) -> io::Result<()> {
+/// The model's variables in table order, `time`, then the clock if `clock`: each at the
+/// position its value reference says.
+fn write_variables<S: Slave>(w: &mut Xml, clock: Option<crate::SampleClock>) -> io::Result<()> {
     let fresh = S::new();
     element(w, "ModelVariables", vec![], |w| {
-        empty(
-            w,
-            "Float64",
-            vec![
-                ("name", "time".into()),
-                ("valueReference", time_value_reference::<S>().to_string()),
-                ("description", "Simulation time".into()),
-                ("causality", "independent".into()),
-                ("variability", "continuous".into()),
-            ],
-        )?;
-        for (vr, v) in S::VARIABLES.iter().enumerate() {
-            let mut attrs: Attrs = vec![("name", v.name().into()), ("valueReference", vr.to_string())];
+        for (index, v) in S::VARIABLES.iter().enumerate() {
+            let mut attrs: Attrs = vec![("name", v.name().into()), ("valueReference", vr(index))];
             attrs.extend(v.description().map(|d| ("description", d.into())));
             attrs.push(("causality", v.causality().as_str().into()));
             attrs.push(("variability", v.get_variability().as_str().into()));
@@ -124,11 +142,22 @@ fn write_variables<S: Slave>(w: &mut Xml) -> io::Result<()> {
             }
             // A state derivative names its state by value reference.
             if let Some(state) = state_of(v, S::VARIABLES, S::CONTINUOUS_STATES) {
-                attrs.push(("derivative", state.to_string()));
+                attrs.push(("derivative", vr(state)));
             }
             empty(w, type_name(v.var_type()), attrs)?;
         }
-        if let Some(clock) = S::SAMPLE_CLOCK {
+        empty(
+            w,
+            "Float64",
+            vec![
+                ("name", "time".into()),
+                ("valueReference", time_value_reference::<S>().to_string()),
+                ("description", "Simulation time".into()),
+                ("causality", "independent".into()),
+                ("variability", "continuous".into()),
+            ],
+        )?;
+        if let Some(clock) = clock {
             let interval =
                 S::VARIABLES.iter().position(|v| v.name() == clock.interval && v.var_type() == VarType::Real);
             assert!(interval.is_some(), "the clock's interval {} is not a Float64 variable", clock.interval);
@@ -149,7 +178,8 @@ fn write_variables<S: Slave>(w: &mut Xml) -> io::Result<()> {
     })
 }
 
-/// The value reference of the model's clock ([`Slave::SAMPLE_CLOCK`]): the one after `time`'s.
+/// The value reference of the model's clock ([`Slave::SAMPLE_CLOCK`]): the one after `time`'s
+/// (declared in the [`Fmi3Variant::Scheduled`] description only).
 pub fn clock_value_reference<S: Slave>() -> u32 {
     time_value_reference::<S>() + 1
 }
@@ -167,24 +197,24 @@ fn write_structure<S>(w: &mut Xml, vars: &[Var<S>], states: &[(&str, &str)], ind
     let known_while_running = |k: &Var<S>| k.causality() == Causality::Input || is_state(k);
     let known_at_init = |k: &Var<S>| k.causality() == Causality::Input || k.get_initial() == Some(Initial::Exact);
     element(w, "ModelStructure", vec![], |w| {
-        for (vr, v) in vars.iter().enumerate().filter(|(_, v)| v.causality() == Causality::Output) {
-            write_unknown(w, "Output", vars, vr, v, known_while_running)?;
+        for (index, v) in vars.iter().enumerate().filter(|(_, v)| v.causality() == Causality::Output) {
+            write_unknown(w, "Output", vars, index, v, known_while_running)?;
         }
         for &(_, dx) in states {
-            if let Some((vr, v)) = vars.iter().enumerate().find(|(_, v)| v.name() == dx) {
-                write_unknown(w, "ContinuousStateDerivative", vars, vr, v, known_while_running)?;
+            if let Some((index, v)) = vars.iter().enumerate().find(|(_, v)| v.name() == dx) {
+                write_unknown(w, "ContinuousStateDerivative", vars, index, v, known_while_running)?;
             }
         }
-        for (vr, v) in vars.iter().enumerate().filter(|(_, v)| is_initial_unknown(v, states)) {
+        for (index, v) in vars.iter().enumerate().filter(|(_, v)| is_initial_unknown(v, states)) {
             if is_derivative(v) {
-                empty(w, "InitialUnknown", vec![("valueReference", vr.to_string())])?;
+                empty(w, "InitialUnknown", vec![("valueReference", vr(index))])?;
             } else {
-                write_unknown(w, "InitialUnknown", vars, vr, v, known_at_init)?;
+                write_unknown(w, "InitialUnknown", vars, index, v, known_at_init)?;
             }
         }
         for &name in indicators {
-            if let Some(vr) = vars.iter().position(|v| v.name() == name) {
-                empty(w, "EventIndicator", vec![("valueReference", vr.to_string())])?;
+            if let Some(index) = vars.iter().position(|v| v.name() == name) {
+                empty(w, "EventIndicator", vec![("valueReference", vr(index))])?;
             }
         }
         Ok(())
@@ -195,12 +225,12 @@ fn write_unknown<S>(
     w: &mut Xml,
     element_name: &str,
     vars: &[Var<S>],
-    vr: usize,
+    index: usize,
     v: &Var<S>,
     known: impl Fn(&Var<S>) -> bool,
 ) -> io::Result<()> {
-    let mut attrs: Attrs = vec![("valueReference", vr.to_string())];
-    attrs.extend(dependency_attributes(vars, v, known, |j| j));
+    let mut attrs: Attrs = vec![("valueReference", vr(index))];
+    attrs.extend(dependency_attributes(vars, v, known, |j| Standard::Fmi3.value_reference(j as u32) as usize));
     empty(w, element_name, attrs)
 }
 
@@ -222,13 +252,31 @@ mod tests {
             "<Float64 name=\"time\" valueReference=\"{time}\" description=\"Simulation time\" causality=\"independent\""
         )));
         assert!(xml.contains(
-            "<Float64 name=\"u\" valueReference=\"0\" causality=\"input\" variability=\"continuous\" unit=\"m\" start=\"0\"/>"
+            "<Float64 name=\"u\" valueReference=\"1\" causality=\"input\" variability=\"continuous\" unit=\"m\" start=\"0\"/>"
         ));
         assert!(xml.contains("<Boolean "));
         assert!(xml.contains("hasEventMode=\"true\""));
         assert!(!xml.contains("<ScheduledExecution"), "Toy has no clock");
-        assert!(xml.contains("<Output valueReference=\"1\" dependencies=\"\" dependenciesKind=\"\"/>"), "{xml}");
+        assert!(xml.contains("<Output valueReference=\"2\" dependencies=\"\" dependenciesKind=\"\"/>"), "{xml}");
         assert!(!xml.contains("<ScalarVariable"));
         assert_eq!(xml, model_description_fmi3::<Toy>("test"), "byte-stable");
+        assert_eq!(xml, model_description_fmi3_variant::<Toy>("test", Fmi3Variant::Scheduled), "no clock to add");
+    }
+
+    /// Each variable's value reference is its 1-based position, `time` last: what OMSimulator
+    /// reads `dependencies` as.
+    #[test]
+    fn value_references_are_positions() {
+        let xml = model_description_fmi3::<Toy>("test");
+        let variables = &xml[xml.find("<ModelVariables>").unwrap()..xml.find("</ModelVariables>").unwrap()];
+        let references: Vec<u32> = variables
+            .lines()
+            .filter_map(|line| line.split("valueReference=\"").nth(1))
+            .map(|rest| rest[..rest.find('"').unwrap()].parse().unwrap())
+            .collect();
+        let positions: Vec<u32> = (1..=references.len() as u32).collect();
+        assert_eq!(references, positions);
+        assert_eq!(references.len(), Toy::VARIABLES.len() + 1);
+        assert_eq!(time_value_reference::<Toy>(), Toy::VARIABLES.len() as u32 + 1);
     }
 }

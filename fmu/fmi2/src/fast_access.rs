@@ -42,7 +42,8 @@ const WHILE_STEPPING: u16 =
 /// setter may compute (the plant's matrices), and a call in any arm of the `match` would make
 /// every set save registers.
 const fn real_setter<S>(vars: &[Var<S>], i: usize) -> Option<Setter<S>> {
-    if i >= vars.len() || vars[i].settable_states() & WHILE_STEPPING == 0 {
+    // A bounded variable's value is checked against its range, on the table's path.
+    if i >= vars.len() || vars[i].settable_states() & WHILE_STEPPING == 0 || vars[i].is_bounded() {
         return None;
     }
     match vars[i].access {

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::{Slave, model_description, model_description_fmi3};
+use crate::{Fmi3Variant, Slave, model_description, model_description_fmi3_variant};
 
 /// The environment variable that makes the freshness tests rewrite the files instead of failing.
 pub const UPDATE_VAR: &str = "UPDATE_GENERATED";
@@ -29,10 +29,21 @@ pub fn ensure_file_contents(path: &Path, contents: &str) {
 }
 
 /// Keeps `<dir>/<MODEL_NAME>.xml` and `<dir>/fmi3/<MODEL_NAME>.xml` equal to the FMI 2.0 and
-/// FMI 3.0 model descriptions generated from `S`.
+/// FMI 3.0 model descriptions generated from `S`, and for a model with a clock
+/// `<dir>/fmi3/scheduled/<MODEL_NAME>.xml` to its description with Scheduled Execution
+/// ([`Fmi3Variant`]); for one without, that file must not exist.
 pub fn ensure_model_description_current<S: Slave>(dir: &Path) {
     let path = dir.join(format!("{}.xml", S::MODEL_NAME));
     ensure_file_contents(&path, &model_description::<S>(GENERATION_TOOL));
     let path = dir.join("fmi3").join(format!("{}.xml", S::MODEL_NAME));
-    ensure_file_contents(&path, &model_description_fmi3::<S>(GENERATION_TOOL));
+    ensure_file_contents(&path, &model_description_fmi3_variant::<S>(GENERATION_TOOL, Fmi3Variant::Plain));
+    let path = dir.join("fmi3").join(SCHEDULED_DIR).join(format!("{}.xml", S::MODEL_NAME));
+    if S::SAMPLE_CLOCK.is_some() {
+        ensure_file_contents(&path, &model_description_fmi3_variant::<S>(GENERATION_TOOL, Fmi3Variant::Scheduled));
+    } else {
+        assert!(!path.exists(), "{} has no clock: remove {}", S::MODEL_NAME, path.display());
+    }
 }
+
+/// The folder, beside the FMI 3.0 descriptions and FMUs, of those that add Scheduled Execution.
+pub const SCHEDULED_DIR: &str = "scheduled";

@@ -102,7 +102,9 @@ mod slave;
 mod var;
 
 pub use describe::model_description;
-pub use describe3::{clock_value_reference, model_description_fmi3, time_value_reference};
+pub use describe3::{
+    Fmi3Variant, clock_value_reference, model_description_fmi3, model_description_fmi3_variant, time_value_reference,
+};
 pub use fmu_state::StateFields;
 pub use slave::{DefaultExperiment, ModelError, SampleClock, Slave, guid, instantiation_token};
 pub use var::{Causality, Initial, Var, VarType, Variability};

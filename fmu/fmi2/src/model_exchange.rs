@@ -10,7 +10,7 @@
 use std::fmt;
 
 use crate::Causality;
-use crate::calls::{Function, State, Status};
+use crate::calls::{Function, Standard, State, Status};
 use crate::instance::{Failure, Instance, no_args};
 use crate::slave::Slave;
 
@@ -122,6 +122,14 @@ impl<S: Slave> ModelExchangeCalls for Instance<S> {
             |this| {
                 if !time.is_finite() {
                     return Err(Failure::rejected(format_args!("time must be finite, got {time}")));
+                }
+                // FMI 3.0: time never goes before the start time. (FMI 2.0 is silent on it,
+                // and its FMUs stay as they are.)
+                if this.standard == Standard::Fmi3 && time < this.start_time {
+                    return Err(Failure::rejected(format_args!(
+                        "time {time} is before the start time {}",
+                        this.start_time
+                    )));
                 }
                 this.time = time;
                 this.slave.set_time(time);
@@ -249,12 +257,14 @@ impl<S: Slave> Instance<S> {
                 let causality = |vr: u32| S::VARIABLES.get(vr as usize).map(|v| v.causality());
                 if let Some(&k) = knowns.iter().find(|&&k| causality(k) != Some(Causality::Input)) {
                     return Err(Failure::rejected(format_args!(
-                        "vr {k} is not an input: in Co-Simulation the knowns are inputs"
+                        "vr {} is not an input: in Co-Simulation the knowns are inputs",
+                        this.reference(k)
                     )));
                 }
                 if let Some(&u) = unknowns.iter().find(|&&u| causality(u) != Some(Causality::Output)) {
                     return Err(Failure::rejected(format_args!(
-                        "vr {u} is not an output: in Co-Simulation the unknowns are outputs"
+                        "vr {} is not an output: in Co-Simulation the unknowns are outputs",
+                        this.reference(u)
                     )));
                 }
             }
@@ -264,9 +274,11 @@ impl<S: Slave> Instance<S> {
                     if this.slave.partial_derivative(u, k).is_none() {
                         let name = |vr: u32| S::VARIABLES.get(vr as usize).map_or("(none)", |v| v.name());
                         return Err(Failure::rejected(format_args!(
-                            "no derivative of vr {u} ({}) with respect to vr {k} ({}): the unknowns must be outputs \
+                            "no derivative of vr {} ({}) with respect to vr {} ({}): the unknowns must be outputs \
                              or state derivatives, the knowns inputs or states",
+                            this.reference(u),
                             name(u),
+                            this.reference(k),
                             name(k)
                         )));
                     }

@@ -2,6 +2,7 @@
 
 use std::fmt;
 
+use crate::calls::Standard;
 use crate::fmu_state::StateFields;
 use crate::var::Var;
 
@@ -167,20 +168,22 @@ pub trait Slave: Sized + Send + 'static {
 /// The GUID: an FNV-1a 128-bit hash of the model name and every variable's interface
 /// attributes, so binary and XML agree by construction and any interface change changes it.
 pub fn guid<S: Slave>() -> String {
-    interface_hash::<S>(String::from(S::MODEL_NAME))
+    interface_hash::<S>(String::from(S::MODEL_NAME), Standard::Fmi2)
 }
 
 /// The FMI 3.0 `instantiationToken`: the GUID's hash over the same interface, with the
 /// standard in front, so it differs from the FMI 2.0 GUID (an FMI 2.0 state or instance is never
-/// mistaken for an FMI 3.0 one) and changes with any interface change as the GUID does.
+/// mistaken for an FMI 3.0 one) and changes with any interface change as the GUID does (its
+/// value references are FMI 3.0's, [`Standard::value_reference`]).
 pub fn instantiation_token<S: Slave>() -> String {
-    interface_hash::<S>(format!("FMI 3.0\n{}", S::MODEL_NAME))
+    interface_hash::<S>(format!("FMI 3.0\n{}", S::MODEL_NAME), Standard::Fmi3)
 }
 
-fn interface_hash<S: Slave>(mut text: String) -> String {
-    for (vr, v) in S::VARIABLES.iter().enumerate() {
+fn interface_hash<S: Slave>(mut text: String, standard: Standard) -> String {
+    for (index, v) in S::VARIABLES.iter().enumerate() {
         text.push_str(&format!(
-            "\n{vr}:{}:{}:{}:{}:{}",
+            "\n{}:{}:{}:{}:{}:{}",
+            standard.value_reference(index as u32),
             v.name(),
             v.var_type().as_str(),
             v.causality().as_str(),

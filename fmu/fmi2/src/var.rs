@@ -311,6 +311,22 @@ impl<S> Var<S> {
         self.max
     }
 
+    /// Whether it declares a `min` or a `max`: its sets then take the checked path, which
+    /// refuses a value outside them.
+    pub(crate) const fn is_bounded(&self) -> bool {
+        self.min.is_some() || self.max.is_some()
+    }
+
+    /// Why `value` cannot be this variable's value: it is outside the declared `min`..`max`.
+    pub(crate) fn out_of_range(&self, value: f64) -> Option<String> {
+        let below = self.min.is_some_and(|min| value < min);
+        let above = self.max.is_some_and(|max| value > max);
+        (below || above).then(|| {
+            let bound = |b: Option<f64>, none: &str| b.map_or_else(|| none.to_owned(), format_real);
+            format!("{value} is outside its declared range [{}, {}]", bound(self.min, "-INF"), bound(self.max, "INF"))
+        })
+    }
+
     /// FMI rule: a start value is written for inputs and for `initial` exact/approx.
     pub fn has_start(&self) -> bool {
         self.causality == Causality::Input || matches!(self.get_initial(), Some(Initial::Exact | Initial::Approx))
@@ -340,6 +356,14 @@ impl<S> Var<S> {
     /// Writes a value read from an FMU state: the type must match and Reals must be finite,
     /// as for `fmi2SetReal`.
     pub(crate) fn restore(&self, slave: &mut S, value: Value) -> Result<(), String> {
+        let stored = match value {
+            Value::Real(v) => Some(v),
+            Value::Integer(v) => Some(f64::from(v)),
+            _ => None,
+        };
+        if let Some(why) = stored.filter(|v| v.is_finite()).and_then(|v| self.out_of_range(v)) {
+            return Err(format!("variable {} is stored as {why}", self.name));
+        }
         match (&self.access, value) {
             (Access::Real { set: Some(set), .. }, Value::Real(v)) if v.is_finite() => set(slave, v),
             (Access::Integer { set: Some(set), .. }, Value::Integer(v)) => set(slave, v),
@@ -445,6 +469,10 @@ pub(crate) trait Scalar: Copy {
     fn is_valid(self) -> bool {
         true
     }
+    /// The value as a number, to compare with a declared `min` and `max` (none for a Boolean).
+    fn number(self) -> Option<f64> {
+        None
+    }
     /// Variable `vr` of slave `S` if it has this type (the calls' fast paths).
     #[inline(always)]
     fn read_vr<S: crate::Slave>(slave: &S, vr: u32) -> Option<Self> {
@@ -455,7 +483,7 @@ pub(crate) trait Scalar: Copy {
     #[inline(always)]
     fn write_vr<S: crate::Slave>(slave: &mut S, state: State, vr: u32, value: Self) -> bool {
         match S::VARIABLES.get(vr as usize) {
-            Some(var) if var.var_type() == Self::TYPE && var.is_settable_now(state) => {
+            Some(var) if var.var_type() == Self::TYPE && var.is_settable_now(state) && !var.is_bounded() => {
                 Self::write(&var.access, slave, value)
             }
             _ => false,
@@ -482,6 +510,9 @@ impl Scalar for f64 {
     }
     fn reject(self) -> Option<&'static str> {
         (!self.is_valid()).then_some("a Real value must be finite")
+    }
+    fn number(self) -> Option<f64> {
+        Some(self)
     }
     #[inline]
     fn is_valid(self) -> bool {
@@ -517,6 +548,9 @@ impl Scalar for i32 {
             }
             _ => false,
         }
+    }
+    fn number(self) -> Option<f64> {
+        Some(f64::from(self))
     }
 }
 

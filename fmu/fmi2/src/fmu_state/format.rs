@@ -15,7 +15,9 @@
 //!               6 ContinuousTimeMode, 7 ClockActivationMode), interface (u8: 0 Co-Simulation,
 //!               1 Model Exchange, 2 Co-Simulation with event mode, 3 Scheduled Execution),
 //!               startTime (f64), time (f64: the last communication point, or the last
-//!               fmi2SetTime); FMI 3.0 only: the next time event (f64, NaN if none)
+//!               fmi2SetTime); FMI 3.0 only: the next time event (Co-Simulation, Model
+//!               Exchange) or the last activation of the clock (Scheduled Execution): f64, NaN if
+//!               none, else finite and not before startTime
 //!               variables: count (u32), then fields
 //!               model state: count (u32), then fields
 //! end-4   4     CRC-32 (IEEE 802.3, as zlib) of every byte before it (u32)
@@ -106,7 +108,8 @@ pub struct FmiPart {
     pub interface: Interface,
     pub start_time: f64,
     pub time: f64,
-    /// The next time event the model announced (FMI 3.0 only; the last `fmi3UpdateDiscreteStates`).
+    /// FMI 3.0 only: the next time event the model announced (the last
+    /// `fmi3UpdateDiscreteStates`), or in Scheduled Execution the time of the last activation.
     pub next_event: Option<f64>,
 }
 
@@ -297,6 +300,9 @@ pub fn decode(bytes: &[u8], standard: Standard, expected_guid: &str) -> Result<S
     let start_time = r.f64()?;
     let time = r.f64()?;
     let next_event = if standard == Standard::Fmi3 { Some(r.f64()?).filter(|t| !t.is_nan()) } else { None };
+    if let Some(t) = next_event.filter(|&t| !(t.is_finite() && t >= start_time)) {
+        return Err(format!("invalid event time {t} (startTime {start_time})"));
+    }
     let fmi = FmiPart { state, interface, start_time, time, next_event };
     let variables = r.fields("variable")?;
     let model = r.fields("model state")?;

@@ -78,9 +78,16 @@ impl<'a> StateFields<'a> {
         }
     }
 
-    /// A Real field of the model's state.
+    /// A Real field of the model's state. A stored NaN or infinity is refused, as it is for a
+    /// variable: a model's state is finite, and a restored one would only fail at the next call.
     pub fn real(&mut self, name: &str, value: &mut f64) {
         if let Some(Value::Real(v)) = self.visit(name, Value::Real(*value)) {
+            if !v.is_finite() {
+                if let Mode::Restore { error, .. } = &mut self.mode {
+                    *error = Some(format!("model state field {name} is {v}, not a finite number"));
+                }
+                return;
+            }
             *value = v;
         }
     }

@@ -70,10 +70,10 @@ impl<S: Slave> Instance<S> {
                     let var = this.var(vr, T::TYPE)?;
                     // The type was checked just above, so `read` cannot miss.
                     let value = T::read(&var.access, &this.slave).ok_or_else(|| {
-                        Failure::rejected(format_args!("variable {} (vr {vr}) cannot be read", var.name()))
+                        Failure::rejected(format_args!("variable {} (vr {}) cannot be read", var.name(), this.reference(vr)))
                     })?;
                     if !debugging && value.reject().is_some() {
-                        return Err(overflowed(var.name(), vr, format_args!("{value:?}")));
+                        return Err(overflowed(var.name(), this.reference(vr), format_args!("{value:?}")));
                     }
                     *slot = value;
                 }
@@ -137,9 +137,9 @@ impl<S: Slave> Instance<S> {
     /// Whether `vr` exists, has type `T`, may be set now, and `value` is valid (finite).
     #[inline(always)]
     pub(super) fn may_write<T: Scalar>(&self, vr: u32, value: T) -> bool {
-        S::VARIABLES
-            .get(vr as usize)
-            .is_some_and(|var| var.var_type() == T::TYPE && var.is_settable_now(self.state()) && value.is_valid())
+        S::VARIABLES.get(vr as usize).is_some_and(|var| {
+            var.var_type() == T::TYPE && var.is_settable_now(self.state()) && value.is_valid() && !var.is_bounded()
+        })
     }
 
     /// Validates every value reference and value before writing any of them.
@@ -155,8 +155,16 @@ impl<S: Slave> Instance<S> {
                     this.check_settable(var, vr)?;
                     if let Some(why) = value.reject() {
                         return Err(Failure::rejected(format_args!(
-                            "variable {} (vr {vr}): {why}, got {value:?}",
-                            var.name()
+                            "variable {} (vr {}): {why}, got {value:?}",
+                            var.name(),
+                            this.reference(vr)
+                        )));
+                    }
+                    if let Some(why) = value.number().and_then(|v| var.out_of_range(v)) {
+                        return Err(Failure::rejected(format_args!(
+                            "variable {} (vr {}): {why}",
+                            var.name(),
+                            this.reference(vr)
                         )));
                     }
                 }

@@ -132,7 +132,7 @@ impl<S: Slave> Component for Instance<S> {
             this.slave = S::new();
             this.set_state(State::Instantiated);
             (this.start_time, this.stop_time, this.time) = (0.0, None, 0.0);
-            (this.next_event, this.step_ended_at_event) = (None, false);
+            (this.next_event, this.step_ended_at_event, this.last_activation) = (None, false, None);
             Ok(())
         }))
     }
@@ -273,7 +273,11 @@ impl<S: Slave> Component for Instance<S> {
                 // stopTime stays this instance's own: it belongs to the experiment, not to the state.
                 this.slave = slave;
                 this.set_state(fmi.state);
-                (this.start_time, this.time, this.next_event) = (fmi.start_time, fmi.time, fmi.next_event);
+                (this.start_time, this.time) = (fmi.start_time, fmi.time);
+                (this.next_event, this.last_activation) = match this.interface() {
+                    Interface::ScheduledExecution => (None, fmi.next_event),
+                    _ => (fmi.next_event, None),
+                };
                 this.step_ended_at_event = false;
                 Ok(())
             },
@@ -299,6 +303,7 @@ impl<S: Slave> Component for Instance<S> {
     fn serialize_fmu_state(&mut self, handle: usize, out: &mut [u8]) -> Status {
         let size = out.len();
         let args = |w: &mut fmt::Formatter<'_>| write!(w, "FMUstate={handle:#x}, size={size}");
+        let size_function = Function::SerializedFmuStateSize.c_name_in(self.standard);
         Self::status(self.call(Function::SerializeFmuState, args, |_| {
             store::with(handle, |bytes| match out.get_mut(..bytes.len()) {
                 Some(head) => {
@@ -306,7 +311,7 @@ impl<S: Slave> Component for Instance<S> {
                     Ok(())
                 }
                 None => Err(format!(
-                    "size {} is smaller than the serialized state ({} bytes, from fmi2SerializedFMUstateSize)",
+                    "size {} is smaller than the serialized state ({} bytes, from {size_function})",
                     out.len(),
                     bytes.len()
                 )),
@@ -350,8 +355,15 @@ impl<S: Slave> Component for Instance<S> {
                     this.time
                 )));
             }
+            // A clock ticks at most once per instant: a second activation at the same
+            // time would take a second sample there.
+            if this.last_activation == Some(time) {
+                return Err(Failure::rejected(format_args!(
+                    "the clock was already activated at {time}: one activation per time instant"
+                )));
+            }
             this.slave.tick(time).map_err(|e| Failure::model(e.0))?;
-            this.time = time;
+            (this.time, this.last_activation) = (time, Some(time));
             Ok(())
         }))
     }
@@ -373,11 +385,12 @@ fn no_strings<S: Slave>(this: &mut Instance<S>, f: Function, vrs: &[u32]) -> Sta
     Instance::<S>::status(this.call(
         f,
         |w| write!(w, "nvr={}", vrs.len()),
-        |_| match vrs.first() {
+        |this| match vrs.first() {
             None => Ok(()),
-            Some(vr) => {
-                Err(Failure::rejected(format_args!("value reference {vr} is not a String (this model declares none)")))
-            }
+            Some(&vr) => Err(Failure::rejected(format_args!(
+                "value reference {} is not a String (this model declares none)",
+                this.reference(vr)
+            ))),
         },
     ))
 }

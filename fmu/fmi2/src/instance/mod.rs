@@ -80,12 +80,14 @@ pub struct Instance<S: Slave> {
     /// Owner of the FMU states this instance made; they are freed with it.
     owner: store::Owner,
     /// The standard whose functions created and call this instance (the names in messages).
-    standard: Standard,
+    pub(crate) standard: Standard,
     /// Co-Simulation with event mode: the next time event the model announced, which `doStep`
     /// hands to the importer's Event Mode if the step ends on it.
     pub(crate) next_event: Option<f64>,
     /// Co-Simulation with event mode: whether the last step ended on [`Self::next_event`].
     pub(crate) step_ended_at_event: bool,
+    /// Scheduled Execution: when the clock last ticked (one activation per instant).
+    pub(crate) last_activation: Option<f64>,
 }
 
 impl<S: Slave> Drop for Instance<S> {
@@ -117,6 +119,7 @@ impl<S: Slave> Instance<S> {
             owner: store::new_owner(),
             next_event: None,
             step_ended_at_event: false,
+            last_activation: None,
         }
     }
 
@@ -216,7 +219,7 @@ impl<S: Slave> Instance<S> {
     fn var(&self, vr: u32, expected: VarType) -> Outcome<&'static Var<S>> {
         match S::VARIABLES.get(vr as usize) {
             Some(var) if var.var_type() == expected => Ok(var),
-            found => Err(bad_reference(vr, found.map(|v| (v.name(), v.var_type())), expected)),
+            found => Err(bad_reference(self.reference(vr), found.map(|v| (v.name(), v.var_type())), expected)),
         }
     }
 
@@ -229,15 +232,23 @@ impl<S: Slave> Instance<S> {
         self.mode.is_quiet(f)
     }
 
-    /// The value reference of the model's clock (FMI 3.0: after `time`'s, which follows the
-    /// variables'), or a rejection naming it.
+    /// The value reference this instance's importer uses for the variable at `index` (the
+    /// core indexes the model's table; each standard's face translates): what messages name.
+    pub(crate) fn reference(&self, index: u32) -> u32 {
+        self.standard.value_reference(index)
+    }
+
+    /// The index of the model's clock (FMI 3.0: after `time`'s, which follows the variables'),
+    /// or a rejection naming it by value reference.
     pub(crate) fn check_clock(&self, clock: u32) -> Outcome {
-        let own = S::VARIABLES.len() + 1;
+        let own = S::VARIABLES.len() as u32 + 1;
         match S::SAMPLE_CLOCK {
-            Some(_) if clock as usize == own => Ok(()),
+            Some(_) if clock == own => Ok(()),
             Some(c) => Err(Failure::rejected(format_args!(
-                "value reference {clock} is not a clock (the clock {} is {own})",
-                c.name
+                "value reference {} is not a clock (the clock {} is {})",
+                self.reference(clock),
+                c.name,
+                self.reference(own)
             ))),
             None => Err(Failure::rejected("this model has no clock")),
         }
@@ -248,7 +259,7 @@ impl<S: Slave> Instance<S> {
         if var.is_settable_now(self.state()) {
             Ok(())
         } else {
-            Err(not_settable(var.name(), var.is_settable(), var.get_variability(), vr, self.state()))
+            Err(not_settable(var.name(), var.is_settable(), var.get_variability(), self.reference(vr), self.state()))
         }
     }
 }

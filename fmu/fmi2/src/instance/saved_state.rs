@@ -16,7 +16,11 @@ impl<S: Slave> Instance<S> {
             interface: self.interface(),
             start_time: self.start_time,
             time: self.time,
-            next_event: self.next_event,
+            next_event: if self.interface() == Interface::ScheduledExecution {
+                self.last_activation
+            } else {
+                self.next_event
+            },
         };
         let mut writer = StateWriter::new(self.standard, &self.identity(), S::MODEL_NAME, &fmi);
         for var in S::VARIABLES.iter().filter(|v| v.is_settable()) {

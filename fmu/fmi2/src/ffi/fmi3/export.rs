@@ -97,6 +97,9 @@ unsafe fn instantiate(
     match unsafe { string(instanceName) }.as_deref() {
         None => return fail(&log, "instanceName is NULL"),
         Some("") => return fail(&log, "instanceName is empty (FMI 3.0 requires a non-empty name)"),
+        Some(name) if name.trim().is_empty() => {
+            return fail(&log, "instanceName has no character but blanks (FMI 3.0 requires one that is not)");
+        }
         Some(_) => {}
     }
     // SAFETY: as above.
@@ -313,8 +316,42 @@ fn scalar_count(n_vr: usize, n_values: usize) -> Result<(), String> {
     }
 }
 
+/// FMI 3.0 value references as the core's indices into the model's table
+/// ([`Standard::index`]: a value reference is a 1-based position, `time` and the clock after
+/// the model's variables). Up to [`CHUNK`] of them on the stack, more on the heap.
+enum Indices {
+    Stack([u32; CHUNK], usize),
+    Heap(Vec<u32>),
+}
+
+impl Indices {
+    fn of(vrs: &[u32]) -> Self {
+        let index = |&vr: &u32| Standard::Fmi3.index(vr);
+        if vrs.len() <= CHUNK {
+            let mut buffer = [0; CHUNK];
+            for (slot, vr) in buffer.iter_mut().zip(vrs) {
+                *slot = index(vr);
+            }
+            Self::Stack(buffer, vrs.len())
+        } else {
+            Self::Heap(vrs.iter().map(index).collect())
+        }
+    }
+}
+
+impl std::ops::Deref for Indices {
+    type Target = [u32];
+
+    fn deref(&self) -> &[u32] {
+        match self {
+            Self::Stack(buffer, n) => &buffer[..*n],
+            Self::Heap(all) => all,
+        }
+    }
+}
+
 /// The shape every typed get shares: `nValues` checked against `nValueReferences`, both arrays
-/// against NULL, then `body` on the instance.
+/// against NULL, then `body` on the instance with the value references as indices.
 ///
 /// # Safety
 /// `instance` is NULL or a live instance; `vrs` holds `n_vrs` elements and `values` `n_values`
@@ -335,7 +372,7 @@ unsafe fn get_scalars<T>(
                 return i.reject(f, &message);
             }
             match (slice(vrs, n_vrs), slice_mut(values, n_values)) {
-                (Some(vrs), Some(values)) => body(i, vrs, values),
+                (Some(vrs), Some(values)) => body(i, &Indices::of(vrs), values),
                 _ => i.reject(f, NULL_ARRAY),
             }
         })
@@ -362,7 +399,7 @@ unsafe fn set_scalars<T>(
                 return i.reject(f, &message);
             }
             match (slice(vrs, n_vrs), slice(values, n_values)) {
-                (Some(vrs), Some(values)) => body(i, vrs, values),
+                (Some(vrs), Some(values)) => body(i, &Indices::of(vrs), values),
                 _ => i.reject(f, NULL_ARRAY),
             }
         })
@@ -383,8 +420,8 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     unsafe { get_scalars(instance, Function::GetReal, valueReferences, nValueReferences, values, nValues, get_float64) }
 }
 
-/// Reads through the core; `time` (value reference = the number of model variables) is read
-/// beside it, where FMI 3.0 allows getting variables.
+/// Reads through the core; `time` (index = the number of model variables) is read beside it,
+/// where FMI 3.0 allows getting variables.
 fn get_float64(i: &mut dyn Component, vrs: &[u32], values: &mut [f64]) -> Status {
     let time = i.variable_count() as u32;
     if !vrs.contains(&time) {
@@ -417,10 +454,22 @@ pub unsafe extern "C" fn fmi3SetFloat64(
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
     unsafe {
-        set_scalars(instance, Function::SetReal, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.set_real(vrs, v)
-        })
+        set_scalars(instance, Function::SetReal, valueReferences, nValueReferences, values, nValues, set_float64)
     }
+}
+
+/// Writes through the core; `time` is refused by name (the core knows no variable there).
+fn set_float64(i: &mut dyn Component, vrs: &[u32], values: &[f64]) -> Status {
+    let time = i.variable_count() as u32;
+    if vrs.contains(&time) {
+        let message = format!(
+            "time (vr {}) is the independent variable and cannot be set: Model Exchange sets it with fmi3SetTime, \
+             Co-Simulation advances it with fmi3DoStep",
+            Standard::Fmi3.value_reference(time)
+        );
+        return i.reject(Function::SetReal, &message);
+    }
+    i.set_real(vrs, values)
 }
 
 #[unsafe(no_mangle)]
@@ -547,7 +596,7 @@ pub unsafe extern "C" fn fmi3GetString(
         with_instance(instance, f, |i| {
             match (scalar_count(nValueReferences, nValues), slice(valueReferences, nValueReferences)) {
                 (Err(message), _) => i.reject(f, &message),
-                (Ok(()), Some(vrs)) => i.get_string(vrs),
+                (Ok(()), Some(vrs)) => i.get_string(&Indices::of(vrs)),
                 (Ok(()), None) => i.reject(f, NULL_ARRAY),
             }
         })
@@ -569,7 +618,7 @@ pub unsafe extern "C" fn fmi3SetString(
         with_instance(instance, f, |i| {
             match (scalar_count(nValueReferences, nValues), slice(valueReferences, nValueReferences)) {
                 (Err(message), _) => i.reject(f, &message),
-                (Ok(()), Some(vrs)) => i.set_string(vrs),
+                (Ok(()), Some(vrs)) => i.set_string(&Indices::of(vrs)),
                 (Ok(()), None) => i.reject(f, NULL_ARRAY),
             }
         })
@@ -981,7 +1030,7 @@ pub unsafe extern "C" fn fmi3GetIntervalDecimal(
             ) else {
                 return i.reject(f, NULL_ARRAY);
             };
-            let status = i.get_interval_decimal(clocks, intervals);
+            let status = i.get_interval_decimal(&Indices::of(clocks), intervals);
             if status == Status::Ok {
                 // The interval is the sample time parameter's: known, and the importer's to read.
                 qualifiers.fill(fmi3IntervalChanged);
@@ -1026,7 +1075,7 @@ pub unsafe extern "C" fn fmi3GetShiftDecimal(
     unsafe {
         with_instance(instance, f, |i| {
             match (slice(valueReferences, nValueReferences), slice_mut(shifts, nValueReferences)) {
-                (Some(clocks), Some(shifts)) => i.get_shift_decimal(clocks, shifts),
+                (Some(clocks), Some(shifts)) => i.get_shift_decimal(&Indices::of(clocks), shifts),
                 _ => i.reject(f, NULL_ARRAY),
             }
         })
@@ -1262,7 +1311,7 @@ unsafe fn derivative(
                 slice_mut(sensitivity, n_sensitivity),
             ) {
                 (Some(unknowns), Some(knowns), Some(seed), Some(sensitivity)) => {
-                    body(i, unknowns, knowns, seed, sensitivity)
+                    body(i, &Indices::of(unknowns), &Indices::of(knowns), seed, sensitivity)
                 }
                 _ => i.reject(f, NULL_ARRAY),
             }
@@ -1389,7 +1438,7 @@ pub unsafe extern "C" fn fmi3ActivateModelPartition(
     // SAFETY: see the module's safety section.
     unsafe {
         with_instance(instance, Function::ActivateModelPartition, |i| {
-            i.activate_model_partition(clockReference, activationTime)
+            i.activate_model_partition(Standard::Fmi3.index(clockReference), activationTime)
         })
     }
 }
