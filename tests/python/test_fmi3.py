@@ -31,6 +31,8 @@ from fmpy.validation import validate_fmu
 from cosim import SCENARIOS, run_closed_loop
 
 FMUS = ("AdrcController", "PidController", "VcmQuarterCar", "RoadProfile")
+# Every FMI 3.0 archive: the four, and the controllers with Scheduled Execution (scheduled/).
+ARCHIVES = FMUS + ("scheduled/AdrcController", "scheduled/PidController")
 TUPLES = {"x86_64-linux": "so", "x86_64-windows": "dll", "x86-windows": "dll", "x86_64-darwin": "dylib",
           "aarch64-darwin": "dylib"}
 
@@ -47,13 +49,13 @@ def fmi3_dir(fmu_dir) -> Path:
 # --- validators and the archive --------------------------------------------------------------
 
 
-@pytest.mark.parametrize("name", FMUS)
+@pytest.mark.parametrize("name", ARCHIVES)
 def test_fmpy_validate_finds_no_problems(fmi3_dir, name):
     problems = validate_fmu(str(fmi3_dir / f"{name}.fmu"))
     assert problems == [], "\n".join(problems)
 
 
-@pytest.mark.parametrize("name", FMUS)
+@pytest.mark.parametrize("name", ARCHIVES)
 def test_fmutool_check_passes(fmi3_dir, name):
     fmutool = Path(sys.executable).parent / "fmutool"
     proc = subprocess.run([str(fmutool), "-input", str(fmi3_dir / f"{name}.fmu"), "-check"], capture_output=True,

@@ -278,7 +278,7 @@ def test_scheduled_execution_closed_loop_equals_the_fmi2_loop_bit_for_bit(fmi3_d
     """The controller through FMU3ScheduledExecution, its partition activated at each 1 ms tick
     of its clock (whose interval fmi3GetIntervalDecimal reports), the plant in Co-Simulation:
     the voltages and displacements equal the FMI 2.0 loop's."""
-    c, cvr, _, md = open_fmu(fmi3_dir, controller, FMU3ScheduledExecution, tmp_path, "se")
+    c, cvr, _, md = open_fmu(fmi3_dir / "scheduled", controller, FMU3ScheduledExecution, tmp_path, "se")
     clock = next(v for v in md.modelVariables if v.type == "Clock")
     assert (clock.name, clock.causality, clock.intervalVariability) == ("sample_clock", "input", "fixed")
     p, pvr, _, _ = open_fmu(fmi3_dir, "VcmQuarterCar", FMU3Slave, tmp_path, "p")
@@ -310,7 +310,10 @@ def test_scheduled_execution_refuses_what_it_cannot_do_with_a_message(fmi3_dir, 
     # The plant has no clock: no Scheduled Execution.
     with pytest.raises(Exception, match="Failed to instantiate"):
         open_fmu(fmi3_dir, "VcmQuarterCar", FMU3ScheduledExecution, tmp_path, "plant")
-    c, vr, messages, md = open_fmu(fmi3_dir, "PidController", FMU3ScheduledExecution, tmp_path, "se")
+    # The clock-free FMU offers no Scheduled Execution either: only the scheduled/ one does.
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        open_fmu(fmi3_dir, "PidController", FMU3ScheduledExecution, tmp_path, "plain")
+    c, vr, messages, md = open_fmu(fmi3_dir / "scheduled", "PidController", FMU3ScheduledExecution, tmp_path, "se")
     clock = next(v.valueReference for v in md.modelVariables if v.type == "Clock")
     # Before initialization no partition runs.
     assert status_of(c, "fmi3ActivateModelPartition", ctypes.c_uint(clock), ctypes.c_double(0.0)) == 3
@@ -323,7 +326,14 @@ def test_scheduled_execution_refuses_what_it_cannot_do_with_a_message(fmi3_dir, 
     assert c.getFloat64([vr["voltage"]]) == [0.0]  # nothing ran
     c.setFloat64([vr["reference"], vr["measured_displacement"]], [0.01, 0.0])
     c.activateModelPartition(clock, 0.0)
-    assert c.getFloat64([vr["voltage"]])[0] != 0.0
+    first = c.getFloat64([vr["voltage"]])[0]
+    assert first != 0.0
+    # One activation per instant: a second at the same time is refused and takes no sample.
+    c.setFloat64([vr["measured_displacement"]], [0.005])
+    assert status_of(c, "fmi3ActivateModelPartition", ctypes.c_uint(clock), ctypes.c_double(0.0)) == 3
+    assert "already activated at 0" in messages.last(), messages.seen
+    assert c.getFloat64([vr["voltage"]]) == [first]
+    c.activateModelPartition(clock, H)
     # Co-Simulation's and Model Exchange's functions are not Scheduled Execution's.
     flags = [ctypes.c_bool() for _ in range(3)]
     last = ctypes.c_double()
@@ -383,7 +393,8 @@ def test_the_controllers_declare_no_derivatives(fmi3_dir):
     for name in CONTROLLERS:
         md = read_model_description(str(fmi3_dir / f"{name}.fmu"))
         assert not md.coSimulation.providesAdjointDerivatives
-        assert md.coSimulation.hasEventMode and md.scheduledExecution is not None
+        assert md.coSimulation.hasEventMode and md.scheduledExecution is None
+        assert read_model_description(str(fmi3_dir / "scheduled" / f"{name}.fmu")).scheduledExecution is not None
     md = read_model_description(str(fmi3_dir / "VcmQuarterCar.fmu"))
     assert md.modelExchange.providesAdjointDerivatives and md.coSimulation.providesAdjointDerivatives
     assert md.scheduledExecution is None

@@ -255,9 +255,16 @@ fn test() -> Result<(), DynError> {
         println!("xtask: fuzz (beside the phases after package) took {:.0} s", started.elapsed().as_secs_f64());
         result
     });
-    // The FMI 3.0 FMUs: beside the FMI 2.0 ones, with the same file names.
+    // The FMI 3.0 FMUs: beside the FMI 2.0 ones, with the same file names; and the controllers
+    // that add Scheduled Execution, in fmi3/scheduled/, for the host's matrix and fuzzer.
     let fmi3_fmus: Vec<PathBuf> =
         fmus.iter().filter_map(|f| f.file_name()).map(|name| fmu_dir().join("fmi3").join(name)).collect();
+    let scheduled = fmu_dir().join("fmi3").join(package::SCHEDULED_DIR);
+    let all_fmi3: Vec<PathBuf> = fmi3_fmus
+        .iter()
+        .cloned()
+        .chain(fmi3_fmus.iter().filter_map(|f| f.file_name()).map(|name| scheduled.join(name)).filter(|p| p.is_file()))
+        .collect();
     // The packaged FMUs through an independent importer (fmu/host): every function in every
     // state and the bad inputs, regenerating docs/boundary.md and docs/boundary_fmi3.md, then a
     // short fuzz, for each standard. Their failures are reported after pytest, so one run shows
@@ -268,8 +275,8 @@ fn test() -> Result<(), DynError> {
     let (matrix, fuzz) = timed("fmi2_host", || {
         let matrix2 = host(&["matrix", "--out", "docs/boundary.md"], &fmus);
         let fuzz2 = host(&["fuzz", "--sequences", "3000", "--seed", "1"], &fmus);
-        let matrix3 = host(&["matrix3", "--out", "docs/boundary_fmi3.md"], &fmi3_fmus);
-        let fuzz3 = host(&["fuzz3", "--sequences", "3000", "--seed", "1"], &fmi3_fmus);
+        let matrix3 = host(&["matrix3", "--out", "docs/boundary_fmi3.md"], &all_fmi3);
+        let fuzz3 = host(&["fuzz3", "--sequences", "3000", "--seed", "1"], &all_fmi3);
         Ok::<_, DynError>((matrix2.and(matrix3), fuzz2.and(fuzz3)))
     })?;
     // The FMI 3.0 FMUs through rust-fmi, an FMI 3.0 importer independent of this project

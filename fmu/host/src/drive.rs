@@ -216,14 +216,14 @@ impl Poison {
 }
 
 /// Finds a poison for `fmu`: first the known non-physical values of this project's FMUs
-/// (from their validation: masses and sample times must be > 0, profile is 0 to 3), then, for
+/// (from their validation: masses, sample times and the bump's frequency must be > 0), then, for
 /// any other FMU, -1 (and 9 for Integers) for each parameter in turn.
 pub fn find_poison(fmu: &Fmu) -> Result<Poison, String> {
     let md = &fmu.md;
     let known: &[(&str, Value)] = match md.model_name.as_str() {
         "VcmQuarterCar" => &[("body_mass", Value::Real(-1.0))],
         "AdrcController" | "PidController" => &[("sample_time", Value::Real(-1.0))],
-        "RoadProfile" => &[("profile", Value::Integer(9))],
+        "RoadProfile" => &[("bump_frequency", Value::Real(-1.0))],
         _ => &[],
     };
     let mut candidates: Vec<Poison> = known

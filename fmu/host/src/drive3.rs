@@ -79,7 +79,7 @@ impl fmt::Display for Start {
 /// A parameter value the model rejects at `fmi3ExitInitializationMode` (searched among known
 /// names): `(variable, value)`.
 pub fn poison(md: &ModelDescription3) -> Option<(&Variable, f64)> {
-    [("sample_time", -1.0), ("body_mass", -1.0), ("profile", 9.0)]
+    [("sample_time", -1.0), ("body_mass", -1.0), ("bump_frequency", -1.0)]
         .into_iter()
         .find_map(|(name, value)| md.by_name(name).filter(|v| v.is_settable()).map(|v| (v, value)))
 }

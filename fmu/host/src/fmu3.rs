@@ -121,8 +121,14 @@ impl Fmu3 {
         let _ = std::fs::remove_dir_all(&self.dir);
     }
 
+    /// The archive's name, with its folder when that is `scheduled` (the FMUs that add
+    /// Scheduled Execution have the same names as the plain ones).
     pub fn file_name(&self) -> String {
-        self.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+        let name = self.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        match self.path.parent().and_then(|p| p.file_name()).map(|p| p.to_string_lossy().into_owned()) {
+            Some(folder) if folder == "scheduled" => format!("{folder}/{name}"),
+            _ => name,
+        }
     }
 
     pub fn version(&self) -> String {

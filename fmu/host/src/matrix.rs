@@ -875,6 +875,14 @@ fn cases<'a>(s: &'a Subject<'a>) -> Vec<Case<'a>> {
             Box::new(|_: &[u8]| Mutation::Version { at: mutate::VERSION_OFFSET, value: 2 }),
         ),
         ("empty (size 0)", Box::new(|_: &[u8]| Mutation::Empty)),
+        (
+            "a model-state Real set to NaN, length and CRC-32 fitted",
+            Box::new(|_: &[u8]| Mutation::ModelStateReal { index: 0, value: f64::NAN }),
+        ),
+        (
+            "a model-state Real set to -inf, length and CRC-32 fitted",
+            Box::new(|_: &[u8]| Mutation::ModelStateReal { index: 0, value: f64::NEG_INFINITY }),
+        ),
         ("random bytes of the same length", {
             let garbage = garbage_rng.bytes(4096);
             Box::new(move |b: &[u8]| Mutation::Garbage(garbage[..b.len().min(4096)].to_vec()))

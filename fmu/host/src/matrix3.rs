@@ -394,7 +394,17 @@ fn bad_inputs(fmu: &Fmu3, interface: Interface) -> Vec<(String, Result<String, S
             Box::new(move |i| i.set(VarType::Float64, Some(&[vr]), 1, Some(&[1.0]), 1)),
         ));
     }
+    // The independent variable is never set through fmi3SetFloat64.
+    if let Some(time) = md.variables.iter().find(|v| v.causality == Causality::Independent) {
+        let vr = time.value_reference;
+        cases.push((
+            format!("fmi3SetFloat64(time, the independent variable, vr {vr})"),
+            Box::new(move |i| i.set(VarType::Float64, Some(&[vr]), 1, Some(&[1.0]), 1)),
+        ));
+    }
     for (label, m) in [
+        ("a model-state Real set to NaN, length and CRC-32 fitted", Mutation::ModelStateReal { index: 0, value: f64::NAN }),
+        ("a model-state Real set to +inf, length and CRC-32 fitted", Mutation::ModelStateReal { index: 0, value: f64::INFINITY }),
         ("bit flip", Mutation::FlipBits(vec![3, 77])),
         ("truncated", Mutation::Truncate(10)),
         ("empty", Mutation::Empty),
@@ -428,6 +438,8 @@ fn bad_inputs(fmu: &Fmu3, interface: Interface) -> Vec<(String, Result<String, S
         }
         Interface::ModelExchange => {
             cases.push(("fmi3SetTime(NaN)".into(), Box::new(|i| i.set_time(f64::NAN))));
+            let t0 = start_time(md);
+            cases.push((format!("fmi3SetTime({}, before the start time)", t0 - 1.0), Box::new(move |i| i.set_time(t0 - 1.0))));
             let n = md.number_of_states();
             if n > 0 {
                 cases.push((
@@ -449,6 +461,14 @@ fn bad_inputs(fmu: &Fmu3, interface: Interface) -> Vec<(String, Result<String, S
                 format!("fmi3ActivateModelPartition(vr {out_vr}, not a clock)"),
                 Box::new(move |i| i.activate_model_partition(out_vr, 0.002)),
             ));
+            // The drive's two good steps activated the clock at t0 and t0 + h: again at t0 + h.
+            if let Some(clock) = md.input_clocks().next().map(|c| c.value_reference) {
+                let again = start_time(md) + md.step_size();
+                cases.push((
+                    format!("fmi3ActivateModelPartition(clock {clock}, a second time at {again})"),
+                    Box::new(move |i| i.activate_model_partition(clock, again)),
+                ));
+            }
         }
     }
     cases.into_iter().map(|(name, f)| (name.clone(), bad_input(fmu, interface, &name, &*f))).collect()
@@ -465,10 +485,13 @@ fn bad_instantiations(fmu: &Fmu3, interface: Interface) -> Vec<(String, Result<S
     empty_name.name = Some(CString::default());
     let mut null_name = good.clone();
     null_name.name = None;
+    let mut blank_name = good.clone();
+    blank_name.name = Some(CString::new(" \t ").unwrap_or_default());
     let mut cases = vec![
         ("wrong instantiationToken", wrong_token),
         ("instantiationToken = NULL", null_token),
         ("instanceName = \"\"", empty_name),
+        ("instanceName = \" \\t \" (blanks only)", blank_name),
         ("instanceName = NULL", null_name),
     ];
     if interface == Interface::CsNoEvent && !fmu.md.flag(crate::md3::Kind::CoSimulation, "hasEventMode") {

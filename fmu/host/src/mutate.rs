@@ -7,7 +7,7 @@ use std::fmt;
 use crate::rng::Rng;
 
 /// One way of damaging a blob.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Mutation {
     /// Flip these bits (bit index = byte * 8 + bit; distinct).
     FlipBits(Vec<usize>),
@@ -31,6 +31,10 @@ pub enum Mutation {
     Doubled,
     /// The same length of random bytes (differing from the blob).
     Garbage(Vec<u8>),
+    /// The model-state Real field number `index` (modulo their count; the layer's documented
+    /// format) set to `value`, with the length and the CRC-32 made to fit: a blob that is
+    /// well-formed but holds a non-finite state. Unchanged if there is no such field.
+    ModelStateReal { index: usize, value: f64 },
 }
 
 impl fmt::Display for Mutation {
@@ -46,6 +50,7 @@ impl fmt::Display for Mutation {
             Self::Empty => f.write_str("empty"),
             Self::Doubled => f.write_str("doubled"),
             Self::Garbage(bytes) => write!(f, "{} random bytes", bytes.len()),
+            Self::ModelStateReal { index, value } => write!(f, "model-state Real #{index} := {value}, CRC fitted"),
         }
     }
 }
@@ -77,8 +82,63 @@ pub fn apply(blob: &[u8], m: &Mutation) -> Vec<u8> {
         Mutation::Empty => out.clear(),
         Mutation::Doubled => out.extend_from_slice(blob),
         Mutation::Garbage(bytes) => out.clone_from(bytes),
+        Mutation::ModelStateReal { index, value } => {
+            let reals = model_state_reals(blob);
+            if let Some(&at) = reals.get(index % reals.len().max(1)) {
+                out[at..at + 8].copy_from_slice(&value.to_le_bytes());
+                let body = out.len() - 4;
+                let crc = crc32fast::hash(&out[..body]);
+                out[body..].copy_from_slice(&crc.to_le_bytes());
+            }
+        }
     }
     out
+}
+
+/// The offsets of the values of the Real fields in the model-state part of a state blob, read
+/// from the layout the layer documents (`fmu/fmi2/src/fmu_state/format.rs`): header, GUID and
+/// model name, the FMI part (one more f64 in FMI 3.0's), the variables, then the model state;
+/// empty if the blob does not parse.
+pub fn model_state_reals(blob: &[u8]) -> Vec<usize> {
+    fn parse(blob: &[u8]) -> Option<Vec<usize>> {
+        let mut at = 14;
+        let take = |at: &mut usize, n: usize| -> Option<usize> {
+            let start = *at;
+            *at = at.checked_add(n).filter(|&end| end <= blob.len().saturating_sub(4))?;
+            Some(start)
+        };
+        let text = |at: &mut usize| -> Option<()> {
+            let len = take(at, 2)?;
+            take(at, usize::from(u16::from_le_bytes([blob[len], blob[len + 1]])))?;
+            Some(())
+        };
+        let count = |at: &mut usize| -> Option<usize> {
+            let p = take(at, 4)?;
+            Some(u32::from_le_bytes(blob[p..p + 4].try_into().ok()?) as usize)
+        };
+        // Name, tag, value; the value's offset if it is a Real.
+        let field = |at: &mut usize| -> Option<Option<usize>> {
+            text(at)?;
+            let tag = blob[take(at, 1)?];
+            let size = match tag {
+                b'R' | b'U' => 8,
+                b'I' => 4,
+                b'B' => 1,
+                _ => return None,
+            };
+            let value = take(at, size)?;
+            Some((tag == b'R').then_some(value))
+        };
+        text(&mut at)?;
+        text(&mut at)?;
+        take(&mut at, if blob.starts_with(b"FMI3") { 26 } else { 18 })?;
+        for _ in 0..count(&mut at)? {
+            field(&mut at)?;
+        }
+        let n = count(&mut at)?;
+        (0..n).map(|_| field(&mut at)).collect::<Option<Vec<_>>>().map(|all| all.into_iter().flatten().collect())
+    }
+    parse(blob).unwrap_or_default()
 }
 
 /// A random mutation that changes `blob` (which must not be empty).
@@ -86,7 +146,7 @@ pub fn random(rng: &mut Rng, blob: &[u8]) -> Mutation {
     assert!(!blob.is_empty(), "nothing to mutate");
     let n = blob.len();
     loop {
-        let m = match rng.weighted(&[30, 15, 10, 10, 10, 6, 6, 4, 4, 5]) {
+        let m = match rng.weighted(&[30, 15, 10, 10, 10, 6, 6, 4, 4, 5, 8]) {
             0 => {
                 let count = rng.between(1, 8.min(n * 8));
                 let mut bits: Vec<usize> = Vec::with_capacity(count);
@@ -119,6 +179,10 @@ pub fn random(rng: &mut Rng, blob: &[u8]) -> Mutation {
             7 => Mutation::Empty,
             8 => Mutation::Doubled,
             9 => Mutation::Garbage(rng.bytes(n)),
+            10 => Mutation::ModelStateReal {
+                index: rng.below(64),
+                value: *rng.pick(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY]),
+            },
             _ => continue,
         };
         if apply(blob, &m) != blob {
