@@ -498,7 +498,11 @@ fn inputs_fmi3(fmu: &Fmu) -> Result<Inputs, DynError> {
 /// (`modelDescription/fmi3/scheduled/`), for a model that has one.
 fn inputs_fmi3_scheduled(fmu: &Fmu) -> Result<Option<Inputs>, DynError> {
     let descriptions = project_root().join("modelDescription/fmi3").join(SCHEDULED_DIR);
-    if descriptions.join(format!("{}.xml", fmu.id)).is_file() { inputs_from(fmu, &descriptions).map(Some) } else { Ok(None) }
+    if descriptions.join(format!("{}.xml", fmu.id)).is_file() {
+        inputs_from(fmu, &descriptions).map(Some)
+    } else {
+        Ok(None)
+    }
 }
 
 /// The folder of the FMI 3.0 FMUs with Scheduled Execution (`fmi2_slave::generated::SCHEDULED_DIR`).

@@ -18,11 +18,11 @@ use std::io;
 
 use quick_xml::events::{BytesDecl, Event};
 
+use crate::calls::Standard;
 use crate::describe::{
     Attrs, Xml, dependency_attributes, element, empty, is_initial_unknown, render, state_of,
     write_log_categories_and_experiment, write_units,
 };
-use crate::calls::Standard;
 use crate::slave::{Slave, instantiation_token};
 use crate::var::{Causality, Initial, Var, VarType};
 

@@ -70,7 +70,11 @@ impl<S: Slave> Instance<S> {
                     let var = this.var(vr, T::TYPE)?;
                     // The type was checked just above, so `read` cannot miss.
                     let value = T::read(&var.access, &this.slave).ok_or_else(|| {
-                        Failure::rejected(format_args!("variable {} (vr {}) cannot be read", var.name(), this.reference(vr)))
+                        Failure::rejected(format_args!(
+                            "variable {} (vr {}) cannot be read",
+                            var.name(),
+                            this.reference(vr)
+                        ))
                     })?;
                     if !debugging && value.reject().is_some() {
                         return Err(overflowed(var.name(), this.reference(vr), format_args!("{value:?}")));

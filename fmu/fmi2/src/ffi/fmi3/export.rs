@@ -453,9 +453,7 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        set_scalars(instance, Function::SetReal, valueReferences, nValueReferences, values, nValues, set_float64)
-    }
+    unsafe { set_scalars(instance, Function::SetReal, valueReferences, nValueReferences, values, nValues, set_float64) }
 }
 
 /// Writes through the core; `time` is refused by name (the core knows no variable there).
