@@ -200,4 +200,30 @@ def pytest_sessionfinish(session, exitstatus):
                  "| the four FMI 3.0 FMUs in Co-Simulation, without and with event mode, against the reference results; "
                  "the two runs equal bit for bit (its schema rejects `unit` on Float64 and BaseUnit `A`/`K`: given the "
                  f"model description without units) | {'pass' if host[RUST_FMI_ENV] == 'passed' else 'FAIL'} |")
+    lines += ["", *BY_HAND]
     (PROJECT_ROOT / "COMPATIBILITY.md").write_text("\n".join(lines) + "\n")
+
+
+# Tools that do not install from the registries CI reaches, so CI cannot run them: what was run
+# by hand, with the command and what it gave. Kept here because this file writes COMPATIBILITY.md.
+BY_HAND = (
+    "## Run by hand (not installable from the registries, so not in CI)",
+    "",
+    "| tool | version | what ran | result |",
+    "|---|---|---|---|",
+    "| OpenModelica OMSimulator, Python API (`SSP()`, `addResource`, `addComponent`, `addConnection`, "
+    "`instantiate`; weakly coupled root, its Jacobi-like master, 1 ms) | 3.0.0.post114 (built from "
+    "OpenModelica/OMSimulator acb56d9 with OMSimulator-3rdParty 1168b8e; 2026-12-23) | FMI 3.0: each of the four "
+    "`fmi3/*.fmu` alone (0.1 s); the ADRC and PID loops (road, controller, plant wired by hand), step and bump, "
+    "1 s, against fmpy's Jacobi loop of the FMI 2.0 FMUs (`tools/cosim.py`) and an independent loop "
+    "(`tools/third_party` plant); `fmi3/ClosedLoop.ssp` and `fmi3/ClosedLoopPid.ssp` loaded as they are "
+    "(`SSP(path).instantiate()`). FMI 2.0: the same loops and `ClosedLoop.ssp`, `ClosedLoopPid.ssp` | pass: "
+    "every FMI 3.0 FMU loads (its dependencies read right: each value reference is the variable's position); "
+    "the 8 loops within 2.2e-15 m of both references, FMI 3.0 bit for bit with FMI 2.0 in OMSimulator; the SSPs "
+    "within 5e-14 m (the result file's 12 digits). Not supported by OMSimulator: FMI 3.0 Model Exchange "
+    "(\"Unsupported FMI version: 3\") and clocks (`fmi3/scheduled/*.fmu`: `KeyError: 'Clock'` in its Python "
+    "parser). It prints \"Alg. loop\" at initialisation for FMI 3.0: its parser looks for FMI 2.0's "
+    "`InitialUnknowns` in an FMI 3.0 description, finds none and assumes every dependency; results unaffected |",
+    "| fmusim (modelica/fmusim over fmi-rs) | 0.8 | the four FMI 3.0 FMUs in Co-Simulation and the plant in Model "
+    "Exchange (an earlier session, before the value references moved: not re-run on them) | pass then; not re-run |",
+)

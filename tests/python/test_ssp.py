@@ -48,6 +48,23 @@ def test_the_package_validates_against_the_ssp_schema_and_wires_the_loop(ssp_pat
     assert ssd_text.count("<ssd:Connector ") == ssd_text.count("<ssc:Real/>") + ssd_text.count("<ssc:Integer/>")
 
 
+@pytest.mark.parametrize("controller", ["ADRC", "PID"])
+def test_the_fmi3_package_is_the_same_system_of_the_fmi3_fmus(ssp_path, fmu_dir, controller):
+    """`target/fmu/fmi3/ClosedLoop*.ssp`: valid, the same SSD byte for byte (the interface is the
+    same in both standards), and its resources are the FMI 3.0 FMUs as packaged (clock-free:
+    OMSimulator 3.0 runs it as it is; see COMPATIBILITY.md)."""
+    path = fmu_dir / "fmi3" / PACKAGES[controller]
+    read_ssd(str(path), validate=True)
+    with zipfile.ZipFile(path) as z3, zipfile.ZipFile(ssp_path(controller)) as z2:
+        assert z3.read("SystemStructure.ssd") == z2.read("SystemStructure.ssd")
+        for n in ("RoadProfile", CONTROLLER_FMU[controller], "VcmQuarterCar"):
+            packaged = (fmu_dir / "fmi3" / f"{n}.fmu").read_bytes()
+            assert z3.read(f"resources/{n}.fmu") == packaged, n
+            with zipfile.ZipFile(fmu_dir / "fmi3" / f"{n}.fmu") as fmu:
+                description = fmu.read("modelDescription.xml").decode()
+            assert 'fmiVersion="3.0"' in description and "<Clock" not in description
+
+
 # --- the packages run unchanged in three SSP engines ----------------------------------------
 #
 # All three are Jacobi masters: each communication step they step every FMU from the inputs of

@@ -201,6 +201,8 @@ pub fn package(host_only: bool, out_dir: &Path) -> Result<Vec<PathBuf>, DynError
             write_fmu(&scheduled_dir, fmu, &scheduled, &binaries, &licence)?;
         }
     }
+    // The same loops of FMI 3.0 FMUs: the interface (names, causalities, types) is the same.
+    crate::ssp::package(&fmi3_dir)?;
     let folders: Vec<&str> = platforms.iter().map(|p| p.folder).collect();
     println!("xtask: packaged {} in {:.0} s", folders.join(", "), started.elapsed().as_secs_f64());
     Ok(written)

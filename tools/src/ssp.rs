@@ -1,6 +1,8 @@
 //! The closed loop as SSP 1.0 packages, written by `cargo xtask package` next to the FMUs:
 //! `target/fmu/ClosedLoop.ssp` (RoadProfile, AdrcController, VcmQuarterCar) and
-//! `target/fmu/ClosedLoopPid.ssp` (the same loop with PidController).
+//! `target/fmu/ClosedLoopPid.ssp` (the same loop with PidController), and the same two of the
+//! FMI 3.0 FMUs in `target/fmu/fmi3/`: the interface is the same in both standards (names,
+//! causalities, SSP types), so the SSD is too; only `resources/` differs.
 //!
 //! Each package is `SystemStructure.ssd` plus the three FMUs under `resources/`. The SSD is one
 //! flat system that the SSP 1.0 schema accepts and that every importer tried here reads:
