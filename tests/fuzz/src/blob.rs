@@ -7,8 +7,9 @@
 //!
 //! Checks: deserializing returns fmi2OK or fmi2Error with a message; a rejected restore
 //! (`fmi2SetFMUstate`) leaves the instance bit for bit as it was (no half-restored instance);
-//! an accepted one gives an instance whose reads are finite, that steps or refuses to with a
-//! status, and whose own state another instance restores to the same bytes.
+//! an accepted one gives an instance whose reads succeed with finite values (unless its state
+//! allows no read), that steps or refuses to with a status, and whose own state another
+//! instance restores to the same bytes.
 
 use std::cell::RefCell;
 
@@ -103,7 +104,9 @@ fn try_blob(i: &TestInstance, before: &[u8], blob: &[u8]) -> bool {
 }
 
 fn restored_instance_is_sound(i: &TestInstance) {
-    // What it holds reads as finite Reals (or is refused, with a message).
+    // What it holds reads back with fmi2OK as finite Reals: a restore must not accept a state
+    // whose every read is then refused. Only the calling sequence may refuse the read (a state
+    // saved before initialization, where no get is allowed).
     let reals = harness::references(VarType::Real);
     let mut values = vec![0.0; reals.len()];
     let logged = i.log().len();
@@ -111,6 +114,12 @@ fn restored_instance_is_sound(i: &TestInstance) {
     checked(i, "fmi2GetReal", status, logged, false);
     if status == fmi2OK {
         assert!(values.iter().all(|v| v.is_finite()), "fmi2GetReal gave a non-finite value: {values:?}");
+    } else {
+        let message = i.log().last().unwrap_or_default();
+        assert!(
+            message.contains("Illegal call sequence"),
+            "an accepted state reads back refused ({status}), not by the calling sequence: {message}"
+        );
     }
     // Its own state round-trips through another instance, bit for bit.
     let saved = harness::snapshot(i);

@@ -43,3 +43,24 @@ fn the_blob_seeds_restore() {
         assert_eq!(&blob[..8], b"FMI2SLVS");
     }
 }
+
+/// A well-formed state (length and CRC-32 fitted by the target's option bit 3) whose plant
+/// state holds a NaN or an infinity: the layer accepted it once, and the next read failed; the
+/// target's check that an accepted state reads back finite with fmi2OK would now fail on that.
+#[test]
+fn a_state_with_a_non_finite_model_field_is_refused() {
+    let field = b"plant.body_displacement";
+    for seed in fmu_fuzz::blob::seeds() {
+        let (options, blob) = seed.split_first().expect("a seed");
+        let Some(at) = blob.windows(field.len()).position(|w| w == field) else { continue };
+        let value = at + field.len() + 1; // after the name, the type tag 'R'
+        assert_eq!(blob[value - 1], b'R', "the field is a Real");
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut damaged = blob.to_vec();
+            damaged[value..value + 8].copy_from_slice(&bad.to_le_bytes());
+            fmu_fuzz::blob::run(&[&[options | 8][..], &damaged].concat());
+        }
+        return;
+    }
+    panic!("no seed holds the plant's state");
+}

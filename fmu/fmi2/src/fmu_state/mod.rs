@@ -154,6 +154,23 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_stored_real_that_is_not_finite_is_refused_and_not_written() {
+        for (stored, accepted) in [(1.5, true), (f64::NAN, false), (f64::INFINITY, false), (f64::NEG_INFINITY, false)] {
+            let fields = [("eso.z3".to_owned(), Value::Real(stored))];
+            let mut restoring = StateFields::restoring(&fields);
+            let mut z3 = 7.0;
+            restoring.real("eso.z3", &mut z3);
+            match restoring.finish() {
+                Ok(()) => assert!(accepted && z3 == stored),
+                Err(e) => {
+                    assert!(!accepted && z3 == 7.0, "{stored}");
+                    assert!(e.contains("eso.z3") && e.contains("not a finite number"), "{e}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn a_stored_count_beyond_two_to_the_53_is_refused_and_not_written() {
         for (stored, accepted) in [(MAX_COUNT, true), (MAX_COUNT + 1, false), (u64::MAX, false)] {
             let fields = [("samples_taken".to_owned(), Value::Count(stored))];
