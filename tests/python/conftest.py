@@ -197,8 +197,9 @@ def pytest_sessionfinish(session, exitstatus):
         lines.append(f"| fmi2_host (`fmu/host`, an independent FMI 2.0 and FMI 3.0 importer in Rust) | {_workspace_version()} "
                      f"| {what}, all four FMUs | {result} |")
     lines.append(f"| rust-fmi (`fmi` crate, an independent FMI 3.0 importer in Rust; `tests/rust_fmi`) | {_lock_version('fmi')} "
-                 "| the four FMI 3.0 FMUs in Co-Simulation, without and with event mode, against the reference results; "
-                 "the two runs equal bit for bit (its schema rejects `unit` on Float64 and BaseUnit `A`/`K`: given the "
+                 "| the four FMI 3.0 FMUs in Co-Simulation, without and with event mode, and in Model Exchange (integrated by "
+                 "the check's RK4, time events handled; to 1e-10 of each column's range) against the reference results; "
+                 "the two Co-Simulation runs equal bit for bit (its schema rejects `unit` on Float64 and BaseUnit `A`/`K`: given the "
                  f"model description without units) | {'pass' if host[RUST_FMI_ENV] == 'passed' else 'FAIL'} |")
     lines += ["", *BY_HAND]
     (PROJECT_ROOT / "COMPATIBILITY.md").write_text("\n".join(lines) + "\n")

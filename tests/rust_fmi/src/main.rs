@@ -1,6 +1,8 @@
 //! `rust-fmi-check --reference DIR FMU...`: each FMI 3.0 FMU loaded and stepped by rust-fmi
 //! (`fmi` 0.8, an FMI 3.0 importer that shares no code with this project), in Co-Simulation
-//! without and with event mode, from the inputs of `DIR/<model>_in.csv` over the experiment of
+//! without and with event mode, and in Model Exchange (integrated by this program's RK4, 200
+//! substeps per step, its time events handled; matched to 1e-10 of each column's range, the
+//! plant's seen at 7e-12), from the inputs of `DIR/<model>_in.csv` over the experiment of
 //! `DIR/<model>_ref.opt`. Every output must match `DIR/<model>_ref.csv` at every
 //! communication point to the tolerance the reference-result test uses (1e-12 of the column's
 //! range, at least 1e-12), and the run with event mode must equal the run without bit for bit
@@ -20,7 +22,7 @@ use std::process::ExitCode;
 
 use fmi::EventFlags;
 use fmi::fmi3::import::Fmi3Import;
-use fmi::fmi3::{CoSimulation, Common, Fmi3Model, GetSet};
+use fmi::fmi3::{CoSimulation, Common, Fmi3Model, GetSet, ModelExchange};
 use fmi::traits::FmiImport;
 
 /// A CSV of the reference results: the column names and the rows (time first).
@@ -188,6 +190,143 @@ fn run(import: &Fmi3Import, reference: &Path, event_mode: bool) -> Result<Run, S
     Ok(result)
 }
 
+/// RK4 substeps per communication step of the Model Exchange run: 5 us at the 1 ms step, fine
+/// enough for the plant's fastest mode (the coil, La/Ra = 0.71 ms) that RK4's error (h^4) stays
+/// far below [`ME_TOLERANCE`].
+const ME_SUBSTEPS: usize = 200;
+/// The Model Exchange run's tolerance, relative to each column's largest magnitude: it is
+/// integrated by this host's RK4, not by the FMU's exact step, so it matches to the
+/// integrator's error, not to rounding.
+const ME_TOLERANCE: f64 = 1e-10;
+
+/// One Model Exchange run of `fmu` through rust-fmi: this host integrates the continuous
+/// states (RK4, [`ME_SUBSTEPS`] per communication step, inputs held over the step) and handles
+/// the time events the FMU announces (`nextEventTime`), stopping on each; the outputs at every
+/// communication point after the first are compared with the reference (the first is the
+/// initial event's, as with event mode).
+fn run_me(import: &Fmi3Import, reference: &Path) -> Result<(Run, f64), String> {
+    let md = import.model_description();
+    let name = md.model_name.clone();
+    let vr = |n: &str| {
+        md.model_variables
+            .iter_abstract()
+            .find(|v| v.name() == n)
+            .map(|v| v.value_reference())
+            .ok_or_else(|| format!("no variable {n}"))
+    };
+    let expected = read_table(&reference.join(format!("{name}_ref.csv")))?;
+    let (step, stop) = read_options(&reference.join(format!("{name}_ref.opt")))?;
+    let inputs_file = reference.join(format!("{name}_in.csv"));
+    let inputs = if inputs_file.exists() { Some(read_table(&inputs_file)?) } else { None };
+    let input_vrs: Vec<u32> = match &inputs {
+        Some(t) => t.names[1..].iter().map(|n| vr(n)).collect::<Result<_, _>>()?,
+        None => Vec::new(),
+    };
+    let output_vrs: Vec<u32> = expected.names[1..].iter().map(|n| vr(n)).collect::<Result<_, _>>()?;
+    let mut me = status("fmi3InstantiateModelExchange", import.instantiate_me("rust-fmi-me", false, false))?;
+    let set_inputs = |me: &mut <Fmi3Import as Fmi3Model>::InstanceME, t: f64| -> Result<(), String> {
+        match &inputs {
+            Some(table) => status("fmi3SetFloat64", me.set_float64(&input_vrs, &inputs_at(table, t))).map(|_| ()),
+            None => Ok(()),
+        }
+    };
+    // Event Mode: update until settled, then back to Continuous-Time Mode; the next time event.
+    let handle_event = |me: &mut <Fmi3Import as Fmi3Model>::InstanceME| -> Result<Option<f64>, String> {
+        let mut flags = EventFlags::default();
+        loop {
+            flags.reset();
+            status("fmi3UpdateDiscreteStates", me.update_discrete_states(&mut flags))?;
+            if !flags.discrete_states_need_update {
+                break;
+            }
+        }
+        status("fmi3EnterContinuousTimeMode", me.enter_continuous_time_mode())?;
+        Ok(flags.next_event_time)
+    };
+    status("fmi3EnterInitializationMode", me.enter_initialization_mode(None, 0.0, None))?;
+    set_inputs(&mut me, 0.0)?;
+    status("fmi3ExitInitializationMode", me.exit_initialization_mode())?;
+    let mut next_event = handle_event(&mut me)?;
+    let n_states = status("fmi3GetNumberOfContinuousStates", me.get_number_of_continuous_states())?;
+    let mut x = vec![0.0; n_states];
+    status("fmi3GetContinuousStates", me.get_continuous_states(&mut x))?;
+    let derivative = |me: &mut <Fmi3Import as Fmi3Model>::InstanceME, t: f64, x: &[f64]| {
+        let mut dx = vec![0.0; x.len()];
+        status("fmi3SetTime", me.set_time(t))?;
+        if !x.is_empty() {
+            status("fmi3SetContinuousStates", me.set_continuous_states(x))?;
+            status("fmi3GetContinuousStateDerivatives", me.get_continuous_state_derivatives(&mut dx))?;
+        }
+        Ok::<_, String>(dx)
+    };
+    let scale: Vec<f64> =
+        (1..expected.names.len()).map(|j| expected.rows.iter().fold(1.0_f64, |m, r| m.max(r[j].abs()))).collect();
+    let mut result = Run { steps: 0, events: 0, mismatches: Vec::new(), trace: Vec::new() };
+    let mut out = vec![0.0; output_vrs.len()];
+    let n = (stop / step).round() as usize;
+    let mut t = 0.0;
+    let mut worst = 0.0_f64;
+    for k in 0..n {
+        let end = (k + 1) as f64 * step;
+        // Within the step, up to each announced event in it and on to its end.
+        while t < end {
+            let until = next_event.filter(|&e| e > t && e < end).unwrap_or(end);
+            let h = (until - t) / ME_SUBSTEPS as f64;
+            for j in 0..ME_SUBSTEPS {
+                let s = t + j as f64 * h;
+                let k1 = derivative(&mut me, s, &x)?;
+                let at = |k: &[f64], c: f64| x.iter().zip(k).map(|(x, k)| x + c * h * k).collect::<Vec<_>>();
+                let k2 = derivative(&mut me, s + h / 2.0, &at(&k1, 0.5))?;
+                let k3 = derivative(&mut me, s + h / 2.0, &at(&k2, 0.5))?;
+                let k4 = derivative(&mut me, s + h, &at(&k3, 1.0))?;
+                for (i, xi) in x.iter_mut().enumerate() {
+                    *xi += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+                }
+            }
+            t = until;
+            derivative(&mut me, t, &x)?;
+            let (mut enter, mut terminate) = (false, false);
+            status("fmi3CompletedIntegratorStep", me.completed_integrator_step(true, &mut enter, &mut terminate))?;
+            if t < end {
+                // An event inside the step (the bump's start and end).
+                status("fmi3EnterEventMode", me.enter_event_mode())?;
+                next_event = handle_event(&mut me)?;
+                result.events += 1;
+            }
+        }
+        status("fmi3GetFloat64", me.get_float64(&output_vrs, &mut out))?;
+        if let Some(row) = expected.rows.get(k + 1) {
+            for (j, (&got, &want)) in out.iter().zip(&row[1..]).enumerate() {
+                worst = worst.max((got - want).abs() / scale[j]);
+                let close = (got - want).abs() <= ME_TOLERANCE * scale[j];
+                if !close && result.mismatches.len() < 5 {
+                    result.mismatches.push(format!(
+                        "t = {}: {} = {got:e}, reference {want:e}",
+                        row[0],
+                        expected.names[j + 1]
+                    ));
+                }
+            }
+        }
+        // The event at the communication point (a controller's sample), with its inputs.
+        set_inputs(&mut me, end)?;
+        if next_event.is_some_and(|e| e <= end * (1.0 + 1e-12)) {
+            status("fmi3EnterEventMode", me.enter_event_mode())?;
+            next_event = handle_event(&mut me)?;
+            result.events += 1;
+            if n_states > 0 {
+                status("fmi3GetContinuousStates", me.get_continuous_states(&mut x))?;
+            }
+        }
+        result.steps += 1;
+    }
+    if result.steps + 1 != expected.rows.len() {
+        result.mismatches.push(format!("{} steps, the reference has {} rows", result.steps, expected.rows.len()));
+    }
+    status("fmi3Terminate", me.terminate())?;
+    Ok((result, worst))
+}
+
 /// The FMU's archive with the unit information rust-fmi 0.8 cannot parse taken out of its
 /// model description (see the module's documentation).
 fn without_units(fmu: &Path) -> Result<Vec<u8>, String> {
@@ -246,6 +385,23 @@ fn check(fmu: &Path, reference: &Path) -> Result<bool, String> {
             Err(e) => {
                 ok = false;
                 println!("rust-fmi: {name}: {label}: FAILED: {e}");
+            }
+        }
+    }
+    if md.model_exchange.is_some() {
+        match run_me(&import, reference) {
+            Ok((r, worst)) if r.mismatches.is_empty() => println!(
+                "rust-fmi: {name}: Model Exchange (this host's RK4): {} steps match the reference to {ME_TOLERANCE:e} \
+                 (largest difference {worst:.1e} of the column's range; {} events)",
+                r.steps, r.events
+            ),
+            Ok((r, _)) => {
+                ok = false;
+                println!("rust-fmi: {name}: Model Exchange: FAILED: {}", r.mismatches.join("; "));
+            }
+            Err(e) => {
+                ok = false;
+                println!("rust-fmi: {name}: Model Exchange: FAILED: {e}");
             }
         }
     }
