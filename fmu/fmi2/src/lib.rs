@@ -7,7 +7,11 @@
 //! slave with a [`Slave::SAMPLE_CLOCK`]; configuration mode and the other optional parts return
 //! `fmi3Error` with a message).
 //! [`model_description`] and [`model_description_fmi3`] write the matching `modelDescription.xml`
-//! of each standard; [`guid`] and [`instantiation_token`] tie binary and XML together. Both
+//! of each standard (FMI 3.0 in two forms, [`Fmi3Variant`]: without the clock, which every
+//! importer reads, and with Scheduled Execution); [`guid`] and [`instantiation_token`] tie
+//! binary and XML together. The core indexes the variable table from 0; each face translates
+//! its standard's value references (FMI 2.0: the index; FMI 3.0: the 1-based position in
+//! `<ModelVariables>`, so the index plus one, then `time` and the clock). Both
 //! faces (`ffi::export`, `ffi::fmi3`) are thin: they convert arguments and call the same core,
 //! which names functions by the standard of the instance (`calls::Standard`). A slave offers Model Exchange by setting
 //! [`Slave::MODEL_EXCHANGE`] and, if it has continuous states, naming them in
@@ -67,7 +71,8 @@
 //!   returns `fmi2Error` (NULL for `fmi2Instantiate`). Requires `panic = "unwind"`.
 //! - **Statuses**: `fmi2OK` on success; `fmi2Error` for an illegal call sequence
 //!   ("fmi2DoStep: Illegal call sequence (state Instantiated)."), a bad value reference, a
-//!   non-finite Real (set, or read outside state Error from a model that overflowed), setting a
+//!   non-finite Real (set, or read outside state Error from a model that overflowed), a value
+//!   outside the variable's declared `min`/`max` (at set, and in a restored state), setting a
 //!   variable that may not be set, a bad `doStep` time argument or an
 //!   unsupported optional function: these change nothing, the importer may correct and retry.
 //!   A [`ModelError`] from the model (or a panic) also returns `fmi2Error` but leaves the
