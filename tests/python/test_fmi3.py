@@ -91,9 +91,10 @@ def test_archive_has_every_platform_and_the_checked_in_description(fmi3_dir, pro
 
 
 @pytest.mark.parametrize("name", ["AdrcController", "PidController"])
-def test_the_scheduled_variant_adds_only_scheduled_execution_and_its_clock(fmi3_dir, project_root, name):
-    """The controllers' FMUs with Scheduled Execution: the same binaries, value references and
-    token; the clock after time."""
+def test_the_scheduled_variant_adds_only_scheduled_execution_and_its_clock(fmi3_dir, project_root, tmp_path, name):
+    """The controllers' FMUs with Scheduled Execution: the same binaries and value references, the
+    clock after time, a token of their own (the binary offers Scheduled Execution to it only),
+    and FMU states that move between the two."""
     path = fmi3_dir / "scheduled" / f"{name}.fmu"
     with zipfile.ZipFile(path) as z, zipfile.ZipFile(fmi3_dir / f"{name}.fmu") as plain:
         description = z.read("modelDescription.xml").decode()
@@ -103,11 +104,35 @@ def test_the_scheduled_variant_adds_only_scheduled_execution_and_its_clock(fmi3_
     assert description == (project_root / "modelDescription" / "fmi3" / "scheduled" / f"{name}.xml").read_text()
     md, base = read_model_description(str(path)), read_model_description(str(fmi3_dir / f"{name}.fmu"))
     assert md.scheduledExecution is not None and base.scheduledExecution is None
-    assert md.guid == base.guid
+    assert md.guid != base.guid
     assert [(v.name, v.valueReference) for v in md.modelVariables[:-1]] == \
         [(v.name, v.valueReference) for v in base.modelVariables]
     clock = md.modelVariables[-1]
     assert (clock.type, clock.name, clock.valueReference) == ("Clock", "sample_clock", len(md.modelVariables))
+    # A Co-Simulation state of one restores into an instance of the other, and runs on alike.
+    vr = {v.name: v.valueReference for v in base.modelVariables}
+    instances = []
+    for label, description, folder in [("s", md, path), ("p", base, fmi3_dir / f"{name}.fmu")]:
+        fmu = FMU3Slave(guid=description.guid, unzipDirectory=extract(str(folder), unzipdir=str(tmp_path / label)),
+                        modelIdentifier=name, instanceName=label)
+        fmu.instantiate()
+        fmu.enterInitializationMode(startTime=0.0)
+        fmu.setFloat64([vr["reference"]], [0.02])
+        fmu.exitInitializationMode()
+        instances.append(fmu)
+    scheduled, plain = instances
+    for k in range(5):
+        scheduled.setFloat64([vr["measured_displacement"]], [0.001 * k])
+        scheduled.doStep(k * 0.001, 0.001)
+    plain.setFMUState(plain.deserializeFMUState(scheduled.serializeFMUState(scheduled.getFMUState())))
+    for fmu in (scheduled, plain):
+        fmu.setFloat64([vr["measured_displacement"]], [0.004])
+        fmu.doStep(0.005, 0.001)
+    assert scheduled.getFloat64([vr["voltage"]]) == plain.getFloat64([vr["voltage"]])
+    assert scheduled.getFloat64([vr["voltage"]]) != [0.0]
+    for fmu in instances:
+        fmu.terminate()
+        fmu.freeInstance()
 
 
 # --- results ---------------------------------------------------------------------------------
@@ -426,3 +451,38 @@ def test_model_exchange_by_hand_gives_the_fmi2_derivatives_and_jacobian(fmi3_dir
         fmu.freeInstance()
     assert values["fmi3"] == values["fmi2"]
     assert any(abs(d) > 0 for d in values["fmi3"][0])
+
+
+@pytest.mark.parametrize("fmi3", [False, True])
+def test_declared_bounds_hold_whatever_the_profile(fmi3_dir, tmp_path, fmi3):
+    """RoadProfile's Int32 parameters with min/max, set outside them while the profile (the bump)
+    does not use them: refused at the set with a message, in both standards, and the value kept."""
+    folder = fmi3_dir if fmi3 else fmi3_dir.parent
+    path = folder / "RoadProfile.fmu"
+    md = read_model_description(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipped = extract(str(path), unzipdir=str(tmp_path / ("r3" if fmi3 else "r2")))
+    messages = Messages()
+    if fmi3:
+        fmu = FMU3Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="RoadProfile", instanceName="r")
+        fmu.instantiate(logMessage=messages.callback)
+        set_int, get_int, int_type = "fmi3SetInt32", fmu.getInt32, ctypes.c_int32
+    else:
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="RoadProfile", instanceName="r")
+        fmu.instantiate()
+        set_int, get_int, int_type = "fmi2SetInteger", fmu.getInteger, ctypes.c_int32
+    for name, bad in [("road_class", 8), ("seed", -1), ("harmonics", 0), ("harmonics", 100001), ("profile", 4)]:
+        args = ((ctypes.c_uint32 * 1)(vr[name]), ctypes.c_size_t(1), (int_type * 1)(bad), ctypes.c_size_t(1)) \
+            if fmi3 else ((ctypes.c_uint32 * 1)(vr[name]), ctypes.c_size_t(1), (int_type * 1)(bad))
+        assert raw_status(fmu, set_int, *args) == 3, (name, bad)
+        if fmi3:
+            assert f"{bad} is outside its declared range" in messages.last(), messages.seen
+    if fmi3:
+        fmu.enterInitializationMode(startTime=0.0)
+    else:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+    assert get_int([vr["road_class"], vr["seed"], vr["harmonics"]]) == [2, 1, 200]
+    fmu.exitInitializationMode()
+    fmu.terminate()
+    fmu.freeInstance()

@@ -650,7 +650,7 @@ def test_step_past_defined_stop_time(unzipped, name):
 @pytest.mark.parametrize(
     "name,parameter,value,setter",
     [
-        ("RoadProfile", "profile", 7, "setInteger"),
+        ("RoadProfile", "bump_frequency", -1.0, "setReal"),
         ("AdrcController", "delta", 0.0, "setReal"),
         ("AdrcController", "sample_time", -0.001, "setReal"),
         ("AdrcController", "beta01", -1.0, "setReal"),
@@ -661,9 +661,9 @@ def test_step_past_defined_stop_time(unzipped, name):
         ("PidController", "voltage_limit", -1.0, "setReal"),
         ("VcmQuarterCar", "body_mass", -1.0, "setReal"),
         ("VcmQuarterCar", "coil_inductance", 0.0, "setReal"),
-        ("RoadProfile", "road_class", 8, "setInteger"),
-        ("RoadProfile", "harmonics", 0, "setInteger"),
         ("RoadProfile", "vehicle_speed", -1.0, "setReal"),
+        # road_class, seed, harmonics and profile outside their declared min/max are refused
+        # at the set already (test_fmi3.py::test_declared_bounds_hold_whatever_the_profile).
     ],
 )
 def test_invalid_parameter_is_rejected_at_exit_initialisation(unzipped, name, parameter, value, setter):
@@ -672,7 +672,7 @@ def test_invalid_parameter_is_rejected_at_exit_initialisation(unzipped, name, pa
     fmu.instantiate(callbacks=CALLBACKS)
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
-    if parameter in ("road_class", "harmonics", "vehicle_speed"):
+    if parameter == "vehicle_speed":
         fmu.setInteger([u.vr["profile"]], [3])  # validated only when the random road is selected
     getattr(fmu, setter)([u.vr[parameter]], [value])
     expect_error(fmu.exitInitializationMode, text=f"parameter {parameter} = ", instance=name)

@@ -623,8 +623,8 @@ def test_invalid_parameter_at_exit_initialisation_poisons_until_reset(me):
     fmu.instantiate(callbacks=CALLBACKS)
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
-    fmu.setInteger([u.vr["profile"]], [7])
-    expect_error(fmu.exitInitializationMode, text="parameter profile = 7", instance="bad")
+    fmu.setReal([u.vr["bump_frequency"]], [-1.0])
+    expect_error(fmu.exitInitializationMode, text="parameter bump_frequency = -1", instance="bad")
     expect_error(fmu.newDiscreteStates, text="Illegal call sequence (state Error).", instance="bad")
     assert fmu.reset() == fmi2OK
     fmu.setupExperiment(startTime=0.0)

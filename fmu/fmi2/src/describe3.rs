@@ -23,7 +23,7 @@ use crate::describe::{
     Attrs, Xml, dependency_attributes, element, empty, is_initial_unknown, render, state_of,
     write_log_categories_and_experiment, write_units,
 };
-use crate::slave::{Slave, instantiation_token};
+use crate::slave::{Slave, instantiation_token, scheduled_instantiation_token};
 use crate::var::{Causality, Initial, Var, VarType};
 
 /// Which of a model's FMI 3.0 descriptions: both are served by the same binary, with the same
@@ -65,7 +65,10 @@ fn write_document<S: Slave>(w: &mut Xml, generation_tool: &str, scheduled: bool)
     let root: Attrs = vec![
         ("fmiVersion", "3.0".into()),
         ("modelName", S::MODEL_NAME.into()),
-        ("instantiationToken", instantiation_token::<S>()),
+        (
+            "instantiationToken",
+            if clock.is_some() { scheduled_instantiation_token::<S>() } else { instantiation_token::<S>() },
+        ),
         ("description", S::DESCRIPTION.into()),
         ("generationTool", generation_tool.into()),
         ("variableNamingConvention", "flat".into()),

@@ -111,7 +111,9 @@ pub use describe3::{
     Fmi3Variant, clock_value_reference, model_description_fmi3, model_description_fmi3_variant, time_value_reference,
 };
 pub use fmu_state::StateFields;
-pub use slave::{DefaultExperiment, ModelError, SampleClock, Slave, guid, instantiation_token};
+pub use slave::{
+    DefaultExperiment, ModelError, SampleClock, Slave, guid, instantiation_token, scheduled_instantiation_token,
+};
 pub use var::{Causality, Initial, Var, VarType, Variability};
 
 /// Items `export_slave!` expands to; not a stable API.

@@ -179,6 +179,15 @@ pub fn instantiation_token<S: Slave>() -> String {
     interface_hash::<S>(format!("FMI 3.0\n{}", S::MODEL_NAME), Standard::Fmi3)
 }
 
+/// The `instantiationToken` of the FMI 3.0 description that adds Scheduled Execution and the
+/// clock ([`crate::Fmi3Variant::Scheduled`]): another hash, so that the binary knows which
+/// description its importer read and offers Scheduled Execution only to the one that declares
+/// it. Both are the same model: their FMU states are interchangeable (they carry
+/// [`instantiation_token`]).
+pub fn scheduled_instantiation_token<S: Slave>() -> String {
+    interface_hash::<S>(format!("FMI 3.0 Scheduled Execution\n{}", S::MODEL_NAME), Standard::Fmi3)
+}
+
 fn interface_hash<S: Slave>(mut text: String, standard: Standard) -> String {
     for (index, v) in S::VARIABLES.iter().enumerate() {
         text.push_str(&format!(

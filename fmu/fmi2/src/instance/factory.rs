@@ -2,7 +2,7 @@
 use std::fmt;
 
 use super::*;
-use crate::slave::{guid, instantiation_token};
+use crate::slave::{guid, instantiation_token, scheduled_instantiation_token};
 
 /// The GUID (FMI 2.0) or instantiation token (FMI 3.0) of slave `S`.
 pub(super) fn token<S: Slave>(standard: Standard) -> String {
@@ -53,7 +53,10 @@ impl<S: Slave> Factory for FactoryOf<S> {
         logger: Logger,
     ) -> Result<Box<dyn Component>, (Logger, String)> {
         let expected = self.token(standard);
-        if token != expected {
+        // FMI 3.0: the token of the description with the clock, for a model with one.
+        let scheduled =
+            standard == Standard::Fmi3 && S::SAMPLE_CLOCK.is_some() && token == scheduled_instantiation_token::<S>();
+        if token != expected && !scheduled {
             return Err((
                 logger,
                 match standard {
@@ -64,6 +67,14 @@ impl<S: Slave> Factory for FactoryOf<S> {
         }
         if interface == Interface::ScheduledExecution && S::SAMPLE_CLOCK.is_none() {
             return Err((logger, "Scheduled Execution is not supported: this model has no clock".into()));
+        }
+        if interface == Interface::ScheduledExecution && !scheduled {
+            return Err((
+                logger,
+                "Scheduled Execution is offered by this model's description with the clock (the FMU in fmi3/scheduled/); \
+                 this instantiationToken is the clock-free description's"
+                    .into(),
+            ));
         }
         if interface == Interface::ModelExchange && !S::MODEL_EXCHANGE {
             let what = match standard {
