@@ -225,6 +225,14 @@ BY_HAND = (
     "(\"Unsupported FMI version: 3\") and clocks (`fmi3/scheduled/*.fmu`: `KeyError: 'Clock'` in its Python "
     "parser). It prints \"Alg. loop\" at initialisation for FMI 3.0: its parser looks for FMI 2.0's "
     "`InitialUnknowns` in an FMI 3.0 description, finds none and assumes every dependency; results unaffected |",
-    "| fmusim (modelica/fmusim over fmi-rs) | 0.8 | the four FMI 3.0 FMUs in Co-Simulation and the plant in Model "
-    "Exchange (an earlier session, before the value references moved: not re-run on them) | pass then; not re-run |",
+    "| fmusim (modelica/fmusim over CATIA-Systems' fmi-rs) | 0.8.0 (modelica/fmusim 7cbfe8a, fmi-rs d94fd12, "
+    "SUNDIALS 7.5.0 built locally, Debian's libxml2; 2026-12-23) | `fmusim validate` of the six FMI 3.0 FMUs "
+    "(`fmi3/` and `fmi3/scheduled/`); `fmusim simulate --interface-type cs --stop-time 1 --output-interval 0.001 "
+    "--input-file reference/<Model>_in.csv` of each, against `reference/<Model>_ref.csv`; `--interface-type me` of "
+    "the four (with a one-line fix of fmi-rs's FMI 3.0 Model Exchange instantiation, which tested the field instead "
+    "of the returned instance) | pass: validation exits 0 with no error or warning line (a deliberately broken copy "
+    "gives errors); Co-Simulation: the plant equals its reference in all 13 columns exactly, the PID within "
+    "2.3e-13 V, the ADRC within 1.4e-12 V, the road exactly; Model Exchange (CVODE): the plant's body displacement "
+    "within 5.6e-12 m at `--tolerance 1e-9`, the controllers within 1e-12 at the pre-event rows. fmusim has no "
+    "Scheduled Execution |",
 )
