@@ -73,7 +73,9 @@ def test_a_killed_package_leaves_every_archive_complete(project_root, tmp_path):
     first_change, total = run_and_watch(project_root, out, kill_after=None)
     reference = archives(out)
     names = ["AdrcController.fmu", "PidController.fmu", "RoadProfile.fmu", "VcmQuarterCar.fmu"]
-    assert sorted(reference) == sorted([*names, "ClosedLoop.ssp", "ClosedLoopPid.ssp", *(f"fmi3/{n}" for n in names)])
+    loops = ["ClosedLoop.ssp", "ClosedLoopPid.ssp"]
+    scheduled = ["fmi3/scheduled/AdrcController.fmu", "fmi3/scheduled/PidController.fmu"]
+    assert sorted(reference) == sorted([*names, *loops, *(f"fmi3/{n}" for n in names + loops), *scheduled])
     for name, data in reference.items():
         with zipfile.ZipFile(out / name) as z:
             assert z.testzip() is None, name
