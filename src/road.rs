@@ -155,9 +155,197 @@ impl RandomRoad {
         terms.map(|((w, a), phi)| a * sin(w * t + phi)).sum()
     }
 
-    /// Road height at time `t` \[m\].
+    /// Road height at time `t` \[m\]: the definition, the direct sum of the harmonics (one `sin`
+    /// each). [`RoadCursor`] gives the same heights far cheaper along a run.
     pub fn height(&self, t: f64) -> f64 {
         self.raw(t) - self.offset
+    }
+
+    /// The harmonics as (amplitude \[m\], angular frequency \[rad/s\], phase \[rad\]):
+    /// `height(t) = sum of a*sin(w*t + phi)`, less its value at t = 0.
+    pub fn harmonics(&self) -> impl ExactSizeIterator<Item = (f64, f64, f64)> + '_ {
+        self.amplitudes.iter().zip(&self.omegas).zip(&self.phases).map(|((&a, &w), &phi)| (a, w, phi))
+    }
+}
+
+/// Exact evaluations of the phasors are at most this many rotations apart. A rotation rounds
+/// each phasor by a few ulps; with 128 the heights stay within the direct sum's own rounding
+/// of it (`cursor_tests`: at most 2.6e-16 m on class C at 20 m/s, 1.2e-14 m on class H at 40).
+#[cfg(feature = "alloc")]
+const ROTATIONS_PER_ANCHOR: u32 = 128;
+
+/// Harmonics rotated side by side: four lanes, which the compiler maps to SIMD registers.
+#[cfg(feature = "alloc")]
+const LANES: usize = 4;
+
+/// `LANES` harmonics of the random road: their angular frequencies and amplitudes, their phasors
+/// `exp(i*(w*t + phi))` at the cursor's last time and the rotation `exp(i*w*step)` that advances
+/// them by one step. The last block is padded with zero amplitudes.
+#[cfg(feature = "alloc")]
+#[derive(Clone, Copy, Debug, Default)]
+struct Block {
+    omega: [f64; LANES],
+    amplitude: [f64; LANES],
+    phase: [f64; LANES],
+    cos: [f64; LANES],
+    sin: [f64; LANES],
+    step_cos: [f64; LANES],
+    step_sin: [f64; LANES],
+}
+
+/// The random road's harmonics as the cursor advances them.
+#[cfg(feature = "alloc")]
+#[derive(Clone, Debug, Default)]
+struct Phasors {
+    blocks: Vec<Block>,
+    /// Whether the phasors hold the cursor's last time.
+    live: bool,
+    /// Rotations since they were last computed directly.
+    rotations: u32,
+    /// The step the rotation is for (NaN: none yet).
+    step: f64,
+    /// Two steps that differ by at most this much count as one \[s\]: 2^-30 rad at the highest
+    /// frequency, so that the first-order correction for the difference (`rotate`) errs by less
+    /// than 2^-61 of an amplitude per rotation.
+    tolerance: f64,
+}
+
+#[cfg(feature = "alloc")]
+impl Phasors {
+    fn new(road: &RandomRoad) -> Self {
+        let mut blocks = vec![Block::default(); road.omegas.len().div_ceil(LANES)];
+        for (k, (a, w, phi)) in road.harmonics().enumerate() {
+            let block = &mut blocks[k / LANES];
+            (block.amplitude[k % LANES], block.omega[k % LANES], block.phase[k % LANES]) = (a, w, phi);
+        }
+        let highest = road.omegas.iter().fold(0.0, |m: f64, &w| m.max(w));
+        Self { blocks, live: false, rotations: 0, step: f64::NAN, tolerance: 1.0 / (1u64 << 30) as f64 / highest }
+    }
+
+    /// `road`'s height at `t`, reached by `step` from the last time, which was reached by
+    /// `last_step` (NaN where there was none).
+    fn advance(&mut self, road: &RandomRoad, t: f64, step: f64, last_step: f64) -> f64 {
+        let repeats = |a: f64, b: f64| (a - b).abs() <= self.tolerance; // false with a NaN
+        // Only a step that repeats the last one is worth a rotation: a fixed-step master's. The
+        // first reads, a changed step and times out of order (a Model Exchange solver's) get the
+        // definition itself.
+        if !repeats(step, last_step) {
+            self.live = false;
+            return road.height(t);
+        }
+        if !self.live || self.rotations >= ROTATIONS_PER_ANCHOR {
+            return self.anchor(t) - road.offset;
+        }
+        if !repeats(step, self.step) {
+            self.set_step(step);
+        }
+        self.rotate(step - self.step) - road.offset
+    }
+
+    /// The phasors computed directly at `t`; the sum of the harmonics there.
+    fn anchor(&mut self, t: f64) -> f64 {
+        self.live = true;
+        self.rotations = 0;
+        let mut sum = 0.0;
+        for b in &mut self.blocks {
+            for l in 0..LANES {
+                let phase = b.omega[l] * t + b.phase[l];
+                (b.cos[l], b.sin[l]) = (cos(phase), sin(phase));
+                sum += b.amplitude[l] * b.sin[l];
+            }
+        }
+        sum
+    }
+
+    fn set_step(&mut self, step: f64) {
+        for b in &mut self.blocks {
+            for l in 0..LANES {
+                (b.step_cos[l], b.step_sin[l]) = (cos(b.omega[l] * step), sin(b.omega[l] * step));
+            }
+        }
+        self.step = step;
+    }
+
+    /// The phasors rotated by `w*(self.step + delta)`: by the cached rotation, corrected to
+    /// first order for `delta` (the last bits by which a master's steps differ, |w*delta| <=
+    /// 2^-30); the sum of the harmonics there. Each lane is summed apart, so that the compiler
+    /// can use SIMD (the order of a single sum would forbid it).
+    fn rotate(&mut self, delta: f64) -> f64 {
+        self.rotations += 1;
+        let mut sums = [0.0; LANES];
+        for b in &mut self.blocks {
+            for (l, sum) in sums.iter_mut().enumerate() {
+                let e = b.omega[l] * delta;
+                let (rc, rs) = (b.step_cos[l] - e * b.step_sin[l], b.step_sin[l] + e * b.step_cos[l]);
+                (b.cos[l], b.sin[l]) = (b.cos[l] * rc - b.sin[l] * rs, b.sin[l] * rc + b.cos[l] * rs);
+                *sum += b.amplitude[l] * b.sin[l];
+            }
+        }
+        sums.iter().sum()
+    }
+}
+
+/// A road read along a run, the way a master reads it: `height(t)` is
+/// [`RoadProfile::height`] at `t`, to rounding, for any sequence of times (tested against the
+/// direct sum to 1e-12 m); it is what makes the random road cheap. A run at a fixed step (to
+/// rounding) advances the random road's harmonics by a rotation each step, one complex product
+/// instead of a `sin`, and computes them directly again every 128 steps so that rounding cannot
+/// drift; any other time (the first reads, a new step size, times out of order) is the direct
+/// sum, and a time equal to the last returns the last height. The cache only makes reads
+/// cheaper: a new cursor at any point of a run continues with the same heights to rounding.
+#[derive(Clone, Debug)]
+pub struct RoadCursor {
+    road: RoadProfile,
+    /// The last time read (NaN: none yet), its height, and the step that reached it.
+    time: f64,
+    height: f64,
+    step: f64,
+    #[cfg(feature = "alloc")]
+    phasors: Phasors,
+}
+
+impl RoadCursor {
+    /// A cursor on `road` that has read nothing yet.
+    pub fn new(road: RoadProfile) -> Self {
+        Self {
+            #[cfg(feature = "alloc")]
+            phasors: match &road {
+                RoadProfile::Random(r) => Phasors::new(r),
+                _ => Phasors::default(),
+            },
+            road,
+            time: f64::NAN,
+            height: f64::NAN,
+            step: f64::NAN,
+        }
+    }
+
+    /// The road it reads.
+    pub fn road(&self) -> &RoadProfile {
+        &self.road
+    }
+
+    /// Road height at time `t` \[m\]; the cursor moves to `t`.
+    pub fn height(&mut self, t: f64) -> f64 {
+        if t == self.time {
+            return self.height;
+        }
+        let step = t - self.time;
+        #[cfg(feature = "alloc")]
+        let height = match &self.road {
+            RoadProfile::Random(r) => self.phasors.advance(r, t, step, self.step),
+            road => road.height(t),
+        };
+        #[cfg(not(feature = "alloc"))]
+        let height = self.road.height(t);
+        (self.time, self.height, self.step) = (t, height, step);
+        height
+    }
+
+    /// Road height at time `t` \[m\] without moving the cursor: the last height if `t` is the
+    /// last time read, else the direct evaluation.
+    pub fn peek(&self, t: f64) -> f64 {
+        if t == self.time { self.height } else { self.road.height(t) }
     }
 }
 
@@ -264,6 +452,204 @@ mod tests {
             let mean_square: f64 =
                 (0..samples).map(|k| (road.raw(k as f64 * 0.01)).powi(2)).sum::<f64>() / samples as f64;
             assert!((mean_square / expected - 1.0).abs() < 0.1, "{mean_square} vs {expected}");
+        }
+    }
+}
+
+/// [`RoadCursor`] against the definition: a sum of the same harmonics written out here, for
+/// the times a master reads the road at.
+#[cfg(all(test, feature = "alloc"))]
+mod cursor_tests {
+    use super::*;
+    use alloc::vec::Vec;
+
+    /// Largest difference accepted from the direct sum \[m\].
+    const TOLERANCE: f64 = 1e-12;
+    const H: f64 = 1e-3;
+    const K: usize = 2000; // 2 s at 1 ms
+
+    /// The definition, independently of `RandomRoad`: sum of a*sin(w*t + phi), less that at t = 0.
+    fn direct(road: &RandomRoad, t: f64) -> f64 {
+        let sum = |t: f64| road.harmonics().map(|(a, w, phi)| a * (w * t + phi).sin()).sum::<f64>();
+        sum(t) - sum(0.0)
+    }
+
+    /// A worst-case bound of the direct sum's own rounding error at `t` \[m\]: each argument
+    /// `w*t + phi` rounded twice, `sin` and the product to an ulp, and the sums of n terms (here
+    /// and at t = 0) to (n - 1) ulps of the sum of the amplitudes. A height within it of the
+    /// direct sum is as good as the direct sum. Well under TOLERANCE on these roads (class C:
+    /// 1.3e-14 m at 2 s).
+    fn rounding_bound(road: &RandomRoad, t: f64) -> f64 {
+        let u = f64::EPSILON / 2.0;
+        let n = road.harmonics().len() as f64;
+        let terms: f64 = road.harmonics().map(|(a, w, phi)| a * (2.0 * (w * t).abs() + phi.abs() + 2.0)).sum();
+        let amplitudes: f64 = road.harmonics().map(|(a, _, _)| a).sum();
+        u * (terms + 2.0 * (n - 1.0) * amplitudes)
+    }
+
+    fn random_road(class: RoadClass, speed: f64, seed: u64) -> RandomRoad {
+        RandomRoad::new(&Iso8608 { class, speed, seed, harmonics: 200 }).unwrap()
+    }
+
+    /// Reads `road` at `times` through one cursor, checking each height against the direct sum:
+    /// within TOLERANCE and within the direct sum's own rounding bound. Returns the largest
+    /// difference and the share of reads that differ from the direct sum in some bit (rotated,
+    /// not evaluated directly).
+    fn compare(road: &RandomRoad, times: impl IntoIterator<Item = f64>) -> (f64, f64) {
+        let mut cursor = RoadCursor::new(RoadProfile::Random(road.clone()));
+        let (mut worst, mut rotated, mut n) = (0.0_f64, 0, 0);
+        for t in times {
+            let (fast, exact) = (cursor.height(t), direct(road, t));
+            let difference = (fast - exact).abs();
+            assert!(difference <= TOLERANCE.min(rounding_bound(road, t)), "at {t} s: {fast} vs {exact}");
+            worst = worst.max(difference);
+            rotated += usize::from(fast != exact);
+            n += 1;
+        }
+        (worst, rotated as f64 / n as f64)
+    }
+
+    /// Times a fixed-step master reads: k*h (the native loop), t + h summed (a master that adds
+    /// its steps) and the FMU's current time + step (cosim_master's).
+    fn fixed_steps() -> [Vec<f64>; 3] {
+        let multiples = (0..=K).map(|k| k as f64 * H).collect();
+        let summed = (0..=K).scan(0.0, |t, _| Some(core::mem::replace(t, *t + H))).collect();
+        let after_step = (0..=K).map(|k| if k == 0 { 0.0 } else { (k - 1) as f64 * H + H }).collect();
+        [multiples, summed, after_step]
+    }
+
+    fn rng() -> ChaCha8Rng {
+        ChaCha8Rng::seed_from_u64(30)
+    }
+
+    fn uniform(rng: &mut ChaCha8Rng, low: f64, high: f64) -> f64 {
+        low + (high - low) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+    }
+
+    #[test]
+    fn fixed_steps_rotate_and_stay_on_the_definition() {
+        let road = random_road(RoadClass::C, 20.0, 1);
+        for times in fixed_steps() {
+            let (worst, rotated) = compare(&road, times);
+            assert!(worst <= TOLERANCE, "{worst:e} m");
+            // Most reads are rotations: otherwise this would test the direct sum against itself.
+            assert!(rotated > 0.9, "only {rotated} of the reads were rotated");
+        }
+    }
+
+    #[test]
+    fn a_long_run_does_not_drift() {
+        // 100 s at 1 ms: 10^5 reads, the phasors computed directly again every 128.
+        let road = random_road(RoadClass::C, 20.0, 1);
+        let (_, rotated) = compare(&road, (0..=100_000).map(|k| k as f64 * H));
+        assert!(rotated > 0.9, "only {rotated} of the reads were rotated");
+    }
+
+    #[test]
+    fn every_class_and_speed_stays_on_the_definition() {
+        // The studies' random road is class C at 20 m/s (robustness.toml's iso_c, the README's
+        // figure); every class, and slower and faster, for margin.
+        for class in RoadClass::ALL {
+            for speed in [5.0, 20.0, 40.0] {
+                for seed in [1, 7] {
+                    let road = random_road(class, speed, seed);
+                    for times in fixed_steps() {
+                        let (worst, rotated) = compare(&road, times);
+                        assert!(worst <= TOLERANCE, "class {class:?}, {speed} m/s, seed {seed}: {worst:e} m");
+                        assert!(rotated > 0.9, "class {class:?}, {speed} m/s: {rotated} rotated");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn random_times_out_of_order_are_the_definition() {
+        let road = random_road(RoadClass::C, 20.0, 1);
+        let mut rng = rng();
+        let times: Vec<f64> = (0..K).map(|_| uniform(&mut rng, 0.0, 2.0)).collect();
+        let (worst, _) = compare(&road, times.iter().copied());
+        assert!(worst <= TOLERANCE, "{worst:e} m");
+        // A Model Exchange solver's pattern: forward in small steps, back to retry, the same
+        // time twice.
+        let mut t = 0.0;
+        let mut probes = Vec::new();
+        for _ in 0..K {
+            let h = uniform(&mut rng, 1e-5, 2e-3);
+            probes.extend([t + h, t + h / 2.0, t + h, t + 0.3 * h]);
+            t += h;
+        }
+        let (worst, _) = compare(&road, probes);
+        assert!(worst <= TOLERANCE, "{worst:e} m");
+    }
+
+    #[test]
+    fn variable_steps_are_the_definition() {
+        let road = random_road(RoadClass::C, 20.0, 1);
+        let mut rng = rng();
+        // A new step every time.
+        let times: Vec<f64> =
+            (0..K).scan(0.0, |t, _| Some(core::mem::replace(t, *t + uniform(&mut rng, 1e-4, 2e-3)))).collect();
+        let (worst, _) = compare(&road, times);
+        assert!(worst <= TOLERANCE, "{worst:e} m");
+        // Runs of a few steps of one size among three (a rotation each, computed when the size
+        // changes), and of a size that differs from the last in its last bits.
+        let mut times = vec![0.0];
+        let mut t: f64 = 0.0;
+        while times.len() < K {
+            let h = [1e-3, 5e-4, 2.5e-3][(rng.next_u64() % 3) as usize];
+            for _ in 0..(2 + rng.next_u64() % 20) {
+                t += if rng.next_u64() % 2 == 0 { h } else { h * (1.0 + 4.0 * f64::EPSILON) };
+                times.push(t);
+            }
+        }
+        let (worst, rotated) = compare(&road, times);
+        assert!(worst <= TOLERANCE, "{worst:e} m");
+        assert!(rotated > 0.5, "only {rotated} of the reads were rotated");
+    }
+
+    #[test]
+    fn a_cursor_started_mid_run_continues_on_the_definition() {
+        // What an FMU restored from a state does: a fresh cursor from t1 on, the same steps.
+        let road = random_road(RoadClass::C, 20.0, 1);
+        let mut whole = RoadCursor::new(RoadProfile::Random(road.clone()));
+        let heights: Vec<f64> = (0..=K).map(|k| whole.height(k as f64 * H)).collect();
+        for start in [1, 250, 777, 1999] {
+            let mut resumed = RoadCursor::new(RoadProfile::Random(road.clone()));
+            for (k, &h) in heights.iter().enumerate().skip(start) {
+                let t = k as f64 * H;
+                let height = resumed.height(t);
+                assert!((height - direct(&road, t)).abs() <= TOLERANCE, "from {start}: at {t} s");
+                assert!((height - h).abs() <= TOLERANCE, "from {start}: at {t} s");
+            }
+        }
+    }
+
+    #[test]
+    fn a_repeated_time_and_a_peek_return_the_last_height() {
+        let road = random_road(RoadClass::C, 20.0, 1);
+        let mut cursor = RoadCursor::new(RoadProfile::Random(road.clone()));
+        for k in 0..300 {
+            let t = k as f64 * H;
+            let height = cursor.height(t);
+            assert_eq!(cursor.height(t), height);
+            assert_eq!(cursor.peek(t), height);
+            // Elsewhere a peek is the definition and does not move the cursor.
+            assert_eq!(cursor.peek(t + 0.5), road.height(t + 0.5));
+        }
+        assert_eq!(cursor.height(0.0), road.height(0.0));
+    }
+
+    #[test]
+    fn the_other_roads_read_through_a_cursor_as_defined() {
+        for road in
+            [RoadProfile::Flat, RoadProfile::HalfSineBump(HalfSineBump::default()), RoadProfile::Cam(Cam::default())]
+        {
+            let mut cursor = RoadCursor::new(road.clone());
+            for k in 0..=K {
+                let t = k as f64 * H;
+                assert_eq!(cursor.height(t).to_bits(), road.height(t).to_bits());
+            }
         }
     }
 }
