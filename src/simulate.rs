@@ -13,7 +13,7 @@ use crate::ladrc::{Ladrc, LadrcParams};
 use crate::limits::{LimitedPlant, LimitedStepError, Limits};
 use crate::math::round;
 use crate::plant::{ActuatorLimits, ParamError, Plant, PlantInputs, PlantOutputs, PlantParams, require_positive};
-use crate::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadProfile};
+use crate::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadCursor, RoadProfile};
 use crate::sensor::{Sensor, SensorParams};
 
 /// What a closed-loop run drives: a setpoint step at t = 0 and a road.
@@ -272,9 +272,11 @@ pub fn simulate_bench(
     };
     let samples = round(scenario.duration / h) as usize;
     let mut trace = Vec::with_capacity(samples + 1);
+    // The road read step by step (the random road's harmonics advanced, not summed anew).
+    let mut road = RoadCursor::new(scenario.road.clone());
     for k in 0..=samples {
         let time = k as f64 * h;
-        let inputs = PlantInputs { voltage: 0.0, road_height: scenario.road.height(time) };
+        let inputs = PlantInputs { voltage: 0.0, road_height: road.height(time) };
         let measurement = sensor.read(plant.state().body_displacement, time, 0.0);
         let voltage = controller.step(scenario.setpoint, measurement, h);
         if !voltage.is_finite() {
