@@ -6,7 +6,8 @@ comparison here is bit for bit (float.hex of every Real output, so -0.0 and NaN 
 
 - replay: get a state at t1, run to t2, set the state, run again: the same trace; and the same
   state, set in a second instance (by its serialized bytes, or directly by the first
-  instance's handle), gives that trace too;
+  instance's handle), gives that trace too (the random road's heights to rounding, see
+  `TO_ROUNDING`);
 - separate processes: process A runs 0 -> t1 and writes the serialized state to a file; process
   B only instantiates, restores the state and steps t1 -> t2; its trace equals an uninterrupted
   0 -> t2 run in a third process, for each FMU and for the closed loop of tools/cosim.py (road,
@@ -166,6 +167,25 @@ def run(u, fmu, first, last):
     return trace
 
 
+# RoadProfile here drives the random road, which it reads by rotating its harmonics step by
+# step; a restored instance starts the rotations afresh, so after a restore its heights equal the
+# uninterrupted run's to rounding (about 1e-16 m), not bit for bit (its documentation;
+# fmu/road_profile/tests/random_road.rs compares them with the direct sum to 1e-12 m). Two
+# restores of one state still agree bit for bit, and every state blob is compared bit for bit.
+TO_ROUNDING = {"RoadProfile": 1e-12}
+
+
+def assert_continues(name, trace, reference):
+    """`trace`, run after a restore, is `reference`: bit for bit, or within TO_ROUNDING[name]."""
+    tolerance = TO_ROUNDING.get(name)
+    if tolerance is None:
+        assert trace == reference
+        return
+    assert len(trace) == len(reference) and all(len(a) == len(b) for a, b in zip(trace, reference))
+    worst = max(abs(float.fromhex(x) - float.fromhex(y)) for a, b in zip(trace, reference) for x, y in zip(a, b))
+    assert worst <= tolerance, f"{name}: {worst:g} from the uninterrupted run"
+
+
 def assert_meaningful(trace):
     """Finite everywhere and moving: a constant trace would make the comparisons vacuous."""
     assert trace
@@ -243,10 +263,13 @@ def test_set_state_replays_the_run_bit_for_bit(unzipped, name):
     state = fmu.getFMUState()
     reference = run(u, fmu, K1, K2)
     assert_meaningful(reference)
+    replays = []
     for _ in range(2):  # a state can be set again and again
         fmu.setFMUState(state)
         assert fmu.getRealStatus(LAST_SUCCESSFUL_TIME) == pytest.approx(K1 * H, rel=1e-12)
-        assert run(u, fmu, K1, K2) == reference
+        replays.append(run(u, fmu, K1, K2))
+        assert_continues(name, replays[-1], reference)
+    assert replays[0] == replays[1]
     assert errors() == []
 
 
@@ -270,8 +293,9 @@ def test_a_second_instance_continues_from_the_state(unzipped, name):
     run(u, by_handle, 0, 10)
     by_handle.setFMUState(state)
 
-    assert run(u, by_bytes, K1, K2) == reference
-    assert run(u, by_handle, K1, K2) == reference
+    restored = run(u, by_bytes, K1, K2)
+    assert_continues(name, restored, reference)
+    assert run(u, by_handle, K1, K2) == restored
     assert errors() == []
 
 
@@ -410,7 +434,7 @@ def test_a_state_saved_in_one_process_continues_in_another(unzipped, spawn, tmp_
     tail = spawn("B", **job, begin="restore", restore=state_file, first=K1, last=K2)
     assert_meaningful(whole[K1:])
     assert head == whole[:K1]
-    assert tail == whole[K1:]
+    assert_continues(case, tail, whole[K1:])
 
 
 # --- bad blobs --------------------------------------------------------------------------------
@@ -454,7 +478,7 @@ def test_a_bad_blob_is_refused_and_changes_nothing(unzipped, name, damage, text)
     assert after == run(u, twin, 20, 30)
     # The state functions still work for a good blob.
     restore(victim, good)
-    assert run(u, victim, 20, 30) == after
+    assert_continues(name, run(u, victim, 20, 30), after)
     assert errors("twin") == []
 
 
@@ -511,7 +535,7 @@ def test_a_state_after_terminate_restores_terminated(unzipped, name):
     target = instantiated(u, "target")
     restore(target, blob)
     expect_error(target.doStep, 50 * H, H, text="Illegal call sequence (state Terminated)", instance="target")
-    assert outputs_now(u, target) == final
+    assert_continues(name, [outputs_now(u, target)], [final])
     assert target.reset() == fmi2OK  # Terminated -> Instantiated, as for any terminated instance
 
 
@@ -556,7 +580,7 @@ def test_states_are_freed_with_their_instance(unzipped, name):
     free(owner)
     assert_refused(other, "other", raw)
     # What `other` took from the state is its own.
-    assert run(u, other, 10, 20) == expected
+    assert_continues(name, run(u, other, 10, 20), expected)
 
 
 # --- fmpy's own resume: simulate_fmu(fmu_state=...) -------------------------------------------

@@ -3,7 +3,7 @@
 #![forbid(unsafe_code)]
 
 use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, StateFields, Var};
-use vcm_adrc::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadClass, RoadProfile as Road};
+use vcm_adrc::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadClass, RoadCursor, RoadProfile as Road};
 
 /// The FMU's variables and the realised road.
 #[derive(Debug)]
@@ -16,8 +16,9 @@ pub struct RoadProfile {
     seed: i32,
     harmonics: i32,
     time: f64,
-    /// The realised road, from fmi2ExitInitializationMode on.
-    road: Option<Road>,
+    /// The realised road, from fmi2ExitInitializationMode on, read at each new time as the
+    /// master steps (so that the random road advances its harmonics instead of summing them).
+    road: Option<RoadCursor>,
 }
 
 type V = Var<RoadProfile>;
@@ -76,8 +77,19 @@ impl RoadProfile {
     /// fmi2ExitInitializationMode reports them.
     fn road_height(&self) -> f64 {
         match &self.road {
-            Some(road) => road.height(self.time),
+            // The height the last step computed, or (after a restore, before a step) the direct one.
+            Some(road) => road.peek(self.time),
             None => self.realise().map_or(0.0, |road| road.height(self.time)),
+        }
+    }
+
+    /// Moves to `time` and reads the road there: outputs are read at the time the last call
+    /// moved to, and a getter cannot move the cursor.
+    #[inline]
+    fn move_to(&mut self, time: f64) {
+        self.time = time;
+        if let Some(road) = &mut self.road {
+            road.height(time);
         }
     }
 
@@ -135,19 +147,21 @@ impl Slave for RoadProfile {
     }
 
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
-        self.road = Some(self.realise()?);
-        self.time = start_time;
+        self.road = Some(RoadCursor::new(self.realise()?));
+        self.move_to(start_time);
         Ok(())
     }
 
     #[inline] // into the layer's fmi2DoStep: it is on every communication point's path
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
-        self.time = current_time + step;
+        self.move_to(current_time + step);
         Ok(())
     }
 
     /// The time the road is read at. The realised road (the random road's harmonics included)
-    /// is a function of the parameters and is rebuilt from them on restore.
+    /// is a function of the parameters and is rebuilt from them on restore, with a fresh
+    /// cursor: its cache only makes reads cheaper, the heights are those of the definition
+    /// to rounding (`tests/random_road.rs`), so it is not saved.
     fn state_fields(&mut self, fields: &mut StateFields<'_>) {
         fields.real("time", &mut self.time);
     }
@@ -155,7 +169,7 @@ impl Slave for RoadProfile {
     const MODEL_EXCHANGE: bool = true;
 
     fn set_time(&mut self, time: f64) {
-        self.time = time;
+        self.move_to(time);
     }
 
     /// Model Exchange: the half-sine bump's start and end, where its slope jumps, are time
@@ -172,3 +186,38 @@ impl Slave for RoadProfile {
 }
 
 fmi2_slave::export_slave!(RoadProfile);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Model Exchange through the slave's own calls: a solver sets the time, forward in small
+    /// steps, back to retry, to the same time again, and reads the road each time; a fixed-step
+    /// solver's times go through the cursor's rotations. Against the direct sum within 1e-12 m.
+    #[test]
+    fn model_exchange_times_in_any_order_read_the_definition() {
+        let mut s = RoadProfile::new();
+        s.profile = 3;
+        s.enter_initialization(0.0);
+        s.exit_initialization(0.0).unwrap();
+        let road = RandomRoad::new(&Iso8608::default()).unwrap();
+        let sum = |t: f64| road.harmonics().map(|(a, w, phi)| a * (w * t + phi).sin()).sum::<f64>();
+        let direct = |t: f64| sum(t) - sum(0.0);
+        let mut times = Vec::new();
+        let mut t = 0.0;
+        for k in 0..3000 {
+            let h = 1e-5 + 1e-3 * ((k * 7919) % 1000) as f64 / 1000.0;
+            times.extend([t + h, t + h / 2.0, t + h, t + 0.3 * h]);
+            t += h;
+        }
+        times.extend((0..2000).map(|k| k as f64 * 1e-3));
+        let mut rotated = 0;
+        for &t in &times {
+            s.set_time(t);
+            let (x, exact) = (s.road_height(), direct(t));
+            assert!((x - exact).abs() <= 1e-12, "at {t} s: {x} against {exact}");
+            rotated += usize::from(x != exact);
+        }
+        assert!(rotated > 1000, "only {rotated} heights went through the cursor's rotations");
+    }
+}
