@@ -169,8 +169,9 @@ impl RandomRoad {
 }
 
 /// Exact evaluations of the phasors are at most this many rotations apart. A rotation rounds
-/// each phasor by a few ulps; with 128 the heights stay within the direct sum's own rounding
-/// of it (`cursor_tests`: at most 2.6e-16 m on class C at 20 m/s, 1.2e-14 m on class H at 40).
+/// each phasor by an ulp or two; with 128 a phasor's length stays within 9e-15 of its
+/// amplitude over 10^5 steps, and the heights within the direct sum's own rounding of it
+/// (`cursor_tests`: at most 2.4e-16 m on class C at 20 m/s over 2 s, 1.2e-14 m on class H at 40).
 #[cfg(feature = "alloc")]
 const ROTATIONS_PER_ANCHOR: u32 = 128;
 
@@ -178,19 +179,32 @@ const ROTATIONS_PER_ANCHOR: u32 = 128;
 #[cfg(feature = "alloc")]
 const LANES: usize = 4;
 
-/// `LANES` harmonics of the random road: their angular frequencies and amplitudes, their phasors
-/// `exp(i*(w*t + phi))` at the cursor's last time and the rotation `exp(i*w*step)` that advances
-/// them by one step. The last block is padded with zero amplitudes.
+/// Steps whose rotations are kept. A master's times are rounded, so its steps of one size
+/// differ in their last bits: two or three values at a time (they change as the time grows
+/// past a power of two).
+#[cfg(feature = "alloc")]
+const STEPS: usize = 4;
+
+/// `LANES` harmonics of the random road: their angular frequencies, amplitudes and phases,
+/// their phasors times their amplitudes, `a*exp(i*(w*t + phi))`, at the cursor's last time,
+/// and their rotations for the cursor's steps. The last block is padded with zero amplitudes.
 #[cfg(feature = "alloc")]
 #[derive(Clone, Copy, Debug, Default)]
 struct Block {
     omega: [f64; LANES],
     amplitude: [f64; LANES],
     phase: [f64; LANES],
+    re: [f64; LANES],
+    im: [f64; LANES],
+    rotation: [Rotation; STEPS],
+}
+
+/// `exp(i*w*step)` for the harmonics of one block.
+#[cfg(feature = "alloc")]
+#[derive(Clone, Copy, Debug, Default)]
+struct Rotation {
     cos: [f64; LANES],
     sin: [f64; LANES],
-    step_cos: [f64; LANES],
-    step_sin: [f64; LANES],
 }
 
 /// The random road's harmonics as the cursor advances them.
@@ -202,83 +216,87 @@ struct Phasors {
     live: bool,
     /// Rotations since they were last computed directly.
     rotations: u32,
-    /// The step the rotation is for (NaN: none yet).
-    step: f64,
-    /// Two steps that differ by at most this much count as one \[s\]: 2^-30 rad at the highest
-    /// frequency, so that the first-order correction for the difference (`rotate`) errs by less
-    /// than 2^-61 of an amplitude per rotation.
-    tolerance: f64,
+    /// The steps with a rotation (NaN: none), exactly as the master took them; the next to be
+    /// replaced.
+    steps: [f64; STEPS],
+    replace: usize,
 }
 
 #[cfg(feature = "alloc")]
 impl Phasors {
     fn new(road: &RandomRoad) -> Self {
-        let mut blocks = vec![Block::default(); road.omegas.len().div_ceil(LANES)];
+        let n = road.omegas.len().div_ceil(LANES);
+        let mut blocks = vec![Block::default(); n];
         for (k, (a, w, phi)) in road.harmonics().enumerate() {
             let block = &mut blocks[k / LANES];
             (block.amplitude[k % LANES], block.omega[k % LANES], block.phase[k % LANES]) = (a, w, phi);
         }
-        let highest = road.omegas.iter().fold(0.0, |m: f64, &w| m.max(w));
-        Self { blocks, live: false, rotations: 0, step: f64::NAN, tolerance: 1.0 / (1u64 << 30) as f64 / highest }
+        Self { blocks, live: false, rotations: 0, steps: [f64::NAN; STEPS], replace: 0 }
     }
 
     /// `road`'s height at `t`, reached by `step` from the last time, which was reached by
     /// `last_step` (NaN where there was none).
     fn advance(&mut self, road: &RandomRoad, t: f64, step: f64, last_step: f64) -> f64 {
-        let repeats = |a: f64, b: f64| (a - b).abs() <= self.tolerance; // false with a NaN
-        // Only a step that repeats the last one is worth a rotation: a fixed-step master's. The
-        // first reads, a changed step and times out of order (a Model Exchange solver's) get the
-        // definition itself.
-        if !repeats(step, last_step) {
+        // Only a master that repeats its step (to rounding) makes a rotation worth its cost.
+        // The first reads, a changed step and times out of order (a Model Exchange solver's)
+        // get the definition itself.
+        let repeats = (step - last_step).abs() <= 1e-9 * step.abs(); // false with a NaN
+        if !repeats {
             self.live = false;
             return road.height(t);
         }
         if !self.live || self.rotations >= ROTATIONS_PER_ANCHOR {
             return self.anchor(t) - road.offset;
         }
-        if !repeats(step, self.step) {
-            self.set_step(step);
-        }
-        self.rotate(step - self.step) - road.offset
+        // `step`, t less the last time, is exact (two close doubles of one sign), so the phasors
+        // follow t. A step not seen recently costs a new rotation, about one and a half direct
+        // sums.
+        let slot = match self.steps.iter().position(|&s| s == step) {
+            Some(slot) => slot,
+            None => self.set_step(step),
+        };
+        self.rotate(slot) - road.offset
     }
 
     /// The phasors computed directly at `t`; the sum of the harmonics there.
     fn anchor(&mut self, t: f64) -> f64 {
-        self.live = true;
-        self.rotations = 0;
+        (self.live, self.rotations) = (true, 0);
         let mut sum = 0.0;
         for b in &mut self.blocks {
             for l in 0..LANES {
                 let phase = b.omega[l] * t + b.phase[l];
-                (b.cos[l], b.sin[l]) = (cos(phase), sin(phase));
-                sum += b.amplitude[l] * b.sin[l];
+                (b.re[l], b.im[l]) = (b.amplitude[l] * cos(phase), b.amplitude[l] * sin(phase));
+                sum += b.im[l];
             }
         }
         sum
     }
 
-    fn set_step(&mut self, step: f64) {
+    /// Computes the rotation for `step` in place of the oldest; its slot.
+    fn set_step(&mut self, step: f64) -> usize {
+        let slot = self.replace;
+        self.replace = (slot + 1) % STEPS;
         for b in &mut self.blocks {
+            let r = &mut b.rotation[slot];
             for l in 0..LANES {
-                (b.step_cos[l], b.step_sin[l]) = (cos(b.omega[l] * step), sin(b.omega[l] * step));
+                (r.cos[l], r.sin[l]) = (cos(b.omega[l] * step), sin(b.omega[l] * step));
             }
         }
-        self.step = step;
+        self.steps[slot] = step;
+        slot
     }
 
-    /// The phasors rotated by `w*(self.step + delta)`: by the cached rotation, corrected to
-    /// first order for `delta` (the last bits by which a master's steps differ, |w*delta| <=
-    /// 2^-30); the sum of the harmonics there. Each lane is summed apart, so that the compiler
-    /// can use SIMD (the order of a single sum would forbid it).
-    fn rotate(&mut self, delta: f64) -> f64 {
+    /// The phasors rotated by the step of `slot`; the sum of the harmonics there. Each lane is
+    /// summed apart, so that the compiler can use SIMD (the order of a single sum forbids it).
+    fn rotate(&mut self, slot: usize) -> f64 {
         self.rotations += 1;
         let mut sums = [0.0; LANES];
         for b in &mut self.blocks {
+            let r = b.rotation[slot];
             for (l, sum) in sums.iter_mut().enumerate() {
-                let e = b.omega[l] * delta;
-                let (rc, rs) = (b.step_cos[l] - e * b.step_sin[l], b.step_sin[l] + e * b.step_cos[l]);
-                (b.cos[l], b.sin[l]) = (b.cos[l] * rc - b.sin[l] * rs, b.sin[l] * rc + b.cos[l] * rs);
-                *sum += b.amplitude[l] * b.sin[l];
+                let (re, im) = (b.re[l], b.im[l]);
+                (b.re[l], b.im[l]) = (re * r.cos[l] - im * r.sin[l], im * r.cos[l] + re * r.sin[l]);
+                *sum += b.im[l];
             }
         }
         sums.iter().sum()
@@ -543,6 +561,19 @@ mod cursor_tests {
         let road = random_road(RoadClass::C, 20.0, 1);
         let (_, rotated) = compare(&road, (0..=100_000).map(|k| k as f64 * H));
         assert!(rotated > 0.9, "only {rotated} of the reads were rotated");
+        // Where drift would show first: each rotation rounds a phasor's length by an ulp or
+        // two, and after 10^5 rotations without a direct evaluation it would be ~1e-11 off.
+        let mut cursor = RoadCursor::new(RoadProfile::Random(road.clone()));
+        let mut worst = 0.0_f64;
+        for k in 0..=100_000 {
+            cursor.height(k as f64 * H);
+            for b in cursor.phasors.blocks.iter().filter(|_| cursor.phasors.live) {
+                for l in (0..LANES).filter(|&l| b.amplitude[l] > 0.0) {
+                    worst = worst.max(((b.re[l] * b.re[l] + b.im[l] * b.im[l]).sqrt() / b.amplitude[l] - 1.0).abs());
+                }
+            }
+        }
+        assert!(worst < 1e-13, "a phasor's length drifted by {worst:e}");
     }
 
     #[test]
