@@ -311,12 +311,15 @@ impl Phasors {
 /// drift; any other time (the first reads, a new step size, times out of order) is the direct
 /// sum, and a time equal to the last returns the last height. The cache only makes reads
 /// cheaper: a new cursor at any point of a run continues with the same heights to rounding.
+/// The other roads cost a few operations and are evaluated directly.
 #[derive(Clone, Debug)]
 pub struct RoadCursor {
     road: RoadProfile,
-    /// The last time read (NaN: none yet), its height, and the step that reached it.
+    /// The random road's last time read (NaN: none yet), its height, and the step that
+    /// reached it.
     time: f64,
     height: f64,
+    #[cfg(feature = "alloc")]
     step: f64,
     #[cfg(feature = "alloc")]
     phasors: Phasors,
@@ -334,6 +337,7 @@ impl RoadCursor {
             road,
             time: f64::NAN,
             height: f64::NAN,
+            #[cfg(feature = "alloc")]
             step: f64::NAN,
         }
     }
@@ -345,23 +349,29 @@ impl RoadCursor {
 
     /// Road height at time `t` \[m\]; the cursor moves to `t`.
     pub fn height(&mut self, t: f64) -> f64 {
-        if t == self.time {
-            return self.height;
-        }
-        let step = t - self.time;
-        #[cfg(feature = "alloc")]
-        let height = match &self.road {
-            RoadProfile::Random(r) => self.phasors.advance(r, t, step, self.step),
-            road => road.height(t),
-        };
-        #[cfg(not(feature = "alloc"))]
-        let height = self.road.height(t);
-        (self.time, self.height, self.step) = (t, height, step);
-        height
+        self.move_to(t);
+        self.peek(t)
     }
 
-    /// Road height at time `t` \[m\] without moving the cursor: the last height if `t` is the
-    /// last time read, else the direct evaluation.
+    /// Moves the cursor to `t`, where [`RoadCursor::peek`] then reads the random road's height
+    /// without computing it again.
+    #[inline]
+    pub fn move_to(&mut self, t: f64) {
+        #[cfg(feature = "alloc")]
+        if let RoadProfile::Random(r) = &self.road {
+            if t != self.time {
+                let step = t - self.time;
+                self.height = self.phasors.advance(r, t, step, self.step);
+                (self.time, self.step) = (t, step);
+            }
+        }
+        #[cfg(not(feature = "alloc"))]
+        let _ = t;
+    }
+
+    /// Road height at time `t` \[m\] without moving the cursor: the random road's height at
+    /// the cursor's time, else the direct evaluation.
+    #[inline]
     pub fn peek(&self, t: f64) -> f64 {
         if t == self.time { self.height } else { self.road.height(t) }
     }

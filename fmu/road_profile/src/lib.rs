@@ -77,19 +77,19 @@ impl RoadProfile {
     /// fmi2ExitInitializationMode reports them.
     fn road_height(&self) -> f64 {
         match &self.road {
-            // The height the last step computed, or (after a restore, before a step) the direct one.
+            // The random road's height the last step computed, or (after a restore, before a
+            // step) the direct sum; the other roads' directly.
             Some(road) => road.peek(self.time),
             None => self.realise().map_or(0.0, |road| road.height(self.time)),
         }
     }
 
-    /// Moves to `time` and reads the road there: outputs are read at the time the last call
-    /// moved to, and a getter cannot move the cursor.
+    /// Moves to `time`, and the road's cursor with it (a getter cannot move it).
     #[inline]
     fn move_to(&mut self, time: f64) {
         self.time = time;
         if let Some(road) = &mut self.road {
-            road.height(time);
+            road.move_to(time);
         }
     }
 
