@@ -3,7 +3,8 @@
 #   benches/call_cost.sh [FMU_DIR]      (default target/fmu; run `cargo xtask package` first)
 # Prints one line per FMU: instructions per iteration, inside fmi2SetReal + fmi2DoStep + fmi2GetReal
 # (and for the plant also with two values each way: voltage and road height in, body
-# displacement and acceleration out);
+# displacement and acceleration out); for RoadProfile (no inputs) inside fmi2DoStep +
+# fmi2GetReal, on its ISO 8608 road (the studies' class C at 20 m/s) and on the bump;
 # then the floor: the same loop on a hand-written exact plant step in C (benches/c/call_cost.c).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -33,6 +34,14 @@ for id in VcmQuarterCar PidController AdrcController; do
         b=$(count "${fmi[@]}" "$dir" "$id" "$guid" plant2 11000)
         echo "$id with two values each way: $(( (b - a) / 10000 )) instructions per set+doStep+get"
     fi
+done
+dir="$work/RoadProfile"; mkdir -p "$dir"; unzip -q "$fmu_dir/RoadProfile.fmu" -d "$dir"
+guid=$(grep -o 'guid="[^"]*"' "$dir/modelDescription.xml" | head -1 | cut -d'"' -f2)
+for scenario in road bump; do
+    a=$(count fmi2DoStep fmi2GetReal -- "$dir" RoadProfile "$guid" "$scenario" 1000)
+    b=$(count fmi2DoStep fmi2GetReal -- "$dir" RoadProfile "$guid" "$scenario" 11000)
+    what="ISO 8608 road, class C at 20 m/s"; [ "$scenario" = bump ] && what="half-sine bump"
+    echo "RoadProfile, $what: $(( (b - a) / 10000 )) instructions per doStep+get"
 done
 floor=(floor_set_voltage floor_do_step floor_get_displacement --)
 a=$(count "${floor[@]}" floor 1000)

@@ -9,7 +9,8 @@
 #   total = inside fmi2SetReal + fmi2DoStep + fmi2GetReal of the FMU, driven by
 #           benches/c/call_cost.c exactly as benches/call_cost.sh does;
 #   model = the same loop run natively on the library (model_cost.rs: set the input, the exact
-#           1 ms plant step or the sampled controller's 1 ms advance, read the output), inside
+#           1 ms plant step or the sampled controller's 1 ms advance, read the output; for
+#           RoadProfile on its ISO 8608 road, the RoadCursor's height at the next 1 ms), inside
 #           its never-inlined iteration function: the model's step and outputs and nothing else;
 #   layer = total - model: the FMI layer (NULL and panic guard, calling sequence, value
 #           references, settable and finite checks, time arguments, the slave's adapter code).
@@ -20,7 +21,7 @@ dir=target/callgrind # shared with benches/adrc_histogram.sh: the same unstrippe
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 export CARGO_PROFILE_RELEASE_STRIP=none CARGO_PROFILE_BENCH_STRIP=none CARGO_TARGET_DIR=$dir
-cargo build --quiet --release -p vcm_quarter_car -p pid_controller -p adrc_controller
+cargo build --quiet --release -p vcm_quarter_car -p pid_controller -p adrc_controller -p road_profile
 model_bin=$(cargo bench -p vcm_adrc --bench model_cost --no-run 2>&1 | sed -n 's/.*Executable .*(\(.*\))$/\1/p' | tail -1)
 [ -x "$model_bin" ] || { echo "call_cost_split.sh: model_cost bench binary not found" >&2; exit 1; }
 if [ "${1:-}" = --build-only ]; then
@@ -42,7 +43,7 @@ run() { # id crate scenario n -> callgrind output file
     echo "$out"
 }
 for spec in VcmQuarterCar:vcm_quarter_car:plant:plant PidController:pid_controller:controller:pid \
-    AdrcController:adrc_controller:controller:adrc; do
+    AdrcController:adrc_controller:controller:adrc RoadProfile:road_profile:road:road; do
     IFS=: read -r id crate scenario loop <<<"$spec"
     mkdir -p "$work/$id/binaries/linux64"
     cp "$dir/release/lib$crate.so" "$work/$id/binaries/linux64/$id.so"
@@ -72,7 +73,8 @@ def total(path):
 
 n = 10_000
 all_ = round((total(long) - total(short)) / n)
-print(f"{model_id}: {all_} instructions per set+doStep+get: model {model}, layer {all_ - model}")
+calls = "doStep+get" if model_id == "RoadProfile" else "set+doStep+get"  # the road has no inputs
+print(f"{model_id}: {all_} instructions per {calls}: model {model}, layer {all_ - model}")
 fs_short, fs_long = functions(short), functions(long)
 per = {k: (v - fs_short.get(k, 0)) / n for k, v in fs_long.items()}
 for name, v in sorted(per.items(), key=lambda kv: -kv[1])[:6]:

@@ -1,7 +1,10 @@
 //! The model's own work in one set+doStep+get, for callgrind to count: the loops of
 //! `benches/c/call_cost.c` run natively on the library, each iteration through a never-inlined
 //! function (the plant: set the voltage, one exact 1 ms step, read the body displacement; a
-//! controller: set the measurement, advance the sampled loop 1 ms, read the voltage).
+//! controller: set the measurement, advance the sampled loop 1 ms, read the voltage; the ISO 8608
+//! road, class C at 20 m/s as the studies drive it: its height at the next 1 ms step, through
+//! a `RoadCursor` as the FMU and the native loop read it, or as the direct sum of its 200
+//! harmonics).
 //! `benches/call_cost_split.sh` counts them and subtracts them from the FMUs' counts: what is
 //! left is the FMI layer. Run directly (`cargo bench --bench model_cost -- plant 1000`) it only
 //! prints a checksum.
@@ -12,6 +15,7 @@ use std::process::ExitCode;
 use vcm_adrc::adrc::{Adrc, AdrcParams};
 use vcm_adrc::control::{Pid, PidParams};
 use vcm_adrc::plant::{Plant, PlantInputs, PlantParams};
+use vcm_adrc::road::{Iso8608, RandomRoad, RoadCursor, RoadProfile};
 use vcm_adrc::sampling::SampledLoop;
 
 const H: f64 = 1e-3;
@@ -37,6 +41,16 @@ fn adrc_iteration(sampled: &mut SampledLoop<Adrc>, t: f64, measured: f64) -> f64
     sampled.voltage()
 }
 
+#[inline(never)]
+fn road_iteration(cursor: &mut RoadCursor, t: f64) -> f64 {
+    cursor.height(t)
+}
+
+#[inline(never)]
+fn road_direct_iteration(road: &RandomRoad, t: f64) -> f64 {
+    road.height(t)
+}
+
 /// The controllers' loop input, as call_cost.c's: a measurement rising to the 0.02 m reference.
 fn measured(k: u32) -> f64 {
     0.02 * (1.0 - (-0.01 * f64::from(k)).exp())
@@ -45,7 +59,7 @@ fn measured(k: u32) -> f64 {
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).filter(|a| a != "--bench").collect();
     let (Some(what), Some(n)) = (args.first(), args.get(1).and_then(|n| n.parse::<u32>().ok())) else {
-        eprintln!("usage: model_cost plant|pid|adrc ITERATIONS");
+        eprintln!("usage: model_cost plant|pid|adrc|road|road_direct ITERATIONS");
         return ExitCode::from(2);
     };
     let mut sum = 0.0;
@@ -85,6 +99,18 @@ fn main() -> ExitCode {
                 .expect("Table 3");
             for k in 0..n {
                 sum += adrc_iteration(&mut sampled, f64::from(k) * H, measured(k));
+            }
+        }
+        "road" | "road_direct" => {
+            // The studies' random road (robustness.toml's iso_c): class C, 20 m/s, 200 harmonics.
+            let road = RandomRoad::new(&Iso8608::default()).expect("the default road");
+            let mut cursor = RoadCursor::new(RoadProfile::Random(road.clone()));
+            for k in 0..n {
+                let t = f64::from(k) * H;
+                sum += match what.as_str() {
+                    "road" => road_iteration(&mut cursor, t),
+                    _ => road_direct_iteration(&road, t),
+                };
             }
         }
         other => {

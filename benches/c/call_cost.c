@@ -12,7 +12,10 @@
  *   per iteration; "controller": fmi2SetReal(measured_displacement) + fmi2DoStep(1 ms) +
  *   fmi2GetReal(voltage), one sample each; "plant2": the plant with two values each way,
  *   fmi2SetReal(voltage, road_height) + fmi2DoStep(1 ms) + fmi2GetReal(body_displacement,
- *   body_acceleration), as a master that sets all the plant's inputs in one call does. Run twice under `valgrind --tool=callgrind` with
+ *   body_acceleration), as a master that sets all the plant's inputs in one call does; "road"
+ *   and "bump": RoadProfile with its ISO 8608 road (profile 3, the studies' class C at 20 m/s)
+ *   or the half-sine bump (profile 1), fmi2DoStep(1 ms) + fmi2GetReal(road_height) (it has no
+ *   inputs). Run twice under `valgrind --tool=callgrind` with
  *   different iteration counts; the difference of the totals divided by the difference of the
  *   counts is the cost of one iteration, without start-up (benches/call_cost.sh does this).
  *
@@ -92,7 +95,7 @@ static int run_floor(long n) {
 int main(int argc, char **argv) {
     if (argc == 3 && strcmp(argv[1], "floor") == 0) return run_floor(atol(argv[2]));
     if (argc != 6) {
-        fprintf(stderr, "usage: %s dir id guid plant|plant2|controller iterations | %s floor iterations\n", argv[0], argv[0]);
+        fprintf(stderr, "usage: %s dir id guid plant|plant2|controller|road|bump iterations | %s floor iterations\n", argv[0], argv[0]);
         return 2;
     }
     char path[4096];
@@ -101,8 +104,9 @@ int main(int argc, char **argv) {
     if (!lib) { fprintf(stderr, "%s\n", dlerror()); return 2; }
     SYM(fmi2Instantiate) SYM(fmi2SetupExperiment) SYM(fmi2EnterInitializationMode)
     SYM(fmi2ExitInitializationMode) SYM(fmi2SetReal) SYM(fmi2GetReal) SYM(fmi2DoStep)
-    SYM(fmi2FreeInstance)
+    SYM(fmi2FreeInstance) SYM(fmi2SetInteger)
     int two = strcmp(argv[4], "plant2") == 0, plant = two || strcmp(argv[4], "plant") == 0;
+    int road = strcmp(argv[4], "road") == 0 || strcmp(argv[4], "bump") == 0;
     long n = atol(argv[5]);
     fmi2Component c = fmi2Instantiate("bench", fmi2CoSimulation, argv[3], "", &callbacks, fmi2False, fmi2False);
     if (!c) return 2;
@@ -115,13 +119,20 @@ int main(int argc, char **argv) {
     const fmi2ValueReference ins[2] = {0, 1}, outs[2] = {2, 4};
     double us[2], xs[2];
     double reference = 0.02;
-    if (!plant && fmi2SetReal(c, &ref, 1, &reference)) return 2;
+    /* RoadProfile: road_height is vr 0, profile vr 1. */
+    const fmi2ValueReference profile_vr = 1;
+    const fmi2Integer profile = strcmp(argv[4], "road") == 0 ? 3 : 1;
+    if (road && fmi2SetInteger(c, &profile_vr, 1, &profile)) return 2;
+    if (!plant && !road && fmi2SetReal(c, &ref, 1, &reference)) return 2;
     if (fmi2ExitInitializationMode(c)) return 2;
     const double h = 1e-3;
     double *u = inputs(n, plant), x = 0.0, sum = 0.0, t0 = seconds();
     for (long k = 0; k < n; k++) {
         int failed;
-        if (two) {
+        if (road) {
+            fmi2ValueReference height = 0;
+            failed = fmi2DoStep(c, (double)k * h, h, fmi2True) || fmi2GetReal(c, &height, 1, &x);
+        } else if (two) {
             us[0] = u[k], us[1] = 1e-3 * u[k];
             failed = fmi2SetReal(c, ins, 2, us) || fmi2DoStep(c, (double)k * h, h, fmi2True) || fmi2GetReal(c, outs, 2, xs);
             x = xs[0] + 1e-6 * xs[1];

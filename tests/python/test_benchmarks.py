@@ -104,6 +104,9 @@ def test_call_cost(project_root, fmu_dir):
     assert all(int(n) > 0 for _, n in lines), stdout
     floor = re.search(r"^floor .*: (\d+) instructions per set\+doStep\+get$", stdout, re.M)
     assert floor and 0 < int(floor.group(1)) < min(int(n) for _, n in lines), stdout
+    road = dict(re.findall(r"^RoadProfile, (ISO 8608 road|half-sine bump).*: (\d+) instructions per doStep\+get$", stdout,
+                           re.M))
+    assert set(road) == {"ISO 8608 road", "half-sine bump"} and all(int(n) > 0 for n in road.values()), stdout
 
 
 def test_call_time(project_root, fmu_dir):
@@ -122,8 +125,9 @@ def test_call_cost_split(project_root):
     for tool in ("gcc", "valgrind", "callgrind_annotate"):
         assert shutil.which(tool), f"{tool} is required (cargo xtask setup installs valgrind)"
     stdout, _ = run(project_root, "benches/call_cost_split.sh")
-    lines = re.findall(r"^(\w+): (\d+) instructions per set\+doStep\+get: model (\d+), layer (-?\d+)$", stdout, re.M)
-    assert {name for name, *_ in lines} == {"VcmQuarterCar", "PidController", "AdrcController"}, stdout
+    lines = re.findall(r"^(\w+): (\d+) instructions per (?:set\+)?doStep\+get: model (\d+), layer (-?\d+)$", stdout,
+                       re.M)
+    assert {name for name, *_ in lines} == {"VcmQuarterCar", "PidController", "AdrcController", "RoadProfile"}, stdout
     for name, total, model, layer in lines:
         # The two parts are counted apart and must add up (to rounding) and both be real work.
         assert int(model) > 0 and int(layer) > 0 and abs(int(model) + int(layer) - int(total)) <= 1, stdout
