@@ -195,7 +195,7 @@ def pytest_sessionfinish(session, exitstatus):
     for what, env in FMI2_HOST_ENV:
         result = "pass" if host[env] == "passed" else "FAIL"
         lines.append(f"| fmi2_host (`fmu/host`, an independent FMI 2.0 and FMI 3.0 importer in Rust) | {_workspace_version()} "
-                     f"| {what}, all four FMUs | {result} |")
+                     f"| {what}, all four FMUs (FMI 3.0: and the two of fmi3/scheduled/) | {result} |")
     lines.append(f"| rust-fmi (`fmi` crate, an independent FMI 3.0 importer in Rust; `tests/rust_fmi`) | {_lock_version('fmi')} "
                  "| the four FMI 3.0 FMUs in Co-Simulation, without and with event mode, and in Model Exchange (integrated by "
                  "the check's RK4, time events handled; to 1e-10 of each column's range) against the reference results; "
