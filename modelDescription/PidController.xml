@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PidController" guid="{37ada717-cdb8-04ad-3778-3a8a72591267}" description="Positional discrete PID baseline (Kp 2000 V/m, Ki 1e4 V/(m s), Kd 60 V s/m: 2000, 10, 60000 per sample at 1 ms) of Pan, Luo, Wu, Actuators 2022, 11, 351" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PidController" guid="{37ada717-cdb8-04ad-3778-3a8a72591267}" description="Positional discrete PID baseline (Kp 2000 V/m, Ki 1e4 V/(m s), Kd 60 V s/m: 2000, 10, 60000 per sample at 1 ms) of Pan, Luo, Wu, Actuators 2022, 11, 351" generationTool="vcm-adrc fmi_export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="PidController" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="PidController" canHandleVariableCommunicationStepSize="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>

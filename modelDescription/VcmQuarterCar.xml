@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="VcmQuarterCar" guid="{e9cdd16e-84a3-0be4-0791-4fc2eb3f2e24}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="4">
+<fmiModelDescription fmiVersion="2.0" modelName="VcmQuarterCar" guid="{e9cdd16e-84a3-0be4-0791-4fc2eb3f2e24}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi_export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="4">
   <ModelExchange modelIdentifier="VcmQuarterCar" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="VcmQuarterCar" canHandleVariableCommunicationStepSize="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>

@@ -609,7 +609,7 @@ mod tests {
         }
     }
 
-    /// Found by fmi2_host's fuzzer: parameters that pass the sign checks but give absurd rates
+    /// Found by fmi_host's fuzzer: parameters that pass the sign checks but give absurd rates
     /// made the matrix exponential spin, and absurd inputs gave non-finite states silently.
     #[test]
     fn absurd_parameters_and_inputs_are_refused_not_computed() {

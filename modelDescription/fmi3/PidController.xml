@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="PidController" instantiationToken="{2936f828-2c65-dc56-7a01-33c8ba18aad3}" description="Positional discrete PID baseline (Kp 2000 V/m, Ki 1e4 V/(m s), Kd 60 V s/m: 2000, 10, 60000 per sample at 1 ms) of Pan, Luo, Wu, Actuators 2022, 11, 351" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="PidController" instantiationToken="{2936f828-2c65-dc56-7a01-33c8ba18aad3}" description="Positional discrete PID baseline (Kp 2000 V/m, Ki 1e4 V/(m s), Kd 60 V s/m: 2000, 10, 60000 per sample at 1 ms) of Pan, Luo, Wu, Actuators 2022, 11, 351" generationTool="vcm-adrc fmi_export 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="PidController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="PidController" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" hasEventMode="true"/>
   <UnitDefinitions>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="RoadProfile" instantiationToken="{9135b41f-f46a-669d-0823-e1562cad0f00}" description="Road height under the tyre: flat, the 20 mm / 10 rad/s half-sine bump, the bench cam (assumed eccentric) or an ISO 8608 random road" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="RoadProfile" instantiationToken="{9135b41f-f46a-669d-0823-e1562cad0f00}" description="Road height under the tyre: flat, the 20 mm / 10 rad/s half-sine bump, the bench cam (assumed eccentric) or an ISO 8608 random road" generationTool="vcm-adrc fmi_export 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="RoadProfile" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="RoadProfile" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" hasEventMode="true"/>
   <UnitDefinitions>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="VcmQuarterCar" instantiationToken="{ad9c62a2-a519-9040-f8e0-0ca375908ef2}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi2_slave 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="VcmQuarterCar" instantiationToken="{ad9c62a2-a519-9040-f8e0-0ca375908ef2}" description="Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential" generationTool="vcm-adrc fmi_export 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="VcmQuarterCar" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" hasEventMode="true"/>
   <UnitDefinitions>

@@ -35,9 +35,9 @@ def fmu_dir() -> Path:
 # Each importing tool below is exercised by the tests whose node ids contain one of its
 # patterns; their outcomes are collected as the tests run and, at the end of a session in which
 # every tool ran at least one test, written to COMPATIBILITY.md in the project root together with
-# each tool's version (from importlib.metadata or the tool's own --version). fmi2_host runs
-# before pytest in `cargo xtask test`, which passes its outcomes as FMI2_HOST_MATRIX and
-# FMI2_HOST_FUZZ ("passed" or "failed"); a session without them writes nothing.
+# each tool's version (from importlib.metadata or the tool's own --version). fmi_host runs
+# before pytest in `cargo xtask test`, which passes its outcomes as FMI_HOST_MATRIX and
+# FMI_HOST_FUZZ ("passed" or "failed"); a session without them writes nothing.
 
 import importlib.metadata  # noqa: E402
 import platform  # noqa: E402
@@ -133,9 +133,9 @@ COMPATIBILITY_TOOLS = (
      "the win64 binaries, the closed loop compared with linux64",
      ("test_platforms.py::test_win64_closed_loop_under_wine",)),
 )
-FMI2_HOST_ENV = (("FMI 2.0 and FMI 3.0 matrices (every function in every state of every interface, "
-                  "docs/boundary.md, docs/boundary_fmi3.md)", "FMI2_HOST_MATRIX"),
-                 ("fuzz of both standards (3000 sequences per FMU each)", "FMI2_HOST_FUZZ"))
+FMI_HOST_ENV = (("FMI 2.0 and FMI 3.0 matrices (every function in every state of every interface, "
+                  "docs/boundary.md, docs/boundary_fmi3.md)", "FMI_HOST_MATRIX"),
+                 ("fuzz of both standards (3000 sequences per FMU each)", "FMI_HOST_FUZZ"))
 # `cargo xtask test` also runs tests/rust_fmi (rust-fmi's FMI 3.0 importer) and passes its outcome.
 RUST_FMI_ENV = "RUST_FMI_CHECK"
 
@@ -169,7 +169,7 @@ def _result(counts):
 
 def pytest_sessionfinish(session, exitstatus):
     ran = all(c["passed"] + c["failed"] > 0 for c in _outcomes.values())
-    host = {env: os.environ.get(env) for env in [e for _, e in FMI2_HOST_ENV] + [RUST_FMI_ENV]}
+    host = {env: os.environ.get(env) for env in [e for _, e in FMI_HOST_ENV] + [RUST_FMI_ENV]}
     if not ran or any(v not in ("passed", "failed") for v in host.values()):
         return
     lines = [
@@ -192,9 +192,9 @@ def pytest_sessionfinish(session, exitstatus):
         except Exception as e:  # noqa: BLE001 - a version we cannot read is reported, not fatal
             v = f"unknown ({e})"
         lines.append(f"| {tool} | {v} | {what} | {_result(_outcomes[tool])} |")
-    for what, env in FMI2_HOST_ENV:
+    for what, env in FMI_HOST_ENV:
         result = "pass" if host[env] == "passed" else "FAIL"
-        lines.append(f"| fmi2_host (`fmu/host`, an independent FMI 2.0 and FMI 3.0 importer in Rust) | {_workspace_version()} "
+        lines.append(f"| fmi_host (`fmu/host`, an independent FMI 2.0 and FMI 3.0 importer in Rust) | {_workspace_version()} "
                      f"| {what}, all four FMUs (FMI 3.0: and the two of fmi3/scheduled/) | {result} |")
     lines.append(f"| rust-fmi (`fmi` crate, an independent FMI 3.0 importer in Rust; `tests/rust_fmi`) | {_lock_version('fmi')} "
                  "| the four FMI 3.0 FMUs in Co-Simulation, without and with event mode, and in Model Exchange (integrated by "

@@ -207,7 +207,7 @@ def test_binary_exports_every_fmi2_function(fmu_dir, tmp_path, name):
 
 
 def test_header_declares_exactly_the_fmi2_functions(project_root):
-    header = (project_root / "fmu" / "fmi2" / "include" / "fmi2_slave.h").read_text()
+    header = (project_root / "fmu" / "fmi2" / "include" / "fmi_export.h").read_text()
     declared = set(re.findall(r"\b(fmi2[A-Za-z]+)\(", header))
     assert declared == set(FMI2_FUNCTIONS)
 
@@ -226,8 +226,8 @@ def test_c_signatures_match_the_official_headers(project_root):
         "-I",
         str(c_code),
         "-I",
-        "fmu/fmi2/include",
-        "fmu/fmi2/tests/c/check_signatures.c",
+        "fmu/export/include",
+        "fmu/export/tests/c/check_signatures.c",
     ]
     proc = subprocess.run(cmd, cwd=project_root, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, f"{' '.join(cmd)}\n{proc.stderr}"

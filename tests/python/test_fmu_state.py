@@ -20,7 +20,7 @@ comparison here is bit for bit (float.hex of every Real output, so -0.0 and NaN 
 - freed states: a freed handle (or one whose instance was freed) is refused with a message,
   not dereferenced.
 
-The header checks follow the format documented in fmu/fmi2/src/fmu_state/format.rs.
+The header checks follow the format documented in fmu/export/src/fmu_state/format.rs.
 """
 import json
 import math

@@ -90,8 +90,8 @@ def test_linux64_needs_no_glibc_above_2_17(fmu_dir, tmp_path, name):
     assert needed <= LINUX_SYSTEM_LIBS, needed - LINUX_SYSTEM_LIBS
 
 
-# The FMI layer's link-time hooks (`export_slave!`): `#[no_mangle]`, so rustc exports them too.
-LAYER_HOOKS = {"__fmi2_slave_factory_v1", "__FMI2_SLAVE_HOT_CALLS_V1"}
+# The FMI layer's link-time hooks (`export_fmu!`): `#[no_mangle]`, so rustc exports them too.
+LAYER_HOOKS = {"__fmi_export_factory_v1", "__FMI2_SLAVE_HOT_CALLS_V1"}
 
 
 @pytest.mark.parametrize("name", FMUS)
@@ -365,7 +365,7 @@ MIN_MACOS = (11, 0, 0)
 # Besides the FMI functions (with Mach-O's leading underscore), a darwin slice exports the FMI
 # layer's two link-time hooks (exported on linux64 too), what the linker adds to every dylib
 # and two symbols of Rust's std that survive fat LTO.
-DARWIN_OTHER_EXPORTS = {"___fmi2_slave_factory_v1", "___FMI2_SLAVE_HOT_CALLS_V1", "__mh_dylib_header", "___dso_handle",
+DARWIN_OTHER_EXPORTS = {"___fmi_export_factory_v1", "___FMI2_SLAVE_HOT_CALLS_V1", "__mh_dylib_header", "___dso_handle",
                         "_rust_eh_personality"}
 STD_EMPTY_PANIC = re.compile(r"__RNvNtCs[0-9A-Za-z_]+_3std9panicking11EMPTY_PANIC")
 

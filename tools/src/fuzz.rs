@@ -9,7 +9,7 @@
 //! and a crashing input to `target/fuzz/artifacts/`. `--merge` folds the new finds into the
 //! checked-in corpus, minimised (`-set_cover_merge=1`).
 //!
-//! `--negative-control` builds the blob target with the planted off-by-one of `fmi2_slave`'s
+//! `--negative-control` builds the blob target with the planted off-by-one of `fmi_export`'s
 //! feature `broken-length-check` and fails unless the fuzzer crashes on it within the time.
 //!
 //! Usage: `cargo xtask fuzz [--seconds N] [--runs N] [--fmu plant|adrc|pid|road|all]

@@ -270,9 +270,9 @@ fn test() -> Result<(), DynError> {
     // short fuzz, for each standard. Their failures are reported after pytest, so one run shows
     // everything.
     let host = |args: &[&str], fmus: &[PathBuf]| {
-        run(cargo().args(["run", "--release", "--quiet", "-p", "fmi2_host", "--"]).args(args).args(fmus))
+        run(cargo().args(["run", "--release", "--quiet", "-p", "fmi_host", "--"]).args(args).args(fmus))
     };
-    let (matrix, fuzz) = timed("fmi2_host", || {
+    let (matrix, fuzz) = timed("fmi_host", || {
         let matrix2 = host(&["matrix", "--out", "docs/boundary.md"], &fmus);
         let fuzz2 = host(&["fuzz", "--sequences", "3000", "--seed", "1"], &fmus);
         let matrix3 = host(&["matrix3", "--out", "docs/boundary_fmi3.md"], &all_fmi3);
@@ -295,7 +295,7 @@ fn test() -> Result<(), DynError> {
         Err(_) => Err::<PathBuf, DynError>("the venv thread panicked".into()),
     })?;
     let zig = venv::zig_tools()?; // the Windows test host is compiled by the same zig
-    // fmi2_host's outcomes go into COMPATIBILITY.md, which pytest writes at the end.
+    // fmi_host's outcomes go into COMPATIBILITY.md, which pytest writes at the end.
     let outcome = |r: &Result<(), DynError>| if r.is_ok() { "passed" } else { "failed" };
     // The benchmark tests build the FMUs unstripped for callgrind (a minute of compiling): that
     // build starts now, beside the other tests, which leave a core idle; test_benchmarks.py runs
@@ -317,8 +317,8 @@ fn test() -> Result<(), DynError> {
             .args(&test_paths)
             .args(["-q", "--durations=15"])
             .env("FMU_DIR", fmu_dir())
-            .env("FMI2_HOST_MATRIX", outcome(&matrix))
-            .env("FMI2_HOST_FUZZ", outcome(&fuzz))
+            .env("FMI_HOST_MATRIX", outcome(&matrix))
+            .env("FMI_HOST_FUZZ", outcome(&fuzz))
             .env("RUST_FMI_CHECK", outcome(&rust_fmi))
             .env("SWEEP_NATIVE_BIN", native)
             .env("SWEEP_MASTER_BIN", master)
@@ -390,7 +390,7 @@ fn sweep(args: Vec<String>) -> Result<(), DynError> {
 /// Regenerates every checked-in generated file: each test that keeps one current rewrites it
 /// when `UPDATE_GENERATED=1` is set.
 fn codegen() -> Result<(), DynError> {
-    let tests = [("fmi2_slave", "header")].into_iter().chain(FMUS.iter().map(|f| (f.package, "model_description")));
+    let tests = [("fmi_export", "header")].into_iter().chain(FMUS.iter().map(|f| (f.package, "model_description")));
     for (package, test) in tests {
         println!("xtask: regenerating via {package} --test {test}");
         run(cargo().args(["test", "--quiet", "-p", package, "--test", test]).env("UPDATE_GENERATED", "1"))?;

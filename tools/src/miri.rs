@@ -5,7 +5,7 @@
 //! Miri if it is missing. Not part of `cargo xtask test`: it takes about seven minutes here.
 //!
 //! What runs: the layer's unit tests (the state blob's format and store, the instance, the
-//! calling-sequence table) and `fmu/fmi2/tests/abi.rs` (every exported FMI 2.0 function, in
+//! calling-sequence table) and `fmu/export/tests/abi.rs` (every exported FMI 2.0 function, in
 //! process, on a toy slave), and each FMU crate's own boundary tests (threads, many instances,
 //! instantiate/free cycles, long runs, rejected calls; fewer instances and steps under Miri,
 //! see `ffi::testing::checks`) and the plant's sensor and rate tests through its C boundary.
@@ -21,8 +21,8 @@ use crate::{DynError, ensure_nightly, nightly_cargo, run};
 
 /// The test runs, as `cargo miri test` arguments.
 const RUNS: &[&[&str]] = &[
-    &["-p", "fmi2_slave", "--lib"],
-    &["-p", "fmi2_slave", "--test", "abi"],
+    &["-p", "fmi_export", "--lib"],
+    &["-p", "fmi_export", "--test", "abi"],
     &["-p", "road_profile", "--test", "boundary", "--test", "scale"],
     &["-p", "pid_controller", "--test", "boundary", "--test", "scale"],
     &["-p", "adrc_controller", "--test", "boundary", "--test", "scale"],

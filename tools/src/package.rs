@@ -438,15 +438,15 @@ fn zigbuild() -> Result<impl Fn(&[&str]) -> Command, DynError> {
 }
 
 /// A module-definition file exporting the FMI 2.0 and 3.0 functions the C header declares, written under
-/// `target/zigbuild/` (the header, `fmu/fmi2/include/fmi2_slave.h`, is generated and checked in).
+/// `target/zigbuild/` (the header, `fmu/export/include/fmi_export.h`, is generated and checked in).
 fn fmi_def_file() -> Result<PathBuf, DynError> {
-    let header = read_text(&project_root().join("fmu/fmi2/include/fmi2_slave.h"))?;
+    let header = read_text(&project_root().join("fmu/export/include/fmi_export.h"))?;
     let functions = fmi_functions(&header);
     if functions.len() < 40 {
-        return Err(format!("fmu/fmi2/include/fmi2_slave.h declares only {} FMI functions", functions.len()).into());
+        return Err(format!("fmu/export/include/fmi_export.h declares only {} FMI functions", functions.len()).into());
     }
     if !functions.iter().any(|f| f.starts_with("fmi3")) {
-        return Err("fmu/fmi2/include/fmi2_slave.h declares no FMI 3.0 function".into());
+        return Err("fmu/export/include/fmi_export.h declares no FMI 3.0 function".into());
     }
     let text = format!("EXPORTS\n{}\n", functions.join("\n"));
     // Named by its content: the name is in RUSTFLAGS, so cargo relinks when the list changes.
@@ -507,7 +507,7 @@ fn inputs_fmi3_scheduled(fmu: &Fmu) -> Result<Option<Inputs>, DynError> {
     }
 }
 
-/// The folder of the FMI 3.0 FMUs with Scheduled Execution (`fmi2_slave::generated::SCHEDULED_DIR`).
+/// The folder of the FMI 3.0 FMUs with Scheduled Execution (`fmi_export::generated::SCHEDULED_DIR`).
 pub const SCHEDULED_DIR: &str = "scheduled";
 
 fn inputs_from(fmu: &Fmu, descriptions: &Path) -> Result<Inputs, DynError> {
@@ -524,7 +524,7 @@ fn inputs_from(fmu: &Fmu, descriptions: &Path) -> Result<Inputs, DynError> {
         return Err(missing(&fragment_path, "the hand-written documentation fragment"));
     }
     // What the FMI layer does the same way for every FMU (FMU state, its serialized form).
-    let layer_path = root.join("fmu/fmi2/documentation/fmu_state.html");
+    let layer_path = root.join("fmu/export/documentation/fmu_state.html");
     let mut reference = Vec::new();
     for suffix in ["_ref.csv", "_ref.opt", "_in.csv"] {
         let name = format!("{}{suffix}", fmu.id);
@@ -601,7 +601,7 @@ mod tests {
 
     #[test]
     fn the_def_file_lists_every_function_the_header_declares() {
-        let header = read_text(&project_root().join("fmu/fmi2/include/fmi2_slave.h")).unwrap();
+        let header = read_text(&project_root().join("fmu/export/include/fmi_export.h")).unwrap();
         let functions = fmi_functions(&header);
         // The 44 of FMI 2.0 and the 75 of FMI 3.0.
         assert_eq!(functions.iter().filter(|f| f.starts_with("fmi2")).count(), 44, "{functions:?}");

@@ -5,7 +5,7 @@
 //! instant. Stepped before the plant with H = sample_time this is the paper's zero-delay loop.
 #![forbid(unsafe_code)]
 
-use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, StateFields, Var, Variability::Discrete};
+use fmi_export::{Causality::*, DefaultExperiment, Model, ModelError, StateFields, Var, Variability::Discrete};
 use sampled_fmu::SampledFmu;
 use vcm_adrc::adrc::{Adrc, AdrcParams, AdrcState};
 use vcm_adrc::sampling::SampledLoop;
@@ -147,7 +147,7 @@ static VARIABLES: [V; 27] = [
         .describe("ESO bandwidth scale k: the gains beta01..03 times k, k^2, k^3 (1: as given or Han's rule)"),
 ];
 
-impl Slave for AdrcController {
+impl Model for AdrcController {
     const MODEL_NAME: &'static str = "AdrcController";
     const DESCRIPTION: &'static str = "Han's nonlinear ADRC (tracking differentiator, extended state observer, nonlinear state-error feedback) for a voice-coil-motor active suspension, Pan, Luo, Wu, Actuators 2022, 11, 351";
     const DEFAULT_EXPERIMENT: DefaultExperiment =
@@ -201,7 +201,7 @@ impl SampledFmu for AdrcController {
     }
 }
 
-fmi2_slave::export_slave!(AdrcController);
+fmi_export::export_fmu!(AdrcController);
 
 #[cfg(test)]
 mod tests {

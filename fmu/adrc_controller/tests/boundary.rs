@@ -1,11 +1,11 @@
 //! AdrcController through its own C boundary, as an importer calls it: threads, a thousand
-//! instances, instantiate/free cycles and a long run (see `fmi2_slave::ffi::testing::checks`).
+//! instances, instantiate/free cycles and a long run (see `fmi_export::ffi::testing::checks`).
 
-use fmi2_slave::ffi::testing::vr;
+use fmi_export::ffi::testing::vr;
 
 type M = adrc_controller::AdrcController;
 
-fmi2_slave::boundary_checks! {
+fmi_export::boundary_checks! {
     model: adrc_controller::AdrcController,
     outputs: ["voltage", "disturbance_estimate", "tracked_reference"],
     long_run: 1_000_000,

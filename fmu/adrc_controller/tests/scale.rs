@@ -1,5 +1,5 @@
 //! AdrcController at scale through its C boundary: 1000 instances stepped from 8 threads, freed in a
-//! shuffled order (see `fmi2_slave::ffi::testing::checks::a_thousand_instances_on_eight_threads`),
+//! shuffled order (see `fmi_export::ffi::testing::checks::a_thousand_instances_on_eight_threads`),
 //! alone in this test binary because it counts the whole process's heap.
 
-fmi2_slave::scale_check!(adrc_controller::AdrcController);
+fmi_export::scale_check!(adrc_controller::AdrcController);

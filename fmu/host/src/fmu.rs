@@ -188,7 +188,7 @@ fn logger() -> unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2St
 }
 
 #[cfg(not(all(target_os = "linux", target_arch = "x86_64")))]
-compile_error!("fmi2_host loads linux64 FMU binaries and relies on the x86-64 System V calling convention");
+compile_error!("fmi_host loads linux64 FMU binaries and relies on the x86-64 System V calling convention");
 
 /// How `fmi2Instantiate` gets its callbacks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -256,7 +256,7 @@ impl Fmu {
         let binary = read_entry(&mut zip, &binary_name).map_err(|e| fail(&e))?;
 
         let n = NEXT_DIR.fetch_add(1, Ordering::Relaxed);
-        let dir = std::env::temp_dir().join(format!("fmi2-host-{}-{n}-{id}", std::process::id()));
+        let dir = std::env::temp_dir().join(format!("fmi-host-{}-{n}-{id}", std::process::id()));
         let so = dir.join(&binary_name);
         let resources = dir.join("resources");
         let created = (|| {

@@ -1,4 +1,4 @@
-//! `fmi2-host fuzz`: random sequences of FMI calls with random arguments, each on fresh
+//! `fmi-host fuzz`: random sequences of FMI calls with random arguments, each on fresh
 //! instances, checked call by call.
 //!
 //! The host keeps its own model of each instance (its state per the standard's table, its
@@ -308,7 +308,7 @@ struct Fuzzer<'a> {
     progress: &'a Progress,
     h: f64,
     max_calls: usize,
-    /// Print every call to stderr before making it (`FMI2_HOST_TRACE=1`), to reproduce a hang or crash.
+    /// Print every call to stderr before making it (`FMI_HOST_TRACE=1`), to reproduce a hang or crash.
     trace: bool,
 }
 
@@ -1544,7 +1544,7 @@ pub fn fuzz_fmu(fmu: &Fmu, config: &Config, progress: &Progress) -> Outcome {
         progress,
         h: fmu.md.step_size(),
         max_calls: config.max_calls.max(1),
-        trace: std::env::var_os("FMI2_HOST_TRACE").is_some_and(|v| v == "1"),
+        trace: std::env::var_os("FMI_HOST_TRACE").is_some_and(|v| v == "1"),
     };
     for s in 0..config.sequences {
         fuzzer.sequence(s);
@@ -1616,7 +1616,7 @@ pub fn run(fmus: Vec<Fmu>, config: &Config) -> (String, bool) {
     let mut ok = true;
     let _ = writeln!(
         text,
-        "fmi2-host fuzz: seed {}, {} sequences per FMU, up to {} calls each",
+        "fmi-host fuzz: seed {}, {} sequences per FMU, up to {} calls each",
         config.seed, config.sequences, config.max_calls
     );
     for (fmu, done, calls) in &hung_partial {

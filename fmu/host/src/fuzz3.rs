@@ -1,4 +1,4 @@
-//! `fmi2-host fuzz3`: random FMI 3.0 call sequences per declared interface, each call checked
+//! `fmi-host fuzz3`: random FMI 3.0 call sequences per declared interface, each call checked
 //! against [`crate::standard3`]'s table, under the same hang watchdog as `fuzz` (one thread
 //! per FMU, [`crate::fuzz::Progress`] polled by the main thread).
 //!
@@ -522,7 +522,7 @@ pub fn run(fmus: Vec<Fmu3>, config: &Config3) -> (String, bool) {
     let mut text = String::new();
     let _ = writeln!(
         text,
-        "fmi2-host fuzz3: seed {}, {} sequences per FMU, up to {} calls each",
+        "fmi-host fuzz3: seed {}, {} sequences per FMU, up to {} calls each",
         config.seed, config.sequences, config.max_calls
     );
     let mut ok_all = hung.is_empty();
@@ -561,7 +561,7 @@ pub fn run(fmus: Vec<Fmu3>, config: &Config3) -> (String, bool) {
         let _ = writeln!(text, "failures by kind:");
         let mut v: Vec<_> = kinds.into_iter().collect();
         v.sort_by_key(|k| std::cmp::Reverse(k.1));
-        let all = std::env::var_os("FMI2_HOST_ALL_KINDS").is_some();
+        let all = std::env::var_os("FMI_HOST_ALL_KINDS").is_some();
         for (k, n) in v.iter().take(if all { usize::MAX } else { 40 }) {
             let _ = writeln!(text, "  {n:>7}  {k}");
         }

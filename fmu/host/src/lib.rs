@@ -1,4 +1,4 @@
-//! # fmi2_host: an independent FMI 2.0 co-simulation importer for testing FMUs
+//! # fmi_host: an independent FMI 2.0 and FMI 3.0 importer for testing FMUs
 //!
 //! Loads `.fmu` files as black boxes, the way third-party tools do: unzips them, reads
 //! `modelDescription.xml` with `quick-xml`, `dlopen`s `binaries/linux64/<id>.so` and calls the

@@ -1,30 +1,30 @@
-//! `fmi2-host`: checks FMI 2.0 co-simulation FMUs as an independent importer.
+//! `fmi-host`: checks FMI 2.0 co-simulation FMUs as an independent importer.
 //!
 //! ```text
-//! fmi2-host matrix [--out FILE] FMU...
-//! fmi2-host fuzz [--sequences N] [--seed S] [--calls M] [--call-timeout SECONDS] FMU...
-//! fmi2-host matrix3 [--out FILE] FMU...        (FMI 3.0 FMUs)
-//! fmi2-host fuzz3 [--sequences N] [--seed S] [--calls M] [--call-timeout SECONDS] FMU...   (FMI 3.0 FMUs)
+//! fmi-host matrix [--out FILE] FMU...
+//! fmi-host fuzz [--sequences N] [--seed S] [--calls M] [--call-timeout SECONDS] FMU...
+//! fmi-host matrix3 [--out FILE] FMU...        (FMI 3.0 FMUs)
+//! fmi-host fuzz3 [--sequences N] [--seed S] [--calls M] [--call-timeout SECONDS] FMU...   (FMI 3.0 FMUs)
 //! ```
 //! Exits 1 if any expectation fails (each failure is printed), 2 on a usage or load error.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use fmi2_host::fmu3::Fmu3;
-use fmi2_host::{Fmu, fuzz, fuzz3, matrix, matrix3};
+use fmi_host::fmu3::Fmu3;
+use fmi_host::{Fmu, fuzz, fuzz3, matrix, matrix3};
 
-const USAGE: &str = "usage: fmi2-host matrix [--out FILE] FMU...
-       fmi2-host fuzz [--sequences N] [--seed S] [--calls M] [--call-timeout S] FMU...
-       fmi2-host matrix3 [--out FILE] FMU...          (FMI 3.0 FMUs)
-       fmi2-host fuzz3 [--sequences N] [--seed S] [--calls M] [--call-timeout S] FMU...   (FMI 3.0 FMUs)";
+const USAGE: &str = "usage: fmi-host matrix [--out FILE] FMU...
+       fmi-host fuzz [--sequences N] [--seed S] [--calls M] [--call-timeout S] FMU...
+       fmi-host matrix3 [--out FILE] FMU...          (FMI 3.0 FMUs)
+       fmi-host fuzz3 [--sequences N] [--seed S] [--calls M] [--call-timeout S] FMU...   (FMI 3.0 FMUs)";
 
 fn main() -> ExitCode {
     match run() {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(1),
         Err(e) => {
-            eprintln!("fmi2-host: {e}");
+            eprintln!("fmi-host: {e}");
             ExitCode::from(2)
         }
     }
@@ -77,8 +77,8 @@ impl Args {
     fn shown(&self, command: &str) -> String {
         let names: Vec<String> = self.fmus.iter().map(|p| shown_path(p)).collect();
         match self.get("out") {
-            Some(out) => format!("fmi2-host {command} --out {} {}", shown_path(Path::new(out)), names.join(" ")),
-            None => format!("fmi2-host {command} {}", names.join(" ")),
+            Some(out) => format!("fmi-host {command} --out {} {}", shown_path(Path::new(out)), names.join(" ")),
+            None => format!("fmi-host {command} {}", names.join(" ")),
         }
     }
 
@@ -90,7 +90,7 @@ impl Args {
                     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
                 }
                 std::fs::write(out, text).map_err(|e| format!("{out}: {e}"))?;
-                println!("fmi2-host {command}: wrote {out}");
+                println!("fmi-host {command}: wrote {out}");
             }
             None => print!("{text}"),
         }
@@ -109,8 +109,8 @@ fn run() -> Result<bool, String> {
             let fmus = args.load()?;
             let names: Vec<String> = args.fmus.iter().map(|p| shown_path(p)).collect();
             let shown = match args.get("out") {
-                Some(out) => format!("fmi2-host matrix --out {} {}", shown_path(Path::new(out)), names.join(" ")),
-                None => format!("fmi2-host matrix {}", names.join(" ")),
+                Some(out) => format!("fmi-host matrix --out {} {}", shown_path(Path::new(out)), names.join(" ")),
+                None => format!("fmi-host matrix {}", names.join(" ")),
             };
             let report = matrix::run(&fmus, &shown);
             match args.get("out") {
@@ -119,12 +119,12 @@ fn run() -> Result<bool, String> {
                         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
                     }
                     std::fs::write(out, &report.markdown).map_err(|e| format!("{out}: {e}"))?;
-                    println!("fmi2-host matrix: wrote {out}");
+                    println!("fmi-host matrix: wrote {out}");
                 }
                 None => print!("{}", report.markdown),
             }
             println!(
-                "fmi2-host matrix: {} FMUs, {} co-simulation and {} Model Exchange call × state cells, {} bad inputs, {} failures",
+                "fmi-host matrix: {} FMUs, {} co-simulation and {} Model Exchange call × state cells, {} bad inputs, {} failures",
                 fmus.len(),
                 report.cells,
                 report.me_cells,
@@ -156,7 +156,7 @@ fn run() -> Result<bool, String> {
             let report = matrix3::run(&fmus, &args.shown("matrix3"));
             args.write_out("matrix3", &report.markdown)?;
             println!(
-                "fmi2-host matrix3: {} FMUs, {} call × state cells, {} bad inputs, {} failures, {:.1} s",
+                "fmi-host matrix3: {} FMUs, {} call × state cells, {} bad inputs, {} failures, {:.1} s",
                 fmus.len(),
                 report.cells,
                 report.bad_inputs,

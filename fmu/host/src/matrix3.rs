@@ -1,4 +1,4 @@
-//! `fmi2-host matrix3`: for each FMI 3.0 FMU and each interface it declares, every function
+//! `fmi-host matrix3`: for each FMI 3.0 FMU and each interface it declares, every function
 //! that takes an instance in every reachable state (a fresh instance per cell, its state told
 //! afterwards by the probes of [`crate::standard3`]), checked against the standard's table;
 //! then a table of bad inputs, each compared afterwards with a twin instance bit for bit.

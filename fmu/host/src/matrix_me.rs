@@ -1,4 +1,4 @@
-//! The Model Exchange part of `fmi2-host matrix`: for every FMU that declares
+//! The Model Exchange part of `fmi-host matrix`: for every FMU that declares
 //! `<ModelExchange>`, every function (common, Model Exchange and co-simulation-only) in every
 //! state of the FMI 2.0.4 Model Exchange state machine ([`crate::standard::me`]), on fresh
 //! instances created with `fmuType = fmi2ModelExchange`; and the ten Model Exchange functions

@@ -96,7 +96,7 @@ pub fn apply(blob: &[u8], m: &Mutation) -> Vec<u8> {
 }
 
 /// The offsets of the values of the Real fields in the model-state part of a state blob, read
-/// from the layout the layer documents (`fmu/fmi2/src/fmu_state/format.rs`): header, GUID and
+/// from the layout the layer documents (`fmu/export/src/fmu_state/format.rs`): header, GUID and
 /// model name, the FMI part (one more f64 in FMI 3.0's), the variables, then the model state;
 /// empty if the blob does not parse.
 pub fn model_state_reals(blob: &[u8]) -> Vec<usize> {

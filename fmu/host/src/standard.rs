@@ -1,5 +1,5 @@
 //! The FMI 2.0.4 co-simulation state machine as the host expects it, written from the
-//! standard (§4.2.4, "State Machine of Calling Sequence from Master to Slave", the table of
+//! standard (§4.2.4, "State Machine of Calling Sequence from Master to Model", the table of
 //! allowed calls per state with its footnotes), not from any FMU's own table.
 
 use std::fmt;

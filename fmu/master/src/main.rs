@@ -22,8 +22,8 @@ use std::io::{self, BufRead, Write};
 use std::path::Path;
 use std::process::ExitCode;
 
-use fmi2_host::md::VarType;
-use fmi2_host::{Fmu, Instance, Status};
+use fmi_host::md::VarType;
+use fmi_host::{Fmu, Instance, Status};
 use vcm_adrc::metrics::{Metrics, report_json};
 use vcm_adrc::plant::PlantOutputs;
 use vcm_adrc::simulate::Sample;

@@ -2,7 +2,7 @@
 //! `sample_time` seconds, with the same sampling semantics as `AdrcController`.
 #![forbid(unsafe_code)]
 
-use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, StateFields, Var, Variability::Discrete};
+use fmi_export::{Causality::*, DefaultExperiment, Model, ModelError, StateFields, Var, Variability::Discrete};
 use sampled_fmu::SampledFmu;
 use vcm_adrc::control::{Pid, PidParams};
 use vcm_adrc::sampling::SampledLoop;
@@ -71,7 +71,7 @@ static VARIABLES: [V; 10] = [
     ),
 ];
 
-impl Slave for PidController {
+impl Model for PidController {
     const MODEL_NAME: &'static str = "PidController";
     const DESCRIPTION: &'static str = "Positional discrete PID baseline (Kp 2000 V/m, Ki 1e4 V/(m s), Kd 60 V s/m: 2000, 10, 60000 per sample at 1 ms) of Pan, Luo, Wu, Actuators 2022, 11, 351";
     const DEFAULT_EXPERIMENT: DefaultExperiment =
@@ -121,7 +121,7 @@ impl SampledFmu for PidController {
     }
 }
 
-fmi2_slave::export_slave!(PidController);
+fmi_export::export_fmu!(PidController);
 
 #[cfg(test)]
 mod tests {

@@ -1,11 +1,11 @@
 //! PidController through its own C boundary, as an importer calls it: threads, a thousand
-//! instances, instantiate/free cycles and a long run (see `fmi2_slave::ffi::testing::checks`).
+//! instances, instantiate/free cycles and a long run (see `fmi_export::ffi::testing::checks`).
 
-use fmi2_slave::ffi::testing::vr;
+use fmi_export::ffi::testing::vr;
 
 type M = pid_controller::PidController;
 
-fmi2_slave::boundary_checks! {
+fmi_export::boundary_checks! {
     model: pid_controller::PidController,
     outputs: ["voltage"],
     long_run: 10_000_000,

@@ -2,7 +2,7 @@
 //! current communication point.
 #![forbid(unsafe_code)]
 
-use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, StateFields, Var};
+use fmi_export::{Causality::*, DefaultExperiment, Model, ModelError, StateFields, Var};
 use vcm_adrc::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadClass, RoadCursor, RoadProfile as Road};
 
 /// The FMU's variables and the realised road.
@@ -119,7 +119,7 @@ impl RoadProfile {
     }
 }
 
-impl Slave for RoadProfile {
+impl Model for RoadProfile {
     const MODEL_NAME: &'static str = "RoadProfile";
     const DESCRIPTION: &'static str = "Road height under the tyre: flat, the 20 mm / 10 rad/s half-sine bump, the bench cam (assumed eccentric) or an ISO 8608 random road";
     const DEFAULT_EXPERIMENT: DefaultExperiment =
@@ -185,7 +185,7 @@ impl Slave for RoadProfile {
     }
 }
 
-fmi2_slave::export_slave!(RoadProfile);
+fmi_export::export_fmu!(RoadProfile);
 
 #[cfg(test)]
 mod tests {

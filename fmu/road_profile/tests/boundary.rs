@@ -1,7 +1,7 @@
 //! RoadProfile through its own C boundary, as an importer calls it: threads, a thousand
-//! instances, instantiate/free cycles and a long run (see `fmi2_slave::ffi::testing::checks`).
+//! instances, instantiate/free cycles and a long run (see `fmi_export::ffi::testing::checks`).
 
-fmi2_slave::boundary_checks! {
+fmi_export::boundary_checks! {
     model: road_profile::RoadProfile,
     outputs: ["road_height"],
     long_run: 10_000_000,

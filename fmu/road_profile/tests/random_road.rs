@@ -4,8 +4,8 @@
 //! cursor that advances the harmonics step by step; the heights must be the definition's to
 //! rounding whatever the master does.
 
-use fmi2_slave::ffi::testing::{TestInstance, vr};
-use fmi2_slave::ffi::*;
+use fmi_export::ffi::testing::{TestInstance, vr};
+use fmi_export::ffi::*;
 use road_profile::RoadProfile;
 use vcm_adrc::road::{Iso8608, RandomRoad, RoadClass};
 

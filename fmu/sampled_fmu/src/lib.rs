@@ -2,12 +2,12 @@
 //! algorithm: a [`SampledLoop`] stepped by `doStep`, its sample instants as Model Exchange and
 //! Co-Simulation events, its clock for FMI 3.0 Scheduled Execution, and the sample count and
 //! held command in the FMU state. A controller FMU implements [`SampledFmu`] and puts
-//! [`slave_items!`] in its [`fmi2_slave::Slave`] impl, which forwards the sampling methods to
+//! [`slave_items!`] in its [`fmi_export::Model`] impl, which forwards the sampling methods to
 //! the functions here: the sampling semantics are written once.
 #![forbid(unsafe_code)]
 
 #[doc(hidden)]
-pub use fmi2_slave::{ModelError, SampleClock, StateFields};
+pub use fmi_export::{ModelError, SampleClock, StateFields};
 use vcm_adrc::control::Controller;
 use vcm_adrc::sampling::{LoopError, SampledLoop};
 
@@ -35,9 +35,9 @@ fn model_error(e: LoopError) -> ModelError {
     e.to_string().into()
 }
 
-/// The [`fmi2_slave::Slave`] items every sampled controller shares: `do_step`, `state_fields`,
+/// The [`fmi_export::Model`] items every sampled controller shares: `do_step`, `state_fields`,
 /// Model Exchange with the sample instants as time events, and the sample clock. Use it inside
-/// `impl Slave for X` of an `X: SampledFmu`.
+/// `impl Model for X` of an `X: SampledFmu`.
 #[macro_export]
 macro_rules! slave_items {
     () => {

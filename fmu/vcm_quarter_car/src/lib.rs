@@ -5,7 +5,7 @@
 //! in Co-Simulation, and is a state event of its four event indicators in Model Exchange.
 #![forbid(unsafe_code)]
 
-use fmi2_slave::{Causality::*, DefaultExperiment, ModelError, Slave, StateFields, Var};
+use fmi_export::{Causality::*, DefaultExperiment, Model, ModelError, StateFields, Var};
 use vcm_adrc::limits::{Contact, Drive, LimitedPlant, Limits, Mode};
 use vcm_adrc::plant::{
     BackEmfSign, Mat5, Mat5x2, ParamError, Plant, PlantInputs, PlantParams, PlantState, STATE_NAMES, rate_of,
@@ -389,7 +389,7 @@ static VARIABLES: [V; 43] = [
         .describe("event indicator: off the negative current limit ia + I [A]; at it va + Ra*I - ve [V], < 0 while the command pushes the current further (1 without a limit)"),
 ];
 
-impl Slave for VcmQuarterCar {
+impl Model for VcmQuarterCar {
     const MODEL_NAME: &'static str = "VcmQuarterCar";
     const DESCRIPTION: &'static str = "Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential";
     const DEFAULT_EXPERIMENT: DefaultExperiment =
@@ -528,4 +528,4 @@ impl Slave for VcmQuarterCar {
     }
 }
 
-fmi2_slave::export_slave!(VcmQuarterCar);
+fmi_export::export_fmu!(VcmQuarterCar);

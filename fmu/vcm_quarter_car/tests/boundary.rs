@@ -1,11 +1,11 @@
 //! VcmQuarterCar through its own C boundary, as an importer calls it: threads, a thousand
-//! instances, instantiate/free cycles and a long run (see `fmi2_slave::ffi::testing::checks`).
+//! instances, instantiate/free cycles and a long run (see `fmi_export::ffi::testing::checks`).
 
-use fmi2_slave::ffi::testing::vr;
+use fmi_export::ffi::testing::vr;
 
 type M = vcm_quarter_car::VcmQuarterCar;
 
-fmi2_slave::boundary_checks! {
+fmi_export::boundary_checks! {
     model: vcm_quarter_car::VcmQuarterCar,
     outputs: ["body_displacement", "body_velocity", "body_acceleration", "wheel_displacement", "suspension_deflection", "tire_deflection", "coil_current"],
     long_run: 1_000_000,

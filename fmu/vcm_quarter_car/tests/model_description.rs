@@ -5,5 +5,5 @@ use std::path::Path;
 #[test]
 fn model_description_is_current() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../modelDescription");
-    fmi2_slave::generated::ensure_model_description_current::<vcm_quarter_car::VcmQuarterCar>(&dir);
+    fmi_export::generated::ensure_model_description_current::<vcm_quarter_car::VcmQuarterCar>(&dir);
 }

@@ -2,8 +2,8 @@
 //! one-value fast path and by the many-value path: before initialisation they follow the
 //! parameters as they are set, and at rest they are `B u`.
 
-use fmi2_slave::ffi::testing::{TestInstance, vr};
-use fmi2_slave::ffi::types::fmi2OK;
+use fmi_export::ffi::testing::{TestInstance, vr};
+use fmi_export::ffi::types::fmi2OK;
 
 type M = vcm_quarter_car::VcmQuarterCar;
 

@@ -3,8 +3,8 @@
 //! `vcm_adrc::sensor` at the communication point's time; a bad setting fails initialisation
 //! with its name; noise survives a save and restore.
 
-use fmi2_slave::ffi::testing::{TestInstance, vr};
-use fmi2_slave::ffi::types::{fmi2Error, fmi2OK};
+use fmi_export::ffi::testing::{TestInstance, vr};
+use fmi_export::ffi::types::{fmi2Error, fmi2OK};
 use vcm_adrc::sensor::SensorParams;
 
 type M = vcm_quarter_car::VcmQuarterCar;

@@ -13,13 +13,13 @@
 
 use std::cell::RefCell;
 
-use fmi2_slave::VarType;
-use fmi2_slave::ffi::testing::TestInstance;
-use fmi2_slave::ffi::*;
+use fmi_export::VarType;
+use fmi_export::ffi::testing::TestInstance;
+use fmi_export::ffi::*;
 
 use crate::harness::{self, Stage, checked};
 
-/// Offset of the length field, and the checksum's size (`fmi2_slave::fmu_state::format`).
+/// Offset of the length field, and the checksum's size (`fmi_export::fmu_state::format`).
 const LENGTH_AT: usize = 10;
 const CHECKSUM_LEN: usize = 4;
 

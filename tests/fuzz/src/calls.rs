@@ -1,6 +1,6 @@
 //! Call sequences decoded from the bytes (`arbitrary`), on one instance, checked call by call
-//! against the FMI 2.0 co-simulation state table of `fmi2_host::standard` (written from the
-//! standard's §4.2.4, not from this layer's table), as `fmi2-host fuzz` checks them:
+//! against the FMI 2.0 co-simulation state table of `fmi_host::standard` (written from the
+//! standard's §4.2.4, not from this layer's table), as `fmi-host fuzz` checks them:
 //!
 //! - every status is fmi2OK, fmi2Warning or fmi2Error (fmi2Discard from a status query only),
 //!   every fmi2Error comes with a message, no message reports a panic;
@@ -8,19 +8,19 @@
 //!   sequence and changes nothing; an allowed one is never rejected as one;
 //! - an allowed call that succeeds moves to the table's next state (`fmi2SetFMUstate` to the
 //!   saved one); after an allowed call that fails, the state is learnt again from the three
-//!   probes of `fmi2_host::standard::PROBES`, which must tell it;
+//!   probes of `fmi_host::standard::PROBES`, which must tell it;
 //! - Reals read with fmi2OK are finite, Booleans are fmi2True or fmi2False; freed or forged
 //!   FMU states and those of a freed instance are never accepted.
 
 use arbitrary::{Arbitrary, Unstructured};
-use fmi2_host::standard::{Function, PROBES, State, state_from_probes};
-use fmi2_slave::Slave;
-use fmi2_slave::ffi::testing::{TestInstance, TestState};
-use fmi2_slave::ffi::*;
+use fmi_export::Model;
+use fmi_export::ffi::testing::{TestInstance, TestState};
+use fmi_export::ffi::*;
+use fmi_host::standard::{Function, PROBES, State, state_from_probes};
 use std::ffi::{CString, c_char};
 use std::ptr;
 
-use crate::Model;
+use crate::Fuzzed;
 use crate::harness::{self, checked, is_illegal};
 
 /// Calls per input, at most: longer inputs are cut (libFuzzer's time goes to variety).
@@ -38,7 +38,7 @@ pub enum Vr {
 impl Vr {
     pub(crate) fn get(self) -> u32 {
         match self {
-            Self::Ours(k) => u32::from(k) % Model::VARIABLES.len() as u32,
+            Self::Ours(k) => u32::from(k) % Fuzzed::VARIABLES.len() as u32,
             Self::Any(vr) => vr,
         }
     }

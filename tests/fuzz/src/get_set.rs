@@ -8,13 +8,13 @@
 //! what was set; Reals read with fmi2OK are finite and Booleans fmi2True or fmi2False.
 
 use arbitrary::{Arbitrary, Unstructured};
-use fmi2_slave::ffi::testing::TestInstance;
-use fmi2_slave::ffi::*;
-use fmi2_slave::{Slave, VarType};
+use fmi_export::ffi::testing::TestInstance;
+use fmi_export::ffi::*;
+use fmi_export::{Model, VarType};
 use std::ffi::{CString, c_char};
 use std::ptr;
 
-use crate::Model;
+use crate::Fuzzed;
 use crate::calls::{Real, Vr};
 use crate::harness::{self, Stage, checked, var_type};
 
@@ -189,7 +189,7 @@ fn apply(i: &TestInstance, op: &Operation) {
 }
 
 fn name(vr: u32) -> &'static str {
-    Model::VARIABLES[vr as usize].name()
+    Fuzzed::VARIABLES[vr as usize].name()
 }
 
 fn or_null<T>(null: bool, values: &[T]) -> *const T {

@@ -1,23 +1,23 @@
 //! What the targets share: the FMU's variables by type, instances brought to a stage, FMU-state
 //! snapshots, and the checks every call's status and messages get.
 
-use fmi2_slave::ffi::testing::TestInstance;
-use fmi2_slave::ffi::*;
-use fmi2_slave::{Slave, VarType};
+use fmi_export::ffi::testing::TestInstance;
+use fmi_export::ffi::*;
+use fmi_export::{Model, VarType};
 
-use crate::Model;
+use crate::Fuzzed;
 
 /// Communication step of the targets' steps \[s\].
 pub const H: f64 = 1e-3;
 
 /// The value references of the model's variables of type `t`.
 pub fn references(t: VarType) -> Vec<u32> {
-    (0..Model::VARIABLES.len() as u32).filter(|&vr| Model::VARIABLES[vr as usize].var_type() == t).collect()
+    (0..Fuzzed::VARIABLES.len() as u32).filter(|&vr| Fuzzed::VARIABLES[vr as usize].var_type() == t).collect()
 }
 
 /// The type of value reference `vr`, if it is one.
 pub fn var_type(vr: u32) -> Option<VarType> {
-    Model::VARIABLES.get(vr as usize).map(|v| v.var_type())
+    Fuzzed::VARIABLES.get(vr as usize).map(|v| v.var_type())
 }
 
 /// Where a target starts its calls.

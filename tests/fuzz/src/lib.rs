@@ -7,7 +7,7 @@
 //! - [`blob`]: `fmi2DeSerializeFMUstate` on arbitrary bytes, then `fmi2SetFMUstate`, reads and a
 //!   step: the parser rejects or restores, and a rejected restore leaves the instance as it was;
 //! - [`calls`]: call sequences decoded from the bytes (`arbitrary`), checked call by call
-//!   against the FMI 2.0 co-simulation state table of `fmi2_host` (written from the standard,
+//!   against the FMI 2.0 co-simulation state table of `fmi_host` (written from the standard,
 //!   not from this layer);
 //! - [`get_set`]: the `fmi2Get*`/`fmi2Set*` functions with arbitrary value-reference arrays,
 //!   values and NULLs: a rejected set changes nothing, an accepted one reads back.
@@ -26,13 +26,13 @@ pub mod get_set;
 mod harness;
 
 #[cfg(feature = "plant")]
-pub type Model = vcm_quarter_car::VcmQuarterCar;
+pub type Fuzzed = vcm_quarter_car::VcmQuarterCar;
 #[cfg(feature = "adrc")]
-pub type Model = adrc_controller::AdrcController;
+pub type Fuzzed = adrc_controller::AdrcController;
 #[cfg(feature = "pid")]
-pub type Model = pid_controller::PidController;
+pub type Fuzzed = pid_controller::PidController;
 #[cfg(feature = "road")]
-pub type Model = road_profile::RoadProfile;
+pub type Fuzzed = road_profile::RoadProfile;
 
 const _: () = assert!(
     cfg!(feature = "plant") as u8

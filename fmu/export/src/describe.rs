@@ -1,0 +1,479 @@
+//! `modelDescription.xml` generated from the variable table: byte-stable (no timestamps),
+//! attributes in a fixed order, so the checked-in XML changes only when the interface does.
+
+use std::io;
+
+use quick_xml::Writer;
+use quick_xml::events::{BytesDecl, Event};
+
+use crate::logging::Category;
+use crate::model::{Model, guid};
+use crate::var::{Causality, Initial, Var, format_real};
+
+pub(crate) type Attrs<'a> = Vec<(&'a str, String)>;
+pub(crate) type Xml = Writer<Vec<u8>>;
+
+/// The modelDescription.xml text of slave `S`.
+///
+/// Panics with a descriptive message if the variable table breaks an FMI 2.0 rule
+/// (duplicate names, illegal causality/variability/initial, unknown `depends_on` input),
+/// so an FMU crate's test fails before an importer would.
+pub fn model_description<S: Model>(generation_tool: &str) -> String {
+    render::<S>(|w| write_document::<S>(w, generation_tool))
+}
+
+/// The checked table of `S` written by `write` as an indented XML document; both standards'
+/// model descriptions are made this way.
+pub(crate) fn render<S: Model>(write: impl FnOnce(&mut Xml) -> io::Result<()>) -> String {
+    if let Err(message) = check_table(S::VARIABLES, S::CONTINUOUS_STATES, S::EVENT_INDICATORS) {
+        panic!("{}: invalid variable table: {message}", S::MODEL_NAME);
+    }
+    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+    write(&mut w).expect("writing to a Vec cannot fail");
+    let mut text = String::from_utf8(w.into_inner()).expect("the writer emits UTF-8");
+    text.push('\n');
+    text
+}
+
+/// The position in the table of the state whose derivative `v` is, if it is one.
+pub(crate) fn state_of<S>(v: &Var<S>, vars: &[Var<S>], states: &[(&str, &str)]) -> Option<usize> {
+    let &(x, _) = states.iter().find(|&&(_, dx)| dx == v.name())?;
+    vars.iter().position(|s| s.name() == x)
+}
+
+/// Whether `v` is an unknown of Initialization Mode: a state derivative, an output with initial
+/// approx or calculated, or a calculated parameter (FMI 2.0.4 §2.2.8, FMI 3.0 §2.4.8).
+pub(crate) fn is_initial_unknown<S>(v: &Var<S>, states: &[(&str, &str)]) -> bool {
+    match v.causality() {
+        _ if states.iter().any(|&(_, dx)| dx == v.name()) => true,
+        Causality::Output => matches!(v.get_initial(), Some(Initial::Approx | Initial::Calculated)),
+        Causality::CalculatedParameter => true,
+        _ => false,
+    }
+}
+
+/// The `dependencies` and `dependenciesKind` attributes of unknown `v`: the knowns it depends on
+/// that `known` admits, in table order, each as `number(position)` (FMI 2.0: the 1-based index,
+/// FMI 3.0: the value reference), all of kind "dependent".
+pub(crate) fn dependency_attributes<S>(
+    vars: &[Var<S>],
+    v: &Var<S>,
+    known: impl Fn(&Var<S>) -> bool,
+    number: impl Fn(usize) -> usize,
+) -> [(&'static str, String); 2] {
+    let deps: Vec<String> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, k)| v.dependencies().contains(&k.name()) && known(k))
+        .map(|(j, _)| number(j).to_string())
+        .collect();
+    let kinds = vec!["dependent"; deps.len()];
+    [("dependencies", deps.join(" ")), ("dependenciesKind", kinds.join(" "))]
+}
+
+pub(crate) fn check_table<S>(vars: &[Var<S>], states: &[(&str, &str)], indicators: &[&str]) -> Result<(), String> {
+    let is_state = |name: &str| states.iter().any(|&(x, _)| x == name);
+    for &name in indicators {
+        let v =
+            vars.iter().find(|v| v.name() == name).ok_or_else(|| format!("event indicator {name} is not declared"))?;
+        let readable = matches!(v.causality(), Causality::Local | Causality::Output);
+        if v.var_type() != crate::VarType::Real || v.get_variability() != crate::Variability::Continuous || !readable {
+            return Err(format!("event indicator {name} must be a continuous Real local or output"));
+        }
+    }
+    for &(x, dx) in states {
+        for name in [x, dx] {
+            let v = vars
+                .iter()
+                .find(|v| v.name() == name)
+                .ok_or_else(|| format!("state variable {name} is not declared"))?;
+            if v.var_type() != crate::VarType::Real || v.get_variability() != crate::Variability::Continuous {
+                return Err(format!("state variable {name} must be a continuous Real"));
+            }
+        }
+    }
+    for (vr, v) in vars.iter().enumerate() {
+        v.check().map_err(|e| format!("variable {} (vr {vr}): {e}", v.name()))?;
+        if vars[..vr].iter().any(|other| other.name() == v.name()) {
+            return Err(format!("variable name {} is declared twice", v.name()));
+        }
+        let is_derivative = states.iter().any(|&(_, dx)| dx == v.name());
+        for known in v.dependencies() {
+            // Outputs and state derivatives depend on inputs and (Model Exchange) states;
+            // calculated parameters, in Initialization Mode, on inputs and initial="exact"
+            // variables (FMI 2.0.4 §2.2.8).
+            let is_known = |k: &Var<S>| match v.causality() {
+                Causality::CalculatedParameter => {
+                    k.causality() == Causality::Input || k.get_initial() == Some(Initial::Exact)
+                }
+                _ => k.causality() == Causality::Input || is_state(k.name()),
+            };
+            if !vars.iter().any(|k| k.name() == *known && is_known(k)) {
+                let what = match v.causality() {
+                    Causality::CalculatedParameter => "an input or exact parameter",
+                    _ => "an input or a continuous state",
+                };
+                return Err(format!("{} depends on {known}, which is not {what}", v.name()));
+            }
+        }
+        if !v.dependencies().is_empty() && v.causality() == Causality::Local && !is_derivative {
+            return Err(format!(
+                "{}: only outputs, state derivatives and calculated parameters list dependencies",
+                v.name()
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn write_document<S: Model>(w: &mut Xml, generation_tool: &str) -> io::Result<()> {
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+    let root: Attrs = vec![
+        ("fmiVersion", "2.0".into()),
+        ("modelName", S::MODEL_NAME.into()),
+        ("guid", guid::<S>()),
+        ("description", S::DESCRIPTION.into()),
+        ("generationTool", generation_tool.into()),
+        ("variableNamingConvention", "flat".into()),
+        ("numberOfEventIndicators", S::EVENT_INDICATORS.len().to_string()),
+    ];
+    element(w, "fmiModelDescription", root, |w| {
+        if S::MODEL_EXCHANGE {
+            write_model_exchange::<S>(w)?;
+        }
+        write_co_simulation::<S>(w)?;
+        write_units(w, S::VARIABLES)?;
+        write_log_categories_and_experiment::<S>(w, "fmi2")?;
+        write_variables::<S>(w)?;
+        write_structure(w, S::VARIABLES, S::CONTINUOUS_STATES)
+    })
+}
+
+/// `<LogCategories>` and `<DefaultExperiment>`, the same in FMI 2.0 and 3.0 but for the status
+/// names in the descriptions (`fmi2Error` or, with `prefix` "fmi3", `fmi3Error`).
+pub(crate) fn write_log_categories_and_experiment<S: Model>(w: &mut Xml, prefix: &str) -> io::Result<()> {
+    element(w, "LogCategories", vec![], |w| {
+        for c in Category::ALL {
+            let description = c.description().replace("fmi2", prefix);
+            empty(w, "Category", vec![("name", c.name().into()), ("description", description)])?;
+        }
+        let all = "All categories above";
+        empty(w, "Category", vec![("name", Category::LOG_ALL.into()), ("description", all.into())])
+    })?;
+    let e = S::DEFAULT_EXPERIMENT;
+    let mut experiment: Attrs = vec![("startTime", format_real(e.start_time)), ("stopTime", format_real(e.stop_time))];
+    experiment.extend(e.tolerance.map(|t| ("tolerance", format_real(t))));
+    experiment.push(("stepSize", format_real(e.step_size)));
+    empty(w, "DefaultExperiment", experiment)
+}
+
+fn write_co_simulation<S: Model>(w: &mut Xml) -> io::Result<()> {
+    let flag = |b: bool| b.to_string();
+    empty(
+        w,
+        "CoSimulation",
+        vec![
+            ("modelIdentifier", S::MODEL_NAME.into()),
+            ("canHandleVariableCommunicationStepSize", flag(S::CAN_HANDLE_VARIABLE_COMMUNICATION_STEP_SIZE)),
+            ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
+            ("canNotUseMemoryManagementFunctions", flag(true)),
+            ("canGetAndSetFMUstate", flag(true)),
+            ("canSerializeFMUstate", flag(true)),
+            ("providesDirectionalDerivative", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)),
+        ],
+    )
+}
+
+fn write_model_exchange<S: Model>(w: &mut Xml) -> io::Result<()> {
+    let flag = |b: bool| b.to_string();
+    empty(
+        w,
+        "ModelExchange",
+        vec![
+            ("modelIdentifier", S::MODEL_NAME.into()),
+            // No iteration inside the FMU: every equation is explicit.
+            ("completedIntegratorStepNotNeeded", flag(true)),
+            ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
+            ("canNotUseMemoryManagementFunctions", flag(true)),
+            ("canGetAndSetFMUstate", flag(true)),
+            ("canSerializeFMUstate", flag(true)),
+            ("providesDirectionalDerivative", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)),
+        ],
+    )
+}
+
+/// SI base-unit exponents in the order kg, m, s, A, K, mol, cd, rad.
+fn base_unit(unit: &str) -> Option<[i8; 8]> {
+    Some(match unit {
+        "1" => [0, 0, 0, 0, 0, 0, 0, 0],
+        "kg" => [1, 0, 0, 0, 0, 0, 0, 0],
+        "m" => [0, 1, 0, 0, 0, 0, 0, 0],
+        "s" => [0, 0, 1, 0, 0, 0, 0, 0],
+        "A" => [0, 0, 0, 1, 0, 0, 0, 0],
+        "K" => [0, 0, 0, 0, 1, 0, 0, 0],
+        "rad" => [0, 0, 0, 0, 0, 0, 0, 1],
+        "Hz" | "1/s" => [0, 0, -1, 0, 0, 0, 0, 0],
+        "m/s" => [0, 1, -1, 0, 0, 0, 0, 0],
+        "m/s2" => [0, 1, -2, 0, 0, 0, 0, 0],
+        "rad/s" => [0, 0, -1, 0, 0, 0, 0, 1],
+        "rad/s2" => [0, 0, -2, 0, 0, 0, 0, 1],
+        "N" => [1, 1, -2, 0, 0, 0, 0, 0],
+        "N/m" => [1, 0, -2, 0, 0, 0, 0, 0],
+        "N.s/m" => [1, 0, -1, 0, 0, 0, 0, 0],
+        "N/A" | "V.s/m" => [1, 1, -2, -1, 0, 0, 0, 0],
+        "V" => [1, 2, -3, -1, 0, 0, 0, 0],
+        "V/m" => [1, 1, -3, -1, 0, 0, 0, 0],
+        "V/(m.s)" => [1, 1, -4, -1, 0, 0, 0, 0],
+        "Ohm" => [1, 2, -3, -2, 0, 0, 0, 0],
+        "H" => [1, 2, -2, -2, 0, 0, 0, 0],
+        "W" => [1, 2, -3, 0, 0, 0, 0, 0],
+        "J" => [1, 2, -2, 0, 0, 0, 0, 0],
+        "Wb" => [1, 2, -2, -1, 0, 0, 0, 0],
+        "T" => [1, 0, -2, -1, 0, 0, 0, 0],
+        "Pa" => [1, -1, -2, 0, 0, 0, 0, 0],
+        "V/A" => [1, 2, -3, -2, 0, 0, 0, 0],
+        "A/V" => [-1, -2, 3, 2, 0, 0, 0, 0],
+        _ => return None,
+    })
+}
+
+/// Every unit used, in order of first use; units outside the table are declared without a BaseUnit.
+pub(crate) fn write_units<S>(w: &mut Xml, vars: &[Var<S>]) -> io::Result<()> {
+    let mut units: Vec<&str> = Vec::new();
+    for unit in vars.iter().filter_map(Var::get_unit) {
+        if !units.contains(&unit) {
+            units.push(unit);
+        }
+    }
+    if units.is_empty() {
+        return Ok(());
+    }
+    element(w, "UnitDefinitions", vec![], |w| {
+        for unit in units {
+            let Some(exponents) = base_unit(unit) else {
+                empty(w, "Unit", vec![("name", unit.into())])?;
+                continue;
+            };
+            element(w, "Unit", vec![("name", unit.into())], |w| {
+                let names = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
+                let attrs = names.into_iter().zip(exponents).filter(|&(_, e)| e != 0).map(|(n, e)| (n, e.to_string()));
+                empty(w, "BaseUnit", attrs.collect())
+            })?;
+        }
+        Ok(())
+    })
+}
+
+fn write_variables<S: Model>(w: &mut Xml) -> io::Result<()> {
+    let fresh = S::new();
+    element(w, "ModelVariables", vec![], |w| {
+        for (vr, v) in S::VARIABLES.iter().enumerate() {
+            let mut attrs: Attrs = vec![("name", v.name().into()), ("valueReference", vr.to_string())];
+            attrs.extend(v.description().map(|d| ("description", d.into())));
+            attrs.push(("causality", v.causality().as_str().into()));
+            attrs.push(("variability", v.get_variability().as_str().into()));
+            if v.initial_is_explicit() {
+                attrs.extend(v.get_initial().map(|i| ("initial", i.as_str().into())));
+            }
+            element(w, "ScalarVariable", attrs, |w| {
+                let mut typed: Attrs = Vec::new();
+                typed.extend(v.get_unit().map(|u| ("unit", u.into())));
+                typed.extend(v.get_min().map(|m| ("min", format_real(m))));
+                typed.extend(v.get_max().map(|m| ("max", format_real(m))));
+                if v.has_start() {
+                    typed.push(("start", v.start_text(&fresh)));
+                }
+                // A state derivative names its state by 1-based index.
+                if let Some(state) = state_of(v, S::VARIABLES, S::CONTINUOUS_STATES) {
+                    typed.push(("derivative", (state + 1).to_string()));
+                }
+                empty(w, v.var_type().as_str(), typed)
+            })?;
+        }
+        Ok(())
+    })
+}
+
+/// `<Outputs>` lists every output, `<Derivatives>` every state derivative, `<InitialUnknowns>`
+/// the outputs with initial approx/calculated, the state derivatives and the calculated
+/// parameters. Dependencies are the 1-based indices of the knowns named in `depends_on` (in
+/// index order), written as `dependencies=""` (no dependence) when none. In
+/// `<InitialUnknowns>`, where the states are unknowns themselves, only inputs and exact
+/// parameters are knowns, and a state derivative is declared to depend on all of them.
+fn write_structure<S>(w: &mut Xml, vars: &[Var<S>], states: &[(&str, &str)]) -> io::Result<()> {
+    let is_derivative = |v: &Var<S>| states.iter().any(|&(_, dx)| dx == v.name());
+    let known_at_init = |k: &Var<S>| k.causality() == Causality::Input || k.get_initial() == Some(Initial::Exact);
+    let unknown = |w: &mut Xml, index: usize, v: &Var<S>| write_unknown(w, vars, index, v, |_| true);
+    let initial_unknown = |w: &mut Xml, index: usize, v: &Var<S>| {
+        if is_derivative(v) {
+            return empty(w, "Unknown", vec![("index", (index + 1).to_string())]);
+        }
+        write_unknown(w, vars, index, v, known_at_init)
+    };
+    let outputs: Vec<_> = vars.iter().enumerate().filter(|(_, v)| v.causality() == Causality::Output).collect();
+    let derivatives: Vec<_> =
+        states.iter().filter_map(|&(_, dx)| vars.iter().enumerate().find(|(_, v)| v.name() == dx)).collect();
+    let initial_unknowns: Vec<_> = vars.iter().enumerate().filter(|(_, v)| is_initial_unknown(v, states)).collect();
+    element(w, "ModelStructure", vec![], |w| {
+        if !outputs.is_empty() {
+            element(w, "Outputs", vec![], |w| outputs.iter().try_for_each(|&(i, v)| unknown(w, i, v)))?;
+        }
+        if !derivatives.is_empty() {
+            element(w, "Derivatives", vec![], |w| derivatives.iter().try_for_each(|&(i, v)| unknown(w, i, v)))?;
+        }
+        if !initial_unknowns.is_empty() {
+            element(w, "InitialUnknowns", vec![], |w| {
+                initial_unknowns.iter().try_for_each(|&(i, v)| initial_unknown(w, i, v))
+            })?;
+        }
+        Ok(())
+    })
+}
+
+/// One `<Unknown>` with the dependencies of `v` that `known` admits.
+fn write_unknown<S>(
+    w: &mut Xml,
+    vars: &[Var<S>],
+    index: usize,
+    v: &Var<S>,
+    known: impl Fn(&Var<S>) -> bool,
+) -> io::Result<()> {
+    let mut attrs: Attrs = vec![("index", (index + 1).to_string())];
+    attrs.extend(dependency_attributes(vars, v, known, |j| j + 1));
+    empty(w, "Unknown", attrs)
+}
+
+pub(crate) fn element(
+    w: &mut Xml,
+    name: &str,
+    attrs: Attrs,
+    inner: impl FnOnce(&mut Xml) -> io::Result<()>,
+) -> io::Result<()> {
+    let attrs = attrs.iter().map(|(k, v)| (*k, v.as_str()));
+    w.create_element(name).with_attributes(attrs).write_inner_content(inner)?;
+    Ok(())
+}
+
+pub(crate) fn empty(w: &mut Xml, name: &str, attrs: Attrs) -> io::Result<()> {
+    let attrs = attrs.iter().map(|(k, v)| (*k, v.as_str()));
+    w.create_element(name).with_attributes(attrs).write_empty()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::instance::tests::Toy;
+
+    #[test]
+    fn toy_description_has_the_fmi_shape() {
+        let xml = model_description::<Toy>("test");
+        assert!(xml.starts_with(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"Toy\""
+        ));
+        assert!(xml.contains(&format!("guid=\"{}\"", guid::<Toy>())));
+        assert!(xml.contains("<ScalarVariable name=\"u\" valueReference=\"0\" causality=\"input\" variability=\"continuous\">\n      <Real unit=\"m\" start=\"0\"/>"));
+        assert!(xml.contains("<ScalarVariable name=\"y\" valueReference=\"1\" causality=\"output\" variability=\"continuous\">\n      <Real unit=\"m\"/>"));
+        assert!(xml.contains("<Real unit=\"1\" start=\"2\"/>"));
+        assert!(xml.contains("<Boolean start=\"true\"/>"));
+        assert!(xml.contains("<Unit name=\"1\">\n      <BaseUnit/>"));
+        assert!(xml.contains("<Unknown index=\"2\" dependencies=\"\" dependenciesKind=\"\"/>"));
+        assert_eq!(xml, model_description::<Toy>("test"), "byte-stable");
+    }
+
+    /// A slave with a calculated parameter `c = 2*k`, reported from Initialization Mode on.
+    #[derive(Debug)]
+    struct Calc {
+        u: f64,
+        k: f64,
+    }
+
+    type C = Var<Calc>;
+
+    static CALC_VARS: [C; 4] = [
+        C::real("u", Causality::Input, |s| s.u).set_real(|s, v| s.u = v),
+        C::real("k", Causality::Parameter, |s| s.k).set_real(|s, v| s.k = v),
+        C::real("y", Causality::Output, |s| s.u).depends_on(&["u"]),
+        C::real("c", Causality::CalculatedParameter, |s| 2.0 * s.k).depends_on(&["k"]),
+    ];
+
+    impl Model for Calc {
+        const MODEL_NAME: &'static str = "Calc";
+        const DESCRIPTION: &'static str = "calculated parameter";
+        const DEFAULT_EXPERIMENT: crate::DefaultExperiment =
+            crate::DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1, tolerance: None };
+        const VARIABLES: &'static [Var<Self>] = &CALC_VARS;
+        fn new() -> Self {
+            Self { u: 0.0, k: 3.0 }
+        }
+        fn exit_initialization(&mut self, _: f64) -> Result<(), crate::ModelError> {
+            Ok(())
+        }
+        fn do_step(&mut self, _: f64, _: f64) -> Result<(), crate::ModelError> {
+            Ok(())
+        }
+        fn state_fields(&mut self, _: &mut crate::StateFields<'_>) {}
+    }
+
+    #[test]
+    fn calculated_parameters_are_initial_unknowns_with_their_parameters_as_dependencies() {
+        let xml = model_description::<Calc>("test");
+        // Fixed, calculated (the default, so not written), no start value, not settable.
+        assert!(xml.contains("<ScalarVariable name=\"c\" valueReference=\"3\" causality=\"calculatedParameter\" variability=\"fixed\">\n      <Real/>"), "{xml}");
+        assert!(!CALC_VARS[3].has_start() && !CALC_VARS[3].is_settable());
+        // In InitialUnknowns (only: it is not an output), depending on k (index 2).
+        let initial = &xml[xml.find("<InitialUnknowns>").unwrap()..];
+        assert!(initial.contains("<Unknown index=\"4\" dependencies=\"2\" dependenciesKind=\"dependent\"/>"), "{xml}");
+        let outputs = &xml[xml.find("<Outputs>").unwrap()..xml.find("</Outputs>").unwrap()];
+        assert!(
+            outputs.contains("<Unknown index=\"3\" dependencies=\"1\"") && !outputs.contains("index=\"4\""),
+            "{xml}"
+        );
+    }
+
+    #[test]
+    fn dependencies_must_be_knowns() {
+        // An output depends on inputs only; a calculated parameter on inputs and exact parameters.
+        static OUTPUT_ON_PARAMETER: [C; 2] = [
+            C::real("k", Causality::Parameter, |s| s.k).set_real(|s, v| s.k = v),
+            C::real("y", Causality::Output, |s| s.u).depends_on(&["k"]),
+        ];
+        let err = check_table(&OUTPUT_ON_PARAMETER, &[], &[]).unwrap_err();
+        assert!(err.contains("y depends on k, which is not an input or a continuous state"), "{err}");
+        static CALCULATED_ON_OUTPUT: [C; 2] = [
+            C::real("y", Causality::Output, |s| s.u),
+            C::real("c", Causality::CalculatedParameter, |s| s.k).depends_on(&["y"]),
+        ];
+        let err = check_table(&CALCULATED_ON_OUTPUT, &[], &[]).unwrap_err();
+        assert!(err.contains("c depends on y, which is not an input or exact parameter"), "{err}");
+        static LOCAL_WITH_DEPENDENCIES: [C; 2] = [
+            C::real("u", Causality::Input, |s| s.u).set_real(|s, v| s.u = v),
+            C::real("l", Causality::Local, |s| s.k).depends_on(&["u"]),
+        ];
+        let err = check_table(&LOCAL_WITH_DEPENDENCIES, &[], &[]).unwrap_err();
+        assert!(err.contains("only outputs, state derivatives"), "{err}");
+        // A state derivative may depend on inputs and states.
+        static DERIVATIVE: [C; 3] = [
+            C::real("u", Causality::Input, |s| s.u).set_real(|s, v| s.u = v),
+            C::real("x", Causality::Output, |s| s.k).depends_on(&["x"]),
+            C::real("der_x", Causality::Local, |s| s.k).depends_on(&["x", "u"]),
+        ];
+        assert_eq!(check_table(&DERIVATIVE, &[("x", "der_x")], &[]), Ok(()));
+        assert!(check_table(&DERIVATIVE, &[], &[]).is_err(), "without the state, x is no known");
+    }
+
+    #[test]
+    fn base_units_are_consistent() {
+        // V·A = W and N·m = J: the exponent table must agree with itself.
+        let add = |a: [i8; 8], b: [i8; 8]| std::array::from_fn::<i8, 8, _>(|i| a[i] + b[i]);
+        let u = |s| base_unit(s).unwrap();
+        assert_eq!(add(u("V"), u("A")), u("W"));
+        assert_eq!(add(u("N"), u("m")), u("J"));
+        assert_eq!(add(u("Ohm"), u("A")), u("V"));
+        assert_eq!(add(u("N/A"), u("A")), u("N"));
+        // The PID gains: V/m times m is V, V/(m.s) times s is V/m, V.s/m over s is V/m.
+        assert_eq!(add(u("V/m"), u("m")), u("V"));
+        assert_eq!(add(u("V/(m.s)"), u("s")), u("V/m"));
+        assert_eq!(add(u("V/m"), u("s")), u("V.s/m"));
+    }
+}

@@ -1,0 +1,343 @@
+//! The safe core of one FMU instance: the entry guard every call goes through, argument and
+//! value checks, variable access. No FFI here; `ffi` converts pointers to slices.
+#![allow(
+    clippy::result_large_err,
+    reason = "a Failure carries its message inline, so a rejected call allocates nothing; it is only moved on error paths"
+)]
+
+use std::fmt;
+
+use crate::calls::{Function, Interface, Mode, Standard, State, Status};
+use crate::fmu_state::store;
+use crate::logging::{Category, Logger, Message};
+use crate::model::Model;
+use crate::var::{Var, VarType, Variability};
+
+mod access;
+mod component;
+mod factory;
+mod saved_state;
+mod step;
+#[cfg(test)]
+pub(crate) mod tests;
+
+pub use component::Component;
+pub use factory::{Factory, FactoryOf};
+
+/// A failed call: the message to log and whether the instance is left unusable. The message is
+/// formatted on the stack ([`Message`]): a rejected call allocates nothing.
+#[derive(Debug)]
+pub(crate) struct Failure {
+    status: Status,
+    message: Message,
+    poisons: bool,
+}
+
+impl Failure {
+    /// An argument or sequence error: nothing changed, the importer may correct and retry.
+    pub(crate) fn rejected(message: impl fmt::Display) -> Self {
+        Self { status: Status::Error, message: Message::of(message), poisons: false }
+    }
+
+    /// The model failed: the instance's state is unknown, so only reset or free remain.
+    pub(crate) fn model(message: impl fmt::Display) -> Self {
+        Self { status: Status::Error, message: Message::of(message), poisons: true }
+    }
+
+    fn discard(message: impl fmt::Display) -> Self {
+        Self { status: Status::Discard, message: Message::of(message), poisons: false }
+    }
+}
+
+/// The arguments a call logs under `logCalls`, written only when that category is on.
+pub(crate) fn no_args(_: &mut fmt::Formatter<'_>) -> fmt::Result {
+    Ok(())
+}
+
+/// Shows a call's argument writer as text.
+struct Args<F>(F);
+
+impl<F: Fn(&mut fmt::Formatter<'_>) -> fmt::Result> fmt::Display for Args<F> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        (self.0)(f)
+    }
+}
+
+pub(crate) type Outcome<T = ()> = Result<T, Failure>;
+
+/// One instance of slave `S`.
+#[derive(Debug)]
+pub struct Instance<S: Model> {
+    pub(crate) slave: S,
+    /// The state and the interface, with the functions that may take their fast path.
+    mode: Mode,
+    logger: Logger,
+    pub(crate) start_time: f64,
+    stop_time: Option<f64>,
+    /// Co-Simulation: the next expected communication point (= last successful time).
+    /// Model Exchange: the time of the last `fmi2SetTime`.
+    pub(crate) time: f64,
+    /// Owner of the FMU states this instance made; they are freed with it.
+    owner: store::Owner,
+    /// The standard whose functions created and call this instance (the names in messages).
+    pub(crate) standard: Standard,
+    /// Co-Simulation with event mode: the next time event the model announced, which `doStep`
+    /// hands to the importer's Event Mode if the step ends on it.
+    pub(crate) next_event: Option<f64>,
+    /// Co-Simulation with event mode: whether the last step ended on [`Self::next_event`].
+    pub(crate) step_ended_at_event: bool,
+    /// Scheduled Execution: when the clock last ticked (one activation per instant).
+    pub(crate) last_activation: Option<f64>,
+}
+
+impl<S: Model> Drop for Instance<S> {
+    fn drop(&mut self) {
+        store::remove_all_of(self.owner);
+    }
+}
+
+impl<S: Model> Instance<S> {
+    #[cfg(test)]
+    pub fn new(logger: Logger) -> Self {
+        Self::of(Interface::CoSimulation, logger)
+    }
+
+    #[cfg(test)]
+    pub fn of(interface: Interface, logger: Logger) -> Self {
+        Self::of_standard(Standard::Fmi2, interface, logger)
+    }
+
+    pub fn of_standard(standard: Standard, interface: Interface, logger: Logger) -> Self {
+        Self {
+            standard,
+            slave: S::new(),
+            mode: Mode::new(State::Instantiated, standard, interface, logger.is_enabled(Category::Calls)),
+            logger,
+            start_time: 0.0,
+            stop_time: None,
+            time: 0.0,
+            owner: store::new_owner(),
+            next_event: None,
+            step_ended_at_event: false,
+            last_activation: None,
+        }
+    }
+
+    pub(crate) fn state(&self) -> State {
+        self.mode.state()
+    }
+
+    /// What ties this instance to its model description and its FMU states: the GUID (FMI 2.0)
+    /// or the instantiation token (FMI 3.0).
+    fn identity(&self) -> String {
+        factory::token::<S>(self.standard)
+    }
+
+    /// The interface the instance was created for (fixed for its life).
+    pub(crate) fn interface(&self) -> Interface {
+        self.mode.interface()
+    }
+
+    pub(crate) fn set_state(&mut self, state: State) {
+        self.mode.set_state(state);
+    }
+
+    #[cfg(test)]
+    pub fn slave(&self) -> &S {
+        &self.slave
+    }
+
+    /// The one entry guard: checks the calling sequence, logs the call, runs `body`,
+    /// and turns a failure into a logged status (and state Error if it poisons). Inlined into
+    /// every call, so the checks are a few instructions and the logging stays out of line.
+    #[inline(always)]
+    pub(crate) fn call<T>(
+        &mut self,
+        f: Function,
+        args: impl Fn(&mut fmt::Formatter<'_>) -> fmt::Result,
+        body: impl FnOnce(&mut Self) -> Outcome<T>,
+    ) -> Result<T, Status> {
+        if self.logger.is_enabled(Category::Calls) {
+            self.log_call(f, Args(args));
+        }
+        let result = if !f.is_of(self.interface()) {
+            Err(wrong_interface(self.standard, self.interface(), f.interface()))
+        } else if f.is_allowed(self.standard, self.state()) {
+            body(self)
+        } else {
+            Err(illegal_call(self.state()))
+        };
+        match result {
+            Ok(value) => Ok(value),
+            Err(failure) => Err(self.fail(f, failure)),
+        }
+    }
+
+    #[inline(never)]
+    fn log_call(&self, f: Function, args: impl fmt::Display) {
+        let mut message = Message::of(format_args!("{}({args})", f.c_name_in(self.standard)));
+        self.logger.log(Status::Ok, Category::Calls, &mut message);
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn fail(&mut self, f: Function, failure: Failure) -> Status {
+        self.fail_named(f.c_name_in(self.standard), failure)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn fail_named(&mut self, name: &str, failure: Failure) -> Status {
+        if failure.poisons {
+            self.set_state(State::Error);
+        }
+        let category = if failure.status >= Status::Error { Category::StatusError } else { Category::StatusWarning };
+        let mut message = Message::of(format_args!("{name}: {}", failure.message));
+        self.logger.log(failure.status, category, &mut message);
+        failure.status
+    }
+
+    /// The entry guard's checks for a function of a standard's face that the core checks as
+    /// `like` (the same interfaces and states) but that the messages call `name`: `fmi3GetInt8`
+    /// of a model with no Int8 variable is allowed where `fmi3GetFloat64` is.
+    pub(crate) fn admit_as(&mut self, like: Function, name: &str) -> Result<(), Status> {
+        let failure = if !like.is_of(self.interface()) {
+            wrong_interface(self.standard, self.interface(), like.interface())
+        } else if like.is_allowed(self.standard, self.state()) {
+            return Ok(());
+        } else {
+            illegal_call(self.state())
+        };
+        Err(self.fail_named(name, failure))
+    }
+
+    pub(crate) fn status(result: Result<(), Status>) -> Status {
+        result.err().unwrap_or(Status::Ok)
+    }
+
+    #[inline]
+    fn var(&self, vr: u32, expected: VarType) -> Outcome<&'static Var<S>> {
+        match S::VARIABLES.get(vr as usize) {
+            Some(var) if var.var_type() == expected => Ok(var),
+            found => Err(bad_reference(self.reference(vr), found.map(|v| (v.name(), v.var_type())), expected)),
+        }
+    }
+
+    /// Whether call `f` can take its fast path: the calling sequence allows it here, nothing is
+    /// to be logged and the state is not Error; one bit test ([`Mode`]). A fast path does the
+    /// same checks as the full one but reports nothing: anything unusual goes to the full path,
+    /// which checks again and says what is wrong.
+    #[inline(always)]
+    fn is_quiet_and_allowed(&self, f: Function) -> bool {
+        self.mode.is_quiet(f)
+    }
+
+    /// The value reference this instance's importer uses for the variable at `index` (the
+    /// core indexes the model's table; each standard's face translates): what messages name.
+    pub(crate) fn reference(&self, index: u32) -> u32 {
+        self.standard.value_reference(index)
+    }
+
+    /// The index of the model's clock (FMI 3.0: after `time`'s, which follows the variables'),
+    /// or a rejection naming it by value reference.
+    pub(crate) fn check_clock(&self, clock: u32) -> Outcome {
+        let own = S::VARIABLES.len() as u32 + 1;
+        match S::SAMPLE_CLOCK {
+            Some(_) if clock == own => Ok(()),
+            Some(c) => Err(Failure::rejected(format_args!(
+                "value reference {} is not a clock (the clock {} is {})",
+                self.reference(clock),
+                c.name,
+                self.reference(own)
+            ))),
+            None => Err(Failure::rejected("this model has no clock")),
+        }
+    }
+
+    #[inline]
+    fn check_settable(&self, var: &Var<S>, vr: u32) -> Outcome {
+        if var.is_settable_now(self.state()) {
+            Ok(())
+        } else {
+            Err(not_settable(var.name(), var.is_settable(), var.get_variability(), self.reference(vr), self.state()))
+        }
+    }
+}
+
+#[inline]
+fn check_lengths(nvr: usize, nvalues: usize) -> Outcome {
+    if nvr == nvalues { Ok(()) } else { Err(length_mismatch(nvr, nvalues)) }
+}
+
+// The error paths are out of line, so that the checks on every call stay a few instructions.
+
+#[cold]
+#[inline(never)]
+fn length_mismatch(nvr: usize, nvalues: usize) -> Failure {
+    Failure::rejected(format_args!("{nvr} value references but {nvalues} values"))
+}
+
+#[cold]
+#[inline(never)]
+fn not_settable(name: &str, settable: bool, variability: Variability, vr: u32, state: State) -> Failure {
+    if settable {
+        let variability = variability.as_str();
+        Failure::rejected(format_args!(
+            "variable {name} (vr {vr}) is {variability} and cannot be set in state {state:?}"
+        ))
+    } else {
+        Failure::rejected(format_args!("variable {name} (vr {vr}) cannot be set"))
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn wrong_interface(standard: Standard, this: Interface, home: Option<Interface>) -> Failure {
+    let this = this.c_name_in(standard);
+    match home {
+        Some(home) => {
+            let home = home.c_name_in(standard);
+            Failure::rejected(format_args!(
+                "not a function of this instance's interface ({this}; it belongs to {home})"
+            ))
+        }
+        None => Failure::rejected(format_args!("not a function of this instance's interface ({this})")),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn illegal_call(state: State) -> Failure {
+    Failure::rejected(format_args!("Illegal call sequence (state {state:?})."))
+}
+
+/// A value that overflowed: never handed out as if it were a result.
+#[cold]
+#[inline(never)]
+fn overflowed(name: &str, vr: u32, value: fmt::Arguments<'_>) -> Failure {
+    Failure::rejected(format_args!(
+        "variable {name} (vr {vr}) evaluates to {value}: the inputs or parameters are beyond what the model can represent"
+    ))
+}
+
+#[cold]
+#[inline(never)]
+fn bad_reference(vr: u32, found: Option<(&str, VarType)>, expected: VarType) -> Failure {
+    match found {
+        None => Failure::rejected(format_args!("value reference {vr} does not exist")),
+        Some((name, actual)) => {
+            let (actual, expected) = (actual.as_str(), expected.as_str());
+            Failure::rejected(format_args!("variable {name} (vr {vr}) is {actual}, not {expected}"))
+        }
+    }
+}
+
+/// Whether the master's time `a` matches ours, `b`. Masters accumulate `t += h`, which drifts
+/// by a few ulps of the time and of the step, so the tolerance is relative to our own time and
+/// to the step, the step counted at most as 1 s (a huge step must not excuse a wrong time).
+/// For a finite `b` (our time, a stopTime that is passed) an infinite or NaN `a` is never close,
+/// as `|a - b|` is then infinite or NaN; so `a` needs no finiteness check of its own.
+#[inline]
+fn is_close(a: f64, b: f64, h: f64) -> bool {
+    (a - b).abs() <= 1e-9 * b.abs().max(h.min(1.0))
+}

@@ -1,0 +1,223 @@
+//! What an FMU crate implements: the [`Model`] trait.
+
+use std::fmt;
+
+use crate::calls::Standard;
+use crate::fmu_state::StateFields;
+use crate::var::Var;
+
+/// `<DefaultExperiment>` of the model description.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub step_size: f64,
+    pub tolerance: Option<f64>,
+}
+
+/// The clock of [`Model::SAMPLE_CLOCK`]: a `<Clock>` of the FMI 3.0 model description.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SampleClock {
+    pub name: &'static str,
+    pub description: &'static str,
+    /// The parameter (a Float64 of the variable table, in seconds) whose value is the interval.
+    pub interval: &'static str,
+}
+
+/// An error reported by the model; the instance logs it, returns `fmi2Error` and enters state Error.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ModelError(pub String);
+
+impl fmt::Display for ModelError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+impl From<String> for ModelError {
+    fn from(s: String) -> Self {
+        Self(s)
+    }
+}
+
+impl From<&str> for ModelError {
+    fn from(s: &str) -> Self {
+        Self(s.to_owned())
+    }
+}
+
+/// A co-simulation model. Its variable table and `new()` define the whole FMI interface.
+pub trait Model: Sized + Send + 'static {
+    /// `modelName` and `modelIdentifier` (= FMU file stem and shared-library name).
+    const MODEL_NAME: &'static str;
+    const DESCRIPTION: &'static str;
+    const DEFAULT_EXPERIMENT: DefaultExperiment;
+    const CAN_HANDLE_VARIABLE_COMMUNICATION_STEP_SIZE: bool = true;
+
+    /// The variables; a variable's value reference is its index here. A constant (usually
+    /// `&VARIABLES`, a `static` table), so that the hot path can read an accessor at compile time.
+    const VARIABLES: &'static [Var<Self>];
+
+    /// A fresh instance; its field values are the start values written to the XML.
+    fn new() -> Self;
+
+    /// Called by `fmi2EnterInitializationMode` with the experiment's start time, before the
+    /// importer sets initial values; outputs read in Initialization Mode may depend on it.
+    fn enter_initialization(&mut self, _start_time: f64) {}
+
+    /// Called by `fmi2ExitInitializationMode` after parameters and inputs were set:
+    /// validate parameters, build the model.
+    fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError>;
+
+    /// Advances from `current_time` by `step` (> 0); inputs were set before the call.
+    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError>;
+
+    /// Names every field of the model's state that running changes (integrator states, observer
+    /// estimates, counters, the held command), for `fmi2GetFMUstate`, `fmi2SetFMUstate` and
+    /// their serialization. The layer itself saves the settable variables (parameters, inputs),
+    /// the FMI state and the time; on restore it builds a fresh slave, sets those, replays
+    /// `enter_initialization`/`exit_initialization` as far as the saved instance had got, and
+    /// then calls this to write the fields back. So caches and anything derived from the
+    /// parameters must not be visited: they are rebuilt. The same code saves and restores, so
+    /// visit the same fields in the same situations.
+    fn state_fields(&mut self, fields: &mut StateFields<'_>);
+
+    // --- Model Exchange (optional): the same model under the importer's own solver. ---
+
+    /// Whether the FMU also offers Model Exchange: `<ModelExchange>` in the model description and
+    /// `fmuType = fmi2ModelExchange` at `fmi2Instantiate`.
+    const MODEL_EXCHANGE: bool = false;
+
+    /// The continuous states, in state-vector order, as (state variable, its derivative variable)
+    /// names of the variable table. The derivative variables are written with `derivative=` and
+    /// listed in `<Derivatives>`.
+    const CONTINUOUS_STATES: &'static [(&'static str, &'static str)] = &[];
+
+    /// The event indicators, as names of continuous Real variables of the table (locals or
+    /// outputs) whose values they are: `numberOfEventIndicators` in FMI 2.0, `<EventIndicator>`
+    /// in FMI 3.0. An event where one changes domain (> 0 or <= 0); the model then switches its
+    /// modes in [`Model::settle_modes`].
+    const EVENT_INDICATORS: &'static [&'static str] = &[];
+
+    /// Model Exchange: the time the equations are evaluated at (`fmi2SetTime`; the start time at
+    /// `fmi2ExitInitializationMode`).
+    fn set_time(&mut self, _time: f64) {}
+
+    /// Model Exchange: the state vector, in the order of [`Model::CONTINUOUS_STATES`].
+    fn continuous_states(&self, _x: &mut [f64]) {}
+
+    /// Model Exchange: sets the state vector (finite values, checked by the layer).
+    fn set_continuous_states(&mut self, _x: &[f64]) {}
+
+    /// Model Exchange: dx/dt at the current time, states and inputs.
+    fn derivatives(&self, _dx: &mut [f64]) {}
+
+    /// Model Exchange: a typical magnitude of each state, for the solver's error control.
+    fn nominals(&self, x: &mut [f64]) {
+        x.fill(1.0);
+    }
+
+    /// Model Exchange, Event Mode at `time` (the initial event after initialization, a time
+    /// event, a step or state event): updates the discrete states with the current inputs and
+    /// returns the next time event, if there is one.
+    fn update_discrete_states(&mut self, _time: f64) -> Result<Option<f64>, ModelError> {
+        Ok(None)
+    }
+
+    /// Model Exchange, Event Mode (after [`Model::update_discrete_states`]): switches the
+    /// model's modes to those its states and inputs now imply (a state event: an event indicator
+    /// changed domain). True if that changed a continuous state (the importer then reads them
+    /// again: `valuesOfContinuousStatesChanged`).
+    fn settle_modes(&mut self) -> Result<bool, ModelError> {
+        Ok(false)
+    }
+
+    // --- FMI 3.0 Scheduled Execution (optional): the importer's clock ticks the model. ---
+
+    /// A periodic input clock whose every tick runs the model's one partition
+    /// ([`Model::tick`]): the FMU then also offers FMI 3.0 Scheduled Execution. Its interval is
+    /// the value of a parameter, so it is fixed at initialization (`intervalVariability="fixed"`).
+    const SAMPLE_CLOCK: Option<SampleClock> = None;
+
+    /// Scheduled Execution: the clock ticked at `time` (the importer's `activationTime`): run the
+    /// partition once with the current inputs.
+    fn tick(&mut self, _time: f64) -> Result<(), ModelError> {
+        Err("this model has no clock".into())
+    }
+
+    /// Scheduled Execution: the clock's interval now (after initialization: the one it runs at).
+    fn clock_interval(&self) -> f64 {
+        f64::NAN
+    }
+
+    // --- Directional derivatives (optional, both interfaces). ---
+
+    /// Whether [`Model::partial_derivative`] is implemented (`providesDirectionalDerivative`).
+    const PROVIDES_DIRECTIONAL_DERIVATIVE: bool = false;
+
+    /// The partial derivative of variable `unknown` (an output, or a state derivative in Model
+    /// Exchange) with respect to `known` (an input, or a continuous state in Model Exchange), by
+    /// value reference, at the current point; `None` if `unknown` or `known` is not one.
+    fn partial_derivative(&self, _unknown: u32, _known: u32) -> Option<f64> {
+        None
+    }
+}
+
+/// The GUID: an FNV-1a 128-bit hash of the model name and every variable's interface
+/// attributes, so binary and XML agree by construction and any interface change changes it.
+pub fn guid<S: Model>() -> String {
+    interface_hash::<S>(String::from(S::MODEL_NAME), Standard::Fmi2)
+}
+
+/// The FMI 3.0 `instantiationToken`: the GUID's hash over the same interface, with the
+/// standard in front, so it differs from the FMI 2.0 GUID (an FMI 2.0 state or instance is never
+/// mistaken for an FMI 3.0 one) and changes with any interface change as the GUID does (its
+/// value references are FMI 3.0's, [`Standard::value_reference`]).
+pub fn instantiation_token<S: Model>() -> String {
+    interface_hash::<S>(format!("FMI 3.0\n{}", S::MODEL_NAME), Standard::Fmi3)
+}
+
+/// The `instantiationToken` of the FMI 3.0 description that adds Scheduled Execution and the
+/// clock ([`crate::Fmi3Variant::Scheduled`]): another hash, so that the binary knows which
+/// description its importer read and offers Scheduled Execution only to the one that declares
+/// it. Both are the same model: their FMU states are interchangeable (they carry
+/// [`instantiation_token`]).
+pub fn scheduled_instantiation_token<S: Model>() -> String {
+    interface_hash::<S>(format!("FMI 3.0 Scheduled Execution\n{}", S::MODEL_NAME), Standard::Fmi3)
+}
+
+fn interface_hash<S: Model>(mut text: String, standard: Standard) -> String {
+    for (index, v) in S::VARIABLES.iter().enumerate() {
+        text.push_str(&format!(
+            "\n{}:{}:{}:{}:{}:{}",
+            standard.value_reference(index as u32),
+            v.name(),
+            v.var_type().as_str(),
+            v.causality().as_str(),
+            v.get_variability().as_str(),
+            v.get_unit().unwrap_or(""),
+        ));
+    }
+    let h = fnv1a_128(text.as_bytes()).to_be_bytes();
+    let hex = |r: std::ops::Range<usize>| h[r].iter().map(|b| format!("{b:02x}")).collect::<String>();
+    format!("{{{}-{}-{}-{}-{}}}", hex(0..4), hex(4..6), hex(6..8), hex(8..10), hex(10..16))
+}
+
+fn fnv1a_128(bytes: &[u8]) -> u128 {
+    const OFFSET: u128 = 0x6c62272e07bb014262b821756295c58d;
+    const PRIME: u128 = 0x0000000001000000000000000000013b;
+    bytes.iter().fold(OFFSET, |h, &b| (h ^ u128::from(b)).wrapping_mul(PRIME))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fnv1a_128_matches_reference_vectors() {
+        assert_eq!(fnv1a_128(b""), 0x6c62272e07bb014262b821756295c58d);
+        assert_eq!(fnv1a_128(b"a"), 0xd228cb696f1a8caf78912b704e4a8964);
+    }
+}

@@ -1,0 +1,634 @@
+//! One declared variable: its FMI attributes and how to read/write it on the slave.
+//!
+//! The value reference of a variable is its index in the slave's table, so the table
+//! is the single source of truth for the C functions, the GUID and the XML.
+
+use std::fmt;
+
+use crate::calls::State;
+use crate::fmu_state::format::Value;
+
+/// FMI 2.0 `causality` (no `independent`: co-simulation slaves do not declare time).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+}
+
+/// FMI 2.0 `variability`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// FMI 2.0 `initial`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+/// The three scalar types a slave can declare (no strings).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+impl Causality {
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Self::Parameter => "parameter",
+            Self::CalculatedParameter => "calculatedParameter",
+            Self::Input => "input",
+            Self::Output => "output",
+            Self::Local => "local",
+        }
+    }
+}
+
+impl Variability {
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Self::Constant => "constant",
+            Self::Fixed => "fixed",
+            Self::Tunable => "tunable",
+            Self::Discrete => "discrete",
+            Self::Continuous => "continuous",
+        }
+    }
+}
+
+impl Initial {
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Self::Exact => "exact",
+            Self::Approx => "approx",
+            Self::Calculated => "calculated",
+        }
+    }
+}
+
+impl VarType {
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Self::Real => "Real",
+            Self::Integer => "Integer",
+            Self::Boolean => "Boolean",
+        }
+    }
+}
+
+#[derive(Debug)]
+pub(crate) enum Access<S> {
+    Real { get: fn(&S) -> f64, set: Option<fn(&mut S, f64)> },
+    Integer { get: fn(&S) -> i32, set: Option<fn(&mut S, i32)> },
+    Boolean { get: fn(&S) -> bool, set: Option<fn(&mut S, bool)> },
+}
+
+/// One declared variable, built with const builder methods so a table can be a `static`.
+pub struct Var<S> {
+    name: &'static str,
+    causality: Causality,
+    variability: Option<Variability>,
+    initial: Option<Initial>,
+    unit: Option<&'static str>,
+    description: Option<&'static str>,
+    depends_on: &'static [&'static str],
+    min: Option<f64>,
+    max: Option<f64>,
+    pub(crate) access: Access<S>,
+    /// The states in which the importer may set it: [`Var::settable_in`] for every state,
+    /// computed once when the table is built, so the check on every set is one bit test.
+    settable_states: u16,
+}
+
+impl<S> Var<S> {
+    const fn new(name: &'static str, causality: Causality, access: Access<S>) -> Self {
+        Self {
+            name,
+            causality,
+            variability: None,
+            initial: None,
+            unit: None,
+            description: None,
+            depends_on: &[],
+            min: None,
+            max: None,
+            access,
+            settable_states: 0,
+        }
+        .with_settable_states()
+    }
+
+    const fn with_settable_states(self) -> Self {
+        let mut mask = 0;
+        let mut i = 0;
+        while i < State::ALL.len() {
+            if self.settable_in(State::ALL[i]) {
+                mask |= State::ALL[i].bit();
+            }
+            i += 1;
+        }
+        Self { settable_states: mask, ..self }
+    }
+
+    /// Whether the importer may set this variable in `state` (the function itself being
+    /// allowed there): after initialization only inputs and tunable parameters (FMI 2.0.4 §4.5,
+    /// §3.2.3), and in Continuous-Time Mode only continuous inputs.
+    const fn settable_in(&self, state: State) -> bool {
+        let input = matches!(self.causality, Causality::Input);
+        let variability = self.get_variability();
+        self.is_settable()
+            && match state {
+                State::StepComplete | State::EventMode | State::ClockActivationMode => {
+                    input || matches!(variability, Variability::Tunable)
+                }
+                State::ContinuousTimeMode => input && matches!(variability, Variability::Continuous),
+                _ => true,
+            }
+    }
+
+    /// The states in which the importer may set it, as bits of [`State::bit`].
+    pub(crate) const fn settable_states(&self) -> u16 {
+        self.settable_states
+    }
+
+    #[inline]
+    pub(crate) const fn is_settable_now(&self, state: State) -> bool {
+        self.settable_states & state.bit() != 0
+    }
+
+    pub const fn real(name: &'static str, causality: Causality, get: fn(&S) -> f64) -> Self {
+        Self::new(name, causality, Access::Real { get, set: None })
+    }
+
+    pub const fn integer(name: &'static str, causality: Causality, get: fn(&S) -> i32) -> Self {
+        Self::new(name, causality, Access::Integer { get, set: None })
+    }
+
+    pub const fn boolean(name: &'static str, causality: Causality, get: fn(&S) -> bool) -> Self {
+        Self::new(name, causality, Access::Boolean { get, set: None })
+    }
+
+    /// Makes a Real variable settable. Panics (at compile time in a `static`) on another type.
+    pub const fn set_real(self, f: fn(&mut S, f64)) -> Self {
+        match self.access {
+            Access::Real { get, .. } => {
+                Self { access: Access::Real { get, set: Some(f) }, ..self }.with_settable_states()
+            }
+            _ => panic!("set_real on a variable that is not Real"),
+        }
+    }
+
+    pub const fn set_integer(self, f: fn(&mut S, i32)) -> Self {
+        match self.access {
+            Access::Integer { get, .. } => {
+                Self { access: Access::Integer { get, set: Some(f) }, ..self }.with_settable_states()
+            }
+            _ => panic!("set_integer on a variable that is not Integer"),
+        }
+    }
+
+    pub const fn set_boolean(self, f: fn(&mut S, bool)) -> Self {
+        match self.access {
+            Access::Boolean { get, .. } => {
+                Self { access: Access::Boolean { get, set: Some(f) }, ..self }.with_settable_states()
+            }
+            _ => panic!("set_boolean on a variable that is not Boolean"),
+        }
+    }
+
+    pub const fn unit(self, unit: &'static str) -> Self {
+        Self { unit: Some(unit), ..self }
+    }
+
+    pub const fn describe(self, text: &'static str) -> Self {
+        Self { description: Some(text), ..self }
+    }
+
+    pub const fn variability(self, v: Variability) -> Self {
+        Self { variability: Some(v), ..self }.with_settable_states()
+    }
+
+    pub const fn initial(self, i: Initial) -> Self {
+        Self { initial: Some(i), ..self }
+    }
+
+    /// The knowns (by name) this unknown depends on, written as its `dependencies` in
+    /// `<ModelStructure>`: for an output, the inputs it depends on directly at the same
+    /// communication point; for a calculated parameter, the inputs and `initial="exact"`
+    /// variables (parameters) it is computed from in Initialization Mode.
+    pub const fn depends_on(self, knowns: &'static [&'static str]) -> Self {
+        Self { depends_on: knowns, ..self }
+    }
+
+    pub const fn min(self, v: f64) -> Self {
+        Self { min: Some(v), ..self }
+    }
+
+    pub const fn max(self, v: f64) -> Self {
+        Self { max: Some(v), ..self }
+    }
+
+    pub const fn name(&self) -> &'static str {
+        self.name
+    }
+
+    pub const fn causality(&self) -> Causality {
+        self.causality
+    }
+
+    pub const fn var_type(&self) -> VarType {
+        match self.access {
+            Access::Real { .. } => VarType::Real,
+            Access::Integer { .. } => VarType::Integer,
+            Access::Boolean { .. } => VarType::Boolean,
+        }
+    }
+
+    /// The declared variability, or the FMI default for this causality and type.
+    pub const fn get_variability(&self) -> Variability {
+        match (self.variability, self.causality) {
+            (Some(v), _) => v,
+            (None, Causality::Parameter | Causality::CalculatedParameter) => Variability::Fixed,
+            (None, _) => match self.var_type() {
+                VarType::Real => Variability::Continuous,
+                _ => Variability::Discrete,
+            },
+        }
+    }
+
+    /// The declared `initial`, or the FMI 2.0 default (table in §2.2.7); `None` for inputs,
+    /// which have no `initial` attribute.
+    pub const fn get_initial(&self) -> Option<Initial> {
+        if let Some(i) = self.initial {
+            return Some(i);
+        }
+        Self::default_initial(self.causality, self.get_variability())
+    }
+
+    const fn default_initial(causality: Causality, variability: Variability) -> Option<Initial> {
+        use Causality as C;
+        match (causality, variability) {
+            (C::Input, _) => None,
+            (_, Variability::Constant) | (C::Parameter, _) => Some(Initial::Exact),
+            _ => Some(Initial::Calculated),
+        }
+    }
+
+    /// Whether `initial` differs from the default and therefore must be written.
+    pub(crate) fn initial_is_explicit(&self) -> bool {
+        self.initial.is_some() && self.initial != Self::default_initial(self.causality, self.get_variability())
+    }
+
+    pub const fn get_unit(&self) -> Option<&'static str> {
+        self.unit
+    }
+
+    pub const fn description(&self) -> Option<&'static str> {
+        self.description
+    }
+
+    pub const fn dependencies(&self) -> &'static [&'static str] {
+        self.depends_on
+    }
+
+    pub const fn get_min(&self) -> Option<f64> {
+        self.min
+    }
+
+    pub const fn get_max(&self) -> Option<f64> {
+        self.max
+    }
+
+    /// Whether it declares a `min` or a `max`: its sets then take the checked path, which
+    /// refuses a value outside them.
+    pub(crate) const fn is_bounded(&self) -> bool {
+        self.min.is_some() || self.max.is_some()
+    }
+
+    /// Why `value` cannot be this variable's value: it is outside the declared `min`..`max`.
+    pub(crate) fn out_of_range(&self, value: f64) -> Option<String> {
+        let below = self.min.is_some_and(|min| value < min);
+        let above = self.max.is_some_and(|max| value > max);
+        (below || above).then(|| {
+            let bound = |b: Option<f64>, none: &str| b.map_or_else(|| none.to_owned(), format_real);
+            format!("{value} is outside its declared range [{}, {}]", bound(self.min, "-INF"), bound(self.max, "INF"))
+        })
+    }
+
+    /// FMI rule: a start value is written for inputs and for `initial` exact/approx.
+    pub fn has_start(&self) -> bool {
+        self.causality == Causality::Input || matches!(self.get_initial(), Some(Initial::Exact | Initial::Approx))
+    }
+
+    /// Whether the importer may ever set this variable (causality and a setter).
+    pub const fn is_settable(&self) -> bool {
+        let has_setter = match self.access {
+            Access::Real { set, .. } => set.is_some(),
+            Access::Integer { set, .. } => set.is_some(),
+            Access::Boolean { set, .. } => set.is_some(),
+        };
+        has_setter
+            && matches!(self.causality, Causality::Parameter | Causality::Input)
+            && !matches!(self.get_variability(), Variability::Constant)
+    }
+
+    /// The current value, as an FMU state stores it.
+    pub(crate) fn value(&self, slave: &S) -> Value {
+        match self.access {
+            Access::Real { get, .. } => Value::Real(get(slave)),
+            Access::Integer { get, .. } => Value::Integer(get(slave)),
+            Access::Boolean { get, .. } => Value::Boolean(get(slave)),
+        }
+    }
+
+    /// Writes a value read from an FMU state: the type must match and Reals must be finite,
+    /// as for `fmi2SetReal`.
+    pub(crate) fn restore(&self, slave: &mut S, value: Value) -> Result<(), String> {
+        let stored = match value {
+            Value::Real(v) => Some(v),
+            Value::Integer(v) => Some(f64::from(v)),
+            _ => None,
+        };
+        if let Some(why) = stored.filter(|v| v.is_finite()).and_then(|v| self.out_of_range(v)) {
+            return Err(format!("variable {} is stored as {why}", self.name));
+        }
+        match (&self.access, value) {
+            (Access::Real { set: Some(set), .. }, Value::Real(v)) if v.is_finite() => set(slave, v),
+            (Access::Integer { set: Some(set), .. }, Value::Integer(v)) => set(slave, v),
+            (Access::Boolean { set: Some(set), .. }, Value::Boolean(v)) => set(slave, v),
+            (Access::Real { .. }, Value::Real(v)) if !v.is_finite() => {
+                return Err(format!("variable {} is stored as {v}, which is not finite", self.name));
+            }
+            _ => {
+                return Err(format!(
+                    "variable {} is stored as {} = {value}, but it is a settable {}",
+                    self.name,
+                    value.type_name(),
+                    self.var_type().as_str()
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The start value as it is written in XML, read from a fresh slave.
+    pub(crate) fn start_text(&self, slave: &S) -> String {
+        match self.access {
+            Access::Real { get, .. } => format_real(get(slave)),
+            Access::Integer { get, .. } => get(slave).to_string(),
+            Access::Boolean { get, .. } => get(slave).to_string(),
+        }
+    }
+
+    /// Checks the causality × variability × initial combination and the type rules of FMI 2.0.
+    pub(crate) fn check(&self) -> Result<(), String> {
+        use Causality as C;
+        use Variability as V;
+        let (c, v) = (self.causality, self.get_variability());
+        let legal_pair = match v {
+            V::Constant => matches!(c, C::Output | C::Local),
+            V::Fixed | V::Tunable => matches!(c, C::Parameter | C::CalculatedParameter | C::Local),
+            V::Discrete | V::Continuous => matches!(c, C::Input | C::Output | C::Local),
+        };
+        if !legal_pair {
+            return Err(format!("causality {} with variability {} is not allowed", c.as_str(), v.as_str()));
+        }
+        if v == V::Continuous && self.var_type() != VarType::Real {
+            return Err("only Real variables can be continuous".into());
+        }
+        let legal_initial = match (c, self.initial) {
+            (_, None) => true,
+            (C::Input, Some(_)) => false,
+            (C::Parameter, Some(i)) => i == Initial::Exact,
+            (_, Some(i)) if v == V::Constant => i == Initial::Exact,
+            (C::CalculatedParameter, Some(i)) => i != Initial::Exact,
+            (C::Local, Some(i)) if v != V::Continuous && v != V::Discrete => i != Initial::Exact,
+            _ => true,
+        };
+        if !legal_initial {
+            let i = self.initial.map_or("", Initial::as_str);
+            return Err(format!(
+                "initial {i} is not allowed for causality {} and variability {}",
+                c.as_str(),
+                v.as_str()
+            ));
+        }
+        if !self.depends_on.is_empty() && !matches!(c, C::Output | C::CalculatedParameter | C::Local) {
+            return Err("depends_on is only meaningful for outputs, state derivatives and calculated parameters".into());
+        }
+        Ok(())
+    }
+}
+
+impl<S> fmt::Debug for Var<S> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Var")
+            .field("name", &self.name)
+            .field("type", &self.var_type())
+            .field("causality", &self.causality)
+            .field("variability", &self.get_variability())
+            .field("unit", &self.unit)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Shortest round-trip text of an `xs:double`: `0.001`, `420`, `8.2`, `1e-9`, `INF`.
+pub(crate) fn format_real(x: f64) -> String {
+    match x {
+        f64::INFINITY => "INF".into(),
+        f64::NEG_INFINITY => "-INF".into(),
+        _ if x.is_nan() => "NaN".into(),
+        _ if x != 0.0 && !(1e-5..1e16).contains(&x.abs()) => format!("{x:e}"),
+        _ => format!("{x}"),
+    }
+}
+
+/// Type-directed access used by the generic get/set code of the instance.
+pub(crate) trait Scalar: Copy {
+    const TYPE: VarType;
+    fn read<S>(access: &Access<S>, slave: &S) -> Option<Self>;
+    /// Writes if the variable has this type and a setter; returns whether it did.
+    fn write<S>(access: &Access<S>, slave: &mut S, value: Self) -> bool;
+    /// Why this value cannot be written at all (e.g. NaN), if so.
+    fn reject(self) -> Option<&'static str> {
+        None
+    }
+    /// `reject().is_none()` in a compare or two, for the calls' fast paths.
+    fn is_valid(self) -> bool {
+        true
+    }
+    /// The value as a number, to compare with a declared `min` and `max` (none for a Boolean).
+    fn number(self) -> Option<f64> {
+        None
+    }
+    /// Variable `vr` of slave `S` if it has this type (the calls' fast paths).
+    #[inline(always)]
+    fn read_vr<S: crate::Model>(slave: &S, vr: u32) -> Option<Self> {
+        S::VARIABLES.get(vr as usize).and_then(|var| Self::read(&var.access, slave))
+    }
+    /// Writes variable `vr` of slave `S` if it has this type and may be set in `state`;
+    /// whether it did. The value itself is checked by the caller.
+    #[inline(always)]
+    fn write_vr<S: crate::Model>(slave: &mut S, state: State, vr: u32, value: Self) -> bool {
+        match S::VARIABLES.get(vr as usize) {
+            Some(var) if var.var_type() == Self::TYPE && var.is_settable_now(state) && !var.is_bounded() => {
+                Self::write(&var.access, slave, value)
+            }
+            _ => false,
+        }
+    }
+}
+
+impl Scalar for f64 {
+    const TYPE: VarType = VarType::Real;
+    fn read<S>(access: &Access<S>, slave: &S) -> Option<Self> {
+        match access {
+            Access::Real { get, .. } => Some(get(slave)),
+            _ => None,
+        }
+    }
+    fn write<S>(access: &Access<S>, slave: &mut S, value: Self) -> bool {
+        match access {
+            Access::Real { set: Some(set), .. } => {
+                set(slave, value);
+                true
+            }
+            _ => false,
+        }
+    }
+    fn reject(self) -> Option<&'static str> {
+        (!self.is_valid()).then_some("a Real value must be finite")
+    }
+    fn number(self) -> Option<f64> {
+        Some(self)
+    }
+    #[inline]
+    fn is_valid(self) -> bool {
+        // `is_finite()` as one compare (NaN fails it); LLVM lowers `is_finite` to integer bit tests.
+        self.abs() <= f64::MAX
+    }
+    /// With the accessor known at compile time for the first 64 variables (`fast_access`).
+    #[inline(always)]
+    fn read_vr<S: crate::Model>(slave: &S, vr: u32) -> Option<Self> {
+        crate::fast_access::read_real(slave, vr).or_else(|| {
+            S::VARIABLES.get(vr as usize).filter(|_| vr >= 64).and_then(|var| Self::read(&var.access, slave))
+        })
+    }
+    #[inline(always)]
+    fn write_vr<S: crate::Model>(slave: &mut S, state: State, vr: u32, value: Self) -> bool {
+        crate::fast_access::write_real(slave, state, vr, value)
+    }
+}
+
+impl Scalar for i32 {
+    const TYPE: VarType = VarType::Integer;
+    fn read<S>(access: &Access<S>, slave: &S) -> Option<Self> {
+        match access {
+            Access::Integer { get, .. } => Some(get(slave)),
+            _ => None,
+        }
+    }
+    fn write<S>(access: &Access<S>, slave: &mut S, value: Self) -> bool {
+        match access {
+            Access::Integer { set: Some(set), .. } => {
+                set(slave, value);
+                true
+            }
+            _ => false,
+        }
+    }
+    fn number(self) -> Option<f64> {
+        Some(f64::from(self))
+    }
+}
+
+/// An `fmi2Boolean` as it crosses the C ABI (`int`, nonzero = true).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(transparent)]
+pub struct CBool(pub std::ffi::c_int);
+
+impl Scalar for CBool {
+    const TYPE: VarType = VarType::Boolean;
+    fn read<S>(access: &Access<S>, slave: &S) -> Option<Self> {
+        match access {
+            Access::Boolean { get, .. } => Some(CBool(get(slave).into())),
+            _ => None,
+        }
+    }
+    fn write<S>(access: &Access<S>, slave: &mut S, value: Self) -> bool {
+        match access {
+            Access::Boolean { set: Some(set), .. } => {
+                set(slave, value.0 != 0);
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use Causality::*;
+
+    struct M {
+        x: f64,
+        n: i32,
+    }
+
+    /// Written `V::real`, not `Var::real`: the element type cannot reach a closure inside a method chain.
+    type V = Var<M>;
+
+    static VARS: [V; 4] = [
+        V::real("u", Input, |m| m.x).set_real(|m, v| m.x = v),
+        V::real("y", Output, |m| m.x),
+        V::real("k", Parameter, |m| m.x).set_real(|m, v| m.x = v),
+        V::integer("n", Output, |m| m.n),
+    ];
+
+    #[test]
+    fn defaults_follow_fmi2_tables() {
+        let [u, y, k, n] = &VARS;
+        assert_eq!((u.get_variability(), u.get_initial()), (Variability::Continuous, None));
+        assert_eq!((y.get_variability(), y.get_initial()), (Variability::Continuous, Some(Initial::Calculated)));
+        assert_eq!((k.get_variability(), k.get_initial()), (Variability::Fixed, Some(Initial::Exact)));
+        assert_eq!(n.get_variability(), Variability::Discrete);
+        assert!(u.has_start() && k.has_start() && !y.has_start());
+        assert!(u.is_settable() && k.is_settable() && !y.is_settable());
+        assert!(VARS.iter().all(|v| v.check().is_ok()));
+    }
+
+    #[test]
+    fn illegal_combinations_are_reported() {
+        let fixed_input = Var::<M>::real("u", Input, |m| m.x).variability(Variability::Fixed);
+        assert!(fixed_input.check().is_err());
+        let continuous_int = Var::<M>::integer("n", Output, |m| m.n).variability(Variability::Continuous);
+        assert!(continuous_int.check().is_err());
+        let approx_param = Var::<M>::real("k", Parameter, |m| m.x).initial(Initial::Approx);
+        assert!(approx_param.check().is_err());
+        let exact_output = Var::<M>::real("y", Output, |m| m.x).initial(Initial::Exact);
+        assert!(exact_output.check().is_ok() && exact_output.has_start() && exact_output.initial_is_explicit());
+    }
+
+    #[test]
+    fn reals_are_formatted_shortest() {
+        let cases = [(0.001, "0.001"), (420.0, "420"), (8.2, "8.2"), (0.0, "0"), (-1.5, "-1.5"), (1e-9, "1e-9")];
+        for (x, text) in cases {
+            assert_eq!(format_real(x), text);
+            assert_eq!(format_real(x).parse::<f64>().ok(), Some(x));
+        }
+        assert_eq!(format_real(f64::INFINITY), "INF");
+    }
+}
