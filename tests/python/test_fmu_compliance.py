@@ -207,7 +207,7 @@ def test_binary_exports_every_fmi2_function(fmu_dir, tmp_path, name):
 
 
 def test_header_declares_exactly_the_fmi2_functions(project_root):
-    header = (project_root / "fmu" / "fmi2" / "include" / "fmi_export.h").read_text()
+    header = (project_root / "fmu" / "export" / "include" / "fmi_export.h").read_text()
     declared = set(re.findall(r"\b(fmi2[A-Za-z]+)\(", header))
     assert declared == set(FMI2_FUNCTIONS)
 
@@ -235,7 +235,7 @@ def test_c_signatures_match_the_official_headers(project_root):
 
 def test_c_signature_check_covers_every_function(project_root):
     """The check program assigns each exported function to its official fmi2XxxTYPE pointer."""
-    source = (project_root / "fmu" / "fmi2" / "tests" / "c" / "check_signatures.c").read_text()
+    source = (project_root / "fmu" / "export" / "tests" / "c" / "check_signatures.c").read_text()
     for f in FMI2_FUNCTIONS:
         assert re.search(rf"\b{f}TYPE\s*\*\s*\w+\s*=\s*{f}\s*;", source), f
 
