@@ -82,41 +82,108 @@ struct Run {
     mismatches: Vec<String>,
     /// The outputs after each step.
     trace: Vec<Vec<f64>>,
+    /// The largest difference from the reference, relative to its column's scale.
+    worst: f64,
 }
+
+impl Run {
+    fn new() -> Self {
+        Self { steps: 0, events: 0, mismatches: Vec::new(), trace: Vec::new(), worst: 0.0 }
+    }
+}
+
+/// What a run of one model is compared with: its reference results, their experiment and
+/// inputs, and the value references of the variables they name.
+struct Case {
+    expected: Table,
+    step: f64,
+    stop: f64,
+    inputs: Option<Table>,
+    input_vrs: Vec<u32>,
+    output_vrs: Vec<u32>,
+    /// Each output column's largest magnitude (or 1): what the tolerances are relative to.
+    scale: Vec<f64>,
+}
+
+impl Case {
+    fn load(import: &Fmi3Import, reference: &Path) -> Result<Self, String> {
+        let md = import.model_description();
+        let name = &md.model_name;
+        let vr = |n: &str| {
+            md.model_variables
+                .iter_abstract()
+                .find(|v| v.name() == n)
+                .map(|v| v.value_reference())
+                .ok_or_else(|| format!("no variable {n}"))
+        };
+        let expected = read_table(&reference.join(format!("{name}_ref.csv")))?;
+        let (step, stop) = read_options(&reference.join(format!("{name}_ref.opt")))?;
+        let inputs_file = reference.join(format!("{name}_in.csv"));
+        let inputs = if inputs_file.exists() { Some(read_table(&inputs_file)?) } else { None };
+        let input_vrs: Vec<u32> = match &inputs {
+            Some(t) => t.names[1..].iter().map(|n| vr(n)).collect::<Result<_, _>>()?,
+            None => Vec::new(),
+        };
+        let output_vrs: Vec<u32> = expected.names[1..].iter().map(|n| vr(n)).collect::<Result<_, _>>()?;
+        let scale =
+            (1..expected.names.len()).map(|j| expected.rows.iter().fold(1.0_f64, |m, r| m.max(r[j].abs()))).collect();
+        Ok(Self { expected, step, stop, inputs, input_vrs, output_vrs, scale })
+    }
+
+    /// Sets the inputs of the reference at `t`, if it has any.
+    fn set_inputs(&self, instance: &mut impl GetSet, t: f64) -> Result<(), String> {
+        match &self.inputs {
+            Some(table) => {
+                status("fmi3SetFloat64", instance.set_float64(&self.input_vrs, &inputs_at(table, t))).map(|_| ())
+            }
+            None => Ok(()),
+        }
+    }
+
+    /// Compares the outputs `out` with row `k` of the reference to `tolerance` of each column's
+    /// scale, into `result`.
+    fn compare(&self, k: usize, out: &[f64], tolerance: f64, result: &mut Run) {
+        let Some(row) = self.expected.rows.get(k) else {
+            result.mismatches.push(format!("step {k}: beyond the reference's {} rows", self.expected.rows.len()));
+            return;
+        };
+        for (j, (&got, &want)) in out.iter().zip(&row[1..]).enumerate() {
+            result.worst = result.worst.max((got - want).abs() / self.scale[j]);
+            // Written so that a NaN fails too.
+            let close = (got - want).abs() <= tolerance * self.scale[j];
+            if !close && result.mismatches.len() < 5 {
+                result.mismatches.push(format!(
+                    "t = {}: {} = {got:e}, reference {want:e}",
+                    row[0],
+                    self.expected.names[j + 1]
+                ));
+            }
+        }
+    }
+
+    /// After a run of `steps` steps: whether it covered the reference's rows.
+    fn check_length(&self, result: &mut Run) {
+        if result.steps + 1 != self.expected.rows.len() {
+            result.mismatches.push(format!(
+                "{} steps, the reference has {} rows",
+                result.steps,
+                self.expected.rows.len()
+            ));
+        }
+    }
+}
+
+/// The Co-Simulation runs' tolerance (the reference-result test's): 1e-12 of each column's scale.
+const CS_TOLERANCE: f64 = 1e-12;
 
 fn status<T, E: std::fmt::Debug>(what: &str, r: Result<T, E>) -> Result<T, String> {
     r.map_err(|e| format!("{what}: {e:?}"))
 }
 
 /// One run of `fmu` through rust-fmi, compared with the reference as it goes.
-fn run(import: &Fmi3Import, reference: &Path, event_mode: bool) -> Result<Run, String> {
-    let md = import.model_description();
-    let name = md.model_name.clone();
-    let vr = |n: &str| {
-        md.model_variables
-            .iter_abstract()
-            .find(|v| v.name() == n)
-            .map(|v| v.value_reference())
-            .ok_or_else(|| format!("no variable {n}"))
-    };
-    let expected = read_table(&reference.join(format!("{name}_ref.csv")))?;
-    let (step, stop) = read_options(&reference.join(format!("{name}_ref.opt")))?;
-    let inputs_file = reference.join(format!("{name}_in.csv"));
-    let inputs = if inputs_file.exists() { Some(read_table(&inputs_file)?) } else { None };
-    let input_vrs: Vec<u32> = match &inputs {
-        Some(t) => t.names[1..].iter().map(|n| vr(n)).collect::<Result<_, _>>()?,
-        None => Vec::new(),
-    };
-    let output_vrs: Vec<u32> = expected.names[1..].iter().map(|n| vr(n)).collect::<Result<_, _>>()?;
-
+fn run(import: &Fmi3Import, case: &Case, event_mode: bool) -> Result<Run, String> {
     let mut cs =
         status("fmi3InstantiateCoSimulation", import.instantiate_cs("rust-fmi", false, false, event_mode, false, &[]))?;
-    let set_inputs = |cs: &mut <Fmi3Import as Fmi3Model>::InstanceCS, t: f64| -> Result<(), String> {
-        match &inputs {
-            Some(table) => status("fmi3SetFloat64", cs.set_float64(&input_vrs, &inputs_at(table, t))).map(|_| ()),
-            None => Ok(()),
-        }
-    };
     let update = |cs: &mut <Fmi3Import as Fmi3Model>::InstanceCS| -> Result<(), String> {
         let mut flags = EventFlags::default();
         loop {
@@ -127,65 +194,43 @@ fn run(import: &Fmi3Import, reference: &Path, event_mode: bool) -> Result<Run, S
         }
     };
     status("fmi3EnterInitializationMode", cs.enter_initialization_mode(None, 0.0, None))?;
-    set_inputs(&mut cs, 0.0)?;
+    case.set_inputs(&mut cs, 0.0)?;
     status("fmi3ExitInitializationMode", cs.exit_initialization_mode())?;
     if event_mode {
         update(&mut cs)?; // the initial event
         status("fmi3EnterStepMode", cs.enter_step_mode())?;
     }
-    let mut out = vec![0.0; output_vrs.len()];
-    let mut result = Run { steps: 0, events: 0, mismatches: Vec::new(), trace: Vec::new() };
-    // The reference-result test's tolerance: 1e-12 of the column's largest magnitude (or of 1).
-    let scale: Vec<f64> =
-        (1..expected.names.len()).map(|j| expected.rows.iter().fold(1.0_f64, |m, r| m.max(r[j].abs()))).collect();
-    let compare = |k: usize, out: &[f64], result: &mut Run| {
-        let Some(row) = expected.rows.get(k) else {
-            result.mismatches.push(format!("step {k}: beyond the reference's {} rows", expected.rows.len()));
-            return;
-        };
-        for (j, (&got, &want)) in out.iter().zip(&row[1..]).enumerate() {
-            // Written so that a NaN fails too.
-            let close = (got - want).abs() <= 1e-12 * scale[j];
-            if !close && result.mismatches.len() < 5 {
-                result.mismatches.push(format!(
-                    "t = {}: {} = {got:e}, reference {want:e}",
-                    row[0],
-                    expected.names[j + 1]
-                ));
-            }
-        }
-    };
+    let mut out = vec![0.0; case.output_vrs.len()];
+    let mut result = Run::new();
     if !event_mode {
         // With event mode the outputs at the start are after the initial event (not FMI 2.0's).
-        status("fmi3GetFloat64", cs.get_float64(&output_vrs, &mut out))?;
-        compare(0, &out, &mut result);
+        status("fmi3GetFloat64", cs.get_float64(&case.output_vrs, &mut out))?;
+        case.compare(0, &out, CS_TOLERANCE, &mut result);
     }
-    let n = (stop / step).round() as usize;
+    let (step, n) = (case.step, (case.stop / case.step).round() as usize);
     for k in 0..n {
         // The communication points of the reference's master (fmpy): t_k = k h, each step the
         // difference of two of them (so it varies by an ulp or so around h).
         let (t, next) = (k as f64 * step, (k + 1) as f64 * step);
-        set_inputs(&mut cs, t)?;
+        case.set_inputs(&mut cs, t)?;
         let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
         status("fmi3DoStep", cs.do_step(t, next - t, true, &mut event, &mut terminate, &mut early, &mut last))?;
         if terminate || early {
             return Err(format!("fmi3DoStep at t = {t}: terminateSimulation {terminate}, earlyReturn {early}"));
         }
-        status("fmi3GetFloat64", cs.get_float64(&output_vrs, &mut out))?;
-        compare(k + 1, &out, &mut result);
+        status("fmi3GetFloat64", cs.get_float64(&case.output_vrs, &mut out))?;
+        case.compare(k + 1, &out, CS_TOLERANCE, &mut result);
         result.trace.push(out.clone());
         if event {
             result.events += 1;
             status("fmi3EnterEventMode", cs.enter_event_mode())?;
-            set_inputs(&mut cs, next)?;
+            case.set_inputs(&mut cs, next)?;
             update(&mut cs)?;
             status("fmi3EnterStepMode", cs.enter_step_mode())?;
         }
         result.steps += 1;
     }
-    if result.steps + 1 != expected.rows.len() {
-        result.mismatches.push(format!("{} steps, the reference has {} rows", result.steps, expected.rows.len()));
-    }
+    case.check_length(&mut result);
     status("fmi3Terminate", cs.terminate())?;
     Ok(result)
 }
@@ -204,32 +249,8 @@ const ME_TOLERANCE: f64 = 1e-10;
 /// the time events the FMU announces (`nextEventTime`), stopping on each; the outputs at every
 /// communication point after the first are compared with the reference (the first is the
 /// initial event's, as with event mode).
-fn run_me(import: &Fmi3Import, reference: &Path) -> Result<(Run, f64), String> {
-    let md = import.model_description();
-    let name = md.model_name.clone();
-    let vr = |n: &str| {
-        md.model_variables
-            .iter_abstract()
-            .find(|v| v.name() == n)
-            .map(|v| v.value_reference())
-            .ok_or_else(|| format!("no variable {n}"))
-    };
-    let expected = read_table(&reference.join(format!("{name}_ref.csv")))?;
-    let (step, stop) = read_options(&reference.join(format!("{name}_ref.opt")))?;
-    let inputs_file = reference.join(format!("{name}_in.csv"));
-    let inputs = if inputs_file.exists() { Some(read_table(&inputs_file)?) } else { None };
-    let input_vrs: Vec<u32> = match &inputs {
-        Some(t) => t.names[1..].iter().map(|n| vr(n)).collect::<Result<_, _>>()?,
-        None => Vec::new(),
-    };
-    let output_vrs: Vec<u32> = expected.names[1..].iter().map(|n| vr(n)).collect::<Result<_, _>>()?;
+fn run_me(import: &Fmi3Import, case: &Case) -> Result<Run, String> {
     let mut me = status("fmi3InstantiateModelExchange", import.instantiate_me("rust-fmi-me", false, false))?;
-    let set_inputs = |me: &mut <Fmi3Import as Fmi3Model>::InstanceME, t: f64| -> Result<(), String> {
-        match &inputs {
-            Some(table) => status("fmi3SetFloat64", me.set_float64(&input_vrs, &inputs_at(table, t))).map(|_| ()),
-            None => Ok(()),
-        }
-    };
     // Event Mode: update until settled, then back to Continuous-Time Mode; the next time event.
     let handle_event = |me: &mut <Fmi3Import as Fmi3Model>::InstanceME| -> Result<Option<f64>, String> {
         let mut flags = EventFlags::default();
@@ -244,28 +265,32 @@ fn run_me(import: &Fmi3Import, reference: &Path) -> Result<(Run, f64), String> {
         Ok(flags.next_event_time)
     };
     status("fmi3EnterInitializationMode", me.enter_initialization_mode(None, 0.0, None))?;
-    set_inputs(&mut me, 0.0)?;
+    case.set_inputs(&mut me, 0.0)?;
     status("fmi3ExitInitializationMode", me.exit_initialization_mode())?;
     let mut next_event = handle_event(&mut me)?;
     let n_states = status("fmi3GetNumberOfContinuousStates", me.get_number_of_continuous_states())?;
     let mut x = vec![0.0; n_states];
     status("fmi3GetContinuousStates", me.get_continuous_states(&mut x))?;
-    let derivative = |me: &mut <Fmi3Import as Fmi3Model>::InstanceME, t: f64, x: &[f64]| {
-        let mut dx = vec![0.0; x.len()];
+    // The point (t, x) set into the FMU, and the derivatives there.
+    let set_point = |me: &mut <Fmi3Import as Fmi3Model>::InstanceME, t: f64, x: &[f64]| {
         status("fmi3SetTime", me.set_time(t))?;
         if !x.is_empty() {
             status("fmi3SetContinuousStates", me.set_continuous_states(x))?;
+        }
+        Ok::<_, String>(())
+    };
+    let derivative = |me: &mut <Fmi3Import as Fmi3Model>::InstanceME, t: f64, x: &[f64]| {
+        set_point(me, t, x)?;
+        let mut dx = vec![0.0; x.len()];
+        if !x.is_empty() {
             status("fmi3GetContinuousStateDerivatives", me.get_continuous_state_derivatives(&mut dx))?;
         }
         Ok::<_, String>(dx)
     };
-    let scale: Vec<f64> =
-        (1..expected.names.len()).map(|j| expected.rows.iter().fold(1.0_f64, |m, r| m.max(r[j].abs()))).collect();
-    let mut result = Run { steps: 0, events: 0, mismatches: Vec::new(), trace: Vec::new() };
-    let mut out = vec![0.0; output_vrs.len()];
-    let n = (stop / step).round() as usize;
+    let mut result = Run::new();
+    let mut out = vec![0.0; case.output_vrs.len()];
+    let (step, n) = (case.step, (case.stop / case.step).round() as usize);
     let mut t = 0.0;
-    let mut worst = 0.0_f64;
     for k in 0..n {
         let end = (k + 1) as f64 * step;
         // Within the step, up to each announced event in it and on to its end.
@@ -284,7 +309,7 @@ fn run_me(import: &Fmi3Import, reference: &Path) -> Result<(Run, f64), String> {
                 }
             }
             t = until;
-            derivative(&mut me, t, &x)?;
+            set_point(&mut me, t, &x)?;
             let (mut enter, mut terminate) = (false, false);
             status("fmi3CompletedIntegratorStep", me.completed_integrator_step(true, &mut enter, &mut terminate))?;
             if t < end {
@@ -294,22 +319,10 @@ fn run_me(import: &Fmi3Import, reference: &Path) -> Result<(Run, f64), String> {
                 result.events += 1;
             }
         }
-        status("fmi3GetFloat64", me.get_float64(&output_vrs, &mut out))?;
-        if let Some(row) = expected.rows.get(k + 1) {
-            for (j, (&got, &want)) in out.iter().zip(&row[1..]).enumerate() {
-                worst = worst.max((got - want).abs() / scale[j]);
-                let close = (got - want).abs() <= ME_TOLERANCE * scale[j];
-                if !close && result.mismatches.len() < 5 {
-                    result.mismatches.push(format!(
-                        "t = {}: {} = {got:e}, reference {want:e}",
-                        row[0],
-                        expected.names[j + 1]
-                    ));
-                }
-            }
-        }
+        status("fmi3GetFloat64", me.get_float64(&case.output_vrs, &mut out))?;
+        case.compare(k + 1, &out, ME_TOLERANCE, &mut result);
         // The event at the communication point (a controller's sample), with its inputs.
-        set_inputs(&mut me, end)?;
+        case.set_inputs(&mut me, end)?;
         if next_event.is_some_and(|e| e <= end * (1.0 + 1e-12)) {
             status("fmi3EnterEventMode", me.enter_event_mode())?;
             next_event = handle_event(&mut me)?;
@@ -320,11 +333,9 @@ fn run_me(import: &Fmi3Import, reference: &Path) -> Result<(Run, f64), String> {
         }
         result.steps += 1;
     }
-    if result.steps + 1 != expected.rows.len() {
-        result.mismatches.push(format!("{} steps, the reference has {} rows", result.steps, expected.rows.len()));
-    }
+    case.check_length(&mut result);
     status("fmi3Terminate", me.terminate())?;
-    Ok((result, worst))
+    Ok(result)
 }
 
 /// The FMU's archive with the unit information rust-fmi 0.8 cannot parse taken out of its
@@ -369,11 +380,12 @@ fn check(fmu: &Path, reference: &Path) -> Result<bool, String> {
         return Err(format!("{}: fmiVersion {}", fmu.display(), md.fmi_version));
     }
     let name = md.model_name.clone();
+    let case = Case::load(&import, reference)?;
     let mut ok = true;
     let mut traces = Vec::new();
     for event_mode in [false, true] {
         let label = if event_mode { "Co-Simulation with event mode" } else { "Co-Simulation" };
-        match run(&import, reference, event_mode) {
+        match run(&import, &case, event_mode) {
             Ok(r) if r.mismatches.is_empty() => {
                 println!("rust-fmi: {name}: {label}: {} steps match the reference ({} events)", r.steps, r.events);
                 traces.push(r.trace);
@@ -389,13 +401,13 @@ fn check(fmu: &Path, reference: &Path) -> Result<bool, String> {
         }
     }
     if md.model_exchange.is_some() {
-        match run_me(&import, reference) {
-            Ok((r, worst)) if r.mismatches.is_empty() => println!(
+        match run_me(&import, &case) {
+            Ok(r) if r.mismatches.is_empty() => println!(
                 "rust-fmi: {name}: Model Exchange (this host's RK4): {} steps match the reference to {ME_TOLERANCE:e} \
-                 (largest difference {worst:.1e} of the column's range; {} events)",
-                r.steps, r.events
+                 (largest difference {:.1e} of the column's range; {} events)",
+                r.steps, r.worst, r.events
             ),
-            Ok((r, _)) => {
+            Ok(r) => {
                 ok = false;
                 println!("rust-fmi: {name}: Model Exchange: FAILED: {}", r.mismatches.join("; "));
             }
