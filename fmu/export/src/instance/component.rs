@@ -274,10 +274,7 @@ impl<S: Model> Component for Instance<S> {
                 this.slave = slave;
                 this.set_state(fmi.state);
                 (this.start_time, this.time) = (fmi.start_time, fmi.time);
-                (this.next_event, this.last_activation) = match this.interface() {
-                    Interface::ScheduledExecution => (None, fmi.next_event),
-                    _ => (fmi.next_event, None),
-                };
+                this.set_event_time(fmi.next_event);
                 this.step_ended_at_event = false;
                 Ok(())
             },

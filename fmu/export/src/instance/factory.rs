@@ -53,9 +53,12 @@ impl<S: Model> Factory for FactoryOf<S> {
         logger: Logger,
     ) -> Result<Box<dyn Component>, (Logger, String)> {
         let expected = self.token(standard);
-        // FMI 3.0: the token of the description with the clock, for a model with one.
-        let scheduled =
-            standard == Standard::Fmi3 && S::SAMPLE_CLOCK.is_some() && token == scheduled_instantiation_token::<S>();
+        // FMI 3.0: the token of the description with the clock, for a model with one (hashed
+        // only when the token is not the plain one).
+        let scheduled = token != expected
+            && standard == Standard::Fmi3
+            && S::SAMPLE_CLOCK.is_some()
+            && token == scheduled_instantiation_token::<S>();
         if token != expected && !scheduled {
             return Err((
                 logger,

@@ -232,6 +232,20 @@ impl<S: Model> Instance<S> {
         self.mode.is_quiet(f)
     }
 
+    /// The event time a saved state carries ([`crate::fmu_state::format::FmiPart::next_event`]):
+    /// the next time event, or in Scheduled Execution the last activation.
+    pub(crate) fn event_time(&self) -> Option<f64> {
+        if self.interface() == Interface::ScheduledExecution { self.last_activation } else { self.next_event }
+    }
+
+    /// Restores [`Self::event_time`] from a saved state.
+    pub(crate) fn set_event_time(&mut self, time: Option<f64>) {
+        (self.next_event, self.last_activation) = match self.interface() {
+            Interface::ScheduledExecution => (None, time),
+            _ => (time, None),
+        };
+    }
+
     /// The value reference this instance's importer uses for the variable at `index` (the
     /// core indexes the model's table; each standard's face translates): what messages name.
     pub(crate) fn reference(&self, index: u32) -> u32 {

@@ -16,11 +16,7 @@ impl<S: Model> Instance<S> {
             interface: self.interface(),
             start_time: self.start_time,
             time: self.time,
-            next_event: if self.interface() == Interface::ScheduledExecution {
-                self.last_activation
-            } else {
-                self.next_event
-            },
+            next_event: self.event_time(),
         };
         let mut writer = StateWriter::new(self.standard, &self.identity(), S::MODEL_NAME, &fmi);
         for var in S::VARIABLES.iter().filter(|v| v.is_settable()) {
