@@ -17,6 +17,10 @@
 //! setpoint and steps, and then (k < n) the plant gets the command (Gauss-Seidel: this one;
 //! Jacobi: the one before the controller's step) and the plant and the road step. The metrics
 //! are `vcm_adrc::metrics::Metrics` of the recorded samples.
+//!
+//! A case's optional `trace=PATH` also writes its samples to PATH as CSV, each value in shortest
+//! round-trip form: `time,setpoint,measured_displacement,voltage,body_displacement`, what the
+//! controller read and commanded at each t_k (the firmware's replays, `cargo xtask firmware`).
 
 use std::io::{self, BufRead, Write};
 use std::path::Path;
@@ -144,6 +148,7 @@ struct Case<'a> {
     setpoint: f64,
     stop_time: f64,
     jacobi: bool,
+    trace: Option<&'a str>,
     road: Vec<(&'a str, &'a str)>,
     control: Vec<(&'a str, &'a str)>,
     plant: Vec<(&'a str, &'a str)>,
@@ -157,6 +162,7 @@ impl<'a> Case<'a> {
             setpoint: f64::NAN,
             stop_time: f64::NAN,
             jacobi: false,
+            trace: None,
             road: Vec::new(),
             control: Vec::new(),
             plant: Vec::new(),
@@ -178,6 +184,10 @@ impl<'a> Case<'a> {
                 },
                 "controller" => {
                     case.controller = value;
+                    Ok(())
+                }
+                "trace" => {
+                    case.trace = Some(value);
                     Ok(())
                 }
                 _ => {
@@ -220,6 +230,8 @@ struct Master {
     plant: Role,
     /// The samples of the current case (kept between cases: no allocation per case).
     samples: Vec<Sample>,
+    /// What the controller read at each of them.
+    measured: Vec<f64>,
 }
 
 impl Master {
@@ -228,7 +240,7 @@ impl Master {
             Some((n, v)) => number(n, v)?,
             None => 0.001,
         };
-        let Self { road, adrc, pid, plant, samples } = self;
+        let Self { road, adrc, pid, plant, samples, measured: readings } = self;
         let ctrl = if case.controller == "ADRC" { adrc } else { pid };
         road.start(&case.road)?;
         ctrl.start(&case.control)?;
@@ -252,6 +264,7 @@ impl Master {
         let (mut xr, mut out, mut u, mut measured) = ([0.0], [0.0; 5], [0.0], [0.0]);
         let failed = |status: Status| !matches!(status, Status::Ok | Status::Warning);
         samples.clear();
+        readings.clear();
         for k in 0..=n {
             let t = k as f64 * h;
             let mut bad = failed(r.get_real(Some(&road_height), 1, Some(&mut xr)));
@@ -270,6 +283,7 @@ impl Master {
             bad |= failed(c.set_real(Some(&ctrl_inputs), 2, Some(&[case.setpoint, measured[0]])));
             ctrl.check(c.do_step(t, h, true), || format!("fmi2DoStep at t = {t} s failed"))?;
             bad |= failed(c.get_real(Some(&ctrl_voltage), 1, Some(&mut u)));
+            readings.push(measured[0]);
             samples.push(Sample {
                 time: t,
                 setpoint: case.setpoint,
@@ -296,8 +310,20 @@ impl Master {
                 return Err(format!("a get/set call failed at t = {t} s: {}", messages.join("; ")));
             }
         }
+        if let Some(path) = case.trace {
+            write_trace(path, samples, readings).map_err(|e| format!("trace={path}: {e}"))?;
+        }
         Ok(Metrics::of(samples))
     }
+}
+
+fn write_trace(path: &str, samples: &[Sample], measured: &[f64]) -> io::Result<()> {
+    let mut out = io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(out, "time,setpoint,measured_displacement,voltage,body_displacement")?;
+    for (s, y) in samples.iter().zip(measured) {
+        writeln!(out, "{},{},{},{},{}", s.time, s.setpoint, y, s.voltage, s.plant.body_displacement)?;
+    }
+    out.flush()
 }
 
 fn load(args: &[String]) -> Result<Master, String> {
@@ -317,6 +343,7 @@ fn load(args: &[String]) -> Result<Master, String> {
         pid: Role::load("pid", path(2, "pid")?)?,
         plant: Role::load("plant", path(3, "plant")?)?,
         samples: Vec::new(),
+        measured: Vec::new(),
     })
 }
 
