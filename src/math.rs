@@ -1,66 +1,165 @@
 //! The float functions the crate uses, from `std` when it is there and from `libm` without it
 //! (`no_std`, e.g. on a microcontroller). With `std` each is exactly the `f64` method the code
 //! called before, so the std build's results are bit for bit unchanged; `libm`'s may differ in
-//! the last ulp (the closed-loop difference is measured in BENCHMARKS.md).
+//! the last ulp (the closed-loop difference is measured in BENCHMARKS.md). The [`Real`] trait
+//! makes the same choice for `f32` and `f64`, so that the controllers are written once for both.
+
+use core::fmt::Debug;
+use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
 use nalgebra::SMatrix;
 
+/// The float type a controller computes in: `f64` (the library's default and the reference) or
+/// `f32` (a single-precision FPU such as a Cortex-M4F's). The std/libm choice is made here once
+/// for both: with `std` each function is the type's own method, without it `libm`'s (`sqrt` or
+/// `sqrtf`, ...). Parameters stay `f64`; a controller converts them once with
+/// [`Real::from_f64`], as a firmware's gains are computed offline and rounded.
+pub trait Real:
+    Copy
+    + PartialOrd
+    + Default
+    + Debug
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + DivAssign
+    + Send
+    + Sync
+    + 'static
+{
+    /// 0.
+    const ZERO: Self;
+    /// 1.
+    const ONE: Self;
+    /// `x` rounded to nearest (`as f32`; the identity for `f64`).
+    fn from_f64(x: f64) -> Self;
+    /// The value as `f64` (exact).
+    fn to_f64(self) -> f64;
+    /// Square root (correctly rounded in both).
+    fn sqrt(self) -> Self;
+    /// e^x.
+    fn exp(self) -> Self;
+    /// Natural logarithm.
+    fn ln(self) -> Self;
+    /// Sine.
+    fn sin(self) -> Self;
+    /// Cosine.
+    fn cos(self) -> Self;
+    /// Largest integer <= x (exact in both).
+    fn floor(self) -> Self;
+    /// Smallest integer >= x (exact in both).
+    fn ceil(self) -> Self;
+    /// Nearest integer, halves away from zero (exact in both).
+    fn round(self) -> Self;
+    /// x^y.
+    fn powf(self, y: Self) -> Self;
+    /// x^n by repeated multiplication (std's `powi`; without std compiler-rt's algorithm).
+    fn powi(self, n: i32) -> Self;
+    /// |x| (core's, exact).
+    fn abs(self) -> Self;
+    /// +-1 with the sign of x, also at +-0 (core's).
+    fn signum(self) -> Self;
+    /// x limited to [lo, hi] (core's).
+    fn clamp(self, lo: Self, hi: Self) -> Self;
+}
+
+macro_rules! real {
+    ($t:ident { $($name:ident => $libm:ident;)* } powf => $pow:ident;) => {
+        impl Real for $t {
+            const ZERO: Self = 0.0;
+            const ONE: Self = 1.0;
+            #[inline]
+            fn from_f64(x: f64) -> Self {
+                x as $t
+            }
+            #[inline]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+            $(
+                #[inline]
+                fn $name(self) -> Self {
+                    #[cfg(feature = "std")]
+                    return $t::$name(self);
+                    #[cfg(not(feature = "std"))]
+                    return libm::$libm(self);
+                }
+            )*
+            #[inline]
+            fn powf(self, y: Self) -> Self {
+                #[cfg(feature = "std")]
+                return $t::powf(self, y);
+                #[cfg(not(feature = "std"))]
+                return libm::$pow(self, y);
+            }
+            #[inline]
+            fn powi(self, n: i32) -> Self {
+                #[cfg(feature = "std")]
+                return $t::powi(self, n);
+                #[cfg(not(feature = "std"))]
+                return powi_by_squaring(self, n);
+            }
+            #[inline]
+            fn abs(self) -> Self {
+                $t::abs(self)
+            }
+            #[inline]
+            fn signum(self) -> Self {
+                $t::signum(self)
+            }
+            #[inline]
+            fn clamp(self, lo: Self, hi: Self) -> Self {
+                $t::clamp(self, lo, hi)
+            }
+        }
+    };
+}
+
+real! {
+    f64 { sqrt => sqrt; exp => exp; ln => log; sin => sin; cos => cos; floor => floor; ceil => ceil; round => round; }
+    powf => pow;
+}
+real! {
+    f32 { sqrt => sqrtf; exp => expf; ln => logf; sin => sinf; cos => cosf; floor => floorf; ceil => ceilf; round => roundf; }
+    powf => powf;
+}
+
 macro_rules! unary {
-    ($($(#[$doc:meta])* $name:ident => $libm:ident;)*) => {$(
-        $(#[$doc])*
+    ($($name:ident),*) => {$(
+        #[doc = concat!("[`Real::", stringify!($name), "`] of an `f64`, for the f64 code (plant, roads, sensor).")]
         #[inline]
         pub fn $name(x: f64) -> f64 {
-            #[cfg(feature = "std")]
-            return x.$name();
-            #[cfg(not(feature = "std"))]
-            return libm::$libm(x);
+            Real::$name(x)
         }
     )*};
 }
 
-unary! {
-    /// Square root (correctly rounded in both).
-    sqrt => sqrt;
-    /// e^x.
-    exp => exp;
-    /// Natural logarithm.
-    ln => log;
-    /// Sine.
-    sin => sin;
-    /// Cosine.
-    cos => cos;
-    /// Largest integer <= x (exact in both).
-    floor => floor;
-    /// Smallest integer >= x (exact in both).
-    ceil => ceil;
-    /// Nearest integer, halves away from zero (exact in both).
-    round => round;
-}
+unary!(sqrt, exp, ln, sin, cos, floor, ceil, round);
 
-/// x^y.
+/// [`Real::powf`] of an `f64`.
 #[inline]
 pub fn powf(x: f64, y: f64) -> f64 {
-    #[cfg(feature = "std")]
-    return x.powf(y);
-    #[cfg(not(feature = "std"))]
-    return libm::pow(x, y);
+    Real::powf(x, y)
 }
 
-/// x^n by repeated multiplication.
+/// [`Real::powi`] of an `f64`.
 #[inline]
 pub fn powi(x: f64, n: i32) -> f64 {
-    #[cfg(feature = "std")]
-    return x.powi(n);
-    #[cfg(not(feature = "std"))]
-    return powi_by_squaring(x, n);
+    Real::powi(x, n)
 }
 
-/// compiler-rt's `__powidf2`, which `f64::powi` calls when the exponent is not a constant:
-/// square-and-multiply from the lowest bit, then the reciprocal for a negative exponent.
+/// compiler-rt's `__powidf2` (`__powisf2` for f32), which `powi` calls when the exponent is not
+/// a constant: square-and-multiply from the lowest bit, then the reciprocal for a negative
+/// exponent.
 #[cfg(any(not(feature = "std"), test))]
-fn powi_by_squaring(mut x: f64, n: i32) -> f64 {
+fn powi_by_squaring<F: Real>(mut x: F, n: i32) -> F {
     let mut bits = n.unsigned_abs();
-    let mut r = 1.0;
+    let mut r = F::ONE;
     loop {
         if bits & 1 == 1 {
             r *= x;
@@ -71,7 +170,7 @@ fn powi_by_squaring(mut x: f64, n: i32) -> f64 {
         }
         x *= x;
     }
-    if n < 0 { 1.0 / r } else { r }
+    if n < 0 { F::ONE / r } else { r }
 }
 
 /// A 7x7 matrix, the size of the plant's augmented system.
@@ -151,7 +250,7 @@ pub fn pade_exp(m: &Mat7) -> Mat7 {
                 scaled_norm *= 0.5;
                 s += 1;
             }
-            let a = m * powi_by_squaring(0.5, s);
+            let a = m * powi_by_squaring(0.5f64, s);
             let (a2, b) = (a * a, &B13);
             let (a4, a6) = (a2 * a2, a2 * a2 * a2);
             let u = a * (a6 * (a6 * b[13] + a4 * b[11] + a2 * b[9]) + a6 * b[7] + a4 * b[5] + a2 * b[3] + id * b[1]);
@@ -174,7 +273,7 @@ mod tests {
     fn powi_by_squaring_is_std_powi() {
         // Exponents not known at compile time, so std takes the same compiler-rt routine.
         let exponents: [i32; 7] = core::hint::black_box([-3, -2, 0, 1, 2, 3, 7]);
-        for x in [0.3, -1.7, 12.5, 1e-3, 4.0] {
+        for x in [0.3f64, -1.7, 12.5, 1e-3, 4.0] {
             for n in exponents {
                 assert_eq!(powi_by_squaring(x, n).to_bits(), x.powi(n).to_bits(), "{x}^{n}");
             }
