@@ -3,7 +3,7 @@
 //! state-error feedback (NLSEF), compensated with `b0`.
 
 use crate::control::{Controller, saturate};
-use crate::math::{powf, sqrt};
+use crate::math::{Real, powf};
 use crate::plant::{ParamError, require_non_negative, require_positive};
 
 /// Han's power function with a linear zone:
@@ -16,9 +16,10 @@ use crate::plant::{ParamError, require_non_negative, require_positive};
 /// `d > 0` is required for the linear zone; `d <= 0` degenerates to the pure power law.
 ///
 /// This is the reference definition, with `powf` for every exponent; [`Fal`], which the
-/// controller uses, takes square roots instead for the paper's exponents.
-pub fn fal(e: f64, alpha: f64, delta: f64) -> f64 {
-    Fal::with_powf(alpha, delta).eval(e)
+/// controller uses, takes square roots instead for the paper's exponents. In `f32` the linear
+/// zone's divisor is computed in `f64` and rounded, as [`Fal`]'s is.
+pub fn fal<F: Real>(e: F, alpha: F, delta: F) -> F {
+    Fal::with_powf(alpha.to_f64(), delta.to_f64()).eval(e)
 }
 
 /// How [`Fal`] raises |e| to alpha outside the linear zone, chosen once from alpha.
@@ -59,16 +60,19 @@ impl Power {
 ///   library call of a hundred instructions or more. These differ from [`fal`]'s `powf` in the
 ///   last bits (at most 2 ulps, tested); every other exponent uses `powf` and is bit for bit
 ///   [`fal`].
+///
+/// Generic over the float type `F`; `alpha` and `delta` are parameters, given in `f64`, and the
+/// divisor is computed in `f64` and rounded to `F` once.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Fal {
-    alpha: f64,
-    delta: f64,
+pub struct Fal<F = f64> {
+    alpha: F,
+    delta: F,
     /// delta^(1-alpha).
-    divisor: f64,
+    divisor: F,
     power: Power,
 }
 
-impl Fal {
+impl<F: Real> Fal<F> {
     pub fn new(alpha: f64, delta: f64) -> Self {
         Self { power: Power::of(alpha), ..Self::with_powf(alpha, delta) }
     }
@@ -76,23 +80,29 @@ impl Fal {
     /// The same with `powf` for every exponent: [`fal`] itself, and the reference the fast forms
     /// are tested against.
     fn with_powf(alpha: f64, delta: f64) -> Self {
-        Self { alpha, delta, divisor: powf(delta, 1.0 - alpha), power: Power::General }
+        let divisor = powf(delta, 1.0 - alpha);
+        Self {
+            alpha: F::from_f64(alpha),
+            delta: F::from_f64(delta),
+            divisor: F::from_f64(divisor),
+            power: Power::General,
+        }
     }
 
     #[inline]
-    pub fn eval(&self, e: f64) -> f64 {
+    pub fn eval(&self, e: F) -> F {
         if e.abs() <= self.delta { e / self.divisor } else { self.power(e.abs()) * e.signum() }
     }
 
     /// x^alpha for x = |e| > delta.
     #[inline]
-    fn power(&self, x: f64) -> f64 {
+    fn power(&self, x: F) -> F {
         match self.power {
-            Power::Half => sqrt(x),
-            Power::Quarter => sqrt(sqrt(x)),
-            Power::ThreeQuarters => sqrt(x) * sqrt(sqrt(x)),
-            Power::ThreeHalves => x * sqrt(x),
-            Power::General => powf(x, self.alpha),
+            Power::Half => x.sqrt(),
+            Power::Quarter => x.sqrt().sqrt(),
+            Power::ThreeQuarters => x.sqrt() * x.sqrt().sqrt(),
+            Power::ThreeHalves => x * x.sqrt(),
+            Power::General => x.powf(self.alpha),
         }
     }
 }
@@ -105,23 +115,23 @@ impl Fal {
 /// a = x2 + (a0 - d)/2*sign(y)   if |y| > d0,   else  x2 + y/h0
 /// fhan = -r*sign(a)             if |a| > d,    else  -r*a/d
 /// ```
-pub fn fhan(x1: f64, x2: f64, r: f64, h0: f64) -> f64 {
+pub fn fhan<F: Real>(x1: F, x2: F, r: F, h0: F) -> F {
     let d = r * h0;
     let d0 = h0 * d;
     let y = x1 + h0 * x2;
-    let a0 = sqrt(d * d + 8.0 * r * y.abs());
-    let a = if y.abs() > d0 { x2 + 0.5 * (a0 - d) * sign(y) } else { x2 + y / h0 };
+    let a0 = (d * d + F::from_f64(8.0) * r * y.abs()).sqrt();
+    let a = if y.abs() > d0 { x2 + F::from_f64(0.5) * (a0 - d) * sign(y) } else { x2 + y / h0 };
     if a.abs() > d { -r * sign(a) } else { -r * a / d }
 }
 
 /// `sign` with sign(0) = 0, as in Han's formulas (`f64::signum` gives +-1 at +-0).
-fn sign(v: f64) -> f64 {
-    if v > 0.0 {
-        1.0
-    } else if v < 0.0 {
-        -1.0
+pub fn sign<F: Real>(v: F) -> F {
+    if v > F::ZERO {
+        F::ONE
+    } else if v < F::ZERO {
+        -F::ONE
     } else {
-        0.0
+        F::ZERO
     }
 }
 
@@ -260,16 +270,16 @@ impl Default for AdrcParams {
 
 /// Tracking differentiator: v1 follows the setpoint along a time-optimal transient, v2 = v1'.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct TrackingDifferentiator {
+pub struct TrackingDifferentiator<F = f64> {
     /// Tracked setpoint v1 \[m\].
-    pub v1: f64,
+    pub v1: F,
     /// Its derivative v2 \[m/s\].
-    pub v2: f64,
+    pub v2: F,
 }
 
-impl TrackingDifferentiator {
+impl<F: Real> TrackingDifferentiator<F> {
     /// `fh = fhan(v1 - v0, v2, r0, h0); v1 += h*v2; v2 += h*fh`.
-    pub fn update(&mut self, setpoint: f64, r0: f64, h0: f64, h: f64) {
+    pub fn update(&mut self, setpoint: F, r0: F, h0: F, h: F) {
         let fh = fhan(self.v1 - setpoint, self.v2, r0, h0);
         self.v1 += h * self.v2;
         self.v2 += h * fh;
@@ -279,16 +289,16 @@ impl TrackingDifferentiator {
 /// Third-order nonlinear ESO: z1 estimates the output, z2 its rate, z3 the total disturbance
 /// (everything in y'' except b*u).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ExtendedStateObserver {
+pub struct ExtendedStateObserver<F = f64> {
     /// Estimated output z1 \[m\].
-    pub z1: f64,
+    pub z1: F,
     /// Estimated velocity z2 \[m/s\].
-    pub z2: f64,
+    pub z2: F,
     /// Estimated total disturbance z3 \[m/s2\].
-    pub z3: f64,
+    pub z3: F,
 }
 
-impl ExtendedStateObserver {
+impl<F: Real> ExtendedStateObserver<F> {
     /// One sample with measurement `y` and the command `u_prev` applied since the last sample;
     /// all three estimates are updated from the old ones:
     ///
@@ -296,13 +306,17 @@ impl ExtendedStateObserver {
     /// e = z1 - y;  z1 += h*(z2 - beta01*e);  z2 += h*(z3 - beta02*fal(e, alpha1, delta) + b*u)
     /// z3 += h*(-beta03*fal(e, alpha2, delta))
     /// ```
-    pub fn update(&mut self, y: f64, u_prev: f64, p: &AdrcParams, h: f64) {
-        self.update_with(y, u_prev, p, &Fal::new(p.alpha1, p.delta), &Fal::new(p.alpha2, p.delta), h);
+    ///
+    /// The gains are rounded to `F` on every call; [`Adrc`] rounds them once.
+    pub fn update(&mut self, y: F, u_prev: F, p: &AdrcParams, h: F) {
+        let (fal1, fal2) = (Fal::new(p.alpha1, p.delta), Fal::new(p.alpha2, p.delta));
+        self.update_with(y, u_prev, &Gains::of(p), &fal1, &fal2, h);
     }
 
-    /// [`ExtendedStateObserver::update`] with the two `fal`s prepared (`alpha1`, `alpha2`).
+    /// [`ExtendedStateObserver::update`] with the gains and the two `fal`s prepared (`alpha1`,
+    /// `alpha2`).
     #[inline(always)]
-    fn update_with(&mut self, y: f64, u_prev: f64, p: &AdrcParams, fal1: &Fal, fal2: &Fal, h: f64) {
+    fn update_with(&mut self, y: F, u_prev: F, p: &Gains<F>, fal1: &Fal<F>, fal2: &Fal<F>, h: F) {
         let e = self.z1 - y;
         let fe = fal1.eval(e);
         let fe1 = fal2.eval(e);
@@ -315,28 +329,66 @@ impl ExtendedStateObserver {
 
 /// Internal signals of the ADRC after a sample, for plotting and for the FMU's extra outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct AdrcState {
+pub struct AdrcState<F = f64> {
     /// Tracking differentiator.
-    pub td: TrackingDifferentiator,
+    pub td: TrackingDifferentiator<F>,
     /// Extended state observer.
-    pub eso: ExtendedStateObserver,
+    pub eso: ExtendedStateObserver<F>,
     /// Applied (possibly saturated) command of the latest sample \[V\].
-    pub u_prev: f64,
+    pub u_prev: F,
+}
+
+/// The gains of [`AdrcParams`] rounded to `F` (the exponents and zone widths are in the
+/// [`Fal`]s): computed once, as a firmware's are offline.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Gains<F> {
+    r0: F,
+    h0: F,
+    b: F,
+    beta01: F,
+    beta02: F,
+    beta03: F,
+    beta11: F,
+    beta12: F,
+    b0: F,
+    voltage_limit: Option<F>,
+}
+
+impl<F: Real> Gains<F> {
+    fn of(p: &AdrcParams) -> Self {
+        let f = F::from_f64;
+        Self {
+            r0: f(p.r0),
+            h0: f(p.h0),
+            b: f(p.b),
+            beta01: f(p.beta01),
+            beta02: f(p.beta02),
+            beta03: f(p.beta03),
+            beta11: f(p.beta11),
+            beta12: f(p.beta12),
+            b0: f(p.b0),
+            voltage_limit: p.voltage_limit.map(f),
+        }
+    }
 }
 
 /// Han's ADRC; all states start at zero.
+///
+/// `F` is the float type it computes in: `f64` by default, `f32` for a single-precision FPU
+/// (built with [`Adrc::with_precision`], sampled with [`Adrc::sample`]).
 #[derive(Clone, Debug)]
-pub struct Adrc {
+pub struct Adrc<F = f64> {
     params: AdrcParams,
-    state: AdrcState,
+    gains: Gains<F>,
+    state: AdrcState<F>,
     /// fal of the ESO (alpha1, alpha2 with delta) and of the NLSEF (alpha11, alpha12 with delta1).
-    fals: [Fal; 4],
+    fals: [Fal<F>; 4],
 }
 
 impl Adrc {
-    /// A controller at rest; rejects invalid parameters.
+    /// A controller at rest, in `f64`; rejects invalid parameters.
     pub fn new(params: AdrcParams) -> Result<Self, ParamError> {
-        Self::with_fals(params, Fal::new)
+        Self::with_precision(params)
     }
 
     /// The same with `powf` for every exponent ([`fal`] itself): the reference the fast powers
@@ -345,8 +397,17 @@ impl Adrc {
     fn with_powf(params: AdrcParams) -> Result<Self, ParamError> {
         Self::with_fals(params, Fal::with_powf)
     }
+}
 
-    fn with_fals(params: AdrcParams, fal: fn(f64, f64) -> Fal) -> Result<Self, ParamError> {
+impl<F: Real> Adrc<F> {
+    /// A controller at rest computing in `F` (`Adrc::<f32>::with_precision(params)`); the
+    /// parameters are validated in `f64` and rounded to `F` once. ([`Adrc::new`] is this for
+    /// `f64`: a separate name, so that `Adrc::new` alone needs no type annotation.)
+    pub fn with_precision(params: AdrcParams) -> Result<Self, ParamError> {
+        Self::with_fals(params, Fal::new)
+    }
+
+    fn with_fals(params: AdrcParams, fal: fn(f64, f64) -> Fal<F>) -> Result<Self, ParamError> {
         params.validate()?;
         let fals = [
             fal(params.alpha1, params.delta),
@@ -354,7 +415,7 @@ impl Adrc {
             fal(params.alpha11, params.delta1),
             fal(params.alpha12, params.delta1),
         ];
-        Ok(Self { params, state: AdrcState::default(), fals })
+        Ok(Self { params, gains: Gains::of(&params), state: AdrcState::default(), fals })
     }
 
     /// The parameters.
@@ -363,22 +424,21 @@ impl Adrc {
     }
 
     /// TD, ESO and last command after the latest sample.
-    pub fn state(&self) -> &AdrcState {
+    pub fn state(&self) -> &AdrcState<F> {
         &self.state
     }
 
     /// The same, writable: to restore a saved run.
-    pub fn state_mut(&mut self) -> &mut AdrcState {
+    pub fn state_mut(&mut self) -> &mut AdrcState<F> {
         &mut self.state
     }
-}
 
-impl Controller for Adrc {
-    /// One sample: TD, ESO (driven by the previous applied command), then the NLSEF on the
-    /// updated estimates, `u = (beta11*fal(v1 - z1, alpha11, delta1)
+    /// One sample in `F`: TD, ESO (driven by the previous applied command), then the NLSEF on
+    /// the updated estimates, `u = (beta11*fal(v1 - z1, alpha11, delta1)
     /// + beta12*fal(v2 - z2, alpha12, delta1) - z3)/b0`; returns the applied command.
-    fn step(&mut self, setpoint: f64, measurement: f64, h: f64) -> f64 {
-        let p = &self.params;
+    #[inline]
+    pub fn sample(&mut self, setpoint: F, measurement: F, h: F) -> F {
+        let p = &self.gains;
         let s = &mut self.state;
         let [fal1, fal2, fal11, fal12] = &self.fals;
         s.td.update(setpoint, p.r0, p.h0, h);
@@ -389,6 +449,14 @@ impl Controller for Adrc {
         let u = saturate((u0 - s.eso.z3) / p.b0, p.voltage_limit);
         s.u_prev = u;
         u
+    }
+}
+
+impl<F: Real> Controller for Adrc<F> {
+    /// [`Adrc::sample`] with the inputs rounded to `F` (as an ADC reading would be) and the
+    /// command back in `f64`; for `F = f64` both conversions are the identity.
+    fn step(&mut self, setpoint: f64, measurement: f64, h: f64) -> f64 {
+        self.sample(F::from_f64(setpoint), F::from_f64(measurement), F::from_f64(h)).to_f64()
     }
 
     fn reset(&mut self) {

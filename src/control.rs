@@ -1,10 +1,18 @@
 //! What every sampled controller in the library shares, the PID baseline, and the passive
 //! (shorted-coil) reference.
 
+use crate::math::Real;
 use crate::plant::{ParamError, require_non_negative, require_positive};
 
 /// A discrete controller sampled every `h` seconds: at t_k it reads the setpoint and the
 /// measured body displacement and returns the coil voltage held until t_k+1.
+///
+/// The interface is `f64` whatever the controller computes in; a controller in `f32` rounds
+/// the inputs on the way in and widens the command on the way out (see [`Adrc::sample`],
+/// [`Pid::sample`], [`Ladrc::sample`] for the single-precision calls themselves).
+///
+/// [`Adrc::sample`]: crate::adrc::Adrc::sample
+/// [`Ladrc::sample`]: crate::ladrc::Ladrc::sample
 pub trait Controller {
     /// One sample; returns the applied (possibly saturated) command \[V\].
     fn step(&mut self, setpoint: f64, measurement: f64, h: f64) -> f64;
@@ -13,7 +21,7 @@ pub trait Controller {
 }
 
 /// Clamps `u` to `[-limit, limit]` when a limit is given.
-pub fn saturate(u: f64, limit: Option<f64>) -> f64 {
+pub fn saturate<F: Real>(u: F, limit: Option<F>) -> F {
     match limit {
         Some(limit) => u.clamp(-limit, limit),
         None => u,
@@ -122,26 +130,41 @@ impl PidParams {
 /// With [`PidParams::anti_windup`] and a voltage limit, a sample whose unsaturated command
 /// `u_k` exceeds the limit and whose error `e_k` has the sign of `u_k` keeps the previous sum
 /// (conditional integration): `u_k = kp*e_k + ki*sum_{j<k} e_j + kd*(e_k - e_{k-1})`.
+///
+/// `F` is the float type it computes in (`f64` by default; [`Pid::with_precision`] for another).
 #[derive(Clone, Debug)]
-pub struct Pid {
+pub struct Pid<F = f64> {
     params: PidParams,
-    state: PidState,
+    /// kp, ki, kd and the limit rounded to `F` once.
+    gains: [F; 3],
+    voltage_limit: Option<F>,
+    state: PidState<F>,
 }
 
 /// What a [`Pid`] remembers between samples.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PidState {
+pub struct PidState<F = f64> {
     /// Sum of the errors so far, sum_{j<=k} e_j \[m\].
-    pub error_sum: f64,
+    pub error_sum: F,
     /// The previous sample's error e_{k-1} \[m\].
-    pub previous_error: f64,
+    pub previous_error: F,
 }
 
 impl Pid {
-    /// A PID at rest; rejects invalid gains.
+    /// A PID at rest, in `f64`; rejects invalid gains.
     pub fn new(params: PidParams) -> Result<Self, ParamError> {
+        Self::with_precision(params)
+    }
+}
+
+impl<F: Real> Pid<F> {
+    /// A PID at rest computing in `F` (`Pid::<f32>::with_precision(params)`): the gains
+    /// validated in `f64` and rounded to `F` once.
+    pub fn with_precision(params: PidParams) -> Result<Self, ParamError> {
         params.validate()?;
-        Ok(Self { params, state: PidState::default() })
+        let gains = [params.kp, params.ki, params.kd].map(F::from_f64);
+        let voltage_limit = params.voltage_limit.map(F::from_f64);
+        Ok(Self { params, gains, voltage_limit, state: PidState::default() })
     }
 
     /// The gains.
@@ -150,34 +173,42 @@ impl Pid {
     }
 
     /// Error sum and previous error after the latest sample.
-    pub fn state(&self) -> &PidState {
+    pub fn state(&self) -> &PidState<F> {
         &self.state
     }
 
     /// The same, writable: to restore a saved run.
-    pub fn state_mut(&mut self) -> &mut PidState {
+    pub fn state_mut(&mut self) -> &mut PidState<F> {
         &mut self.state
     }
-}
 
-impl Controller for Pid {
+    /// One sample in `F`; `h` does not enter (the gains are per sample).
     #[inline] // a few multiply-adds: into the sampler that calls it every sample
-    fn step(&mut self, setpoint: f64, measurement: f64, _h: f64) -> f64 {
-        let p = &self.params;
+    pub fn sample(&mut self, setpoint: F, measurement: F, _h: F) -> F {
+        let [kp, ki, kd] = self.gains;
         let s = &mut self.state;
         let e = setpoint - measurement;
-        let law = |error_sum: f64| p.kp * e + p.ki * error_sum + p.kd * (e - s.previous_error);
+        let law = |error_sum: F| kp * e + ki * error_sum + kd * (e - s.previous_error);
         let integrated = s.error_sum + e;
         let mut u = law(integrated);
-        let winding_up = |limit: f64| u.abs() > limit && e * u > 0.0;
-        if p.anti_windup && p.voltage_limit.is_some_and(winding_up) {
+        let winding_up = |limit: F| u.abs() > limit && e * u > F::ZERO;
+        if self.params.anti_windup && self.voltage_limit.is_some_and(winding_up) {
             // Conditional integration: this sample's error is left out of the sum.
             u = law(s.error_sum);
         } else {
             s.error_sum = integrated;
         }
         s.previous_error = e;
-        saturate(u, p.voltage_limit)
+        saturate(u, self.voltage_limit)
+    }
+}
+
+impl<F: Real> Controller for Pid<F> {
+    /// [`Pid::sample`] with the inputs rounded to `F` and the command back in `f64` (the
+    /// identity for `f64`).
+    #[inline]
+    fn step(&mut self, setpoint: f64, measurement: f64, h: f64) -> f64 {
+        self.sample(F::from_f64(setpoint), F::from_f64(measurement), F::from_f64(h)).to_f64()
     }
 
     fn reset(&mut self) {

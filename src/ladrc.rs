@@ -13,7 +13,7 @@
 //! ```
 
 use crate::control::{Controller, saturate};
-use crate::math::{exp, powi};
+use crate::math::{Real, exp, powi};
 use crate::plant::{ParamError, PlantParams, require_positive};
 
 /// Gao's three tuning knobs plus the optional saturation.
@@ -60,47 +60,84 @@ impl Default for LadrcParams {
 }
 
 /// Linear ADRC; estimates and the last command start at zero.
+///
+/// `F` is the float type it computes in (`f64` by default; [`Ladrc::with_precision`] for
+/// another).
 #[derive(Clone, Debug)]
-pub struct Ladrc {
+pub struct Ladrc<F = f64> {
     params: LadrcParams,
-    z: [f64; 3],
-    u_prev: f64,
+    /// b0, omega_c and the limit rounded to `F` once.
+    b0: F,
+    omega_c: F,
+    voltage_limit: Option<F>,
+    z: [F; 3],
+    u_prev: F,
 }
 
 impl Ladrc {
-    /// A controller at rest; rejects invalid parameters.
+    /// A controller at rest, in `f64`; rejects invalid parameters.
     pub fn new(params: LadrcParams) -> Result<Self, ParamError> {
-        params.validate()?;
-        Ok(Self { params, z: [0.0; 3], u_prev: 0.0 })
-    }
-
-    /// The estimates `[z1, z2, z3]`: output, its rate and the total disturbance.
-    pub fn estimates(&self) -> [f64; 3] {
-        self.z
+        Self::with_precision(params)
     }
 }
 
-impl Controller for Ladrc {
-    fn step(&mut self, setpoint: f64, measurement: f64, h: f64) -> f64 {
-        let p = &self.params;
+impl<F: Real> Ladrc<F> {
+    /// A controller at rest computing in `F` (`Ladrc::<f32>::with_precision(params)`); the
+    /// parameters validated in `f64` and rounded to `F` once.
+    pub fn with_precision(params: LadrcParams) -> Result<Self, ParamError> {
+        params.validate()?;
+        let f = F::from_f64;
+        Ok(Self {
+            params,
+            b0: f(params.b0),
+            omega_c: f(params.omega_c),
+            voltage_limit: params.voltage_limit.map(f),
+            z: [F::ZERO; 3],
+            u_prev: F::ZERO,
+        })
+    }
+
+    /// The estimates `[z1, z2, z3]`: output, its rate and the total disturbance.
+    pub fn estimates(&self) -> [F; 3] {
+        self.z
+    }
+
+    /// One sample in `F`. The observer gains depend on `h` and are computed in `f64` and
+    /// rounded (a firmware would tabulate them offline); the observer and the law run in `F`.
+    pub fn sample(&mut self, setpoint: F, measurement: F, h: F) -> F {
+        let f = F::from_f64;
+        let (b0, omega_c) = (self.b0, self.omega_c);
         let [z1, z2, z3] = self.z;
-        let bu = p.b0 * self.u_prev;
-        let predicted = [z1 + h * z2 + 0.5 * h * h * (z3 + bu), z2 + h * (z3 + bu), z3];
-        let beta = exp(-p.omega_o * h);
-        let gains = [1.0 - powi(beta, 3), 1.5 / h * powi(1.0 - beta, 2) * (1.0 + beta), powi(1.0 - beta, 3) / (h * h)];
+        let bu = b0 * self.u_prev;
+        let predicted = [z1 + h * z2 + f(0.5) * h * h * (z3 + bu), z2 + h * (z3 + bu), z3];
+        let gains = Self::observer_gains(self.params.omega_o, h.to_f64()).map(f);
         let innovation = measurement - predicted[0];
         for i in 0..3 {
             self.z[i] = predicted[i] + gains[i] * innovation;
         }
         let [z1, z2, z3] = self.z;
-        let u0 = p.omega_c * p.omega_c * (setpoint - z1) - 2.0 * p.omega_c * z2;
-        let u = saturate((u0 - z3) / p.b0, p.voltage_limit);
+        let u0 = omega_c * omega_c * (setpoint - z1) - f(2.0) * omega_c * z2;
+        let u = saturate((u0 - z3) / b0, self.voltage_limit);
         self.u_prev = u;
         u
     }
 
+    /// L of the current estimator at sample time `h`, poles at beta = exp(-omega_o*h).
+    fn observer_gains(omega_o: f64, h: f64) -> [f64; 3] {
+        let beta = exp(-omega_o * h);
+        [1.0 - powi(beta, 3), 1.5 / h * powi(1.0 - beta, 2) * (1.0 + beta), powi(1.0 - beta, 3) / (h * h)]
+    }
+}
+
+impl<F: Real> Controller for Ladrc<F> {
+    /// [`Ladrc::sample`] with the inputs rounded to `F` and the command back in `f64` (the
+    /// identity for `f64`).
+    fn step(&mut self, setpoint: f64, measurement: f64, h: f64) -> f64 {
+        self.sample(F::from_f64(setpoint), F::from_f64(measurement), F::from_f64(h)).to_f64()
+    }
+
     fn reset(&mut self) {
-        self.z = [0.0; 3];
-        self.u_prev = 0.0;
+        self.z = [F::ZERO; 3];
+        self.u_prev = F::ZERO;
     }
 }
