@@ -6,12 +6,16 @@
 //!   writing to `results/`. Needs rustup, Python 3 with venv and a C compiler, nothing else.
 //! - `test`: first installs what the tests need ([`setup`]: rustup targets, Debian packages),
 //!   then formatting and clippy checks, the `no_std` build of `vcm_adrc` for
-//!   `thumbv7em-none-eabihf` ([`nostd`]), then every test, Rust and Python; pytest writes
-//!   `COMPATIBILITY.md` from the outcomes. Beside every phase, the soundness lane: Miri on the
-//!   layer's C ABI tests ([`miri`]), the sanitizers ([`sanitize`]), a short run of each fuzz
-//!   target and the fuzzing negative control ([`fuzz`]).
+//!   `thumbv7em-none-eabihf` ([`nostd`]), then every test, Rust and Python, and the firmware's
+//!   checks under QEMU ([`firmware`]); pytest writes `COMPATIBILITY.md` from the outcomes.
+//!   Beside every phase, the soundness lane: Miri on the layer's C ABI tests ([`miri`]), the
+//!   sanitizers ([`sanitize`]), a short run of each fuzz target and the fuzzing negative
+//!   control ([`fuzz`]).
 //! - `setup`: only the first step of `test`, installing what the tests need.
 //! - `nostd`: only the `no_std` checks of `test`.
+//! - `firmware`: the controllers as firmware for a Cortex-M4F, run under QEMU on the FMUs'
+//!   recorded closed loops: their commands against the FMUs' and this host's, and the cost on
+//!   the emulated core, into `target/firmware/report.md` ([`firmware`]).
 //! - `miri`: the tests that call the exported C functions from Rust, under Miri ([`miri`]; `test`
 //!   runs the layer's C ABI tests of it).
 //! - `sanitize`: the C closed-loop host under ASan, UBSan and LSan with the FMU libraries built
@@ -37,6 +41,7 @@
 //! pinned `tools/requirements.txt` (see [`venv`]).
 
 mod docs;
+mod firmware;
 mod fmus;
 mod fuzz;
 mod miri;
@@ -56,7 +61,7 @@ use std::time::Instant;
 
 type DynError = Box<dyn std::error::Error>;
 
-const USAGE: &str = "usage: cargo xtask <reproduce | test | setup | nostd | miri | sanitize | fuzz [--seconds N] [--fmu ID|all] [--target T] [--merge] [--negative-control] | package [--host-only] [--examples] [--fmu ID]... [--out DIR] | new-fmu ID | codegen | venv | sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|fmpy|native]>";
+const USAGE: &str = "usage: cargo xtask <reproduce | test | setup | nostd | firmware | miri | sanitize | fuzz [--seconds N] [--fmu ID|all] [--target T] [--merge] [--negative-control] | package [--host-only] [--examples] [--fmu ID]... [--out DIR] | new-fmu ID | codegen | venv | sweep STUDY.toml --out DIR [--workers N] [--scheduler tcp://HOST:PORT] [--engine fmu|fmpy|native]>";
 
 fn main() -> ExitCode {
     match try_main() {
@@ -75,6 +80,7 @@ fn try_main() -> Result<(), DynError> {
         Some("test") => test(),
         Some("setup") => setup_for_tests(),
         Some("nostd") => nostd::check(),
+        Some("firmware") => firmware::check(false),
         Some("miri") => miri::check(),
         Some("sanitize") => sanitize::check(),
         Some("fuzz") => fuzz::check(&fuzz::Options::parse(env::args().skip(2).collect())?),
@@ -328,6 +334,9 @@ fn test() -> Result<(), DynError> {
         }))
     })?;
     let (native, master) = build_sweep_engines()?;
+    // The firmware on the emulated Cortex-M4F against the FMUs packaged above; reported after
+    // pytest and failing the run, as the importers' verdicts do.
+    let firmware = timed("firmware", || Ok::<_, DynError>(firmware::check(true)))?;
     let python = timed("waiting for venv", || match venv_fill.join() {
         Ok(result) => result.map_err(Into::into),
         Err(_) => Err::<PathBuf, DynError>("the venv thread panicked".into()),
@@ -373,7 +382,7 @@ fn test() -> Result<(), DynError> {
     println!("xtask: test took {:.0} s in all", started.elapsed().as_secs_f64());
     // The independent importers' verdicts, reported in COMPATIBILITY.md, fail the run too, as
     // does the soundness lane.
-    matrix.and(fuzz).and(rust_fmi).and(soundness)
+    matrix.and(fuzz).and(rust_fmi).and(firmware).and(soundness)
 }
 
 /// Seconds of each fuzz target in `test` (the negative control has its own limit).

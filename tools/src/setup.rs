@@ -71,7 +71,7 @@ pub const TEST_REQUIREMENTS: &[Requirement] = &[
     },
     Requirement {
         package: "binutils",
-        purpose: "objdump reads the linux64 and Windows binaries",
+        purpose: "objdump reads the linux64 and Windows binaries; size, the firmware's",
         check: Check::Program("objdump"),
     },
     Requirement {
@@ -90,6 +90,11 @@ pub const TEST_REQUIREMENTS: &[Requirement] = &[
         package: "libtbb12",
         purpose: "ecospy's native library (the SSP tests)",
         check: Check::Library("libtbb.so.12"),
+    },
+    Requirement {
+        package: "qemu-system-arm",
+        purpose: "runs the firmware on an emulated Cortex-M4F (mps2-an386)",
+        check: Check::Program("qemu-system-arm"),
     },
 ];
 

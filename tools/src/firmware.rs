@@ -1,0 +1,34 @@
+//! `cargo xtask firmware`: the controllers as firmware (`firmware/`) built for a Cortex-M4F and
+//! run under QEMU on the FMUs' recorded closed loops; `firmware/check` compares the commands
+//! with the FMUs' and this host's and writes the cost table (`target/firmware/report.md`).
+
+use std::path::PathBuf;
+
+use crate::{DynError, cargo, fmu_dir, nostd, package, run, setup, target_dir};
+
+/// The firmware's cargo profile (the workspace's Cargo.toml): release, without unwinding.
+const PROFILE: &str = "firmware";
+
+/// Builds the firmware and its checker, packages this machine's FMUs unless `packaged`, then
+/// runs the checker; fails if a command leaves its bound.
+pub fn check(packaged: bool) -> Result<(), DynError> {
+    setup::rustup_targets(&[nostd::TARGET])?;
+    if !setup::on_path("qemu-system-arm") {
+        return Err("qemu-system-arm is missing: `cargo xtask setup` installs it (Debian's qemu-system-arm)".into());
+    }
+    run(cargo().args(["build", "--quiet", "-p", "vcm_firmware", "--target", nostd::TARGET, "--profile", PROFILE]))?;
+    run(cargo().args(["build", "--quiet", "--release", "-p", "firmware_check", "-p", "cosim_master"]))?;
+    if !packaged {
+        package::package(true, &fmu_dir())?;
+    }
+    let elf: PathBuf = target_dir().join(nostd::TARGET).join(PROFILE).join("vcm_firmware");
+    run(std::process::Command::new(target_dir().join("release/firmware_check"))
+        .arg("--elf")
+        .arg(elf)
+        .arg("--master")
+        .arg(target_dir().join("release/cosim_master"))
+        .arg("--fmu-dir")
+        .arg(fmu_dir())
+        .arg("--out")
+        .arg(target_dir().join("firmware")))
+}
