@@ -1,20 +1,26 @@
-//! The microcontroller's side: entry, semihosting files, the SysTick counter and the painted
-//! stack. All of the firmware's `unsafe` is here.
+//! The microcontroller's side: entry, heap, semihosting files, the SysTick counter and the
+//! painted stack. All of the firmware's `unsafe` is here.
 
+use core::mem::MaybeUninit;
 use core::panic::PanicInfo;
 use core::ptr;
 
+use alloc::vec::Vec;
 use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio, nr, syscall};
+use embedded_alloc::LlffHeap;
 use vcm_firmware::{
-    CALIBRATION_LOOPS, Firmware, HEADER_BYTES, Header, INPUT_BYTES, InputError, OUTPUT_BYTES, Trailer, output_to_bytes,
+    CALIBRATION_LOOPS, HEADER_BYTES, HEAP_BYTES, Header, INPUT_BYTES, InputError, Mode, RunError, Stopwatch, Trailer,
     parse_input,
 };
 
-/// Samples read and written per semihosting call (each call is a trap to the host).
-const CHUNK: usize = 128;
+extern crate alloc;
+
+#[global_allocator]
+static HEAP: LlffHeap = LlffHeap::empty();
+
 /// The word the stack is painted with.
 const PAINT: u32 = 0xA5C3_5A3C;
 /// How far below the entry's stack pointer the stack is painted \[bytes\].
@@ -25,6 +31,11 @@ const RELOAD: u32 = 0x00FF_FFFF;
 #[entry]
 fn main() -> ! {
     let bottom = paint_stack();
+    {
+        static mut ARENA: [MaybeUninit<u8>; HEAP_BYTES] = [MaybeUninit::uninit(); HEAP_BYTES];
+        // SAFETY: once, before the first allocation; ARENA is used by nothing else.
+        unsafe { HEAP.init(ptr::addr_of_mut!(ARENA) as usize, HEAP_BYTES) }
+    }
     let code = match run(bottom) {
         Ok(()) => debug::EXIT_SUCCESS,
         Err(message) => {
@@ -44,79 +55,93 @@ fn run(painted_bottom: usize) -> Result<(), &'static str> {
     let output = File::open(output_path, nr::open::W_TRUNC_BINARY)?;
     let mut header = [0u8; HEADER_BYTES];
     input.read_exact(&mut header)?;
-    let header = Header::parse(&header).map_err(|e| match e {
-        InputError::NotAnInput => "the input is not a vcm_firmware input of this version",
-        InputError::UnknownCode(_) => "the input names a controller or precision this firmware does not carry",
-        InputError::Param(e) => e.name,
-    })?;
-    let mut firmware = Firmware::new(&header).map_err(|_| "a controller parameter was refused")?;
-    let controller = firmware.controller();
-    let h = header.sample_time;
-
-    let _systick = counter();
-    let overhead = {
-        let start = SYST::get_current();
-        elapsed(start, SYST::get_current())
-    };
-    let (mut inputs, mut outputs) = ([0u8; CHUNK * INPUT_BYTES], [0u8; CHUNK * OUTPUT_BYTES]);
-    // The stack below this frame painted again: what is changed below it after the samples is
-    // the controller's (and the loop's few calls').
-    let before_loop = deepest(painted_bottom)?;
-    let (loop_sp, loop_bottom) = (cortex_m::register::msp::read() as usize, paint_stack());
-    let mut left = header.samples as usize;
-    while left > 0 {
-        let n = left.min(CHUNK);
-        input.read_exact(&mut inputs[..n * INPUT_BYTES])?;
-        for k in 0..n {
-            let mut sample = [0u8; INPUT_BYTES];
-            sample.copy_from_slice(&inputs[k * INPUT_BYTES..(k + 1) * INPUT_BYTES]);
-            let (setpoint, measurement) = parse_input(&sample);
-            let start = SYST::get_current();
-            let command = controller.step(setpoint, measurement, h);
-            let ticks = elapsed(start, SYST::get_current()).saturating_sub(overhead);
-            outputs[k * OUTPUT_BYTES..(k + 1) * OUTPUT_BYTES].copy_from_slice(&output_to_bytes(command, ticks));
+    let header = Header::parse(&header).map_err(input_error)?;
+    let samples: Vec<(f64, f64)> = match header.mode {
+        Mode::Replay => {
+            let mut bytes = alloc::vec![0u8; header.samples as usize * INPUT_BYTES];
+            input.read_exact(&mut bytes)?;
+            bytes.chunks_exact(INPUT_BYTES).map(|c| parse_input(c.try_into().unwrap_or(&[0; INPUT_BYTES]))).collect()
         }
-        output.write_all(&outputs[..n * OUTPUT_BYTES])?;
-        left -= n;
-    }
-    let calibration = {
-        let start = SYST::get_current();
-        two_instruction_loop(CALIBRATION_LOOPS);
-        elapsed(start, SYST::get_current()).saturating_sub(overhead)
+        Mode::ClosedLoop(_) => Vec::new(),
     };
-    let controller_stack = loop_sp - deepest(loop_bottom)?;
+    input.close();
+
+    let clock = SysTick::start();
+    // The stack below this frame painted again: what is changed below it after the run is the
+    // run's (the controller's, and in closed loop the plant's).
+    let before_run = deepest(painted_bottom)?;
+    let (run_sp, run_bottom) = (cortex_m::register::msp::read() as usize, paint_stack());
+    let outputs = vcm_firmware::run(&header, &samples, &clock).map_err(|e| match e {
+        RunError::Input(e) => input_error(e),
+        RunError::Loop(_) => "the closed loop stopped (diverged or refused its parameters)",
+    })?;
+    let run_stack = run_sp - deepest(run_bottom)?;
+    let calibration = {
+        let start = clock.start();
+        two_instruction_loop(CALIBRATION_LOOPS);
+        clock.ticks_since(start)
+    };
+    let mut bytes = Vec::with_capacity(outputs.len() * vcm_firmware::OUTPUT_BYTES);
+    for o in &outputs {
+        bytes.extend_from_slice(&o.to_bytes());
+    }
+    output.write_all(&bytes)?;
     let trailer = Trailer {
-        stack_bytes: (stack_top() - before_loop.min(deepest(loop_bottom)?)) as u32,
-        controller_stack_bytes: controller_stack as u32,
-        overhead_ticks: overhead,
+        stack_bytes: (stack_top() - before_run.min(deepest(run_bottom)?)) as u32,
+        run_stack_bytes: run_stack as u32,
+        overhead_ticks: clock.overhead,
         calibration_ticks: calibration,
     };
     output.write_all(&trailer.to_bytes())?;
     output.close();
-    input.close();
     Ok(())
 }
 
-/// SysTick counting the processor clock down from [`RELOAD`], free running.
-fn counter() -> SYST {
-    let mut syst = cortex_m::Peripherals::take().map(|p| p.SYST).unwrap_or_else(|| unreachable_peripherals());
-    syst.set_clock_source(SystClkSource::Core);
-    syst.set_reload(RELOAD);
-    syst.clear_current();
-    syst.enable_counter();
-    syst
+fn input_error(e: InputError) -> &'static str {
+    match e {
+        InputError::NotAnInput => "the input is not a vcm_firmware input of this version",
+        InputError::UnknownCode(_) => "the input names a controller, precision or mode this firmware does not carry",
+        InputError::Param(e) => e.name,
+    }
 }
 
-fn unreachable_peripherals() -> ! {
-    report("the core peripherals were taken twice");
-    debug::exit(debug::EXIT_FAILURE);
-    #[allow(clippy::empty_loop)]
-    loop {}
+/// SysTick counting the processor clock down from [`RELOAD`], free running, with its own cost
+/// (two reads with nothing between) measured once.
+struct SysTick {
+    overhead: u32,
 }
 
-/// Ticks from `start` to `end` of the down-counting 24-bit SysTick (one wrap at most).
-fn elapsed(start: u32, end: u32) -> u32 {
-    start.wrapping_sub(end) & RELOAD
+impl SysTick {
+    fn start() -> Self {
+        let Some(peripherals) = cortex_m::Peripherals::take() else {
+            report("the core peripherals were taken twice");
+            debug::exit(debug::EXIT_FAILURE);
+            #[allow(clippy::empty_loop)]
+            loop {}
+        };
+        let mut syst = peripherals.SYST;
+        syst.set_clock_source(SystClkSource::Core);
+        syst.set_reload(RELOAD);
+        syst.clear_current();
+        syst.enable_counter();
+        let mut clock = Self { overhead: 0 };
+        let start = clock.start();
+        clock.overhead = clock.ticks_since(start);
+        clock
+    }
+}
+
+impl Stopwatch for SysTick {
+    #[inline(always)]
+    fn start(&self) -> u32 {
+        SYST::get_current()
+    }
+
+    /// The down-counting 24-bit SysTick since `start` (one wrap at most), less the overhead.
+    #[inline(always)]
+    fn ticks_since(&self, start: u32) -> u32 {
+        (start.wrapping_sub(SYST::get_current()) & RELOAD).saturating_sub(self.overhead)
+    }
 }
 
 /// `turns` turns of `subs; bne`: exactly two instructions a turn, the counter's calibration.
@@ -226,7 +251,7 @@ fn report(message: &str) {
 #[panic_handler]
 fn panic(_: &PanicInfo) -> ! {
     // The message is not formatted: core's formatting would double the firmware's flash.
-    report("panicked");
+    report("panicked (out of heap, or a bug)");
     debug::exit(debug::EXIT_FAILURE);
     #[allow(clippy::empty_loop)]
     loop {}

@@ -16,7 +16,10 @@ pub fn check(packaged: bool) -> Result<(), DynError> {
     if !setup::on_path("qemu-system-arm") {
         return Err("qemu-system-arm is missing: `cargo xtask setup` installs it (Debian's qemu-system-arm)".into());
     }
-    run(cargo().args(["build", "--quiet", "-p", "vcm_firmware", "--target", nostd::TARGET, "--profile", PROFILE]))?;
+    let for_the_target = ["-p", "vcm_firmware", "--target", nostd::TARGET, "--profile", PROFILE];
+    // The microcontroller's side (`firmware/src/mcu.rs`) compiles only for the target: linted there.
+    run(cargo().args(["clippy", "--quiet"]).args(for_the_target).args(["--", "-D", "warnings"]))?;
+    run(cargo().args(["build", "--quiet"]).args(for_the_target))?;
     run(cargo().args(["build", "--quiet", "--release", "-p", "firmware_check", "-p", "cosim_master"]))?;
     if !packaged {
         package::package(true, &fmu_dir())?;

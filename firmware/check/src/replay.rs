@@ -1,11 +1,11 @@
-//! Each recording through the firmware, in f64 and in f32, under QEMU and natively.
+//! The firmware's runs, under QEMU and natively: each recording replayed, and each closed loop
+//! on the target, in f64 and in f32.
 
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use vcm_adrc::control::Controller;
-use vcm_firmware::{Firmware, Header, OUTPUT_BYTES, Precision, TRAILER_BYTES, Trailer};
+use vcm_firmware::{Header, Kind, Mode, NoStopwatch, OUTPUT_BYTES, Output, Precision, Road, TRAILER_BYTES, Trailer};
 
 use crate::DynError;
 use crate::record::{Recording, SAMPLE_TIME};
@@ -24,47 +24,72 @@ pub fn ticks_per_instruction() -> f64 {
     (1u64 << ICOUNT_SHIFT) as f64 * 1e-9 * BOARD_CLOCK
 }
 
-/// One recording replayed in one precision.
+/// One run of the firmware, on the emulated microcontroller and on this host.
 #[derive(Debug)]
 pub struct Run {
-    /// Index into the recordings.
-    pub recording: usize,
-    pub precision: Precision,
-    /// The commands on the emulated microcontroller \[V\].
-    pub mcu: Vec<f64>,
-    /// SysTick ticks of each of its samples, the counter's overhead taken off.
-    pub ticks: Vec<u32>,
+    pub header: Header,
+    /// The scenario's name.
+    pub scenario: &'static str,
+    /// For a replay, the index of its recording.
+    pub recording: Option<usize>,
+    pub mcu: Vec<Output>,
     pub trailer: Trailer,
-    /// The same firmware code's commands on this host \[V\].
-    pub native: Vec<f64>,
+    /// The same firmware code on this host (std's float functions, no counter).
+    pub native: Vec<Output>,
 }
 
-pub fn header(recording: &Recording, precision: Precision) -> Header {
-    Header {
-        kind: recording.kind,
-        precision,
-        samples: recording.measured.len() as u32,
-        sample_time: SAMPLE_TIME,
-        voltage_limit: recording.voltage_limit,
+impl Run {
+    pub fn commands(outputs: &[Output]) -> Vec<f64> {
+        outputs.iter().map(|o| o.command).collect()
     }
 }
 
-/// Every recording in both precisions, two QEMUs at a time; inputs and outputs in `dir`.
+/// Every recording replayed and every closed loop, in both precisions, two QEMUs at a time;
+/// inputs and outputs in `dir`.
 pub fn all(elf: &Path, recordings: &[Recording], dir: &Path) -> Result<Vec<Run>, DynError> {
     std::fs::create_dir_all(dir)?;
     let elf = std::path::absolute(elf)?;
-    let jobs: Vec<(usize, Precision)> = (0..recordings.len()).flat_map(|i| Precision::ALL.map(|p| (i, p))).collect();
+    let mut jobs: Vec<(Header, &'static str, Option<usize>)> = Vec::new();
+    for (i, recording) in recordings.iter().enumerate() {
+        for precision in Precision::ALL {
+            let header = Header {
+                kind: recording.kind,
+                precision,
+                mode: Mode::Replay,
+                samples: recording.measured.len() as u32,
+                sample_time: SAMPLE_TIME,
+                voltage_limit: recording.voltage_limit,
+            };
+            jobs.push((header, recording.scenario, Some(i)));
+        }
+    }
+    for kind in Kind::ALL {
+        for road in Road::ALL {
+            let scenario = road.scenario()?;
+            for precision in Precision::ALL {
+                let header = Header {
+                    kind,
+                    precision,
+                    mode: Mode::ClosedLoop(road),
+                    samples: (scenario.duration / SAMPLE_TIME).round() as u32 + 1,
+                    sample_time: SAMPLE_TIME,
+                    voltage_limit: scenario.voltage_limit,
+                };
+                jobs.push((header, scenario.name, None));
+            }
+        }
+    }
     let mut runs = Vec::new();
     for pair in jobs.chunks(2) {
         let results: Vec<Result<Run, String>> = std::thread::scope(|scope| {
             let handles: Vec<_> = pair
                 .iter()
-                .map(|&(i, precision)| {
-                    let elf = &elf;
-                    scope.spawn(move || one(elf, &recordings[i], i, precision, dir).map_err(|e| e.to_string()))
+                .map(|&(header, scenario, recording)| {
+                    let (elf, samples) = (&elf, recording.map(|i| samples_of(&recordings[i])).unwrap_or_default());
+                    scope.spawn(move || one(elf, header, scenario, recording, &samples, dir).map_err(|e| e.to_string()))
                 })
                 .collect();
-            handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err("a replay thread panicked".into()))).collect()
+            handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err("a run's thread panicked".into()))).collect()
         });
         for result in results {
             runs.push(result?);
@@ -73,13 +98,24 @@ pub fn all(elf: &Path, recordings: &[Recording], dir: &Path) -> Result<Vec<Run>,
     Ok(runs)
 }
 
-fn one(elf: &Path, recording: &Recording, index: usize, precision: Precision, dir: &Path) -> Result<Run, DynError> {
-    let header = header(recording, precision);
-    let name = format!("{}_{}_{}", recording.kind.name(), recording.scenario, precision.name());
+fn samples_of(recording: &Recording) -> Vec<(f64, f64)> {
+    recording.setpoint.iter().copied().zip(recording.measured.iter().copied()).collect()
+}
+
+fn one(
+    elf: &Path,
+    header: Header,
+    scenario: &'static str,
+    recording: Option<usize>,
+    samples: &[(f64, f64)],
+    dir: &Path,
+) -> Result<Run, DynError> {
+    let how = if recording.is_some() { "replay" } else { "loop" };
+    let name = format!("{}_{scenario}_{how}_{}", header.kind.name(), header.precision.name());
     let (input, output) = (format!("{name}.in"), format!("{name}.out"));
     let mut bytes = header.to_bytes().to_vec();
-    for (r, y) in recording.setpoint.iter().zip(&recording.measured) {
-        bytes.extend(vcm_firmware::input_to_bytes(*r, *y));
+    for &(r, y) in samples {
+        bytes.extend(vcm_firmware::input_to_bytes(r, y));
     }
     std::fs::write(dir.join(&input), bytes)?;
     let _ = std::fs::remove_file(dir.join(&output));
@@ -123,26 +159,16 @@ fn one(elf: &Path, recording: &Recording, index: usize, precision: Precision, di
         .into());
     }
     let out = std::fs::read(dir.join(&output))?;
-    let n = recording.measured.len();
+    let n = header.samples as usize;
     if out.len() != n * OUTPUT_BYTES + TRAILER_BYTES {
         return Err(format!("{name}: {} bytes of output for {n} samples", out.len()).into());
     }
-    let (mut mcu, mut ticks) = (Vec::with_capacity(n), Vec::with_capacity(n));
-    for chunk in out[..n * OUTPUT_BYTES].chunks_exact(OUTPUT_BYTES) {
-        let (command, t) = vcm_firmware::parse_output(chunk.try_into()?);
-        mcu.push(command);
-        ticks.push(t);
-    }
+    let mcu = out[..n * OUTPUT_BYTES]
+        .chunks_exact(OUTPUT_BYTES)
+        .map(|c| c.try_into().map(Output::parse))
+        .collect::<Result<_, _>>()?;
     let trailer = Trailer::parse(out[n * OUTPUT_BYTES..].try_into()?);
-    Ok(Run { recording: index, precision, mcu, ticks, trailer, native: native(&header, recording)? })
-}
-
-fn replay_with(controller: &mut dyn Controller, recording: &Recording, h: f64) -> Vec<f64> {
-    recording.setpoint.iter().zip(&recording.measured).map(|(r, y)| controller.step(*r, *y, h)).collect()
-}
-
-/// The firmware's loop on this host: the same library code, with std's float functions.
-fn native(header: &Header, recording: &Recording) -> Result<Vec<f64>, DynError> {
-    let mut firmware = Firmware::new(header).map_err(|e| format!("{e:?}"))?;
-    Ok(replay_with(firmware.controller(), recording, header.sample_time))
+    let native =
+        vcm_firmware::run(&header, samples, &NoStopwatch).map_err(|e| format!("{name} on this host: {e:?}"))?;
+    Ok(Run { header, scenario, recording, mcu, trailer, native })
 }

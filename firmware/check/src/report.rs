@@ -4,7 +4,10 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::process::Command;
 
-use vcm_firmware::{CALIBRATION_LOOPS, Kind, Precision};
+use vcm_adrc::metrics::Metrics;
+use vcm_adrc::plant::PlantOutputs;
+use vcm_adrc::simulate::Sample;
+use vcm_firmware::{CALIBRATION_LOOPS, Kind, Mode, Output, Precision, Road};
 
 use crate::DynError;
 use crate::record::{Recording, SAMPLE_TIME};
@@ -61,7 +64,7 @@ fn instructions(ticks: u32) -> f64 {
 pub fn write(recordings: &[Recording], runs: &[Run], size: &Size) -> (String, Vec<String>) {
     let mut failures = Vec::new();
     let mut out = String::new();
-    let find = |i: usize, p: Precision| runs.iter().find(|r| r.recording == i && r.precision == p);
+    let find = |i: usize, p: Precision| runs.iter().find(|r| r.recording == Some(i) && r.header.precision == p);
 
     // The counter first: if it does not count instructions, nothing below means anything.
     let expected = 2 * CALIBRATION_LOOPS;
@@ -93,11 +96,12 @@ pub fn write(recordings: &[Recording], runs: &[Run], size: &Size) -> (String, Ve
             failures.push(format!("{} {}: a run is missing", rec.kind.name(), rec.scenario));
             continue;
         };
-        let against_loop = difference(&double.mcu, &rec.commands);
-        let double_host = difference(&double.mcu, &double.native);
-        let single_host = difference(&single.mcu, &single.native);
-        let precision = difference(&single.mcu, &double.mcu);
-        let peak = double.mcu.iter().fold(0.0f64, |m, u| m.max(u.abs()));
+        let (double_mcu, single_mcu) = (Run::commands(&double.mcu), Run::commands(&single.mcu));
+        let against_loop = difference(&double_mcu, &rec.commands);
+        let double_host = difference(&double_mcu, &Run::commands(&double.native));
+        let single_host = difference(&single_mcu, &Run::commands(&single.native));
+        let precision = difference(&single_mcu, &double_mcu);
+        let peak = double_mcu.iter().fold(0.0f64, |m, u| m.max(u.abs()));
         let _ = writeln!(
             out,
             "| {} | {} | {} | {} ({}) | {} | {} | at most {:.1e} V, {:.1e} of the peak {:.1} V |",
@@ -132,30 +136,30 @@ pub fn write(recordings: &[Recording], runs: &[Run], size: &Size) -> (String, Ve
     let _ = writeln!(out, "\n## Cost on the emulated core\n");
     let _ = writeln!(
         out,
-        "Instructions per controller sample (`Controller::step`, the counter's own cost taken off), over every sample of the four scenarios; stack: the deepest the painted stack went over the whole run.\n"
+        "Instructions per controller sample (`Controller::step` on the recorded sequences, the counter's own cost taken off), over every sample of the four scenarios. Stack, from a painted stack: below the call of `vcm_firmware::run` (the controller, its construction and the sample loop), and the firmware's deepest over the whole run (with the semihosting I/O).\n"
     );
     let _ = writeln!(
         out,
-        "| controller | precision | mean | worst | worst in | the controller's stack [bytes] | the firmware's stack [bytes] |"
+        "| controller | precision | mean | worst | worst in | stack below `run` [bytes] | stack, whole firmware [bytes] |"
     );
     let _ = writeln!(out, "|---|---|---|---|---|---|---|");
     for kind in Kind::ALL {
         for precision in Precision::ALL {
-            let mine: Vec<&Run> =
-                runs.iter().filter(|r| r.precision == precision && recordings[r.recording].kind == kind).collect();
-            let all: Vec<f64> = mine.iter().flat_map(|r| r.ticks.iter().map(|&t| instructions(t))).collect();
+            let mine: Vec<&Run> = runs
+                .iter()
+                .filter(|r| r.header.precision == precision && r.header.kind == kind && r.recording.is_some())
+                .collect();
+            let all: Vec<f64> = mine.iter().flat_map(|r| r.mcu.iter().map(|o| instructions(o.ticks))).collect();
             let mean = all.iter().sum::<f64>() / all.len().max(1) as f64;
             let (worst, worst_in) = mine
                 .iter()
-                .map(|r| {
-                    (r.ticks.iter().map(|&t| instructions(t)).fold(0.0, f64::max), recordings[r.recording].scenario)
-                })
+                .map(|r| (r.mcu.iter().map(|o| instructions(o.ticks)).fold(0.0, f64::max), r.scenario))
                 .fold((0.0, ""), |a, b| if b.0 > a.0 { b } else { a });
             let stack = mine.iter().map(|r| r.trailer.stack_bytes).max().unwrap_or(0);
-            let controller_stack = mine.iter().map(|r| r.trailer.controller_stack_bytes).max().unwrap_or(0);
+            let run_stack = mine.iter().map(|r| r.trailer.run_stack_bytes).max().unwrap_or(0);
             let _ = writeln!(
                 out,
-                "| {} | {} | {mean:.0} | {worst:.0} | {worst_in} | {controller_stack} | {stack} |",
+                "| {} | {} | {mean:.0} | {worst:.0} | {worst_in} | {run_stack} | {stack} |",
                 kind.name(),
                 precision.name()
             );
@@ -163,16 +167,102 @@ pub fn write(recordings: &[Recording], runs: &[Run], size: &Size) -> (String, Ve
     }
     let _ = writeln!(
         out,
-        "\nThe firmware (`size`, every controller in both precisions): {} bytes of flash (text {} + data {}), {} bytes of static RAM (data {} + bss {}).",
+        "\nThe firmware (`size`; every controller in both precisions, the plant, the roads and the closed loop): {} bytes of flash (text {} + data {}); {} bytes of static RAM (data {} + bss {}), of which {} are the heap's arena (the replay's buffers; the closed loop's trace and random road).",
         size.text + size.data,
         size.text,
         size.data,
         size.data + size.bss,
         size.data,
-        size.bss
+        size.bss,
+        vcm_firmware::HEAP_BYTES
     );
+    closed_loops(&mut out, &mut failures, runs);
     (out, failures)
 }
+
+/// The f32 controllers against the f64 ones in closed loop with the plant, all on the target,
+/// and each loop against the same on this host.
+fn closed_loops(out: &mut String, failures: &mut Vec<String>, runs: &[Run]) {
+    let _ = writeln!(out, "\n## Closed loop on the emulated core: f32 against f64\n");
+    let _ = writeln!(
+        out,
+        "The controller and the library's plant (f64, libm) on the target, 1 ms. Peak body displacement, 2 % settling time (the step) and peak voltage, f64 / f32; the largest difference in body displacement between the two loops; and each loop against the same code on this host.\n"
+    );
+    let _ = writeln!(
+        out,
+        "| controller | scenario | peak body [mm] f64 / f32 | settling [s] f64 / f32 | peak voltage [V] f64 / f32 | largest f32 - f64 body [m] | target vs host, f64 / f32 body [m] |"
+    );
+    let _ = writeln!(out, "|---|---|---|---|---|---|---|");
+    let loop_of = |kind: Kind, road: Road, p: Precision| {
+        runs.iter()
+            .find(|r| r.header.kind == kind && r.header.mode == Mode::ClosedLoop(road) && r.header.precision == p)
+    };
+    for kind in Kind::ALL {
+        for road in Road::ALL {
+            let (Some(double), Some(single)) =
+                (loop_of(kind, road, Precision::Double), loop_of(kind, road, Precision::Single))
+            else {
+                failures.push(format!("{} {road:?}: a closed loop is missing", kind.name()));
+                continue;
+            };
+            let body = |o: &[Output]| -> Vec<f64> { o.iter().map(|o| o.body_displacement).collect() };
+            let (m64, m32) = (metrics(double), metrics(single));
+            let between = difference(&body(&double.mcu), &body(&single.mcu)).largest;
+            let host64 = difference(&body(&double.mcu), &body(&double.native)).largest;
+            let host32 = difference(&body(&single.mcu), &body(&single.native)).largest;
+            let settle = |m: &Metrics| m.settling_time_2.map_or("-".to_string(), |t| format!("{t:.3}"));
+            let _ = writeln!(
+                out,
+                "| {} | {} | {:.4} / {:.4} | {} / {} | {:.2} / {:.2} | {between:.1e} | {host64:.1e} / {host32:.1e} |",
+                kind.name(),
+                double.scenario,
+                1e3 * m64.peak_body_displacement,
+                1e3 * m32.peak_body_displacement,
+                settle(&m64),
+                settle(&m32),
+                m64.peak_voltage,
+                m32.peak_voltage,
+            );
+            for (what, d, bound) in [("f64", host64, LOOP_BOUND_F64), ("f32", host32, LOOP_BOUND_F32)] {
+                if d.is_nan() || d > bound {
+                    failures.push(format!(
+                        "{} {}: the {what} closed loop on the target is {d:e} m from the host's (bound {bound:e} m)",
+                        kind.name(),
+                        double.scenario
+                    ));
+                }
+            }
+        }
+    }
+}
+
+/// The figures of merit of a closed loop's outputs.
+fn metrics(run: &Run) -> Metrics {
+    let setpoint = run.header.mode_scenario().map_or(0.0, |s| s.setpoint);
+    let trace: Vec<Sample> = run
+        .mcu
+        .iter()
+        .enumerate()
+        .map(|(k, o)| Sample {
+            time: k as f64 * run.header.sample_time,
+            setpoint,
+            road_height: 0.0,
+            voltage: o.command,
+            plant: PlantOutputs { body_displacement: o.body_displacement, ..PlantOutputs::default() },
+        })
+        .collect();
+    Metrics::of(&trace)
+}
+
+/// Largest difference allowed between an f64 closed loop on the target and on this host \[m\]:
+/// the plant there takes libm's functions and the no_std matrix exponential (a few 1e-15 m, as
+/// `cargo xtask nostd` measures).
+const LOOP_BOUND_F64: f64 = 1e-12;
+/// The same for an f32 controller \[m\]: the plant's last-bit differences round some
+/// measurements to the neighbouring f32, and from there the two loops differ by f32's own
+/// rounding noise, the size of the f32 - f64 difference itself (up to 3e-8 m measured); bound as
+/// `tests/single_precision.rs` bounds f32 against f64.
+const LOOP_BOUND_F32: f64 = 1e-7;
 
 /// Largest difference allowed in an f64 command \[V\]. The PID and the linear ADRC are bit for
 /// bit: their samples are arithmetic, IEEE-rounded in software as on the host's FPU, and libm's
