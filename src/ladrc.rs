@@ -72,6 +72,10 @@ pub struct Ladrc<F = f64> {
     voltage_limit: Option<F>,
     z: [F; 3],
     u_prev: F,
+    /// The observer gains and the sample time they are for (NaN before the first sample):
+    /// recomputed only when `h` changes, as a firmware tabulates them (on a Cortex-M4F their
+    /// f64 `exp` is most of a sample's cost).
+    gains: (F, [F; 3]),
 }
 
 impl Ladrc {
@@ -94,6 +98,7 @@ impl<F: Real> Ladrc<F> {
             voltage_limit: params.voltage_limit.map(f),
             z: [F::ZERO; 3],
             u_prev: F::ZERO,
+            gains: (F::from_f64(f64::NAN), [F::ZERO; 3]),
         })
     }
 
@@ -103,14 +108,17 @@ impl<F: Real> Ladrc<F> {
     }
 
     /// One sample in `F`. The observer gains depend on `h` and are computed in `f64` and
-    /// rounded (a firmware would tabulate them offline); the observer and the law run in `F`.
+    /// rounded, once per sample time; the observer and the law run in `F`.
     pub fn sample(&mut self, setpoint: F, measurement: F, h: F) -> F {
         let f = F::from_f64;
         let (b0, omega_c) = (self.b0, self.omega_c);
         let [z1, z2, z3] = self.z;
         let bu = b0 * self.u_prev;
         let predicted = [z1 + h * z2 + f(0.5) * h * h * (z3 + bu), z2 + h * (z3 + bu), z3];
-        let gains = Self::observer_gains(self.params.omega_o, h.to_f64()).map(f);
+        if self.gains.0 != h {
+            self.gains = (h, Self::observer_gains(self.params.omega_o, h.to_f64()).map(f));
+        }
+        let gains = self.gains.1;
         let innovation = measurement - predicted[0];
         for i in 0..3 {
             self.z[i] = predicted[i] + gains[i] * innovation;
