@@ -40,6 +40,7 @@
 //! Python tools run in a project virtual environment, `.venv`, created on first use from the
 //! pinned `tools/requirements.txt` (see [`venv`]).
 
+mod archive;
 mod docs;
 mod firmware;
 mod fmus;

@@ -14,18 +14,15 @@
 //!
 //! The archives are deterministic: entries in a fixed order, deflated, all dated
 //! 1980-01-01 00:00:00 with fixed permissions, and PE link timestamps zeroed ([`zero_pe_timestamp`]),
-//! so equal inputs give byte-equal FMUs. Each archive is written to a temporary file beside
-//! its destination and renamed into place ([`write_zip`]): an interrupted `package` leaves the
-//! previous complete file or the new complete one, never a half-written one.
+//! so equal inputs give byte-equal FMUs. Each archive is written atomically
+//! ([`archive::write_zip`]): an interrupted `package` leaves the previous complete file or the
+//! new complete one, never a half-written one.
 
-use std::fs::{self, File};
-use std::io::Write;
+use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use zip::write::SimpleFileOptions;
-use zip::{CompressionMethod, DateTime, ZipWriter};
-
+use crate::archive::{self, write_zip};
 use crate::fmus::{self, Fmu};
 use crate::{DynError, cargo, docs, project_root, run, setup, target_dir, venv};
 
@@ -181,7 +178,7 @@ pub fn package_these(fmus: &[&Fmu], host_only: bool, out_dir: &Path) -> Result<V
 
     let licence = read(&project_root().join("LICENSE"))?;
     fs::create_dir_all(out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
-    remove_stale_temporaries(out_dir)?;
+    archive::remove_stale_temporaries(out_dir)?;
     let mut written = Vec::new();
     // A model that is FMI 3.0 only (no FMI 2.0 description: `Model::FMI2 = false`) has no FMI 2.0 FMU.
     for (fmu, input) in fmus.iter().zip(inputs).filter_map(|(f, i)| Some((f, i?))) {
@@ -196,12 +193,12 @@ pub fn package_these(fmus: &[&Fmu], host_only: bool, out_dir: &Path) -> Result<V
     // FMI 3.0: the same binaries (they export both standards' functions), one per architecture.
     let fmi3_dir = out_dir.join("fmi3");
     fs::create_dir_all(&fmi3_dir).map_err(|e| format!("{}: {e}", fmi3_dir.display()))?;
-    remove_stale_temporaries(&fmi3_dir)?;
+    archive::remove_stale_temporaries(&fmi3_dir)?;
     // The models with a clock also as FMI 3.0 FMUs that add Scheduled Execution (the same
     // binaries, a description with the clock), beside the clock-free ones every importer reads.
     let scheduled_dir = fmi3_dir.join(SCHEDULED_DIR);
     fs::create_dir_all(&scheduled_dir).map_err(|e| format!("{}: {e}", scheduled_dir.display()))?;
-    remove_stale_temporaries(&scheduled_dir)?;
+    archive::remove_stale_temporaries(&scheduled_dir)?;
     for fmu in fmus {
         let mut binaries = Vec::new();
         for platform in &platforms {
@@ -571,50 +568,6 @@ fn inputs_from(fmu: &Fmu, descriptions: &Path) -> Result<Inputs, DynError> {
     })
 }
 
-/// Writes a deterministic zip archive of `entries` to `path`, atomically: into a temporary file
-/// in the same folder (`.<name>.partial-<pid>`), synced, then renamed over `path`, so a reader
-/// or an interruption sees the old complete file or the new complete one.
-pub(crate) fn write_zip(path: &Path, entries: &[(String, &[u8])]) -> Result<(), DynError> {
-    let options = SimpleFileOptions::default()
-        .compression_method(CompressionMethod::Deflated)
-        .last_modified_time(DateTime::DEFAULT)
-        .unix_permissions(0o644);
-    let name = path.file_name().ok_or("no file name")?.to_string_lossy();
-    let partial = path.with_file_name(format!(".{name}{PARTIAL}{}", std::process::id()));
-    let written = (|| -> Result<(), DynError> {
-        let mut zip = ZipWriter::new(File::create(&partial)?);
-        for (name, data) in entries {
-            zip.start_file(name.as_str(), options)?;
-            zip.write_all(data)?;
-        }
-        zip.finish()?.sync_all()?;
-        fs::rename(&partial, path)?;
-        Ok(())
-    })();
-    if written.is_err() {
-        let _ = fs::remove_file(&partial);
-    }
-    written
-}
-
-/// The infix of [`write_zip`]'s temporary files.
-const PARTIAL: &str = ".partial-";
-
-/// Removes the temporary files that a killed `package` left in `dir` (those of processes that
-/// are gone; on systems without `/proc`, none).
-fn remove_stale_temporaries(dir: &Path) -> Result<(), DynError> {
-    for entry in fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))? {
-        let path = entry?.path();
-        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let Some((_, pid)) = name.strip_prefix('.').and_then(|n| n.rsplit_once(PARTIAL)) else { continue };
-        let alive = Path::new("/proc").join(pid).exists() || !Path::new("/proc/self").exists();
-        if pid.parse::<u32>().is_ok() && !alive {
-            fs::remove_file(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        }
-    }
-    Ok(())
-}
-
 fn read(path: &Path) -> Result<Vec<u8>, DynError> {
     fs::read(path).map_err(|e| format!("{}: {e}", path.display()).into())
 }
@@ -655,25 +608,5 @@ mod tests {
         assert_eq!(zeroed[0x8c..], pe[0x8c..]);
         assert!(zero_pe_timestamp(b"ELF".to_vec()).is_err());
         assert!(zero_pe_timestamp(pe[..0x84].to_vec()).is_err());
-    }
-
-    #[test]
-    fn an_interrupted_write_leaves_the_old_file_and_a_finished_one_replaces_it() {
-        let dir = std::env::temp_dir().join(format!("xtask-write-zip-{}", std::process::id()));
-        fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("A.fmu");
-        write_zip(&path, &[("a".into(), b"old".as_slice())]).unwrap();
-        let old = fs::read(&path).unwrap();
-        // A temporary that a killed run left (a pid that cannot be alive) is removed; the
-        // destination is untouched meanwhile.
-        let stale = dir.join(format!(".A.fmu{PARTIAL}4294967295"));
-        fs::write(&stale, b"half").unwrap();
-        remove_stale_temporaries(&dir).unwrap();
-        assert!(!stale.exists());
-        assert_eq!(fs::read(&path).unwrap(), old);
-        write_zip(&path, &[("a".into(), b"new".as_slice())]).unwrap();
-        assert_ne!(fs::read(&path).unwrap(), old);
-        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1, "no temporary left behind");
-        fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -34,7 +34,7 @@ use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::{Reader, XmlVersion};
 
-use crate::package::write_zip;
+use crate::archive::write_zip;
 use crate::{DynError, project_root};
 
 /// The communication step the controllers assume (their default `sample_time`).
