@@ -6,8 +6,8 @@
 //! not depend on the FMUs' crates or their FMI layer; the FMI 2.0.4 co-simulation
 //! calling-sequence table it checks against is written here from the standard ([`standard`]).
 //!
-//! - [`matrix`]: every function in every state, and a table of bad inputs, as markdown
-//!   (`docs/boundary.md`).
+//! - [`matrix`]: every function in every state, and a table of bad inputs; [`matrix_me`] the
+//!   Model Exchange matrices; [`matrix_report`] the markdown of both (`docs/boundary.md`).
 //! - [`fuzz`]: random call sequences with random arguments, checked call by call.
 //! - [`matrix3`]: the same for FMI 3.0 FMUs ([`md3`], [`standard3`] written from the
 //!   FMI 3.0.2 standard, [`ffi3`], [`fmu3`], [`drive3`]).
@@ -25,7 +25,24 @@ macro_rules! loader_modules {
     };
 }
 
-loader_modules!(drive, drive3, ffi, ffi3, fmu, fmu3, fuzz, fuzz3, matrix, matrix3, matrix_me, md, md3, mutate, rng);
+loader_modules!(
+    drive,
+    drive3,
+    ffi,
+    ffi3,
+    fmu,
+    fmu3,
+    fuzz,
+    fuzz3,
+    matrix,
+    matrix3,
+    matrix_me,
+    matrix_report,
+    md,
+    md3,
+    mutate,
+    rng
+);
 pub mod standard;
 #[cfg(feature = "loader")]
 pub mod standard3;

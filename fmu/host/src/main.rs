@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use fmi_host::fmu3::Fmu3;
-use fmi_host::{Fmu, fuzz, fuzz3, matrix, matrix3};
+use fmi_host::{Fmu, fuzz, fuzz3, matrix_report, matrix3};
 
 const USAGE: &str = "usage: fmi-host matrix [--out FILE] FMU...
        fmi-host fuzz [--sequences N] [--seed S] [--calls M] [--call-timeout S] FMU...
@@ -112,7 +112,7 @@ fn run() -> Result<bool, String> {
                 Some(out) => format!("fmi-host matrix --out {} {}", shown_path(Path::new(out)), names.join(" ")),
                 None => format!("fmi-host matrix {}", names.join(" ")),
             };
-            let report = matrix::run(&fmus, &shown);
+            let report = matrix_report::run(&fmus, &shown);
             match args.get("out") {
                 Some(out) => {
                     if let Some(dir) = Path::new(out).parent().filter(|d| !d.as_os_str().is_empty()) {
