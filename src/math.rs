@@ -308,25 +308,6 @@ mod tests {
         }
     }
 
-    /// nalgebra's exponential, the reference, exists only with std.
-    #[cfg(feature = "std")]
-    #[test]
-    fn pade_exp_matches_nalgebra_on_the_plant() {
-        // The plant's augmented matrix at the steps the library uses.
-        let plant = crate::plant::Plant::new(crate::plant::PlantParams::default()).unwrap();
-        let (a, b) = plant.system_matrices();
-        // Measured: 4.5e-15 of the largest entry at 1 ms, growing with the squarings to 1.3e-12 at
-        // 1 s; the bounds leave a factor of about two.
-        for (h, bound) in [(1e-4, 1e-15), (1e-3, 1e-14), (1e-2, 2e-13), (0.1, 5e-13), (1.0, 3e-12)] {
-            let mut m = Mat7::zeros();
-            m.fixed_view_mut::<5, 5>(0, 0).copy_from(&(a * h));
-            m.fixed_view_mut::<5, 2>(0, 5).copy_from(&(b * h));
-            let (ours, theirs) = (pade_exp(&m), m.exp());
-            let relative = (ours - theirs).amax() / theirs.amax();
-            assert!(relative <= bound, "h = {h}: {relative:e}");
-        }
-    }
-
     #[test]
     fn pade_exp_of_a_rotation() {
         // The exponential is known in closed form; one angle per Padé degree (3, 5, 7, 9, and 13

@@ -520,6 +520,26 @@ pub fn steady_state(p: &PlantParams, u: &PlantInputs) -> Option<PlantState> {
 mod tests {
     use super::*;
 
+    /// nalgebra's exponential, the reference, exists only with std.
+    #[cfg(feature = "std")]
+    #[test]
+    fn pade_exp_matches_nalgebra_on_the_plant() {
+        use crate::math::{Mat7, pade_exp};
+        // The plant's augmented matrix at the steps the library uses.
+        let plant = Plant::new(PlantParams::default()).unwrap();
+        let (a, b) = plant.system_matrices();
+        // Measured: 4.5e-15 of the largest entry at 1 ms, growing with the squarings to 1.3e-12 at
+        // 1 s; the bounds leave a factor of about two.
+        for (h, bound) in [(1e-4, 1e-15), (1e-3, 1e-14), (1e-2, 2e-13), (0.1, 5e-13), (1.0, 3e-12)] {
+            let mut m = Mat7::zeros();
+            m.fixed_view_mut::<5, 5>(0, 0).copy_from(&(a * h));
+            m.fixed_view_mut::<5, 2>(0, 5).copy_from(&(b * h));
+            let (ours, theirs) = (pade_exp(&m), m.exp());
+            let relative = (ours - theirs).amax() / theirs.amax();
+            assert!(relative <= bound, "h = {h}: {relative:e}");
+        }
+    }
+
     #[test]
     fn one_row_of_the_rate_is_that_row_of_the_whole_product() {
         let mut plant = Plant::new(PlantParams::default()).unwrap();

@@ -297,3 +297,47 @@ pub fn simulate_bench(
     }
     Ok(trace)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::adrc::{Adrc, AdrcParams};
+    use crate::plant::PlantParams;
+    use crate::road::Iso8608;
+
+    /// The closed loop with the fast powers against the one with `powf` on the paper's scenarios
+    /// (Table 3 at 1 ms): the last-bit differences of the powers stay in the last bits of the
+    /// body displacement, within 1e-14 m at every sample.
+    #[test]
+    fn fast_powers_keep_the_closed_loop_within_1e_14_m_of_powf() {
+        let h = 0.001;
+        let scenarios =
+            [Scenario::step(), Scenario::bump(), Scenario::cam(), Scenario::random(&Iso8608::default()).unwrap()];
+        for scenario in scenarios {
+            let params = AdrcParams { voltage_limit: scenario.voltage_limit, ..AdrcParams::for_sample_time(h) };
+            let run = |mut adrc: Adrc| simulate(&PlantParams::default(), &mut adrc, &scenario, h).unwrap();
+            let (fast, reference) = (run(Adrc::new(params).unwrap()), run(Adrc::with_powf(params).unwrap()));
+            assert_eq!(fast.len(), reference.len());
+            let (mut body, mut voltage, mut differing) = (0.0f64, 0.0f64, 0);
+            for (f, r) in fast.iter().zip(&reference) {
+                let d = (f.plant.body_displacement - r.plant.body_displacement).abs();
+                body = body.max(d);
+                voltage = voltage.max((f.voltage - r.voltage).abs());
+                differing += (d != 0.0) as usize;
+            }
+            std::println!(
+                "{}: {differing} of {} samples differ, body by at most {body:e} m, voltage by {voltage:e} V",
+                scenario.name,
+                fast.len()
+            );
+            assert!(body <= 1e-14, "{}: {body:e} m", scenario.name);
+            // The powers are taken, and so the comparison is one, except on the cam, where every
+            // fal stays in its linear zone.
+            assert_eq!(differing == 0, scenario.name == "cam", "{}", scenario.name);
+        }
+        // Exponents without a square-root form take powf in both: the same run, bit for bit.
+        let params = AdrcParams { alpha1: 0.55, alpha2: 0.3, alpha11: 0.7, alpha12: 1.4, ..AdrcParams::default() };
+        let run = |mut adrc: Adrc| simulate(&PlantParams::default(), &mut adrc, &Scenario::step(), h).unwrap();
+        assert_eq!(run(Adrc::new(params).unwrap()), run(Adrc::with_powf(params).unwrap()));
+    }
+}
