@@ -113,7 +113,9 @@ mod instance;
 mod logging;
 mod model;
 mod model_exchange;
+mod numeric_types;
 mod var;
+mod vr_access;
 
 pub use describe::model_description;
 pub use describe3::{

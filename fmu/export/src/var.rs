@@ -7,6 +7,7 @@ use std::fmt;
 
 use crate::calls::State;
 use crate::fmu_state::format::Value;
+use crate::numeric_types::with_fmi3_numeric_types;
 
 /// FMI 2.0 `causality`, also used for FMI 3.0.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -98,26 +99,6 @@ pub enum Dimension {
     /// Configuration Mode; the model resizes its storage in the parameter's setter.
     Of(&'static str),
 }
-
-/// Calls `$callback!` with FMI 3.0's numeric types beyond `Float64` and `Int32`, one row each:
-/// the [`VarType`] variant, the Rust type, the constructor and setter of [`Var`], the FMU-state
-/// type tag, the FMI 3.0 name and its get and set [`crate::calls::Function`]. Everything per type (the access, the XML, the C functions, the
-/// state blob) is generated from this one list.
-macro_rules! with_fmi3_numeric_types {
-    ($callback:ident) => {
-        $callback! {
-            (Float32, f32, float32, set_float32, b'f', "Float32", GetFloat32, SetFloat32),
-            (Int8, i8, int8, set_int8, b'b', "Int8", GetInt8, SetInt8),
-            (UInt8, u8, uint8, set_uint8, b'c', "UInt8", GetUInt8, SetUInt8),
-            (Int16, i16, int16, set_int16, b'h', "Int16", GetInt16, SetInt16),
-            (UInt16, u16, uint16, set_uint16, b'H', "UInt16", GetUInt16, SetUInt16),
-            (UInt32, u32, uint32, set_uint32, b'u', "UInt32", GetUInt32, SetUInt32),
-            (Int64, i64, int64, set_int64, b'l', "Int64", GetInt64, SetInt64),
-            (UInt64, u64, uint64, set_uint64, b'q', "UInt64", GetUInt64, SetUInt64),
-        }
-    };
-}
-pub(crate) use with_fmi3_numeric_types;
 
 macro_rules! define_var_type {
     ($(($variant:ident, $t:ty, $ctor:ident, $setter:ident, $tag:literal, $name:literal, $get:ident, $set:ident)),* $(,)?) => {
@@ -1304,27 +1285,6 @@ pub(crate) trait Scalar: Copy {
     fn to_enumeration(self) -> Option<i64> {
         None
     }
-    /// Variable `vr` of slave `S` if it has this type (the calls' fast paths).
-    #[inline(always)]
-    fn read_vr<S: crate::Model>(slave: &S, vr: u32) -> Option<Self> {
-        S::VARIABLES.get(vr as usize).and_then(|var| Self::read(&var.access, slave))
-    }
-    /// Writes variable `vr` of slave `S` if it has this type and may be set in `state`;
-    /// whether it did. The value itself is checked by the caller.
-    #[inline(always)]
-    fn write_vr<S: crate::Model>(slave: &mut S, state: State, vr: u32, value: Self) -> bool {
-        match S::VARIABLES.get(vr as usize) {
-            Some(var)
-                if var.var_type() == Self::TYPE
-                    && var.is_settable_now(state)
-                    && !var.is_bounded()
-                    && !var.is_array() =>
-            {
-                Self::write(&var.access, slave, value)
-            }
-            _ => false,
-        }
-    }
 }
 
 impl Scalar for f64 {
@@ -1369,17 +1329,6 @@ impl Scalar for f64 {
     fn is_valid(self) -> bool {
         // `is_finite()` as one compare (NaN fails it); LLVM lowers `is_finite` to integer bit tests.
         self.abs() <= f64::MAX
-    }
-    /// With the accessor known at compile time for the first 64 variables (`fast_access`).
-    #[inline(always)]
-    fn read_vr<S: crate::Model>(slave: &S, vr: u32) -> Option<Self> {
-        crate::fast_access::read_real(slave, vr).or_else(|| {
-            S::VARIABLES.get(vr as usize).filter(|_| vr >= 64).and_then(|var| Self::read(&var.access, slave))
-        })
-    }
-    #[inline(always)]
-    fn write_vr<S: crate::Model>(slave: &mut S, state: State, vr: u32, value: Self) -> bool {
-        crate::fast_access::write_real(slave, state, vr, value)
     }
 }
 

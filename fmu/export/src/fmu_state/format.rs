@@ -187,7 +187,7 @@ macro_rules! define_value {
         }
     };
 }
-crate::var::with_fmi3_numeric_types!(define_value);
+crate::numeric_types::with_fmi3_numeric_types!(define_value);
 
 impl Value {
     /// An array's count, element tag and elements; nested arrays, Strings and Binaries refused.

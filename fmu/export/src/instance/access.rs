@@ -3,11 +3,12 @@ use std::fmt;
 
 use super::*;
 use crate::var::Scalar;
+use crate::vr_access::ByReference;
 
 impl<S: Model> Instance<S> {
     /// The common case of a get in a few instructions per value; the rest: [`Self::get_checked`].
     #[inline(always)]
-    pub(super) fn get<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], out: &mut [T]) -> Status {
+    pub(super) fn get<T: ByReference + fmt::Debug>(&mut self, f: Function, vrs: &[u32], out: &mut [T]) -> Status {
         // One value, as a C master mostly asks, apart: then nothing but the slot stays live
         // across the getter's call, so the call saves one register, not six.
         if let ([vr], [slot]) = (vrs, &mut *out) {
@@ -22,7 +23,7 @@ impl<S: Model> Instance<S> {
     /// The fast path of a one-value get `f` of `vr`: its value if the call is quiet and allowed
     /// and `vr` is a readable `T` with a valid value; `None` sends the call to the full path.
     #[inline(always)]
-    pub(crate) fn read_quietly<T: Scalar>(&self, f: Function, vr: u32) -> Option<T> {
+    pub(crate) fn read_quietly<T: ByReference>(&self, f: Function, vr: u32) -> Option<T> {
         if self.is_quiet_and_allowed(f) { self.read_valid(vr) } else { None }
     }
 
@@ -53,7 +54,7 @@ impl<S: Model> Instance<S> {
 
     /// The value of `vr` if it exists, has type `T` and is valid (finite).
     #[inline(always)]
-    pub(super) fn read_valid<T: Scalar>(&self, vr: u32) -> Option<T> {
+    pub(super) fn read_valid<T: ByReference>(&self, vr: u32) -> Option<T> {
         T::read_vr(&self.slave, vr).filter(|v| v.is_valid())
     }
 
@@ -94,7 +95,7 @@ impl<S: Model> Instance<S> {
 
     /// The common case of a set in a few instructions per value; the rest: [`Self::set_checked`].
     #[inline(always)]
-    pub(super) fn set<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
+    pub(super) fn set<T: ByReference + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
         // One value apart, as in `get`.
         if let ([vr], [value]) = (vrs, values) {
             if self.write_quietly(f, *vr, *value) {
@@ -108,14 +109,14 @@ impl<S: Model> Instance<S> {
     /// the call is quiet and allowed, `vr` a `T` that may be set now and `value` valid; `false`
     /// sends the call to the full path.
     #[inline(always)]
-    pub(crate) fn write_quietly<T: Scalar>(&mut self, f: Function, vr: u32, value: T) -> bool {
+    pub(crate) fn write_quietly<T: ByReference>(&mut self, f: Function, vr: u32, value: T) -> bool {
         // `write_vr` checks the variable's type and whether it may be set now, and writes.
         let state = self.state();
         self.is_quiet_and_allowed(f) && value.is_valid() && T::write_vr(&mut self.slave, state, vr, value)
     }
 
     #[inline(never)]
-    pub(super) fn set_many<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
+    pub(super) fn set_many<T: ByReference + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
         if self.write_all_quietly(f, vrs, values) {
             return Status::Ok;
         }
@@ -127,7 +128,7 @@ impl<S: Model> Instance<S> {
     /// be set now with a valid value, all checked before any is written; `false` (nothing
     /// written) sends the call to the full path.
     #[inline(always)]
-    pub(crate) fn write_all_quietly<T: Scalar>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> bool {
+    pub(crate) fn write_all_quietly<T: ByReference>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> bool {
         if !(self.is_quiet_and_allowed(f)
             && vrs.len() == values.len()
             && vrs.iter().zip(values).all(|(&vr, &value)| self.may_write(vr, value)))

@@ -40,7 +40,7 @@ macro_rules! define_typed {
         }
     };
 }
-crate::var::with_fmi3_numeric_types!(define_typed);
+crate::numeric_types::with_fmi3_numeric_types!(define_typed);
 
 /// An instance behind the C ABI, with the slave type erased.
 pub trait Component: crate::model_exchange::ModelExchangeCalls + Send {
