@@ -3,7 +3,8 @@
 
 use std::fmt::Write as _;
 
-use crate::fmu::{Fmu, Instance, Message, Status};
+use crate::fmu::{Fmu, Instance};
+use crate::recorder::{Message, Status};
 use crate::md::{Causality, ModelDescription, ScalarVariable, VarType, Variability};
 use crate::standard::{self, PROBES, State};
 

@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use crate::fmu::Status;
+use crate::recorder::Status;
 use crate::fmu3::{DiscreteUpdate, Fmu3, Instance3, Plain, StepResult};
 use crate::md::Variability;
 use crate::md3::{Causality, ModelDescription3, VarType, Variable};

@@ -3,6 +3,7 @@
 //! the table of every function an FMU binary exports, resolved once by `dlsym`.
 #![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
 
+use crate::loader::sym;
 use std::ffi::{c_char, c_double, c_int, c_uint, c_void};
 
 pub type fmi2Component = *mut c_void;
@@ -137,18 +138,6 @@ pub struct MeApi {
     pub get_nominals_of_continuous_states: GetArrayFn,
 }
 
-/// The function `$name` of `library`, copied out as a function pointer (the type is the
-/// field's), or an error naming the missing symbol. Used inside an `unsafe fn resolve` whose
-/// caller guarantees that `library` exports it with the FMI signature and is never unloaded,
-/// so the copied pointer stays valid.
-macro_rules! sym {
-    ($library:ident, $name:literal) => {{
-        // SAFETY: guaranteed by the caller of `resolve` (see above).
-        let symbol = unsafe { $library.get(concat!($name, "\0").as_bytes()) }
-            .map_err(|e| format!("the binary does not export {}: {e}", $name))?;
-        *symbol
-    }};
-}
 
 impl MeApi {
     /// Resolves the Model Exchange functions.

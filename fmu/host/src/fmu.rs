@@ -3,130 +3,20 @@
 //!
 //! Every FMI call goes through a method of [`Instance`] whose arguments are Rust slices or
 //! `None` for a NULL pointer; a slice is always at least as long as the count passed with it,
-//! so the host itself never hands an FMU a pointer it may not read. This module and `ffi` hold
-//! all the crate's `unsafe` code.
+//! so the host itself never hands an FMU a pointer it may not read ([`crate::pointers`]). The
+//! archive and the binary are loaded by [`crate::loader`], the messages kept by
+//! [`crate::recorder`], as for FMI 3.0; what is here is FMI 2.0's: its logger (variadic), its
+//! callbacks and its calls.
 
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
-use std::fmt;
-use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::ptr;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::ffi::*;
+use crate::loader::{self, Layout, c_text};
 use crate::md::{self, ModelDescription};
-
-/// An `fmi2Status` as returned (any `int`, so that a nonsense value is seen, not trusted).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Status {
-    Ok,
-    Warning,
-    Discard,
-    Error,
-    Fatal,
-    Pending,
-    /// Not an `fmi2Status` at all.
-    Invalid(i32),
-}
-
-impl Status {
-    pub const fn from_c(s: fmi2Status) -> Self {
-        match s {
-            0 => Self::Ok,
-            1 => Self::Warning,
-            2 => Self::Discard,
-            3 => Self::Error,
-            4 => Self::Fatal,
-            5 => Self::Pending,
-            other => Self::Invalid(other),
-        }
-    }
-
-    pub const fn to_c(self) -> fmi2Status {
-        match self {
-            Self::Ok => 0,
-            Self::Warning => 1,
-            Self::Discard => 2,
-            Self::Error => 3,
-            Self::Fatal => 4,
-            Self::Pending => 5,
-            Self::Invalid(i) => i,
-        }
-    }
-}
-
-impl fmt::Display for Status {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Ok => f.write_str("OK"),
-            Self::Warning => f.write_str("Warning"),
-            Self::Discard => f.write_str("Discard"),
-            Self::Error => f.write_str("Error"),
-            Self::Fatal => f.write_str("Fatal"),
-            Self::Pending => f.write_str("Pending"),
-            Self::Invalid(i) => write!(f, "invalid status {i}"),
-        }
-    }
-}
-
-/// One call of the logger.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Message {
-    pub instance_name: String,
-    pub status: Status,
-    pub category: String,
-    pub text: String,
-    /// Whether the FMU passed its text as the argument of a `"%s"` format, as these FMUs
-    /// promise. If not, `text` is the format itself (the variadic arguments are not read).
-    pub percent_s: bool,
-}
-
-/// Collects what the logger receives; it is the `componentEnvironment` of one instance.
-#[derive(Debug, Default)]
-pub struct Recorder {
-    messages: Mutex<Vec<Message>>,
-}
-
-impl Recorder {
-    pub fn len(&self) -> usize {
-        self.lock().len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// The messages logged from index `from` on.
-    pub fn since(&self, from: usize) -> Vec<Message> {
-        self.lock().get(from..).map(<[Message]>::to_vec).unwrap_or_default()
-    }
-
-    pub fn all(&self) -> Vec<Message> {
-        self.since(0)
-    }
-
-    pub fn clear(&self) {
-        self.lock().clear();
-    }
-
-    /// Records a message (the FMI 3.0 logger's entry point).
-    pub(crate) fn push(&self, message: Message) {
-        self.lock().push(message);
-    }
-
-    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<Message>> {
-        self.messages.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
-    }
-}
-
-pub(crate) fn c_text(p: *const c_char) -> String {
-    if p.is_null() {
-        return "(NULL)".into();
-    }
-    // SAFETY: the FMU passes NUL-terminated strings valid for the duration of the callback.
-    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-}
+use crate::pointers::{array, array_mut, handle, slot};
+use crate::recorder::{Message, Recorder, Status};
 
 /// The logger with its variadic tail declared as one `char*`: stable Rust cannot define a
 /// C-variadic function, but on x86-64 System V the first variadic pointer argument is passed
@@ -154,7 +44,7 @@ unsafe extern "C" fn record(
         text,
         percent_s,
     };
-    recorder.lock().push(message);
+    recorder.push(message);
 }
 
 unsafe extern "C" fn allocate(n: usize, size: usize) -> *mut c_void {
@@ -213,11 +103,6 @@ pub struct InstantiateArgs {
     pub logging_on: bool,
 }
 
-static NEXT_DIR: AtomicU64 = AtomicU64::new(0);
-
-/// Every binary loaded; they are never unloaded.
-static LOADED: Mutex<Vec<&'static libloading::Library>> = Mutex::new(Vec::new());
-
 /// A loaded FMU: its model description and its binary's functions.
 #[derive(Debug)]
 pub struct Fmu {
@@ -242,45 +127,29 @@ impl Fmu {
     /// `binaries/linux64/<modelIdentifier>.so`. The binary is never unloaded (so a leak checker
     /// still sees its symbols at exit, and no state an FMU keeps in statics is torn down).
     pub fn load(path: &Path) -> Result<Self, String> {
-        let fail = |e: &dyn fmt::Display| format!("{}: {e}", path.display());
-        let file = std::fs::File::open(path).map_err(|e| fail(&e))?;
-        let mut zip = zip::ZipArchive::new(file).map_err(|e| fail(&e))?;
-        let xml = read_entry(&mut zip, "modelDescription.xml").map_err(|e| fail(&e))?;
-        let xml = String::from_utf8(xml).map_err(|e| fail(&e))?;
-        let md = md::parse(&xml).map_err(|e| fail(&format!("modelDescription.xml: {e}")))?;
-        if md.fmi_version != "2.0" {
-            return Err(fail(&format!("fmiVersion is {}, not 2.0", md.fmi_version)));
-        }
-        let id = md.model_identifier.clone().ok_or_else(|| fail(&"no <CoSimulation> element"))?;
-        let binary_name = format!("binaries/linux64/{id}.so");
-        let binary = read_entry(&mut zip, &binary_name).map_err(|e| fail(&e))?;
-
-        let n = NEXT_DIR.fetch_add(1, Ordering::Relaxed);
-        let dir = std::env::temp_dir().join(format!("fmi-host-{}-{n}-{id}", std::process::id()));
-        let so = dir.join(&binary_name);
-        let resources = dir.join("resources");
-        let created = (|| {
-            std::fs::create_dir_all(so.parent().unwrap_or(&dir))?;
-            std::fs::create_dir_all(&resources)?;
-            std::fs::write(&so, &binary)
-        })();
-        created.map_err(|e| fail(&format!("{}: {e}", dir.display())))?;
-        // SAFETY: loading runs the binary's initialisers; an FMU binary is trusted to that extent.
-        let library = unsafe { libloading::Library::new(&so) }.map_err(|e| fail(&e))?;
-        let library: &'static libloading::Library = Box::leak(Box::new(library));
-        // Kept reachable, so a leak checker does not count the deliberately never-unloaded
-        // binaries as lost.
-        LOADED.lock().unwrap_or_else(|p| p.into_inner()).push(library);
-        // SAFETY: an FMI 2.0 binary exports its functions with the standard's signatures.
-        let api = unsafe { Api::resolve(library) }.map_err(|e| fail(&e))?;
-        // SAFETY: as for `Api::resolve`.
-        let me_api = match unsafe { MeApi::resolve(library) } {
-            Ok(me) => Some(me),
-            Err(e) if md.model_exchange => return Err(fail(&format!("declares <ModelExchange>, but {e}"))),
-            Err(_) => None,
+        let layout = Layout { platform: "linux64", dir_prefix: "fmi-host" };
+        let identify = |md: &ModelDescription| {
+            if md.fmi_version != "2.0" {
+                return Err(format!("fmiVersion is {}, not 2.0", md.fmi_version));
+            }
+            md.model_identifier.clone().ok_or_else(|| "no <CoSimulation> element".to_owned())
         };
-        let resource_uri = CString::new(format!("file://{}/", resources.display())).map_err(|e| fail(&e))?;
-        Ok(Self { path: path.to_path_buf(), md, api, me_api, dir, resource_uri })
+        let resolve = |md: &ModelDescription, library| {
+            // SAFETY: an FMI 2.0 binary exports its functions with the standard's signatures.
+            let api = unsafe { Api::resolve(library) }?;
+            // SAFETY: as for `Api::resolve`.
+            let me_api = match unsafe { MeApi::resolve(library) } {
+                Ok(me) => Some(me),
+                Err(e) if md.model_exchange => return Err(format!("declares <ModelExchange>, but {e}")),
+                Err(_) => None,
+            };
+            Ok((api, me_api))
+        };
+        let loaded = loader::load(path, layout, md::parse, identify, resolve)?;
+        let resource_uri = CString::new(format!("file://{}/", loaded.resources.display()))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let (api, me_api) = loaded.api;
+        Ok(Self { path: path.to_path_buf(), md: loaded.md, api, me_api, dir: loaded.dir, resource_uri })
     }
 
     /// Removes the extracted files. The binary stays mapped (it is never unloaded), so the FMU
@@ -390,47 +259,6 @@ impl Fmu {
         // SAFETY: FMI 2.0 allows any function to be called with NULL; a correct FMU does nothing.
         unsafe { (self.api.free_instance)(ptr::null_mut()) }
     }
-}
-
-pub(crate) fn read_entry<R: Read + std::io::Seek>(zip: &mut zip::ZipArchive<R>, name: &str) -> Result<Vec<u8>, String> {
-    let mut entry = zip.by_name(name).map_err(|e| format!("{name}: {e}"))?;
-    let mut bytes = Vec::new();
-    entry.read_to_end(&mut bytes).map_err(|e| format!("{name}: {e}"))?;
-    Ok(bytes)
-}
-
-/// Pointer for an array argument: NULL for `None`, else the slice, which holds at least `n`
-/// elements (checked, so the host never passes a short array).
-fn array<T>(s: Option<&[T]>, n: usize) -> *const T {
-    match s {
-        None => ptr::null(),
-        Some(s) => {
-            assert!(s.len() >= n, "host bug: array of {} elements passed with n = {n}", s.len());
-            s.as_ptr()
-        }
-    }
-}
-
-fn array_mut<T>(s: Option<&mut [T]>, n: usize) -> *mut T {
-    match s {
-        None => ptr::null_mut(),
-        Some(s) => {
-            assert!(s.len() >= n, "host bug: array of {} elements passed with n = {n}", s.len());
-            s.as_mut_ptr()
-        }
-    }
-}
-
-fn slot(s: Option<&mut usize>) -> *mut fmi2FMUstate {
-    // `usize` and a data pointer have the same size and alignment on this target, and the FMU
-    // only ever stores a pointer value into the slot.
-    s.map_or(ptr::null_mut(), |s| ptr::from_mut(s).cast::<fmi2FMUstate>())
-}
-
-/// An `fmi2FMUstate` value the host passes: any number (a real handle, NULL or forged). The
-/// FMU under test must never dereference a handle it did not hand out.
-fn handle(h: usize) -> fmi2FMUstate {
-    ptr::without_provenance_mut(h)
 }
 
 /// Converts optional C strings to an array of pointers (NULL for `None`).

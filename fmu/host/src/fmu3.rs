@@ -2,23 +2,20 @@
 //! `binaries/x86_64-linux/<id>.so`) and calling its functions on an instance, with every
 //! logged message recorded (the same [`Recorder`] and [`Message`] as for FMI 2.0).
 //!
-//! As in [`crate::fmu`], every call goes through a method whose arguments are slices or `None`
-//! for NULL, and a slice always holds at least as many elements as the count passed with it.
+//! As in [`crate::fmu`], the archive and the binary are loaded by [`crate::loader`], and every
+//! call goes through a method whose arguments are slices or `None` for NULL, and a slice always
+//! holds at least as many elements as the count passed with it ([`crate::pointers`]).
 
 use std::ffi::{CStr, CString, c_void};
 use std::path::{Path, PathBuf};
 use std::ptr;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::ffi3::*;
-use crate::fmu::{Message, Recorder, Status, c_text, read_entry};
+use crate::loader::{self, Layout, c_text};
 use crate::md3::{self, ModelDescription3, VarType};
+use crate::pointers::{array, array_mut, handle, out, slot};
+use crate::recorder::{Message, Recorder, Status};
 use crate::standard3::Interface;
-
-static NEXT_DIR: AtomicU64 = AtomicU64::new(0);
-/// Every binary loaded; they are never unloaded.
-static LOADED: Mutex<Vec<&'static libloading::Library>> = Mutex::new(Vec::new());
 
 /// A loaded FMI 3.0 FMU: its model description and its binary's functions.
 #[derive(Debug)]
@@ -85,36 +82,19 @@ impl Fmu3 {
     /// Unzips `path`, reads `modelDescription.xml` (FMI 3.0) and loads
     /// `binaries/x86_64-linux/<modelIdentifier>.so`, never to be unloaded.
     pub fn load(path: &Path) -> Result<Self, String> {
-        let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-        let file = std::fs::File::open(path).map_err(|e| fail(&e))?;
-        let mut zip = zip::ZipArchive::new(file).map_err(|e| fail(&e))?;
-        let xml = read_entry(&mut zip, "modelDescription.xml").map_err(|e| fail(&e))?;
-        let xml = String::from_utf8(xml).map_err(|e| fail(&e))?;
-        let md = md3::parse(&xml).map_err(|e| fail(&format!("modelDescription.xml: {e}")))?;
-        if !md.fmi_version.starts_with("3.") {
-            return Err(fail(&format!("fmiVersion is {}, not 3.x", md.fmi_version)));
-        }
-        let id = md.model_identifier().ok_or_else(|| fail(&"no modelIdentifier"))?.to_owned();
-        let binary_name = format!("binaries/x86_64-linux/{id}.so");
-        let binary = read_entry(&mut zip, &binary_name).map_err(|e| fail(&e))?;
-        let n = NEXT_DIR.fetch_add(1, Ordering::Relaxed);
-        let dir = std::env::temp_dir().join(format!("fmi3-host-{}-{n}-{id}", std::process::id()));
-        let so = dir.join(&binary_name);
-        let resources = dir.join("resources");
-        let created = (|| {
-            std::fs::create_dir_all(so.parent().unwrap_or(&dir))?;
-            std::fs::create_dir_all(&resources)?;
-            std::fs::write(&so, &binary)
-        })();
-        created.map_err(|e| fail(&format!("{}: {e}", dir.display())))?;
-        // SAFETY: loading runs the binary's initialisers; an FMU binary is trusted to that extent.
-        let library = unsafe { libloading::Library::new(&so) }.map_err(|e| fail(&e))?;
-        let library: &'static libloading::Library = Box::leak(Box::new(library));
-        LOADED.lock().unwrap_or_else(|p| p.into_inner()).push(library);
+        let layout = Layout { platform: "x86_64-linux", dir_prefix: "fmi3-host" };
+        let identify = |md: &ModelDescription3| {
+            if !md.fmi_version.starts_with("3.") {
+                return Err(format!("fmiVersion is {}, not 3.x", md.fmi_version));
+            }
+            md.model_identifier().map(str::to_owned).ok_or_else(|| "no modelIdentifier".to_owned())
+        };
         // SAFETY: an FMI 3.0 binary exports its functions with the standard's signatures.
-        let api = unsafe { Api3::resolve(library) }.map_err(|e| fail(&e))?;
-        let resource_path = CString::new(format!("{}/", resources.display())).map_err(|e| fail(&e))?;
-        Ok(Self { path: path.to_path_buf(), md, api, dir, resource_path })
+        let resolve = |_: &ModelDescription3, library| unsafe { Api3::resolve(library) };
+        let loaded = loader::load(path, layout, md3::parse, identify, resolve)?;
+        let resource_path = CString::new(format!("{}/", loaded.resources.display()))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(Self { path: path.to_path_buf(), md: loaded.md, api: loaded.api, dir: loaded.dir, resource_path })
     }
 
     pub fn remove_files(&self) {
@@ -225,39 +205,6 @@ impl Fmu3 {
         // ignored" (§2.3.1).
         unsafe { (self.api.free_instance)(ptr::null_mut()) }
     }
-}
-
-fn array<T>(s: Option<&[T]>, n: usize) -> *const T {
-    match s {
-        None => ptr::null(),
-        Some(s) => {
-            assert!(s.len() >= n, "host bug: array of {} elements passed with n = {n}", s.len());
-            s.as_ptr()
-        }
-    }
-}
-
-fn array_mut<T>(s: Option<&mut [T]>, n: usize) -> *mut T {
-    match s {
-        None => ptr::null_mut(),
-        Some(s) => {
-            assert!(s.len() >= n, "host bug: array of {} elements passed with n = {n}", s.len());
-            s.as_mut_ptr()
-        }
-    }
-}
-
-fn out<T>(s: Option<&mut T>) -> *mut T {
-    s.map_or(ptr::null_mut(), ptr::from_mut)
-}
-
-fn slot(s: Option<&mut usize>) -> *mut fmi3FMUState {
-    // `usize` and a data pointer have the same size and alignment on this target.
-    s.map_or(ptr::null_mut(), |s| ptr::from_mut(s).cast::<fmi3FMUState>())
-}
-
-fn handle(h: usize) -> fmi3FMUState {
-    ptr::without_provenance_mut(h)
 }
 
 /// The outputs of `fmi3UpdateDiscreteStates`.

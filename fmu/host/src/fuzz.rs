@@ -29,7 +29,8 @@ use std::time::Instant;
 
 use crate::drive::{self, Observed, observe};
 use crate::ffi::{fmi2ModelExchange, fmi2Status};
-use crate::fmu::{Callbacks, Fmu, Instance, Status};
+use crate::fmu::{Callbacks, Fmu, Instance};
+use crate::recorder::Status;
 use crate::md::{Causality, ModelDescription, ScalarVariable, VarType, Variability};
 use crate::mutate;
 use crate::rng::Rng;

@@ -19,7 +19,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::drive3::{ok, probe, start_time};
-use crate::fmu::Status;
+use crate::recorder::Status;
 use crate::fmu3::{Fmu3, Instance3};
 use crate::fuzz::{Progress, epoch, kind_of};
 use crate::matrix3;

@@ -6,14 +6,16 @@
 //! not depend on the FMUs' crates or their FMI layer; the FMI 2.0.4 co-simulation
 //! calling-sequence table it checks against is written here from the standard ([`standard`]).
 //!
+//! - Standard-neutral: [`loader`] (unzip, `dlopen`, symbol lookup), [`recorder`] (statuses and
+//!   logged messages), [`pointers`] (the pointer arguments of a call), [`mutate`], [`rng`].
 //! - [`matrix`]: every function in every state, and a table of bad inputs; [`matrix_me`] the
 //!   Model Exchange matrices; [`matrix_report`] the markdown of both (`docs/boundary.md`).
 //! - [`fuzz`]: random call sequences with random arguments, checked call by call.
 //! - [`matrix3`]: the same for FMI 3.0 FMUs ([`md3`], [`standard3`] written from the
 //!   FMI 3.0.2 standard, [`ffi3`], [`fmu3`], [`drive3`]).
 //!
-//! All `unsafe` code is in [`ffi`], [`fmu`], [`ffi3`] and [`fmu3`]. Without the default feature
-//! `loader`, only the FMI 2.0 state table ([`standard`]) is built.
+//! All `unsafe` code is in [`loader`], [`ffi`], [`fmu`], [`ffi3`] and [`fmu3`]. Without the
+//! default feature `loader`, only the FMI 2.0 state table ([`standard`]) is built.
 
 /// The modules that load and drive FMUs, built with the feature `loader` only.
 macro_rules! loader_modules {
@@ -40,6 +42,9 @@ loader_modules!(
     matrix_report,
     md,
     md3,
+    loader,
+    pointers,
+    recorder,
     mutate,
     rng
 );
@@ -48,4 +53,6 @@ pub mod standard;
 pub mod standard3;
 
 #[cfg(feature = "loader")]
-pub use fmu::{Fmu, Instance, Message, Status};
+pub use fmu::{Fmu, Instance};
+#[cfg(feature = "loader")]
+pub use recorder::{Message, Status};

@@ -7,7 +7,7 @@ use std::ffi::CString;
 use std::fmt::Write as _;
 
 use crate::drive3::{self, Start, compare_twins, drive, ok, probe, start_time};
-use crate::fmu::{Message, Status};
+use crate::recorder::{Message, Status};
 use crate::fmu3::{DiscreteUpdate, Fmu3, Instance3, MeArray, Plain, StepResult};
 use crate::md3::{Causality, VarType};
 use crate::mutate::{self, Mutation};

@@ -20,7 +20,8 @@ use std::fmt::Write as _;
 
 use crate::drive::{self, Driven, Observed, Poison, Start, observe};
 use crate::ffi::fmi2EventInfo;
-use crate::fmu::{Fmu, Instance, Status};
+use crate::fmu::{Fmu, Instance};
+use crate::recorder::Status;
 use crate::matrix::{self, Cell, Expect, judge};
 use crate::md::{Causality, VarType, Variability};
 use crate::standard::me::{self, Call, MeFunction, MeState};

@@ -1,0 +1,110 @@
+//! Loading an `.fmu`, whatever its standard: unzip the archive, read `modelDescription.xml`,
+//! write the binary into a private temporary directory and `dlopen` it, never to unload it;
+//! resolving the binary's functions by name ([`sym!`]); and reading the C strings an FMU
+//! hands back. The per-standard parts (which model description, which binary folder, which
+//! function table) are the arguments of [`load`].
+
+use std::ffi::{CStr, c_char};
+use std::fmt;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Where a standard keeps its binary and how the host names its temporary directories.
+#[derive(Debug, Clone, Copy)]
+pub struct Layout {
+    /// The folder of `binaries/` holding this platform's binary (`linux64`, `x86_64-linux`).
+    pub platform: &'static str,
+    /// The start of the temporary directory's name (`fmi-host`, `fmi3-host`).
+    pub dir_prefix: &'static str,
+}
+
+/// An unpacked, loaded FMU: its model description, its binary's functions and where its
+/// files are.
+#[derive(Debug)]
+pub struct Loaded<M, A> {
+    pub md: M,
+    pub api: A,
+    /// The private temporary directory (removed by the owner when done).
+    pub dir: PathBuf,
+    /// `<dir>/resources`, created empty.
+    pub resources: PathBuf,
+}
+
+static NEXT_DIR: AtomicU64 = AtomicU64::new(0);
+
+/// Every binary loaded; they are never unloaded.
+static LOADED: Mutex<Vec<&'static libloading::Library>> = Mutex::new(Vec::new());
+
+/// Unzips `path`, reads `modelDescription.xml` with `parse`, takes the model identifier from
+/// `identify` (which also rejects a model description of the wrong standard) and loads
+/// `binaries/<platform>/<modelIdentifier>.so`, whose functions `resolve` looks up. The binary
+/// is never unloaded (so a leak checker still sees its symbols at exit, and no state an FMU
+/// keeps in statics is torn down). Every error names `path`.
+pub fn load<M, A>(
+    path: &Path,
+    layout: Layout,
+    parse: impl FnOnce(&str) -> Result<M, String>,
+    identify: impl FnOnce(&M) -> Result<String, String>,
+    resolve: impl FnOnce(&M, &'static libloading::Library) -> Result<A, String>,
+) -> Result<Loaded<M, A>, String> {
+    let fail = |e: &dyn fmt::Display| format!("{}: {e}", path.display());
+    let file = std::fs::File::open(path).map_err(|e| fail(&e))?;
+    let mut zip = zip::ZipArchive::new(file).map_err(|e| fail(&e))?;
+    let xml = read_entry(&mut zip, "modelDescription.xml").map_err(|e| fail(&e))?;
+    let xml = String::from_utf8(xml).map_err(|e| fail(&e))?;
+    let md = parse(&xml).map_err(|e| fail(&format!("modelDescription.xml: {e}")))?;
+    let id = identify(&md).map_err(|e| fail(&e))?;
+    let binary_name = format!("binaries/{}/{id}.so", layout.platform);
+    let binary = read_entry(&mut zip, &binary_name).map_err(|e| fail(&e))?;
+
+    let n = NEXT_DIR.fetch_add(1, Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("{}-{}-{n}-{id}", layout.dir_prefix, std::process::id()));
+    let so = dir.join(&binary_name);
+    let resources = dir.join("resources");
+    let created = (|| {
+        std::fs::create_dir_all(so.parent().unwrap_or(&dir))?;
+        std::fs::create_dir_all(&resources)?;
+        std::fs::write(&so, &binary)
+    })();
+    created.map_err(|e| fail(&format!("{}: {e}", dir.display())))?;
+    // SAFETY: loading runs the binary's initialisers; an FMU binary is trusted to that extent.
+    let library = unsafe { libloading::Library::new(&so) }.map_err(|e| fail(&e))?;
+    let library: &'static libloading::Library = Box::leak(Box::new(library));
+    // Kept reachable, so a leak checker does not count the deliberately never-unloaded
+    // binaries as lost.
+    LOADED.lock().unwrap_or_else(|p| p.into_inner()).push(library);
+    let api = resolve(&md, library).map_err(|e| fail(&e))?;
+    Ok(Loaded { md, api, dir, resources })
+}
+
+fn read_entry<R: Read + std::io::Seek>(zip: &mut zip::ZipArchive<R>, name: &str) -> Result<Vec<u8>, String> {
+    let mut entry = zip.by_name(name).map_err(|e| format!("{name}: {e}"))?;
+    let mut bytes = Vec::new();
+    entry.read_to_end(&mut bytes).map_err(|e| format!("{name}: {e}"))?;
+    Ok(bytes)
+}
+
+/// The function `$name` of `library`, copied out as a function pointer (the type is the
+/// field's), or an error naming the missing symbol. Used inside an `unsafe fn resolve` whose
+/// caller guarantees that `library` exports it with the standard's signature and is never
+/// unloaded, so the copied pointer stays valid.
+macro_rules! sym {
+    ($library:ident, $name:literal) => {{
+        // SAFETY: guaranteed by the caller of `resolve` (see above).
+        let symbol = unsafe { $library.get(concat!($name, "\0").as_bytes()) }
+            .map_err(|e| format!("the binary does not export {}: {e}", $name))?;
+        *symbol
+    }};
+}
+pub(crate) use sym;
+
+/// A string the FMU hands the host (a logger argument, a version), or `"(NULL)"`.
+pub(crate) fn c_text(p: *const c_char) -> String {
+    if p.is_null() {
+        return "(NULL)".into();
+    }
+    // SAFETY: the FMU passes NUL-terminated strings valid for the duration of the call.
+    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+}
