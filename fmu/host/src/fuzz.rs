@@ -25,11 +25,13 @@
 use std::collections::BTreeMap;
 use std::ffi::{CStr, CString};
 use std::fmt::Write as _;
+use std::sync::Arc;
 use std::time::Instant;
 
 use crate::drive::{self, Observed, observe};
 use crate::ffi::{fmi2ModelExchange, fmi2Status};
 use crate::fmu::{Callbacks, Fmu, Instance};
+use crate::fuzz_driver::{Hang, Progress, kind_of, run_watched, stream_of};
 use crate::recorder::Status;
 use crate::md::{Causality, ModelDescription, ScalarVariable, VarType, Variability};
 use crate::mutate;
@@ -90,48 +92,6 @@ pub struct Failure {
     pub sequence: usize,
     pub message: String,
     pub recent: Vec<String>,
-}
-
-/// What a fuzzing thread is doing, readable by the watchdog: the calls of the current
-/// sequence so far and when the current call began.
-#[derive(Debug, Default)]
-pub struct Progress {
-    pub(crate) history: std::sync::Mutex<Vec<String>>,
-    /// Milliseconds since [`epoch`] + 1 at which the current call began; 0 between calls.
-    call_started: std::sync::atomic::AtomicU64,
-    pub(crate) current: std::sync::Mutex<String>,
-    pub(crate) sequences_done: std::sync::atomic::AtomicU64,
-    pub(crate) calls: std::sync::atomic::AtomicU64,
-}
-
-pub(crate) fn epoch() -> Instant {
-    static EPOCH: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
-    *EPOCH.get_or_init(Instant::now)
-}
-
-impl Progress {
-    pub(crate) fn lock(&self) -> std::sync::MutexGuard<'_, Vec<String>> {
-        self.history.lock().unwrap_or_else(|p| p.into_inner())
-    }
-
-    pub(crate) fn begin(&self, what: &str) {
-        *self.current.lock().unwrap_or_else(|p| p.into_inner()) = what.to_owned();
-        let now = epoch().elapsed().as_millis() as u64 + 1;
-        self.call_started.store(now, std::sync::atomic::Ordering::SeqCst);
-    }
-
-    pub(crate) fn end(&self) {
-        self.call_started.store(0, std::sync::atomic::Ordering::SeqCst);
-    }
-
-    /// How long the current call has been running.
-    pub(crate) fn running_for(&self) -> Option<std::time::Duration> {
-        let started = self.call_started.load(std::sync::atomic::Ordering::SeqCst);
-        (started != 0).then(|| {
-            let now = epoch().elapsed().as_millis() as u64 + 1;
-            std::time::Duration::from_millis(now.saturating_sub(started))
-        })
-    }
 }
 
 /// The host's model of one instance.
@@ -1519,44 +1479,6 @@ fn fit<A, B>(n: usize, a: Option<&[A]>, b: Option<&[B]>) -> usize {
     n
 }
 
-/// The random stream of an FMU: from its model name, so that what an FMU gets does not depend
-/// on which other FMUs are fuzzed with it or in which order.
-fn stream_of(md: &ModelDescription) -> u64 {
-    md.model_name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
-}
-
-/// A failure message with what varies between occurrences (numbers, argument lists, names of
-/// instances) blanked, to count failures by kind.
-pub(crate) fn kind_of(message: &str) -> String {
-    let mut out = String::new();
-    let mut depth = 0;
-    for c in message.chars() {
-        match c {
-            '(' | '[' => {
-                if depth == 0 {
-                    out.push(c);
-                    out.push('…');
-                }
-                depth += 1;
-            }
-            ')' | ']' => {
-                depth -= 1;
-                if depth == 0 {
-                    out.push(c);
-                }
-            }
-            _ if depth > 0 => {}
-            '0'..='9' | '.' | '-' | '+' | 'e' if out.ends_with('#') || out.ends_with(' ') || out.ends_with('=') => {
-                if !out.ends_with('#') {
-                    out.push('#');
-                }
-            }
-            _ => out.push(c),
-        }
-    }
-    out
-}
-
 /// What fuzzing one FMU found.
 pub type Outcome = (Stats, Vec<Failure>);
 
@@ -1566,7 +1488,7 @@ pub fn fuzz_fmu(fmu: &Fmu, config: &Config, progress: &Progress) -> Outcome {
     let mut fuzzer = Fuzzer {
         fmu,
         md: &fmu.md,
-        rng: Rng::stream(config.seed, stream_of(&fmu.md)),
+        rng: Rng::stream(config.seed, stream_of(&fmu.md.model_name)),
         stats: Stats { fmu: fmu.file_name(), digest: 0xcbf2_9ce4_8422_2325, ..Stats::default() },
         failures: Vec::new(),
         handles: Vec::new(),
@@ -1593,52 +1515,33 @@ pub fn fuzz_fmu(fmu: &Fmu, config: &Config, progress: &Progress) -> Outcome {
 /// cannot be stopped, so the caller must exit the process when `run` returns). Returns the
 /// report text and whether every check held.
 pub fn run(fmus: Vec<Fmu>, config: &Config) -> (String, bool) {
-    use std::sync::Arc;
     let started = Instant::now();
-    let _ = epoch();
     // A hung thread outlives this function, so it shares what it uses.
     let fmus: Vec<Arc<Fmu>> = fmus.into_iter().map(Arc::new).collect();
-    let progress: Vec<Arc<Progress>> = fmus.iter().map(|_| Arc::new(Progress::default())).collect();
     let config_copy = *config;
-    let mut handles: Vec<Option<std::thread::JoinHandle<Outcome>>> = fmus
-        .iter()
-        .zip(&progress)
-        .map(|(fmu, p)| {
-            let (fmu, p) = (Arc::clone(fmu), Arc::clone(p));
-            Some(std::thread::spawn(move || fuzz_fmu(&fmu, &config_copy, &p)))
-        })
-        .collect();
-    let mut results: Vec<Option<Outcome>> = (0..fmus.len()).map(|_| None).collect();
     let mut hung: Vec<String> = Vec::new();
     let mut hung_partial: Vec<(String, u64, u64)> = Vec::new();
-    while handles.iter().any(Option::is_some) {
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        for (k, slot) in handles.iter_mut().enumerate() {
-            let Some(handle) = slot else { continue };
-            if handle.is_finished() {
-                results[k] = slot.take().map(|h| h.join().expect("a fuzzing thread panicked"));
-            } else if progress[k].running_for().is_some_and(|d| d > config.call_timeout) {
-                let current = progress[k].current.lock().unwrap_or_else(|p| p.into_inner()).clone();
-                let history = progress[k].lock().clone();
-                let done = progress[k].sequences_done.load(std::sync::atomic::Ordering::Relaxed);
-                let calls = progress[k].calls.load(std::sync::atomic::Ordering::Relaxed);
-                let mut report = format!(
-                    "HANG {}: in sequence {done} (after {done} complete sequences, {calls} calls), a call has not \
-                     returned after {} s: {current}\n  the calls of its sequence:\n",
-                    fmus[k].file_name(),
-                    config.call_timeout.as_secs_f64()
-                );
-                for line in history {
-                    let _ = writeln!(report, "    {line}");
-                }
-                let _ = writeln!(report, "    {current}   <- does not return");
-                eprint!("{report}");
-                hung.push(report);
-                hung_partial.push((fmus[k].file_name(), done, calls));
-                *slot = None; // left running; the process exits after the report
+    let results = run_watched(
+        &fmus,
+        config.call_timeout,
+        move |fmu, p| fuzz_fmu(fmu, &config_copy, p),
+        |k, hang| {
+            let Hang { current, history, sequences_done: done, calls } = hang;
+            let mut report = format!(
+                "HANG {}: in sequence {done} (after {done} complete sequences, {calls} calls), a call has not \
+                 returned after {} s: {current}\n  the calls of its sequence:\n",
+                fmus[k].file_name(),
+                config.call_timeout.as_secs_f64()
+            );
+            for line in history {
+                let _ = writeln!(report, "    {line}");
             }
-        }
-    }
+            let _ = writeln!(report, "    {current}   <- does not return");
+            eprint!("{report}");
+            hung.push(report);
+            hung_partial.push((fmus[k].file_name(), done, calls));
+        },
+    );
     for fmu in &fmus {
         fmu.remove_files();
     }
@@ -1760,33 +1663,4 @@ pub fn run(fmus: Vec<Fmu>, config: &Config) -> (String, bool) {
         if ok { "fuzz: every check held".to_owned() } else { format!("fuzz: {} failed checks", total.failures) }
     );
     (text, ok)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn failure_kinds_blank_what_varies() {
-        let a = kind_of(
-            "fmi2DoStep(inf, 1e-3, false): returned fmi2OK although communication point 1.5 does not continue 0.25",
-        );
-        let b =
-            kind_of("fmi2DoStep(0, 7, true): returned fmi2OK although communication point -3e10 does not continue 2");
-        assert_eq!(a, b);
-        assert_eq!(a, "fmi2DoStep(…): returned fmi2OK although communication point # does not continue #");
-        assert_ne!(kind_of("x (vr 3) = NaN read"), kind_of("x (vr 3) = inf read"));
-    }
-
-    #[test]
-    fn streams_follow_the_model_name() {
-        let md = |name: &str| {
-            crate::md::parse(&format!(
-                r#"<fmiModelDescription fmiVersion="2.0" modelName="{name}" guid="g"><CoSimulation modelIdentifier="m"/></fmiModelDescription>"#
-            ))
-            .unwrap()
-        };
-        assert_eq!(stream_of(&md("A")), stream_of(&md("A")));
-        assert_ne!(stream_of(&md("A")), stream_of(&md("B")));
-    }
 }

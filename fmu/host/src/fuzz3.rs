@@ -1,6 +1,6 @@
 //! `fmi-host fuzz3`: random FMI 3.0 call sequences per declared interface, each call checked
 //! against [`crate::standard3`]'s table, under the same hang watchdog as `fuzz` (one thread
-//! per FMU, [`crate::fuzz::Progress`] polled by the main thread).
+//! per FMU, [`crate::fuzz_driver::Progress`] polled by the main thread).
 //!
 //! The host keeps its model of each instance (its state per the standard, the time reached)
 //! and of the FMU states it was handed (live or freed, the state each holds). Checks on every
@@ -21,7 +21,7 @@ use std::time::Instant;
 use crate::drive3::{ok, probe, start_time};
 use crate::recorder::Status;
 use crate::fmu3::{Fmu3, Instance3};
-use crate::fuzz::{Progress, epoch, kind_of};
+use crate::fuzz_driver::{Progress, kind_of, run_watched, stream_of};
 use crate::matrix3;
 use crate::md3::{Causality, VarType};
 use crate::mutate;
@@ -443,10 +443,6 @@ impl<'a> Fuzzer3<'a> {
     }
 }
 
-fn stream_of(name: &str) -> u64 {
-    name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
-}
-
 /// What fuzzing one FMU found: its statistics and the first failures in full.
 pub type Outcome3 = (Stats3, Vec<String>);
 
@@ -479,43 +475,26 @@ pub fn fuzz_fmu(fmu: &Fmu3, config: &Config3, progress: &Progress) -> Outcome3 {
 /// check held.
 pub fn run(fmus: Vec<Fmu3>, config: &Config3) -> (String, bool) {
     let started = Instant::now();
-    let _ = epoch();
     let fmus: Vec<Arc<Fmu3>> = fmus.into_iter().map(Arc::new).collect();
-    let progress: Vec<Arc<Progress>> = fmus.iter().map(|_| Arc::new(Progress::default())).collect();
     let copy = *config;
-    let mut threads: Vec<Option<std::thread::JoinHandle<Outcome3>>> = fmus
-        .iter()
-        .zip(&progress)
-        .map(|(fmu, p)| {
-            let (fmu, p) = (Arc::clone(fmu), Arc::clone(p));
-            Some(std::thread::spawn(move || fuzz_fmu(&fmu, &copy, &p)))
-        })
-        .collect();
-    let mut results = Vec::new();
     let mut hung = Vec::new();
-    while threads.iter().any(Option::is_some) {
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        for (k, slot) in threads.iter_mut().enumerate() {
-            let Some(t) = slot else { continue };
-            if t.is_finished() {
-                if let Some(t) = slot.take() {
-                    results.push(t.join().expect("a fuzzing thread panicked"));
-                }
-            } else if progress[k].running_for().is_some_and(|d| d > config.call_timeout) {
-                let current = progress[k].current.lock().unwrap_or_else(|p| p.into_inner()).clone();
-                let history = progress[k].lock().clone();
-                let report = format!(
-                    "HANG {}: a call has not returned after {} s: {current}\n  the calls of its sequence: {}",
-                    fmus[k].file_name(),
-                    config.call_timeout.as_secs_f64(),
-                    history.join("; ")
-                );
-                eprintln!("{report}");
-                hung.push(report);
-                *slot = None;
-            }
-        }
-    }
+    let results = run_watched(
+        &fmus,
+        config.call_timeout,
+        move |fmu, p| fuzz_fmu(fmu, &copy, p),
+        |k, hang| {
+            let report = format!(
+                "HANG {}: a call has not returned after {} s: {}\n  the calls of its sequence: {}",
+                fmus[k].file_name(),
+                config.call_timeout.as_secs_f64(),
+                hang.current,
+                hang.history.join("; ")
+            );
+            eprintln!("{report}");
+            hung.push(report);
+        },
+    );
+    let mut results: Vec<Outcome3> = results.into_iter().flatten().collect();
     for fmu in &fmus {
         fmu.remove_files();
     }

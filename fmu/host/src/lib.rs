@@ -7,7 +7,8 @@
 //! calling-sequence table it checks against is written here from the standard ([`standard`]).
 //!
 //! - Standard-neutral: [`loader`] (unzip, `dlopen`, symbol lookup), [`recorder`] (statuses and
-//!   logged messages), [`pointers`] (the pointer arguments of a call), [`mutate`], [`rng`].
+//!   logged messages), [`pointers`] (the pointer arguments of a call), [`fuzz_driver`] (a
+//!   thread per FMU under a hang watchdog), [`mutate`], [`rng`].
 //! - [`matrix`]: every function in every state, and a table of bad inputs; [`matrix_me`] the
 //!   Model Exchange matrices; [`matrix_report`] the markdown of both (`docs/boundary.md`).
 //! - [`fuzz`]: random call sequences with random arguments, checked call by call.
@@ -36,6 +37,7 @@ loader_modules!(
     fmu3,
     fuzz,
     fuzz3,
+    fuzz_driver,
     matrix,
     matrix3,
     matrix_me,
