@@ -95,6 +95,49 @@ pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]
     }
 }
 
+/// A typed get's arrays as slices, then `body` on them; a NULL one is refused ([`NULL_ARRAY`]).
+/// What every typed get of both standards does once its counts are checked.
+///
+/// # Safety
+/// `vrs` is NULL or holds `n_vrs` elements, `values` is NULL or holds `n_values` writable ones.
+#[inline(always)]
+pub(crate) unsafe fn get_values<T>(
+    i: &mut dyn Component,
+    f: Function,
+    vrs: *const fmi2ValueReference,
+    n_vrs: usize,
+    values: *mut T,
+    n_values: usize,
+    body: impl FnOnce(&mut dyn Component, &[u32], &mut [T]) -> Status,
+) -> Status {
+    // SAFETY: guaranteed by the caller.
+    match unsafe { (slice(vrs, n_vrs), slice_mut(values, n_values)) } {
+        (Some(vrs), Some(values)) => body(i, vrs, values),
+        _ => i.reject(f, NULL_ARRAY),
+    }
+}
+
+/// As [`get_values`], for the typed sets: `values` is read only.
+///
+/// # Safety
+/// As [`get_values`]; `values` is NULL or holds `n_values` readable elements.
+#[inline(always)]
+pub(crate) unsafe fn set_values<T>(
+    i: &mut dyn Component,
+    f: Function,
+    vrs: *const fmi2ValueReference,
+    n_vrs: usize,
+    values: *const T,
+    n_values: usize,
+    body: impl FnOnce(&mut dyn Component, &[u32], &[T]) -> Status,
+) -> Status {
+    // SAFETY: guaranteed by the caller.
+    match unsafe { (slice(vrs, n_vrs), slice(values, n_values)) } {
+        (Some(vrs), Some(values)) => body(i, vrs, values),
+        _ => i.reject(f, NULL_ARRAY),
+    }
+}
+
 /// A NUL-terminated importer string, lossily decoded; `None` if NULL.
 ///
 /// # Safety

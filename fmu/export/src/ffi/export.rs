@@ -13,7 +13,8 @@ use std::ffi::c_char;
 use std::ptr;
 
 use super::boundary::{
-    Callbacks, NULL_ARRAY, catch, factory, slice, slice_mut, status_kind, string, texts, with_instance,
+    Callbacks, NULL_ARRAY, catch, factory, get_values, set_values, slice, slice_mut, status_kind, string, texts,
+    with_instance,
 };
 use super::fmu_state_calls;
 use super::hot::hot_calls;
@@ -194,12 +195,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
 ) -> fmi2Status {
     let f = Function::GetInteger;
     // SAFETY: `vr` and `value` are NULL or hold `nvr` elements.
-    unsafe {
-        with_instance(c, f, |i| match (slice(vr, nvr), slice_mut(value, nvr)) {
-            (Some(vr), Some(value)) => i.get_integer(vr, value),
-            _ => i.reject(f, NULL_ARRAY),
-        })
-    }
+    unsafe { with_instance(c, f, |i| get_values(i, f, vr, nvr, value, nvr, |i, vr, value| i.get_integer(vr, value))) }
 }
 
 /// `fmi2GetBoolean`.
@@ -213,9 +209,8 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     let f = Function::GetBoolean;
     // SAFETY: `vr` and `value` are NULL or hold `nvr` elements; `CBool` is a transparent `c_int`.
     unsafe {
-        with_instance(c, f, |i| match (slice(vr, nvr), slice_mut(value.cast::<CBool>(), nvr)) {
-            (Some(vr), Some(value)) => i.get_boolean(vr, value),
-            _ => i.reject(f, NULL_ARRAY),
+        with_instance(c, f, |i| {
+            get_values(i, f, vr, nvr, value.cast::<CBool>(), nvr, |i, vr, value| i.get_boolean(vr, value))
         })
     }
 }
@@ -231,8 +226,8 @@ pub unsafe extern "C" fn fmi2GetString(
     let f = Function::GetString;
     // SAFETY: `vr` and `value` are NULL or hold `nvr` elements.
     unsafe {
-        with_instance(c, f, |i| match (slice(vr, nvr), slice_mut(value, nvr)) {
-            (Some(vr), Some(out)) => match i.get_string(vr) {
+        with_instance(c, f, |i| {
+            get_values(i, f, vr, nvr, value, nvr, |i, vr, out| match i.get_string(vr) {
                 Ok(strings) => {
                     for (slot, text) in out.iter_mut().zip(strings) {
                         *slot = text.as_ptr();
@@ -240,8 +235,7 @@ pub unsafe extern "C" fn fmi2GetString(
                     Status::Ok
                 }
                 Err(status) => status,
-            },
-            _ => i.reject(f, NULL_ARRAY),
+            })
         })
     }
 }
@@ -269,12 +263,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
 ) -> fmi2Status {
     let f = Function::SetInteger;
     // SAFETY: `vr` and `value` are NULL or hold `nvr` elements.
-    unsafe {
-        with_instance(c, f, |i| match (slice(vr, nvr), slice(value, nvr)) {
-            (Some(vr), Some(value)) => i.set_integer(vr, value),
-            _ => i.reject(f, NULL_ARRAY),
-        })
-    }
+    unsafe { with_instance(c, f, |i| set_values(i, f, vr, nvr, value, nvr, |i, vr, value| i.set_integer(vr, value))) }
 }
 
 /// `fmi2SetBoolean`; any non-zero value is true.
@@ -288,9 +277,8 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     let f = Function::SetBoolean;
     // SAFETY: `vr` and `value` are NULL or hold `nvr` elements; `CBool` is a transparent `c_int`.
     unsafe {
-        with_instance(c, f, |i| match (slice(vr, nvr), slice(value.cast::<CBool>(), nvr)) {
-            (Some(vr), Some(value)) => i.set_boolean(vr, value),
-            _ => i.reject(f, NULL_ARRAY),
+        with_instance(c, f, |i| {
+            set_values(i, f, vr, nvr, value.cast::<CBool>(), nvr, |i, vr, value| i.set_boolean(vr, value))
         })
     }
 }
@@ -307,12 +295,11 @@ pub unsafe extern "C" fn fmi2SetString(
     // SAFETY: `vr` and `value` are NULL or hold `nvr` elements; each string is NULL or
     // NUL-terminated (FMI 2.0 §2.1.7), which `texts` checks.
     unsafe {
-        with_instance(c, f, |i| match (slice(vr, nvr), slice(value, nvr)) {
-            (Some(vr), Some(values)) => match texts(values) {
+        with_instance(c, f, |i| {
+            set_values(i, f, vr, nvr, value, nvr, |i, vr, values| match texts(values) {
                 Ok(values) => i.set_string(vr, &values),
                 Err(message) => i.reject(f, &message),
-            },
-            _ => i.reject(f, NULL_ARRAY),
+            })
         })
     }
 }

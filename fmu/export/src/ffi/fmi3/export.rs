@@ -19,7 +19,9 @@ use std::ptr;
 
 use super::types::*;
 use crate::calls::{Function, Interface, Standard, Status};
-use crate::ffi::boundary::{NULL_ARRAY, catch, factory, slice, slice_mut, string, texts, with_instance};
+use crate::ffi::boundary::{
+    NULL_ARRAY, catch, factory, get_values, set_values, slice, slice_mut, string, texts, with_instance,
+};
 use crate::ffi::fmu_state_calls;
 use crate::ffi::model_exchange::fill;
 use crate::instance::{Component, Typed, TypedMut};
@@ -341,7 +343,13 @@ fn scalar_count(n_vr: usize, n_values: usize) -> Result<(), String> {
 /// Whether a typed get or set `f` counts an array's elements (the core checks `nValues`):
 /// the numeric types of a model with arrays. Booleans, Strings and Binaries are scalars here.
 fn counts_elements(i: &dyn Component, f: Function) -> bool {
-    !matches!(f, Function::GetBoolean | Function::SetBoolean) && i.has_arrays()
+    !matches!(f, Function::GetBoolean | Function::SetBoolean | Function::GetString | Function::SetString)
+        && i.has_arrays()
+}
+
+/// A typed get's or set's `nValues` checked: as [`scalar_count`], unless `f` counts elements.
+fn counts(i: &dyn Component, f: Function, n_vrs: usize, n_values: usize) -> Result<(), String> {
+    scalar_count(n_vrs, n_values).or_else(|e| counts_elements(i, f).then_some(()).ok_or(e))
 }
 
 /// FMI 3.0 value references as the core's indices into the model's table
@@ -397,19 +405,12 @@ unsafe fn get_scalars<T>(
 ) -> fmi3Status {
     // SAFETY: guaranteed by the caller.
     unsafe {
-        with_instance(instance, f, |i| {
-            if let Err(message) =
-                scalar_count(n_vrs, n_values).or_else(|e| counts_elements(i, f).then_some(()).ok_or(e))
-            {
-                return i.reject(f, &message);
-            }
-            match (slice(vrs, n_vrs), slice_mut(values, n_values)) {
-                (Some(vrs), Some(values)) => {
-                    let indices = Indices::of(i, vrs);
-                    body(i, &indices, values)
-                }
-                _ => i.reject(f, NULL_ARRAY),
-            }
+        with_instance(instance, f, |i| match counts(i, f, n_vrs, n_values) {
+            Ok(()) => get_values(i, f, vrs, n_vrs, values, n_values, |i, vrs, values| {
+                let indices = Indices::of(i, vrs);
+                body(i, &indices, values)
+            }),
+            Err(message) => i.reject(f, &message),
         })
     }
 }
@@ -429,19 +430,12 @@ unsafe fn set_scalars<T>(
 ) -> fmi3Status {
     // SAFETY: guaranteed by the caller.
     unsafe {
-        with_instance(instance, f, |i| {
-            if let Err(message) =
-                scalar_count(n_vrs, n_values).or_else(|e| counts_elements(i, f).then_some(()).ok_or(e))
-            {
-                return i.reject(f, &message);
-            }
-            match (slice(vrs, n_vrs), slice(values, n_values)) {
-                (Some(vrs), Some(values)) => {
-                    let indices = Indices::of(i, vrs);
-                    body(i, &indices, values)
-                }
-                _ => i.reject(f, NULL_ARRAY),
-            }
+        with_instance(instance, f, |i| match counts(i, f, n_vrs, n_values) {
+            Ok(()) => set_values(i, f, vrs, n_vrs, values, n_values, |i, vrs, values| {
+                let indices = Indices::of(i, vrs);
+                body(i, &indices, values)
+            }),
+            Err(message) => i.reject(f, &message),
         })
     }
 }
@@ -638,24 +632,15 @@ pub unsafe extern "C" fn fmi3GetString(
     let f = Function::GetString;
     // SAFETY: `valueReferences` holds `nValueReferences` elements and `values` `nValues`.
     unsafe {
-        with_instance(instance, f, |i| {
-            if let Err(message) = scalar_count(nValueReferences, nValues) {
-                return i.reject(f, &message);
-            }
-            match (slice(valueReferences, nValueReferences), slice_mut(values, nValues)) {
-                (Some(vrs), Some(out)) => {
-                    let indices = Indices::of(i, vrs);
-                    match i.get_string(&indices) {
-                        Ok(strings) => {
-                            for (slot, text) in out.iter_mut().zip(strings) {
-                                *slot = text.as_ptr();
-                            }
-                            Status::Ok
-                        }
-                        Err(status) => status,
+        get_scalars(instance, f, valueReferences, nValueReferences, values, nValues, |i, vrs, out| {
+            match i.get_string(vrs) {
+                Ok(strings) => {
+                    for (slot, text) in out.iter_mut().zip(strings) {
+                        *slot = text.as_ptr();
                     }
+                    Status::Ok
                 }
-                _ => i.reject(f, NULL_ARRAY),
+                Err(status) => status,
             }
         })
     }
@@ -675,19 +660,10 @@ pub unsafe extern "C" fn fmi3SetString(
     // SAFETY: `valueReferences` holds `nValueReferences` elements and `values` `nValues`, each
     // NULL or NUL-terminated, which `texts` checks.
     unsafe {
-        with_instance(instance, f, |i| {
-            if let Err(message) = scalar_count(nValueReferences, nValues) {
-                return i.reject(f, &message);
-            }
-            match (slice(valueReferences, nValueReferences), slice(values, nValues)) {
-                (Some(vrs), Some(values)) => match texts(values) {
-                    Ok(values) => {
-                        let indices = Indices::of(i, vrs);
-                        i.set_string(&indices, &values)
-                    }
-                    Err(message) => i.reject(f, &message),
-                },
-                _ => i.reject(f, NULL_ARRAY),
+        set_scalars(instance, f, valueReferences, nValueReferences, values, nValues, |i, vrs, values| {
+            match texts(values) {
+                Ok(values) => i.set_string(vrs, &values),
+                Err(message) => i.reject(f, &message),
             }
         })
     }
