@@ -54,7 +54,10 @@ def test_fmpy_split(project_root, fmu_dir):
         assert all(math.isfinite(split[p]["median"]) for p in parts)
         # One repeat: the parts are differences of the four variants' times and add up to the total.
         assert math.isclose(sum(split[p]["median"] for p in parts), total, rel_tol=1e-9)
-        assert 0 < split["fmus"]["median"] <= total
+        # The FMUs' part is the native variant's own time, measured in another run than the
+        # total: under load it can exceed it (measured once, 106 against 74 us), so only its sign
+        # is asserted; comparing the two would be a timed assertion.
+        assert split["fmus"]["median"] > 0
         assert math.isclose(split["python_ctypes_overhead"]["median"] + split["fmus"]["median"], total, rel_tol=1e-9)
     for variant in ("cosim", "fmpy", "ctypes", "native"):
         check_summary(result["ratio"][f"pythonfmu/ours.{variant}"])
