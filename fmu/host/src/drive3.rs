@@ -5,7 +5,7 @@ use std::fmt;
 
 use crate::recorder::Status;
 use crate::fmu3::{DiscreteUpdate, Fmu3, Instance3, Plain, StepResult};
-use crate::md::Variability;
+use crate::md3::Variability;
 use crate::md3::{Causality, ModelDescription3, VarType, Variable};
 use crate::standard3::{Interface, Probe, State3, candidates, signature};
 

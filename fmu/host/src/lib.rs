@@ -8,7 +8,8 @@
 //!
 //! - Standard-neutral: [`loader`] (unzip, `dlopen`, symbol lookup), [`recorder`] (statuses and
 //!   logged messages), [`pointers`] (the pointer arguments of a call), [`fuzz_driver`] (a
-//!   thread per FMU under a hang watchdog), [`mutate`], [`rng`].
+//!   thread per FMU under a hang watchdog), [`model_description`] (the XML walk and what both
+//!   model descriptions share), [`mutate`], [`rng`].
 //! - [`matrix`]: every function in every state, and a table of bad inputs; [`matrix_me`] the
 //!   Model Exchange matrices; [`matrix_report`] the markdown of both (`docs/boundary.md`).
 //! - [`fuzz`]: random call sequences with random arguments, checked call by call.
@@ -44,6 +45,7 @@ loader_modules!(
     matrix_report,
     md,
     md3,
+    model_description,
     loader,
     pointers,
     recorder,

@@ -38,7 +38,7 @@ fn inputs_of(md: &crate::md3::ModelDescription3, t: VarType) -> (Vec<u32>, Vec<f
     // Of the float types only the continuous inputs: those may be set in every state a set is
     // allowed in, Continuous-Time Mode included (§3.2.3: there no discrete input may be set).
     let continuous = |v: &&crate::md3::Variable| {
-        !matches!(t, VarType::Float32 | VarType::Float64) || v.variability == crate::md::Variability::Continuous
+        !matches!(t, VarType::Float32 | VarType::Float64) || v.variability == crate::md3::Variability::Continuous
     };
     // An array input passes a value per element (its start values).
     let inputs: Vec<_> = md.accessed_by(t).filter(|v| v.causality == Causality::Input).filter(continuous).collect();
@@ -667,7 +667,7 @@ pub fn run(fmus: &[Fmu3], command: &str) -> Report3 {
         let _ = writeln!(md, "## {} (`{}`, FMI {})", fmu.md.model_name, fmu.file_name(), fmu.version());
         // Notes on the columns where this FMU differs from the legend.
         let fixed_probe = fmu.md.variables.iter().any(|v| {
-            v.var_type == VarType::Float64 && v.causality == Causality::Parameter && v.variability == crate::md::Variability::Fixed
+            v.var_type == VarType::Float64 && v.causality == Causality::Parameter && v.variability == crate::md3::Variability::Fixed
         });
         if let (false, Some((t, vr, start))) = (fixed_probe, drive3::probe_parameter(&fmu.md)) {
             let name = fmu.md.variables.iter().find(|v| v.value_reference == vr).map_or("?", |v| v.name.as_str());

@@ -3,8 +3,8 @@
 
 use std::collections::BTreeMap;
 
-use quick_xml::events::{BytesStart, Event};
-use quick_xml::{Reader, XmlVersion};
+pub use crate::model_description::{DefaultExperiment, Variability};
+use crate::model_description::{Attrs, Shared, Tag, attributes, walk};
 
 /// FMI 2.0 `causality`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -15,16 +15,6 @@ pub enum Causality {
     Output,
     Local,
     Independent,
-}
-
-/// FMI 2.0 `variability`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
 }
 
 /// The type element of a `ScalarVariable`.
@@ -107,14 +97,6 @@ impl ScalarVariable {
     }
 }
 
-/// The `<DefaultExperiment>` element.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct DefaultExperiment {
-    pub start_time: Option<f64>,
-    pub stop_time: Option<f64>,
-    pub step_size: Option<f64>,
-}
-
 /// The parts of a model description the host uses.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelDescription {
@@ -195,18 +177,6 @@ impl ModelDescription {
     }
 }
 
-pub(crate) type Attrs = BTreeMap<String, String>;
-
-pub(crate) fn attributes(element: &BytesStart) -> Result<Attrs, String> {
-    let mut attrs = Attrs::new();
-    for attr in element.attributes() {
-        let attr = attr.map_err(|e| e.to_string())?;
-        let value = attr.normalized_value(XmlVersion::Implicit1_0).map_err(|e| e.to_string())?;
-        attrs.insert(attr.key.as_ref().to_owned(), value.into_owned());
-    }
-    Ok(attrs)
-}
-
 fn causality(s: Option<&str>) -> Result<Causality, String> {
     Ok(match s.unwrap_or("local") {
         "parameter" => Causality::Parameter,
@@ -230,14 +200,9 @@ fn variability(s: Option<&str>) -> Result<Variability, String> {
     })
 }
 
-pub(crate) fn number(attrs: &Attrs, key: &str) -> Result<Option<f64>, String> {
-    attrs.get(key).map(|v| v.trim().parse().map_err(|_| format!("{key}=\"{v}\" is not a number"))).transpose()
-}
-
 /// Parses a model description. Unknown elements are ignored.
 pub fn parse(xml: &str) -> Result<ModelDescription, String> {
-    let mut reader = Reader::from_str(xml);
-    let mut root: Option<Attrs> = None;
+    let mut shared = Shared::default();
     let mut md = ModelDescription {
         fmi_version: String::new(),
         model_name: String::new(),
@@ -253,47 +218,26 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
     };
     // The ScalarVariable being read: its attributes, until its type element is seen.
     let mut open: Option<Attrs> = None;
-    let mut in_log_categories = false;
-    loop {
-        let event = reader.read_event().map_err(|e| format!("XML error at byte {}: {e}", reader.buffer_position()))?;
-        let (element, is_empty) = match event {
-            Event::Start(e) => (e, false),
-            Event::Empty(e) => (e, true),
-            Event::End(e) => {
-                match e.name().as_ref() {
-                    "ScalarVariable" => {
-                        if let Some(attrs) = open.take() {
-                            return Err(format!("ScalarVariable {:?} has no type element", attrs.get("name")));
-                        }
+    walk(xml, |tag| {
+        let (name, element, is_empty) = match tag {
+            Tag::End(name) => {
+                if !shared.end(&name) && name == "ScalarVariable" {
+                    if let Some(attrs) = open.take() {
+                        return Err(format!("ScalarVariable {:?} has no type element", attrs.get("name")));
                     }
-                    "LogCategories" => in_log_categories = false,
-                    _ => {}
                 }
-                continue;
+                return Ok(());
             }
-            Event::Eof => break,
-            _ => continue,
+            Tag::Start { name, element, is_empty } => (name, element, is_empty),
         };
-        match element.name().as_ref() {
-            "fmiModelDescription" => root = Some(attributes(&element)?),
+        if shared.start(&name, &element, is_empty)? {
+            return Ok(());
+        }
+        match name.as_str() {
             "CoSimulation" => md.co_simulation = attributes(&element)?,
             "ModelExchange" => {
                 md.model_exchange = true;
                 md.model_exchange_flags = attributes(&element)?;
-            }
-            "DefaultExperiment" => {
-                let a = attributes(&element)?;
-                md.default_experiment = DefaultExperiment {
-                    start_time: number(&a, "startTime")?,
-                    stop_time: number(&a, "stopTime")?,
-                    step_size: number(&a, "stepSize")?,
-                };
-            }
-            "LogCategories" => in_log_categories = !is_empty,
-            "Category" if in_log_categories => {
-                if let Some(name) = attributes(&element)?.remove("name") {
-                    md.log_categories.push(name);
-                }
             }
             "ScalarVariable" => {
                 if is_empty {
@@ -301,9 +245,9 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
                 }
                 open = Some(attributes(&element)?);
             }
-            name @ ("Real" | "Integer" | "Boolean" | "String" | "Enumeration") => {
-                let Some(sv) = open.take() else { continue };
-                let var_type = match name {
+            type_name @ ("Real" | "Integer" | "Boolean" | "String" | "Enumeration") => {
+                let Some(sv) = open.take() else { return Ok(()) };
+                let var_type = match type_name {
                     "Real" => VarType::Real,
                     "Integer" => VarType::Integer,
                     "Boolean" => VarType::Boolean,
@@ -331,16 +275,17 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
             }
             _ => {}
         }
-    }
-    let root = root.ok_or("no <fmiModelDescription> element")?;
-    let get = |key: &str| root.get(key).cloned().ok_or_else(|| format!("<fmiModelDescription> has no {key}"));
-    md.fmi_version = get("fmiVersion")?;
-    md.model_name = get("modelName")?;
-    md.guid = get("guid")?;
-    md.number_of_event_indicators = match root.get("numberOfEventIndicators") {
+        Ok(())
+    })?;
+    md.fmi_version = shared.required("fmiVersion")?;
+    md.model_name = shared.required("modelName")?;
+    md.guid = shared.required("guid")?;
+    md.number_of_event_indicators = match shared.optional("numberOfEventIndicators") {
         None => 0,
         Some(n) => n.trim().parse().map_err(|_| format!("numberOfEventIndicators=\"{n}\" is not a count"))?,
     };
+    md.default_experiment = shared.default_experiment;
+    md.log_categories = shared.log_categories;
     md.model_identifier = md.co_simulation.get("modelIdentifier").cloned();
     Ok(md)
 }

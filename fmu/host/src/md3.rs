@@ -6,10 +6,8 @@
 
 use std::collections::BTreeMap;
 
-use quick_xml::Reader;
-use quick_xml::events::Event;
-
-use crate::md::{Attrs, DefaultExperiment, Variability, attributes, number};
+use crate::model_description::{Attrs, Shared, Tag, attributes, walk};
+pub use crate::model_description::{DefaultExperiment, Variability};
 
 /// FMI 3.0 `causality` (default `local`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -350,8 +348,7 @@ fn value_reference(a: &Attrs, key: &str, what: &str) -> Result<Option<u32>, Stri
 
 /// Parses an FMI 3.0 model description. Unknown elements are ignored.
 pub fn parse(xml: &str) -> Result<ModelDescription3, String> {
-    let mut reader = Reader::from_str(xml);
-    let mut root: Option<Attrs> = None;
+    let mut shared = Shared::default();
     let mut md = ModelDescription3 {
         fmi_version: String::new(),
         model_name: String::new(),
@@ -364,29 +361,25 @@ pub fn parse(xml: &str) -> Result<ModelDescription3, String> {
         number_of_event_indicators: 0,
         enumerations: BTreeMap::new(),
     };
-    let (mut in_log_categories, mut in_variables, mut in_structure) = (false, false, false);
+    let (mut in_variables, mut in_structure) = (false, false);
     let mut enumeration: Option<String> = None;
     // Depth inside a variable element (its children, e.g. <Dimension>, are not variables).
     let mut in_variable = 0usize;
-    loop {
-        let event = reader.read_event().map_err(|e| format!("XML error at byte {}: {e}", reader.buffer_position()))?;
-        let (element, is_empty) = match event {
-            Event::Start(e) => (e, false),
-            Event::Empty(e) => (e, true),
-            Event::End(e) => {
-                match e.name().as_ref() {
-                    "LogCategories" => in_log_categories = false,
-                    "ModelVariables" => in_variables = false,
-                    "ModelStructure" => in_structure = false,
-                    _ if in_variable > 0 => in_variable -= 1,
-                    _ => {}
+    walk(xml, |tag| {
+        let (name, element, is_empty) = match tag {
+            Tag::End(name) => {
+                if !shared.end(&name) {
+                    match name.as_str() {
+                        "ModelVariables" => in_variables = false,
+                        "ModelStructure" => in_structure = false,
+                        _ if in_variable > 0 => in_variable -= 1,
+                        _ => {}
+                    }
                 }
-                continue;
+                return Ok(());
             }
-            Event::Eof => break,
-            _ => continue,
+            Tag::Start { name, element, is_empty } => (name, element, is_empty),
         };
-        let name = element.name().as_ref().to_owned();
         if in_variable > 0 {
             // A `<Dimension>` directly inside the variable element.
             if in_variable == 1 && name == "Dimension" {
@@ -405,27 +398,15 @@ pub fn parse(xml: &str) -> Result<ModelDescription3, String> {
             if !is_empty {
                 in_variable += 1;
             }
-            continue;
+            return Ok(());
+        }
+        if shared.start(&name, &element, is_empty)? {
+            return Ok(());
         }
         match name.as_str() {
-            "fmiModelDescription" => root = Some(attributes(&element)?),
             "ModelExchange" | "CoSimulation" | "ScheduledExecution" => {
                 let kind = Kind::ALL.into_iter().find(|k| k.element() == name).unwrap_or(Kind::CoSimulation);
                 md.interfaces.insert(kind, attributes(&element)?);
-            }
-            "DefaultExperiment" => {
-                let a = attributes(&element)?;
-                md.default_experiment = DefaultExperiment {
-                    start_time: number(&a, "startTime")?,
-                    stop_time: number(&a, "stopTime")?,
-                    step_size: number(&a, "stepSize")?,
-                };
-            }
-            "LogCategories" => in_log_categories = !is_empty,
-            "Category" if in_log_categories => {
-                if let Some(name) = attributes(&element)?.remove("name") {
-                    md.log_categories.push(name);
-                }
             }
             "ModelVariables" => in_variables = !is_empty,
             "ModelStructure" => in_structure = !is_empty,
@@ -483,12 +464,13 @@ pub fn parse(xml: &str) -> Result<ModelDescription3, String> {
             }
             _ => {}
         }
-    }
-    let root = root.ok_or("no <fmiModelDescription> element")?;
-    let get = |key: &str| root.get(key).cloned().ok_or_else(|| format!("<fmiModelDescription> has no {key}"));
-    md.fmi_version = get("fmiVersion")?;
-    md.model_name = get("modelName")?;
-    md.instantiation_token = get("instantiationToken")?;
+        Ok(())
+    })?;
+    md.fmi_version = shared.required("fmiVersion")?;
+    md.model_name = shared.required("modelName")?;
+    md.instantiation_token = shared.required("instantiationToken")?;
+    md.default_experiment = shared.default_experiment;
+    md.log_categories = shared.log_categories;
     if md.interfaces.is_empty() {
         return Err("no <ModelExchange>, <CoSimulation> or <ScheduledExecution> element".into());
     }

@@ -12,7 +12,7 @@
 
 use std::fmt;
 
-use crate::md::Variability;
+use crate::md3::Variability;
 use crate::md3::{Causality, Kind, ModelDescription3, VarType};
 
 /// The four ways to instantiate an FMI 3.0 FMU that have different state machines.
