@@ -10,7 +10,7 @@
 //!   checks under QEMU ([`firmware`]); pytest writes `COMPATIBILITY.md` from the outcomes.
 //!   Beside every phase, the soundness lane: Miri on the layer's C ABI tests ([`miri`]), the
 //!   sanitizers ([`sanitize`]), a short run of each fuzz target and the fuzzing negative
-//!   control ([`fuzz`]).
+//!   control ([`fuzz`]), Miri on the boundary tests of one FMU per face.
 //! - `setup`: only the first step of `test`, installing what the tests need.
 //! - `nostd`: only the `no_std` checks of `test`.
 //! - `firmware`: the controllers as firmware for a Cortex-M4F, run under QEMU on the FMUs'
@@ -240,9 +240,9 @@ fn test() -> Result<(), DynError> {
     timed("setup", setup_for_tests)?;
     // The soundness lane, on the pinned nightly, beside every phase below (mostly one core:
     // Miri interprets on one thread, and the phases leave a core idle much of the time):
-    // Miri on the layer's C ABI tests, the sanitizers, then a short run of each coverage-guided
-    // fuzz target on the plant and the fuzzing negative control. Reported, and failing the
-    // run, after pytest.
+    // Miri on the layer's C ABI tests, the sanitizers, a short run of each coverage-guided fuzz
+    // target on the plant and the fuzzing negative control, then Miri on the boundary tests of
+    // one FMU per face. Reported, and failing the run, after pytest.
     let soundness = std::thread::spawn(|| {
         let lane = |name: &str, check: &dyn Fn() -> Result<(), DynError>| {
             let started = Instant::now();
@@ -255,6 +255,8 @@ fn test() -> Result<(), DynError> {
             lane("miri on the layer's C ABI tests", &miri::check_abi),
             lane("sanitize", &sanitize::check),
             lane("fuzz", &|| fuzz::check(&fuzz_options)),
+            // Last, beside pytest, which leaves a core idle.
+            lane("miri on the boundary tests of one FMU per face", &miri::check_boundary),
         ]
         .into_iter()
         .collect::<Result<Vec<()>, String>>()

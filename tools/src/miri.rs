@@ -3,7 +3,8 @@
 //! use-after-free accesses, aliasing violations under Stacked Borrows, calls through a function
 //! pointer of the wrong type, pointers made from integers). Installs the nightly toolchain with
 //! Miri if it is missing. About 13 minutes here; `cargo xtask test` runs the layer's C ABI tests
-//! of it ([`check_abi`]) in its soundness lane.
+//! of it ([`check_abi`]) and the boundary tests of one FMU per face ([`check_boundary`]) in its
+//! soundness lane.
 //!
 //! What runs: the layer's unit tests (the state blob's format and store, the instance, the
 //! calling-sequence table), `fmu/export/tests/abi.rs` (every exported FMI 2.0 function, in
@@ -50,6 +51,20 @@ pub fn check_abi() -> Result<(), DynError> {
     let layer = runs()?.into_iter().filter(|run| run.get(1).is_some_and(|p| p == "fmi_export"));
     check_runs(layer.filter(|run| run.iter().any(|a| a == "--test")).collect())
 }
+
+/// The boundary tests of [`LANE_FMUS`], for `cargo xtask test`'s soundness lane. Every FMU
+/// crate's boundary tests are the layer's generic ones (`boundary_checks!`, `scale_check!`)
+/// on its model: the layer's `unsafe` is the same code under each, so one model per face covers
+/// it; the others run in `cargo xtask miri`.
+pub fn check_boundary() -> Result<(), DynError> {
+    let chosen = runs()?.into_iter().filter(|run| run.get(1).is_some_and(|p| LANE_FMUS.contains(&p.as_str())));
+    check_runs(chosen.collect())
+}
+
+/// The FMU crates whose boundary tests run under Miri in `cargo xtask test`: the PID controller
+/// (FMI 2.0 and 3.0, the fastest of ours under Miri: 80 s) and StateSpace (the FMI 3.0-only
+/// example, with arrays and structural parameters).
+const LANE_FMUS: [&str; 2] = ["pid_controller", "state_space"];
 
 fn check_runs(runs: Vec<Vec<String>>) -> Result<(), DynError> {
     ensure_nightly(&["miri", "rust-src"])?;
