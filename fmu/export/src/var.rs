@@ -204,6 +204,44 @@ impl Initial {
     }
 }
 
+/// The methods of [`Scalar`] that reach a variable's accessor, for the type of [`Access`] and
+/// [`Elements`] variant `$variant`: the same for every type but Boolean (an `fmi2Boolean` is
+/// converted).
+macro_rules! table_access {
+    ($variant:ident) => {
+        fn read<S>(access: &Access<S>, slave: &S) -> Option<Self> {
+            match access {
+                Access::$variant { get, .. } => Some(get(slave)),
+                _ => None,
+            }
+        }
+        fn write<S>(access: &Access<S>, slave: &mut S, value: Self) -> bool {
+            match access {
+                Access::$variant { set: Some(set), .. } => {
+                    set(slave, value);
+                    true
+                }
+                _ => false,
+            }
+        }
+        fn read_array<'a, S>(access: &Access<S>, slave: &'a S) -> Option<&'a [Self]> {
+            match access {
+                Access::Array { get: Elements::$variant(get), .. } => Some(get(slave)),
+                _ => None,
+            }
+        }
+        fn write_array<S>(access: &Access<S>, slave: &mut S, values: &[Self]) -> bool {
+            match access {
+                Access::Array { set: Some(SetElements::$variant(set)), .. } => {
+                    set(slave, values);
+                    true
+                }
+                _ => false,
+            }
+        }
+    };
+}
+
 macro_rules! define_access {
     ($(($variant:ident, $t:ty, $ctor:ident, $setter:ident, $tag:literal, $name:literal, $get:ident, $set:ident)),* $(,)?) => {
         /// An array variable's getter ([`Var::array`]), by element type: the elements in
@@ -419,36 +457,7 @@ macro_rules! define_access {
         $(
             impl Scalar for $t {
                 const TYPE: VarType = VarType::$variant;
-                fn read<S>(access: &Access<S>, slave: &S) -> Option<Self> {
-                    match access {
-                        Access::$variant { get, .. } => Some(get(slave)),
-                        _ => None,
-                    }
-                }
-                fn write<S>(access: &Access<S>, slave: &mut S, value: Self) -> bool {
-                    match access {
-                        Access::$variant { set: Some(set), .. } => {
-                            set(slave, value);
-                            true
-                        }
-                        _ => false,
-                    }
-                }
-                fn read_array<'a, S>(access: &Access<S>, slave: &'a S) -> Option<&'a [Self]> {
-                    match access {
-                        Access::Array { get: Elements::$variant(get), .. } => Some(get(slave)),
-                        _ => None,
-                    }
-                }
-                fn write_array<S>(access: &Access<S>, slave: &mut S, values: &[Self]) -> bool {
-                    match access {
-                        Access::Array { set: Some(SetElements::$variant(set)), .. } => {
-                            set(slave, values);
-                            true
-                        }
-                        _ => false,
-                    }
-                }
+                table_access!($variant);
                 fn reject(self) -> Option<&'static str> {
                     (!self.is_valid()).then_some("a Float32 value must be finite")
                 }
@@ -1289,36 +1298,7 @@ pub(crate) trait Scalar: Copy {
 
 impl Scalar for f64 {
     const TYPE: VarType = VarType::Real;
-    fn read<S>(access: &Access<S>, slave: &S) -> Option<Self> {
-        match access {
-            Access::Real { get, .. } => Some(get(slave)),
-            _ => None,
-        }
-    }
-    fn write<S>(access: &Access<S>, slave: &mut S, value: Self) -> bool {
-        match access {
-            Access::Real { set: Some(set), .. } => {
-                set(slave, value);
-                true
-            }
-            _ => false,
-        }
-    }
-    fn read_array<'a, S>(access: &Access<S>, slave: &'a S) -> Option<&'a [Self]> {
-        match access {
-            Access::Array { get: Elements::Real(get), .. } => Some(get(slave)),
-            _ => None,
-        }
-    }
-    fn write_array<S>(access: &Access<S>, slave: &mut S, values: &[Self]) -> bool {
-        match access {
-            Access::Array { set: Some(SetElements::Real(set)), .. } => {
-                set(slave, values);
-                true
-            }
-            _ => false,
-        }
-    }
+    table_access!(Real);
     fn reject(self) -> Option<&'static str> {
         (!self.is_valid()).then_some("a Real value must be finite")
     }
@@ -1334,36 +1314,7 @@ impl Scalar for f64 {
 
 impl Scalar for i32 {
     const TYPE: VarType = VarType::Integer;
-    fn read<S>(access: &Access<S>, slave: &S) -> Option<Self> {
-        match access {
-            Access::Integer { get, .. } => Some(get(slave)),
-            _ => None,
-        }
-    }
-    fn write<S>(access: &Access<S>, slave: &mut S, value: Self) -> bool {
-        match access {
-            Access::Integer { set: Some(set), .. } => {
-                set(slave, value);
-                true
-            }
-            _ => false,
-        }
-    }
-    fn read_array<'a, S>(access: &Access<S>, slave: &'a S) -> Option<&'a [Self]> {
-        match access {
-            Access::Array { get: Elements::Integer(get), .. } => Some(get(slave)),
-            _ => None,
-        }
-    }
-    fn write_array<S>(access: &Access<S>, slave: &mut S, values: &[Self]) -> bool {
-        match access {
-            Access::Array { set: Some(SetElements::Integer(set)), .. } => {
-                set(slave, values);
-                true
-            }
-            _ => false,
-        }
-    }
+    table_access!(Integer);
     fn number(self) -> Option<f64> {
         Some(f64::from(self))
     }
