@@ -23,6 +23,7 @@ extern crate alloc;
 
 use alloc::vec::Vec;
 
+use strum::{FromRepr, IntoStaticStr};
 use vcm_adrc::adrc::{Adrc, AdrcParams};
 use vcm_adrc::control::{Controller, Pid, PidParams};
 use vcm_adrc::ladrc::{Ladrc, LadrcParams};
@@ -47,14 +48,18 @@ pub const HEAP_BYTES: usize = 2 * 1024 * 1024;
 /// Bytes of the output's trailer.
 pub const TRAILER_BYTES: usize = 16;
 
-/// The controllers the firmware carries.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The controllers the firmware carries; the protocol writes the discriminant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, FromRepr, IntoStaticStr)]
+#[repr(u8)]
 pub enum Kind {
     /// Han's ADRC with Table 3's parameters (the `AdrcController` FMU).
+    #[strum(serialize = "ADRC")]
     Adrc = 0,
     /// The paper's PID (the `PidController` FMU).
+    #[strum(serialize = "PID")]
     Pid = 1,
     /// Gao's linear ADRC with the library's defaults (no FMU).
+    #[strum(serialize = "LADRC")]
     Ladrc = 2,
 }
 
@@ -62,24 +67,19 @@ impl Kind {
     pub const ALL: [Kind; 3] = [Kind::Adrc, Kind::Pid, Kind::Ladrc];
 
     pub fn name(self) -> &'static str {
-        match self {
-            Kind::Adrc => "ADRC",
-            Kind::Pid => "PID",
-            Kind::Ladrc => "LADRC",
-        }
-    }
-
-    fn from_code(code: u8) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| *k as u8 == code)
+        self.into()
     }
 }
 
-/// The arithmetic the controller computes in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The arithmetic the controller computes in; the protocol writes the discriminant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, FromRepr, IntoStaticStr)]
+#[repr(u8)]
 pub enum Precision {
     /// f32: the Cortex-M4F's FPU.
+    #[strum(serialize = "f32")]
     Single = 32,
     /// f64: in software on a Cortex-M4F (its FPU is single precision), as the FMUs compute.
+    #[strum(serialize = "f64")]
     Double = 64,
 }
 
@@ -87,14 +87,7 @@ impl Precision {
     pub const ALL: [Precision; 2] = [Precision::Double, Precision::Single];
 
     pub fn name(self) -> &'static str {
-        match self {
-            Precision::Single => "f32",
-            Precision::Double => "f64",
-        }
-    }
-
-    fn from_code(code: u8) -> Option<Self> {
-        Self::ALL.into_iter().find(|p| *p as u8 == code)
+        self.into()
     }
 }
 
@@ -107,8 +100,9 @@ pub enum Mode {
     ClosedLoop(Road),
 }
 
-/// The paper's scenarios (`vcm_adrc::simulate::Scenario`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The paper's scenarios (`vcm_adrc::simulate::Scenario`); the protocol writes the discriminant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, FromRepr)]
+#[repr(u8)]
 pub enum Road {
     Step = 1,
     Bump = 2,
@@ -142,7 +136,7 @@ impl Mode {
         if code == 0 {
             return Some(Mode::Replay);
         }
-        Road::ALL.into_iter().find(|r| *r as u8 == code).map(Mode::ClosedLoop)
+        Road::from_repr(code).map(Mode::ClosedLoop)
     }
 }
 
@@ -196,8 +190,8 @@ impl Header {
         }
         let limit = f64_at(b, 24);
         Ok(Self {
-            kind: Kind::from_code(b[5]).ok_or(InputError::UnknownCode(b[5]))?,
-            precision: Precision::from_code(b[6]).ok_or(InputError::UnknownCode(b[6]))?,
+            kind: Kind::from_repr(b[5]).ok_or(InputError::UnknownCode(b[5]))?,
+            precision: Precision::from_repr(b[6]).ok_or(InputError::UnknownCode(b[6]))?,
             mode: Mode::from_code(b[7]).ok_or(InputError::UnknownCode(b[7]))?,
             samples: u32::from_le_bytes([b[8], b[9], b[10], b[11]]),
             sample_time: f64_at(b, 16),

@@ -86,11 +86,18 @@ pub fn write(recordings: &[Recording], runs: &[Run], size: &Size) -> (String, Ve
     );
 
     let _ = writeln!(out, "## Commands, sample by sample\n");
-    let _ = writeln!(
-        out,
-        "| controller | scenario | samples | f64 firmware vs the closed loop's commands | f64 firmware vs f64 on this host | f32 firmware vs f32 on this host | f32 vs f64 firmware (replay) |"
+    table_head(
+        &mut out,
+        &[
+            "controller",
+            "scenario",
+            "samples",
+            "f64 firmware vs the closed loop's commands",
+            "f64 firmware vs f64 on this host",
+            "f32 firmware vs f32 on this host",
+            "f32 vs f64 firmware (replay)",
+        ],
     );
-    let _ = writeln!(out, "|---|---|---|---|---|---|---|");
     for (i, rec) in recordings.iter().enumerate() {
         let (Some(double), Some(single)) = (find(i, Precision::Double), find(i, Precision::Single)) else {
             failures.push(format!("{} {}: a run is missing", rec.kind.name(), rec.scenario));
@@ -138,11 +145,18 @@ pub fn write(recordings: &[Recording], runs: &[Run], size: &Size) -> (String, Ve
         out,
         "Instructions per controller sample (`Controller::step` on the recorded sequences, the counter's own cost taken off), over every sample of the four scenarios. Stack, from a painted stack: below the call of `vcm_firmware::run` (the controller, its construction and the sample loop), and the firmware's deepest over the whole run (with the semihosting I/O).\n"
     );
-    let _ = writeln!(
-        out,
-        "| controller | precision | mean | worst | worst in | stack below `run` [bytes] | stack, whole firmware [bytes] |"
+    table_head(
+        &mut out,
+        &[
+            "controller",
+            "precision",
+            "mean",
+            "worst",
+            "worst in",
+            "stack below `run` [bytes]",
+            "stack, whole firmware [bytes]",
+        ],
     );
-    let _ = writeln!(out, "|---|---|---|---|---|---|---|");
     for kind in Kind::ALL {
         for precision in Precision::ALL {
             let mine: Vec<&Run> = runs
@@ -188,11 +202,18 @@ fn closed_loops(out: &mut String, failures: &mut Vec<String>, runs: &[Run]) {
         out,
         "The controller and the library's plant (f64, libm) on the target, 1 ms. Peak body displacement, 2 % settling time (the step) and peak voltage, f64 / f32; the largest difference in body displacement between the two loops; and each loop against the same code on this host.\n"
     );
-    let _ = writeln!(
+    table_head(
         out,
-        "| controller | scenario | peak body [mm] f64 / f32 | settling [s] f64 / f32 | peak voltage [V] f64 / f32 | largest f32 - f64 body [m] | target vs host, f64 / f32 body [m] |"
+        &[
+            "controller",
+            "scenario",
+            "peak body [mm] f64 / f32",
+            "settling [s] f64 / f32",
+            "peak voltage [V] f64 / f32",
+            "largest f32 - f64 body [m]",
+            "target vs host, f64 / f32 body [m]",
+        ],
     );
-    let _ = writeln!(out, "|---|---|---|---|---|---|---|");
     let loop_of = |kind: Kind, road: Road, p: Precision| {
         runs.iter()
             .find(|r| r.header.kind == kind && r.header.mode == Mode::ClosedLoop(road) && r.header.precision == p)
@@ -234,6 +255,11 @@ fn closed_loops(out: &mut String, failures: &mut Vec<String>, runs: &[Run]) {
             }
         }
     }
+}
+
+/// A Markdown table's header row and separator.
+fn table_head(out: &mut String, columns: &[&str]) {
+    let _ = writeln!(out, "| {} |\n|{}", columns.join(" | "), "---|".repeat(columns.len()));
 }
 
 /// The figures of merit of a closed loop's outputs.
