@@ -31,24 +31,12 @@ use std::time::Instant;
 use crate::drive::{self, Observed, observe};
 use crate::ffi::{fmi2ModelExchange, fmi2Status};
 use crate::fmu::{Callbacks, Fmu, Instance};
-use crate::fuzz_driver::{Hang, Progress, kind_of, run_watched, stream_of};
+use crate::fuzz_driver::{Config, Hang, Progress, kind_of, run_sequences, run_watched, stream_of};
 use crate::recorder::Status;
 use crate::md::{Causality, ModelDescription, ScalarVariable, VarType, Variability};
 use crate::mutate;
 use crate::rng::Rng;
 use crate::standard::{Function, State};
-
-/// Settings of one run.
-#[derive(Debug, Clone, Copy)]
-pub struct Config {
-    /// Sequences per FMU.
-    pub sequences: usize,
-    pub seed: u64,
-    /// Most calls in one sequence (besides instantiating and freeing).
-    pub max_calls: usize,
-    /// A call running longer than this is a hang.
-    pub call_timeout: std::time::Duration,
-}
 
 /// What happened on one FMU.
 #[derive(Debug, Clone, Default)]
@@ -1484,7 +1472,6 @@ pub type Outcome = (Stats, Vec<Failure>);
 
 /// Fuzzes one FMU, reporting what it is doing to `progress`.
 pub fn fuzz_fmu(fmu: &Fmu, config: &Config, progress: &Progress) -> Outcome {
-    let started = Instant::now();
     let mut fuzzer = Fuzzer {
         fmu,
         md: &fmu.md,
@@ -1500,13 +1487,11 @@ pub fn fuzz_fmu(fmu: &Fmu, config: &Config, progress: &Progress) -> Outcome {
         max_calls: config.max_calls.max(1),
         trace: std::env::var_os("FMI_HOST_TRACE").is_some_and(|v| v == "1"),
     };
-    for s in 0..config.sequences {
+    fuzzer.stats.seconds = run_sequences(config, progress, |s| {
         fuzzer.sequence(s);
         fuzzer.stats.sequences += 1;
-        progress.sequences_done.store(s as u64 + 1, std::sync::atomic::Ordering::Relaxed);
-        progress.calls.store(fuzzer.stats.calls, std::sync::atomic::Ordering::Relaxed);
-    }
-    fuzzer.stats.seconds = started.elapsed().as_secs_f64();
+        fuzzer.stats.calls
+    });
     (fuzzer.stats, fuzzer.failures)
 }
 

@@ -21,21 +21,12 @@ use std::time::Instant;
 use crate::drive3::{ok, probe, start_time};
 use crate::recorder::Status;
 use crate::fmu3::{Fmu3, Instance3};
-use crate::fuzz_driver::{Progress, kind_of, run_watched, stream_of};
+use crate::fuzz_driver::{Config, Progress, kind_of, run_sequences, run_watched, stream_of};
 use crate::matrix3;
 use crate::md3::{Causality, VarType};
 use crate::mutate;
 use crate::rng::Rng;
 use crate::standard3::{Allowed, Capability, Function3, State3};
-
-/// Settings of one run.
-#[derive(Debug, Clone, Copy)]
-pub struct Config3 {
-    pub sequences: usize,
-    pub seed: u64,
-    pub max_calls: usize,
-    pub call_timeout: std::time::Duration,
-}
 
 /// What happened on one FMU.
 #[derive(Debug, Clone, Default)]
@@ -447,8 +438,7 @@ impl<'a> Fuzzer3<'a> {
 pub type Outcome3 = (Stats3, Vec<String>);
 
 /// Fuzzes one FMU.
-pub fn fuzz_fmu(fmu: &Fmu3, config: &Config3, progress: &Progress) -> Outcome3 {
-    let started = Instant::now();
+pub fn fuzz_fmu(fmu: &Fmu3, config: &Config, progress: &Progress) -> Outcome3 {
     let mut f = Fuzzer3 {
         fmu,
         rng: Rng::stream(config.seed, stream_of(&fmu.md.model_name)),
@@ -461,19 +451,17 @@ pub fn fuzz_fmu(fmu: &Fmu3, config: &Config3, progress: &Progress) -> Outcome3 {
         blobs: BTreeMap::new(),
         sequence: 0,
     };
-    for s in 0..config.sequences {
+    f.stats.seconds = run_sequences(config, progress, |s| {
         f.sequence(s);
         f.stats.sequences += 1;
-        progress.sequences_done.store(s as u64 + 1, std::sync::atomic::Ordering::Relaxed);
-        progress.calls.store(f.stats.calls, std::sync::atomic::Ordering::Relaxed);
-    }
-    f.stats.seconds = started.elapsed().as_secs_f64();
+        f.stats.calls
+    });
     (f.stats, f.failures)
 }
 
 /// Fuzzes every FMU, one thread each, under the watchdog; returns the report and whether every
 /// check held.
-pub fn run(fmus: Vec<Fmu3>, config: &Config3) -> (String, bool) {
+pub fn run(fmus: Vec<Fmu3>, config: &Config) -> (String, bool) {
     let started = Instant::now();
     let fmus: Vec<Arc<Fmu3>> = fmus.into_iter().map(Arc::new).collect();
     let copy = *config;

@@ -6,6 +6,18 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+/// Settings of one run (both fuzzers).
+#[derive(Debug, Clone, Copy)]
+pub struct Config {
+    /// Sequences per FMU.
+    pub sequences: usize,
+    pub seed: u64,
+    /// Most calls in one sequence (besides instantiating and freeing).
+    pub max_calls: usize,
+    /// A call running longer than this is a hang.
+    pub call_timeout: std::time::Duration,
+}
+
 /// What a fuzzing thread is doing, readable by the watchdog: the calls of the current
 /// sequence so far and when the current call began.
 #[derive(Debug, Default)]
@@ -106,6 +118,18 @@ where
         }
     }
     results
+}
+
+/// Runs `config.sequences` sequences (`sequence` runs the one numbered and returns the calls
+/// made so far), telling `progress` after each; returns the seconds they took.
+pub(crate) fn run_sequences(config: &Config, progress: &Progress, mut sequence: impl FnMut(usize) -> u64) -> f64 {
+    let started = Instant::now();
+    for s in 0..config.sequences {
+        let calls = sequence(s);
+        progress.sequences_done.store(s as u64 + 1, std::sync::atomic::Ordering::Relaxed);
+        progress.calls.store(calls, std::sync::atomic::Ordering::Relaxed);
+    }
+    started.elapsed().as_secs_f64()
 }
 
 /// The random stream of an FMU: from its model name, so that what an FMU gets does not depend

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use fmi_host::fmu3::Fmu3;
-use fmi_host::{Fmu, fuzz, fuzz3, matrix_report, matrix3};
+use fmi_host::{Fmu, fuzz, fuzz_driver, fuzz3, matrix_report, matrix3};
 
 const USAGE: &str = "usage: fmi-host matrix [--out FILE] FMU...
        fmi-host fuzz [--sequences N] [--seed S] [--calls M] [--call-timeout S] FMU...
@@ -73,6 +73,16 @@ impl Args {
         self.fmus.iter().map(|p| Fmu3::load(p)).collect()
     }
 
+    /// The fuzzers' options (both standards take the same).
+    fn fuzz_config(&self) -> Result<fuzz_driver::Config, String> {
+        Ok(fuzz_driver::Config {
+            sequences: self.number("sequences", 1000)?,
+            seed: self.number("seed", 1)?,
+            max_calls: self.number("calls", 64)?,
+            call_timeout: std::time::Duration::from_secs_f64(self.number("call-timeout", 10.0)?),
+        })
+    }
+
     /// The command line as the generated file names it.
     fn shown(&self, command: &str) -> String {
         let names: Vec<String> = self.fmus.iter().map(|p| shown_path(p)).collect();
@@ -98,6 +108,17 @@ impl Args {
     }
 }
 
+/// The options `fuzz` and `fuzz3` take.
+const FUZZ_OPTIONS: &[&str] = &["sequences", "seed", "calls", "call-timeout"];
+
+/// Prints a matrix's failures; whether there were none.
+fn report_failures(failures: &[String]) -> Result<bool, String> {
+    for f in failures {
+        eprintln!("FAIL {f}");
+    }
+    Ok(failures.is_empty())
+}
+
 fn run() -> Result<bool, String> {
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let Some((command, rest)) = argv.split_first() else {
@@ -107,22 +128,8 @@ fn run() -> Result<bool, String> {
         "matrix" => {
             let args = parse(rest, &["out"])?;
             let fmus = args.load()?;
-            let names: Vec<String> = args.fmus.iter().map(|p| shown_path(p)).collect();
-            let shown = match args.get("out") {
-                Some(out) => format!("fmi-host matrix --out {} {}", shown_path(Path::new(out)), names.join(" ")),
-                None => format!("fmi-host matrix {}", names.join(" ")),
-            };
-            let report = matrix_report::run(&fmus, &shown);
-            match args.get("out") {
-                Some(out) => {
-                    if let Some(dir) = Path::new(out).parent().filter(|d| !d.as_os_str().is_empty()) {
-                        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-                    }
-                    std::fs::write(out, &report.markdown).map_err(|e| format!("{out}: {e}"))?;
-                    println!("fmi-host matrix: wrote {out}");
-                }
-                None => print!("{}", report.markdown),
-            }
+            let report = matrix_report::run(&fmus, &args.shown("matrix"));
+            args.write_out("matrix", &report.markdown)?;
             println!(
                 "fmi-host matrix: {} FMUs, {} co-simulation and {} Model Exchange call × state cells, {} bad inputs, {} failures",
                 fmus.len(),
@@ -131,21 +138,11 @@ fn run() -> Result<bool, String> {
                 report.bad_inputs,
                 report.failures.len()
             );
-            for f in &report.failures {
-                eprintln!("FAIL {f}");
-            }
-            Ok(report.failures.is_empty())
+            report_failures(&report.failures)
         }
         "fuzz" => {
-            let args = parse(rest, &["sequences", "seed", "calls", "call-timeout"])?;
-            let config = fuzz::Config {
-                sequences: args.number("sequences", 1000)?,
-                seed: args.number("seed", 1)?,
-                max_calls: args.number("calls", 64)?,
-                call_timeout: std::time::Duration::from_secs_f64(args.number("call-timeout", 10.0)?),
-            };
-            let fmus = args.load()?;
-            let (text, ok) = fuzz::run(fmus, &config);
+            let args = parse(rest, FUZZ_OPTIONS)?;
+            let (text, ok) = fuzz::run(args.load()?, &args.fuzz_config()?);
             print!("{text}");
             Ok(ok)
         }
@@ -163,21 +160,11 @@ fn run() -> Result<bool, String> {
                 report.failures.len(),
                 started.elapsed().as_secs_f64()
             );
-            for f in &report.failures {
-                eprintln!("FAIL {f}");
-            }
-            Ok(report.failures.is_empty())
+            report_failures(&report.failures)
         }
         "fuzz3" => {
-            let args = parse(rest, &["sequences", "seed", "calls", "call-timeout"])?;
-            let config = fuzz3::Config3 {
-                sequences: args.number("sequences", 1000)?,
-                seed: args.number("seed", 1)?,
-                max_calls: args.number("calls", 64)?,
-                call_timeout: std::time::Duration::from_secs_f64(args.number("call-timeout", 10.0)?),
-            };
-            let fmus = args.load3()?;
-            let (text, ok) = fuzz3::run(fmus, &config);
+            let args = parse(rest, FUZZ_OPTIONS)?;
+            let (text, ok) = fuzz3::run(args.load3()?, &args.fuzz_config()?);
             print!("{text}");
             Ok(ok)
         }
