@@ -4,7 +4,7 @@
 
 use crate::control::{Controller, saturate};
 use crate::math::{Real, powf};
-use crate::plant::{ParamError, require_non_negative, require_positive};
+use crate::plant::{ParamError, require_non_negative, require_positive, require_voltage_limit};
 
 /// Han's power function with a linear zone:
 ///
@@ -254,10 +254,7 @@ impl AdrcParams {
                 return Err(ParamError { name, value, expected: "an exponent in (0, 2]" });
             }
         }
-        if let Some(limit) = self.voltage_limit {
-            require_positive("voltage_limit", limit)?;
-        }
-        Ok(())
+        require_voltage_limit(self.voltage_limit)
     }
 }
 

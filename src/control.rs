@@ -2,7 +2,7 @@
 //! (shorted-coil) reference.
 
 use crate::math::Real;
-use crate::plant::{ParamError, require_non_negative, require_positive};
+use crate::plant::{ParamError, require_non_negative, require_positive, require_voltage_limit};
 
 /// A discrete controller sampled every `h` seconds: at t_k it reads the setpoint and the
 /// measured body displacement and returns the coil voltage held until t_k+1.
@@ -116,10 +116,7 @@ impl PidParams {
         require_non_negative("kp", self.kp)?;
         require_non_negative("ki", self.ki)?;
         require_non_negative("kd", self.kd)?;
-        if let Some(limit) = self.voltage_limit {
-            require_positive("voltage_limit", limit)?;
-        }
-        Ok(())
+        require_voltage_limit(self.voltage_limit)
     }
 }
 

@@ -14,7 +14,7 @@
 
 use crate::control::{Controller, saturate};
 use crate::math::{Real, exp, powi};
-use crate::plant::{ParamError, PlantParams, require_positive};
+use crate::plant::{ParamError, PlantParams, require_positive, require_voltage_limit};
 
 /// Gao's three tuning knobs plus the optional saturation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,10 +46,7 @@ impl LadrcParams {
         require_positive("b0", self.b0)?;
         require_positive("omega_c", self.omega_c)?;
         require_positive("omega_o", self.omega_o)?;
-        if let Some(limit) = self.voltage_limit {
-            require_positive("voltage_limit", limit)?;
-        }
-        Ok(())
+        require_voltage_limit(self.voltage_limit)
     }
 }
 

@@ -149,6 +149,11 @@ pub(crate) fn require_non_negative(name: &'static str, value: f64) -> Result<f64
     }
 }
 
+/// Checks that a controller's voltage limit, if it has one, is finite and > 0.
+pub(crate) fn require_voltage_limit(limit: Option<f64>) -> Result<(), ParamError> {
+    limit.map_or(Ok(()), |limit| require_positive("voltage_limit", limit).map(drop))
+}
+
 impl PlantParams {
     /// Rejects non-finite or non-physical values (masses, stiffnesses, La, Ra must be > 0;
     /// damping and the motor constants >= 0).
