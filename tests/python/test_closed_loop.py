@@ -53,14 +53,20 @@ def test_gauss_seidel_master_reproduces_the_native_loop_at_every_sample(runs, pr
         np.testing.assert_allclose(cosim.plant[name], native[name], rtol=1e-9, atol=1e-12, err_msg=name)
 
 
-def test_paper_claims_hold_in_the_cosimulation(runs):
-    step_adrc, step_pid = metrics(runs("ADRC", "step")), metrics(runs("PID", "step"))
-    bump_adrc, bump_pid = metrics(runs("ADRC", "bump")), metrics(runs("PID", "bump"))
+def assert_paper_claims(run):
+    """The paper's claims on the step and the bump, for any loop: `run(controller, scenario)`
+    gives its trace (the Model Exchange tests ask the same of their loops)."""
+    step_adrc, step_pid = metrics(run("ADRC", "step")), metrics(run("PID", "step"))
+    bump_adrc, bump_pid = metrics(run("ADRC", "bump")), metrics(run("PID", "bump"))
     assert step_adrc["overshoot"] <= 0.2 * step_pid["overshoot"]
     assert step_adrc["settling_time_2"] <= 0.5 * step_pid["settling_time_2"]
     assert step_adrc["rise_time_50"] > step_pid["rise_time_50"]
     assert bump_adrc["peak_body_displacement"] <= 0.17 * bump_pid["peak_body_displacement"]
     assert 1.10 <= bump_adrc["peak_suspension_deflection"] / bump_pid["peak_suspension_deflection"] <= 1.25
+
+
+def test_paper_claims_hold_in_the_cosimulation(runs):
+    assert_paper_claims(runs)
 
 
 def test_a_parallel_master_adds_one_sample_of_delay(runs):

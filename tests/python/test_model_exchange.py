@@ -26,6 +26,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Model, FMU2Slave, fmi2OK, fmi2Real
 from test_fmu_api import CALLBACKS, FMUS, H, MESSAGES, clear_messages, errors, expect_error  # noqa: F401
 from test_fmu_api import initialise, stop
+from test_closed_loop import assert_paper_claims
 
 import cosim
 import me_cosim
@@ -185,17 +186,6 @@ TABLE_FIGURES = {  # metric: (scale to the README's unit, decimals shown there)
 def table_row(trace):
     m = metrics(trace)
     return {k: None if m[k] is None else round(m[k] * scale, digits) for k, (scale, digits) in TABLE_FIGURES.items()}
-
-
-def assert_paper_claims(run):
-    """test_closed_loop.py's test_paper_claims_hold_in_the_cosimulation, for any pair of loops."""
-    step_adrc, step_pid = metrics(run("ADRC", "step")), metrics(run("PID", "step"))
-    bump_adrc, bump_pid = metrics(run("ADRC", "bump")), metrics(run("PID", "bump"))
-    assert step_adrc["overshoot"] <= 0.2 * step_pid["overshoot"]
-    assert step_adrc["settling_time_2"] <= 0.5 * step_pid["settling_time_2"]
-    assert step_adrc["rise_time_50"] > step_pid["rise_time_50"]
-    assert bump_adrc["peak_body_displacement"] <= 0.17 * bump_pid["peak_body_displacement"]
-    assert 1.10 <= bump_adrc["peak_suspension_deflection"] / bump_pid["peak_suspension_deflection"] <= 1.25
 
 
 def test_me_loop_gives_the_papers_table_and_claims(cs_runs, me_runs):
