@@ -6,12 +6,9 @@
 #![forbid(unsafe_code)]
 
 use fmi_export::{Causality::*, DefaultExperiment, Model, ModelError, StateFields, Var, Variability::Discrete};
-use sampled_fmu::SampledFmu;
+use sampled_fmu::{DEFAULT_SAMPLE_TIME, SampledFmu};
 use vcm_adrc::adrc::{Adrc, AdrcParams, AdrcState};
 use vcm_adrc::sampling::SampledLoop;
-
-/// Default sample time, the paper's \[s\].
-const DEFAULT_SAMPLE_TIME: f64 = 0.001;
 
 /// The FMU's variables and the running controller.
 #[derive(Debug)]
@@ -50,18 +47,9 @@ impl AdrcController {
 type V = Var<AdrcController>;
 
 static VARIABLES: [V; 28] = [
-    V::real("reference", Input, |s| s.sampled.setpoint)
-        .set_real(|s, v| s.sampled.setpoint = v)
-        .unit("m")
-        .describe("body-height setpoint v0"),
-    V::real("measured_displacement", Input, |s| s.sampled.measurement)
-        .set_real(|s, v| s.sampled.measurement = v)
-        .unit("m")
-        .describe("measured body displacement y = x"),
-    V::real("voltage", Output, |s| s.sampled.voltage())
-        .variability(Discrete)
-        .unit("V")
-        .describe("coil voltage command u of the latest sample, held until the next"),
+    sampled_fmu::reference_var("body-height setpoint v0"),
+    sampled_fmu::measured_displacement_var(),
+    sampled_fmu::voltage_var("coil voltage command u of the latest sample, held until the next"),
     V::real("disturbance_estimate", Output, |s| s.internals().eso.z3)
         .variability(Discrete)
         .unit("m/s2")
@@ -70,10 +58,7 @@ static VARIABLES: [V; 28] = [
         .variability(Discrete)
         .unit("m")
         .describe("tracking-differentiator output v1"),
-    V::real("sample_time", Parameter, |s| s.sampled.sample_time)
-        .set_real(|s, v| s.sampled.sample_time = v)
-        .unit("s")
-        .describe("controller sample time h (the automatic ESO gains beta01..03 follow it)"),
+    sampled_fmu::sample_time_var("controller sample time h (the automatic ESO gains beta01..03 follow it)"),
     V::real("r0", Parameter, |s| s.params.r0)
         .set_real(|s, v| s.params.r0 = v)
         .unit("m/s2")
@@ -124,13 +109,8 @@ static VARIABLES: [V; 28] = [
     V::real("b0", Parameter, |s| s.params.b0)
         .set_real(|s, v| s.params.b0 = v)
         .describe("compensation gain: u = (u0 - z3)/b0 [m/(s2 V)]"),
-    V::boolean("limit_voltage", Parameter, |s| s.sampled.limit_voltage)
-        .set_boolean(|s, v| s.sampled.limit_voltage = v)
-        .describe("saturate the command at +-voltage_limit (the ESO is fed the applied voltage)"),
-    V::real("voltage_limit", Parameter, |s| s.sampled.voltage_limit)
-        .set_real(|s, v| s.sampled.voltage_limit = v)
-        .unit("V")
-        .describe("saturation voltage when limit_voltage (Table 1: 63.4; bench supply: 24)"),
+    sampled_fmu::limit_voltage_var("saturate the command at +-voltage_limit (the ESO is fed the applied voltage)"),
+    sampled_fmu::voltage_limit_var(),
     V::real("beta01_used", CalculatedParameter, |s| s.effective_params().beta01)
         .depends_on(&["sample_time", "beta01", "eso_bandwidth_scale"])
         .describe("ESO gain on z1 the controller uses (beta01, or Han's rule if beta01 = 0)"),
@@ -151,15 +131,14 @@ static VARIABLES: [V; 28] = [
 impl Model for AdrcController {
     const MODEL_NAME: &'static str = "AdrcController";
     const DESCRIPTION: &'static str = "Han's nonlinear ADRC (tracking differentiator, extended state observer, nonlinear state-error feedback) for a voice-coil-motor active suspension, Pan, Luo, Wu, Actuators 2022, 11, 351";
-    const DEFAULT_EXPERIMENT: DefaultExperiment =
-        DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: Some(DEFAULT_SAMPLE_TIME), tolerance: None };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = sampled_fmu::DEFAULT_EXPERIMENT;
 
     const VARIABLES: &'static [Var<Self>] = &VARIABLES;
 
     fn new() -> Self {
         // Table 3; ESO gains 0 = automatic (Han's rule for whatever sample_time is set).
         let params = AdrcParams { beta01: 0.0, beta02: 0.0, beta03: 0.0, ..AdrcParams::default() };
-        Self { sampled: SampledLoop::new(DEFAULT_SAMPLE_TIME, 63.4), params, eso_bandwidth_scale: 1.0 }
+        Self { sampled: sampled_fmu::new_loop(), params, eso_bandwidth_scale: 1.0 }
     }
 
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
@@ -168,12 +147,10 @@ impl Model for AdrcController {
             return Err(format!("parameter eso_bandwidth_scale = {k} is invalid: expected a finite value > 0").into());
         }
         let params = self.params;
-        self.sampled
-            .start(start_time, |voltage_limit, h| {
-                let designed = params.with_automatic_eso_gains(h).with_eso_bandwidth_scale(k);
-                Adrc::new(AdrcParams { voltage_limit, ..designed })
-            })
-            .map_err(|e| e.to_string().into())
+        sampled_fmu::start(self, start_time, |voltage_limit, h| {
+            let designed = params.with_automatic_eso_gains(h).with_eso_bandwidth_scale(k);
+            Adrc::new(AdrcParams { voltage_limit, ..designed })
+        })
     }
 
     sampled_fmu::slave_items!();

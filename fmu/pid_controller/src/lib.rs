@@ -2,13 +2,10 @@
 //! `sample_time` seconds, with the same sampling semantics as `AdrcController`.
 #![forbid(unsafe_code)]
 
-use fmi_export::{Causality::*, DefaultExperiment, Model, ModelError, StateFields, Var, Variability::Discrete};
+use fmi_export::{Causality::*, DefaultExperiment, Model, ModelError, StateFields, Var};
 use sampled_fmu::SampledFmu;
 use vcm_adrc::control::{Pid, PidParams};
 use vcm_adrc::sampling::SampledLoop;
-
-/// Default sample time, the paper's \[s\].
-const DEFAULT_SAMPLE_TIME: f64 = 0.001;
 
 /// The continuous-time gains the FMU exposes; the per-sample gains of [`Pid`] are derived from
 /// them for `sample_time` at initialisation ([`PidParams::try_from_continuous`]).
@@ -34,22 +31,10 @@ pub struct PidController {
 type V = Var<PidController>;
 
 static VARIABLES: [V; 11] = [
-    V::real("reference", Input, |s| s.sampled.setpoint)
-        .set_real(|s, v| s.sampled.setpoint = v)
-        .unit("m")
-        .describe("body-height setpoint"),
-    V::real("measured_displacement", Input, |s| s.sampled.measurement)
-        .set_real(|s, v| s.sampled.measurement = v)
-        .unit("m")
-        .describe("measured body displacement y = x"),
-    V::real("voltage", Output, |s| s.sampled.voltage())
-        .variability(Discrete)
-        .unit("V")
-        .describe("coil voltage command of the latest sample, held until the next"),
-    V::real("sample_time", Parameter, |s| s.sampled.sample_time)
-        .set_real(|s, v| s.sampled.sample_time = v)
-        .unit("s")
-        .describe("controller sample time h (the per-sample gains are derived for it)"),
+    sampled_fmu::reference_var("body-height setpoint"),
+    sampled_fmu::measured_displacement_var(),
+    sampled_fmu::voltage_var("coil voltage command of the latest sample, held until the next"),
+    sampled_fmu::sample_time_var("controller sample time h (the per-sample gains are derived for it)"),
     V::real("kp", Parameter, |s| s.gains.kp).set_real(|s, v| s.gains.kp = v).unit("V/m").describe("proportional gain"),
     V::real("integral_gain", Parameter, |s| s.gains.integral)
         .set_real(|s, v| s.gains.integral = v)
@@ -59,13 +44,8 @@ static VARIABLES: [V; 11] = [
         .set_real(|s, v| s.gains.derivative = v)
         .unit("V.s/m")
         .describe("continuous-time derivative gain; per sample: derivative_gain/h (60000 at 1 ms)"),
-    V::boolean("limit_voltage", Parameter, |s| s.sampled.limit_voltage)
-        .set_boolean(|s, v| s.sampled.limit_voltage = v)
-        .describe("saturate the command at +-voltage_limit"),
-    V::real("voltage_limit", Parameter, |s| s.sampled.voltage_limit)
-        .set_real(|s, v| s.sampled.voltage_limit = v)
-        .unit("V")
-        .describe("saturation voltage when limit_voltage (Table 1: 63.4; bench supply: 24)"),
+    sampled_fmu::limit_voltage_var("saturate the command at +-voltage_limit"),
+    sampled_fmu::voltage_limit_var(),
     V::boolean("anti_windup", Parameter, |s| s.gains.anti_windup).set_boolean(|s, v| s.gains.anti_windup = v).describe(
         "conditional integration while the command saturates (off: the paper's PID; acts only with limit_voltage)",
     ),
@@ -75,8 +55,7 @@ static VARIABLES: [V; 11] = [
 impl Model for PidController {
     const MODEL_NAME: &'static str = "PidController";
     const DESCRIPTION: &'static str = "Positional discrete PID baseline (Kp 2000 V/m, Ki 1e4 V/(m s), Kd 60 V s/m: 2000, 10, 60000 per sample at 1 ms) of Pan, Luo, Wu, Actuators 2022, 11, 351";
-    const DEFAULT_EXPERIMENT: DefaultExperiment =
-        DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: Some(DEFAULT_SAMPLE_TIME), tolerance: None };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = sampled_fmu::DEFAULT_EXPERIMENT;
 
     const VARIABLES: &'static [Var<Self>] = &VARIABLES;
 
@@ -87,17 +66,15 @@ impl Model for PidController {
             derivative: PidParams::PAPER_DERIVATIVE_GAIN,
             anti_windup: false,
         };
-        Self { sampled: SampledLoop::new(DEFAULT_SAMPLE_TIME, 63.4), gains }
+        Self { sampled: sampled_fmu::new_loop(), gains }
     }
 
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
         let Gains { kp, integral, derivative, anti_windup } = self.gains;
-        self.sampled
-            .start(start_time, |voltage_limit, h| {
-                let gains = PidParams::try_from_continuous(kp, integral, derivative, h)?;
-                Pid::new(PidParams { voltage_limit, anti_windup, ..gains })
-            })
-            .map_err(|e| e.to_string().into())
+        sampled_fmu::start(self, start_time, |voltage_limit, h| {
+            let gains = PidParams::try_from_continuous(kp, integral, derivative, h)?;
+            Pid::new(PidParams { voltage_limit, anti_windup, ..gains })
+        })
     }
 
     sampled_fmu::slave_items!();

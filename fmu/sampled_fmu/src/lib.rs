@@ -6,10 +6,34 @@
 //! the functions here: the sampling semantics are written once.
 #![forbid(unsafe_code)]
 
+use fmi_export::{Causality, DefaultExperiment, Model, Var, Variability};
 #[doc(hidden)]
 pub use fmi_export::{ModelError, SampleClock, StateFields};
 use vcm_adrc::control::Controller;
+use vcm_adrc::plant::ParamError;
 use vcm_adrc::sampling::{LoopError, MAX_OUTPUT_DELAY, SampledLoop};
+
+/// Both controllers' default sample time, the paper's \[s\].
+pub const DEFAULT_SAMPLE_TIME: f64 = 0.001;
+
+/// Both controllers' default experiment: one second, one step a sample.
+pub const DEFAULT_EXPERIMENT: DefaultExperiment =
+    DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: Some(DEFAULT_SAMPLE_TIME), tolerance: None };
+
+/// A fresh loop of [`DEFAULT_SAMPLE_TIME`], unsaturated, its limit when saturated Table 1's 63.4 V.
+pub fn new_loop<C: Controller>() -> SampledLoop<C> {
+    SampledLoop::new(DEFAULT_SAMPLE_TIME, 63.4)
+}
+
+/// `exit_initialization`: starts the loop at `start_time` with the controller `build` makes
+/// for (voltage limit, sample time); an invalid setting is the model's error.
+pub fn start<F: SampledFmu>(
+    fmu: &mut F,
+    start_time: f64,
+    build: impl FnOnce(Option<f64>, f64) -> Result<F::Controller, ParamError>,
+) -> Result<(), ModelError> {
+    fmu.sampled().start(start_time, build).map_err(|e| e.to_string().into())
+}
 
 /// The clock of both controllers: one tick, one sample; its interval is `sample_time`.
 pub const SAMPLE_CLOCK: SampleClock = SampleClock {
@@ -31,10 +55,57 @@ pub trait SampledFmu {
     fn controller_fields(controller: &mut Self::Controller, fields: &mut StateFields<'_>);
 }
 
+/// The input `reference`, the loop's setpoint \[m\], described as `description`.
+pub const fn reference_var<F: SampledFmu + Model>(description: &'static str) -> Var<F> {
+    Var::real("reference", Causality::Input, |s: &F| s.sampled_ref().setpoint)
+        .set_real(|s: &mut F, v| s.sampled().setpoint = v)
+        .unit("m")
+        .describe(description)
+}
+
+/// The input `measured_displacement`, the loop's measurement \[m\].
+pub const fn measured_displacement_var<F: SampledFmu + Model>() -> Var<F> {
+    Var::real("measured_displacement", Causality::Input, |s: &F| s.sampled_ref().measurement)
+        .set_real(|s: &mut F, v| s.sampled().measurement = v)
+        .unit("m")
+        .describe("measured body displacement y = x")
+}
+
+/// The output `voltage`, the held command \[V\], described as `description`.
+pub const fn voltage_var<F: SampledFmu + Model>(description: &'static str) -> Var<F> {
+    Var::real("voltage", Causality::Output, |s: &F| s.sampled_ref().voltage())
+        .variability(Variability::Discrete)
+        .unit("V")
+        .describe(description)
+}
+
+/// The parameter `sample_time` \[s\], described as `description`.
+pub const fn sample_time_var<F: SampledFmu + Model>(description: &'static str) -> Var<F> {
+    Var::real("sample_time", Causality::Parameter, |s: &F| s.sampled_ref().sample_time)
+        .set_real(|s: &mut F, v| s.sampled().sample_time = v)
+        .unit("s")
+        .describe(description)
+}
+
+/// The parameter `limit_voltage`, whether the command saturates, described as `description`.
+pub const fn limit_voltage_var<F: SampledFmu + Model>(description: &'static str) -> Var<F> {
+    Var::boolean("limit_voltage", Causality::Parameter, |s: &F| s.sampled_ref().limit_voltage)
+        .set_boolean(|s: &mut F, v| s.sampled().limit_voltage = v)
+        .describe(description)
+}
+
+/// The parameter `voltage_limit`, the saturation voltage \[V\].
+pub const fn voltage_limit_var<F: SampledFmu + Model>() -> Var<F> {
+    Var::real("voltage_limit", Causality::Parameter, |s: &F| s.sampled_ref().voltage_limit)
+        .set_real(|s: &mut F, v| s.sampled().voltage_limit = v)
+        .unit("V")
+        .describe("saturation voltage when limit_voltage (Table 1: 63.4; bench supply: 24)")
+}
+
 /// The loop-delay parameter both controllers declare (`SampledLoop::output_delay`), its
 /// declared range the library's bound.
-pub const fn output_delay_var<F: SampledFmu + fmi_export::Model>() -> fmi_export::Var<F> {
-    fmi_export::Var::integer("output_delay", fmi_export::Causality::Parameter, |s: &F| s.sampled_ref().output_delay)
+pub const fn output_delay_var<F: SampledFmu + Model>() -> Var<F> {
+    Var::integer("output_delay", Causality::Parameter, |s: &F| s.sampled_ref().output_delay)
         .set_integer(|s: &mut F, v| s.sampled().output_delay = v)
         .min(0.0)
         .max(MAX_OUTPUT_DELAY as f64)
