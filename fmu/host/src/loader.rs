@@ -1,7 +1,8 @@
 //! Loading an `.fmu`, whatever its standard: unzip the archive, read `modelDescription.xml`,
 //! write the binary into a private temporary directory and `dlopen` it, never to unload it;
-//! resolving the binary's functions by name ([`sym!`]); and reading the C strings an FMU
-//! hands back. The per-standard parts (which model description, which binary folder, which
+//! resolving the binary's functions by name ([`sym!`]) into a standard's table of them
+//! ([`function_table!`], its C types by [`status_functions!`]); and reading the C strings an
+//! FMU hands back. The per-standard parts (which model description, which binary folder, which
 //! function table) are the arguments of [`load`].
 
 use std::ffi::{CStr, c_char};
@@ -99,6 +100,41 @@ macro_rules! sym {
     }};
 }
 pub(crate) use sym;
+
+/// A standard's table of C functions: a struct with a field per function, of its type, and an
+/// `unsafe fn resolve` that looks each up ([`sym!`]) by the symbol name written beside it, so a
+/// function is named once. The attributes before `resolve` are its documentation (with the
+/// `# Safety` its caller must guarantee).
+macro_rules! function_table {
+    (
+        $(#[$doc:meta])* pub struct $table:ident;
+        $(#[$resolve_doc:meta])* resolve { $($field:ident: $type:ty = $symbol:literal,)+ }
+    ) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy)]
+        pub struct $table {
+            $(pub $field: $type,)+
+        }
+
+        impl $table {
+            $(#[$resolve_doc])*
+            pub unsafe fn resolve(library: &'static libloading::Library) -> Result<Self, String> {
+                Ok(Self { $($field: $crate::loader::sym!(library, $symbol),)+ })
+            }
+        }
+    };
+}
+pub(crate) use function_table;
+
+/// C function types that take an instance first and return a status, as
+/// `Name = (the other arguments);` (a type parameter after the name where the standard has one
+/// function per value type).
+macro_rules! status_functions {
+    ($instance:ty => $status:ty; $($(#[$doc:meta])* $name:ident $(<$t:ident>)? = ($($arg:ty),* $(,)?);)+) => {
+        $($(#[$doc])* pub type $name $(<$t>)? = unsafe extern "C" fn($instance, $($arg),*) -> $status;)+
+    };
+}
+pub(crate) use status_functions;
 
 /// A string the FMU hands the host (a logger argument, a version), or `"(NULL)"`.
 pub(crate) fn c_text(p: *const c_char) -> String {
