@@ -103,6 +103,39 @@ unsafe extern "C" fn record_variadic(
     unsafe { record(env, name, status, category, format, args.next_arg::<*const c_char>()) }
 }
 
+/// The messages an FMI 3.0 instance logged, for tests that call the `fmi3` exports themselves:
+/// pass [`Log3::environment`] as the instance environment and [`record3`] as the logger.
+#[derive(Debug, Default)]
+pub struct Log3(Mutex<Vec<String>>);
+
+impl Log3 {
+    /// The text of the latest message ("" if none).
+    pub fn last(&self) -> String {
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).last().cloned().unwrap_or_default()
+    }
+
+    /// This log as an `fmi3InstanceEnvironment`; it must outlive the instance.
+    pub fn environment(&self) -> super::fmi3::fmi3InstanceEnvironment {
+        ptr::from_ref(self).cast_mut().cast()
+    }
+}
+
+/// The FMI 3.0 logger (`fmi3LogMessageCallback`) that records into the [`Log3`] of the
+/// instance environment.
+///
+/// # Safety
+/// `env` is a live [`Log3::environment`]; `message` a NUL-terminated string.
+pub unsafe extern "C" fn record3(
+    env: super::fmi3::fmi3InstanceEnvironment,
+    _: super::fmi3::fmi3Status,
+    _: super::fmi3::fmi3String,
+    message: super::fmi3::fmi3String,
+) {
+    // SAFETY: as the function's contract says.
+    let (log, text) = unsafe { (&*env.cast::<Log3>(), CStr::from_ptr(message)) };
+    log.0.lock().unwrap_or_else(|e| e.into_inner()).push(text.to_string_lossy().into_owned());
+}
+
 /// The value reference of variable `name` of slave `S` (panics if there is none: a test bug).
 pub fn vr<S: crate::Model>(name: &str) -> u32 {
     let index = S::VARIABLES.iter().position(|v| v.name() == name);
