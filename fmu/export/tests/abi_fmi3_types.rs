@@ -6,9 +6,9 @@
 
 use std::ffi::{CStr, CString, c_char};
 use std::ptr;
-use std::sync::Mutex;
 
 use fmi_export::ffi::fmi3::*;
+use fmi_export::ffi::testing::{Log3, record3};
 use fmi_export::{Causality::*, DefaultExperiment, EnumerationItem, EnumerationType, Model, Var};
 
 /// Each output is its input.
@@ -77,24 +77,8 @@ const Y_OUT: u32 = 10;
 const E_IN: u32 = 11;
 const E_OUT: u32 = 12;
 
-/// The messages the logger got (the instance environment points to one per test).
-#[derive(Debug, Default)]
-struct Log(Mutex<Vec<String>>);
-
-impl Log {
-    fn last(&self) -> String {
-        self.0.lock().unwrap().last().cloned().unwrap_or_default()
-    }
-}
-
-unsafe extern "C" fn record(env: fmi3InstanceEnvironment, _: fmi3Status, _: fmi3String, message: fmi3String) {
-    // SAFETY: `env` is the `Log` of `instantiate`, alive for the test; the message is a C string.
-    let (log, text) = unsafe { (&*(env as *const Log), CStr::from_ptr(message)) };
-    log.0.lock().unwrap().push(text.to_string_lossy().into_owned());
-}
-
 /// An initialized Co-Simulation instance logging into `log`.
-fn instantiate(log: &Log) -> fmi3Instance {
+fn instantiate(log: &Log3) -> fmi3Instance {
     let name = CString::new("types").unwrap();
     let token = CString::new(fmi_export::instantiation_token::<Types>()).unwrap();
     // SAFETY: valid strings, a live environment and a logger of the right type.
@@ -109,8 +93,8 @@ fn instantiate(log: &Log) -> fmi3Instance {
             false,
             ptr::null(),
             0,
-            log as *const Log as fmi3InstanceEnvironment,
-            Some(record),
+            log.environment(),
+            Some(record3),
             None,
         );
         assert!(!i.is_null());
@@ -122,7 +106,7 @@ fn instantiate(log: &Log) -> fmi3Instance {
 
 #[test]
 fn numbers_pass_and_bad_ones_are_refused() {
-    let log = Log::default();
+    let log = Log3::default();
     let i = instantiate(&log);
     // SAFETY: `i` is live; every array holds the lengths passed.
     unsafe {
@@ -156,7 +140,7 @@ fn numbers_pass_and_bad_ones_are_refused() {
 
 #[test]
 fn strings_pass_and_bad_ones_are_refused() {
-    let log = Log::default();
+    let log = Log3::default();
     let i = instantiate(&log);
     // SAFETY: `i` is live; every array holds the lengths passed; the strings are NUL-terminated.
     unsafe {
@@ -180,7 +164,7 @@ fn strings_pass_and_bad_ones_are_refused() {
 
 #[test]
 fn binaries_pass_and_bad_ones_are_refused() {
-    let log = Log::default();
+    let log = Log3::default();
     let i = instantiate(&log);
     // SAFETY: `i` is live; every array holds the lengths passed, each binary its size.
     unsafe {
@@ -201,7 +185,7 @@ fn binaries_pass_and_bad_ones_are_refused() {
 
 #[test]
 fn a_serialized_state_keeps_every_type() {
-    let log = Log::default();
+    let log = Log3::default();
     let i = instantiate(&log);
     // SAFETY: `i` and then `j` are live; every array holds the lengths passed.
     unsafe {

@@ -4,11 +4,11 @@
 //! Configuration Mode, NULLs), a serialized state carrying resized arrays, Model Exchange's
 //! state vector of an array state, and no FMI 2.0. Run under Miri too (`cargo xtask miri`).
 
-use std::ffi::{CStr, CString};
+use std::ffi::CString;
 use std::ptr;
-use std::sync::Mutex;
 
 use fmi_export::ffi::fmi3::*;
+use fmi_export::ffi::testing::{Log3, record3};
 use state_space::StateSpace;
 
 // The Reference FMUs' value references (`time` 0).
@@ -24,28 +24,12 @@ const U: u32 = 9;
 const Y: u32 = 10;
 const X: u32 = 11;
 
-/// The messages the logger got.
-#[derive(Debug, Default)]
-struct Log(Mutex<Vec<String>>);
-
-impl Log {
-    fn last(&self) -> String {
-        self.0.lock().unwrap().last().cloned().unwrap_or_default()
-    }
-}
-
-unsafe extern "C" fn record(env: fmi3InstanceEnvironment, _: fmi3Status, _: fmi3String, message: fmi3String) {
-    // SAFETY: `env` is the `Log` of `instantiate`, alive for the test; the message is a C string.
-    let (log, text) = unsafe { (&*(env as *const Log), CStr::from_ptr(message)) };
-    log.0.lock().unwrap().push(text.to_string_lossy().into_owned());
-}
-
 fn token() -> CString {
     CString::new(fmi_export::instantiation_token::<StateSpace>()).unwrap()
 }
 
 /// A Co-Simulation instance in state Instantiated, logging into `log`.
-fn co_simulation(log: &Log) -> fmi3Instance {
+fn co_simulation(log: &Log3) -> fmi3Instance {
     let name = CString::new("ss").unwrap();
     let token = token();
     // SAFETY: valid strings, a live environment and a logger of the right type.
@@ -60,8 +44,8 @@ fn co_simulation(log: &Log) -> fmi3Instance {
             false,
             ptr::null(),
             0,
-            log as *const Log as fmi3InstanceEnvironment,
-            Some(record),
+            log.environment(),
+            Some(record3),
             None,
         )
     };
@@ -84,7 +68,7 @@ unsafe fn configure(i: fmi3Instance, sizes: [u64; 3]) {
 
 #[test]
 fn structural_parameters_are_set_in_configuration_mode_only_and_within_their_range() {
-    let log = Log::default();
+    let log = Log3::default();
     let i = co_simulation(&log);
     // SAFETY: `i` is live; every array holds the lengths passed.
     unsafe {
@@ -110,7 +94,7 @@ fn structural_parameters_are_set_in_configuration_mode_only_and_within_their_ran
 
 #[test]
 fn an_array_counts_its_elements_and_bad_counts_and_values_are_refused() {
-    let log = Log::default();
+    let log = Log3::default();
     let i = co_simulation(&log);
     // SAFETY: `i` is live; every array holds at least the lengths passed.
     unsafe {
@@ -143,7 +127,7 @@ fn an_array_counts_its_elements_and_bad_counts_and_values_are_refused() {
 
 #[test]
 fn co_simulation_of_a_resized_system_and_its_state_restored_into_a_fresh_instance() {
-    let log = Log::default();
+    let log = Log3::default();
     let i = co_simulation(&log);
     // SAFETY: `i` and `j` are live; every array holds the lengths passed.
     unsafe {
@@ -194,7 +178,7 @@ fn co_simulation_of_a_resized_system_and_its_state_restored_into_a_fresh_instanc
 
 #[test]
 fn model_exchange_has_the_elements_of_the_array_state_as_its_states() {
-    let log = Log::default();
+    let log = Log3::default();
     let name = CString::new("ss").unwrap();
     let token = token();
     // SAFETY: valid strings and logger; `i` is live; every array holds the lengths passed.
@@ -205,8 +189,8 @@ fn model_exchange_has_the_elements_of_the_array_state_as_its_states() {
             ptr::null(),
             false,
             true,
-            &log as *const Log as fmi3InstanceEnvironment,
-            Some(record),
+            log.environment(),
+            Some(record3),
         );
         assert!(!i.is_null());
         configure(i, [2, 4, 1]);
@@ -248,7 +232,7 @@ fn there_is_no_fmi2_state_space() {
 /// `sizes` configured, 100 steps of 10 ms (5 under Miri, which is slow): `y` at the end.
 fn run(sizes: [u64; 3]) -> Vec<f64> {
     let steps = if cfg!(miri) { 5 } else { 100 };
-    let log = Log::default();
+    let log = Log3::default();
     let i = co_simulation(&log);
     // SAFETY: `i` is live; every array holds the lengths passed.
     unsafe {
