@@ -1,7 +1,7 @@
 //! Driving instances into a state, telling which state they are in, and comparing two of them:
 //! the building blocks of the matrix and the bad-input table.
 
-use std::fmt::Write as _;
+use std::fmt::{self, Write as _};
 
 use crate::fmu::{Fmu, Instance};
 use crate::recorder::{Message, Status};
@@ -83,7 +83,7 @@ pub fn probe_with_statuses(instance: &Instance<'_>) -> (Result<State, String>, V
 
 fn probe_into(instance: &Instance<'_>, statuses: &mut Vec<Status>) -> Result<State, String> {
     let mut signature = [false; 3];
-    let mut seen = Vec::new();
+    let mut probing = Probing::default();
     for (i, f) in PROBES.into_iter().enumerate() {
         let observed = observe(instance, |inst| match f {
             standard::Function::GetReal => inst.get_real(Some(&[]), 0, Some(&mut [])),
@@ -94,19 +94,46 @@ fn probe_into(instance: &Instance<'_>, statuses: &mut Vec<Status>) -> Result<Sta
             }
         });
         statuses.push(observed.status);
-        signature[i] = match observed.status {
-            Status::Ok | Status::Discard => true,
+        signature[i] = probing.answer(f, &observed, &[Status::Ok, Status::Discard], "success")?;
+    }
+    probing.state(standard::state_from_probes(signature))
+}
+
+/// The answers of one probing, co-simulation or Model Exchange, for the error that no state
+/// matches them.
+#[derive(Debug, Default)]
+pub(crate) struct Probing {
+    seen: Vec<String>,
+}
+
+impl Probing {
+    /// Whether the probe `call` was allowed (it returned one of `allowed`, which a failure
+    /// names `allowed_name`) or rejected as an illegal call sequence; anything else is an error.
+    pub(crate) fn answer(
+        &mut self,
+        call: impl fmt::Display,
+        observed: &Observed,
+        allowed: &[Status],
+        allowed_name: &str,
+    ) -> Result<bool, String> {
+        let answer = match observed.status {
+            s if allowed.contains(&s) => true,
             Status::Error if observed.is_illegal() => false,
             other => {
                 return Err(format!(
-                    "probe {f} returned {other} ({:?}), neither success nor an illegal call sequence",
+                    "probe {call} returned {other} ({:?}), neither {allowed_name} nor an illegal call sequence",
                     observed.first_text()
                 ));
             }
         };
-        seen.push(format!("{f} {}", if signature[i] { "allowed" } else { "illegal" }));
+        self.seen.push(format!("{call} {}", if answer { "allowed" } else { "illegal" }));
+        Ok(answer)
     }
-    standard::state_from_probes(signature).ok_or_else(|| format!("no state matches the probes: {}", seen.join(", ")))
+
+    /// The state the answers tell, if one does.
+    pub(crate) fn state<S>(self, state: Option<S>) -> Result<S, String> {
+        state.ok_or_else(|| format!("no state matches the probes: {}", self.seen.join(", ")))
+    }
 }
 
 /// The host's view of one instance: the instance, the time it is at, and its FMU-state

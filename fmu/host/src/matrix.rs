@@ -479,21 +479,24 @@ pub(crate) fn measure_free(s: &Subject<'_>, column: Column) -> Cell {
     let name = format!("{}-{}-free", s.fmu.md.model_name, column.title().replace(' ', "_"));
     match drive::drive(s.fmu, &name, start, s.poison.as_ref(), true) {
         Err(e) => Cell { text: "**FAIL** (setup)".into(), failures: vec![format!("setup: {e}")] },
-        Ok(d) => {
-            let instance_name = d.instance.name.clone();
-            let messages = d.instance.free_logged();
-            let o = Observed { status: Status::Ok, messages };
-            let mut failures = o.message_problems(&instance_name);
-            if o.has_error_message() {
-                failures.push(format!("fmi2FreeInstance logged an error: {:?}", o.first_text()));
-            }
-            if failures.is_empty() {
-                Cell::pass("freed")
-            } else {
-                let failures = failures.into_iter().map(|e| format!("fmi2FreeInstance in {}: {e}", column.title()));
-                Cell { text: "**FAIL**".into(), failures: failures.collect() }
-            }
-        }
+        Ok(d) => free_cell(d.instance, column.title()),
+    }
+}
+
+/// Frees a driven instance: nothing may fail and nothing may be logged as an error (`place`
+/// names its column in a failure), in both standards' matrices of FMI 2.0.
+pub(crate) fn free_cell(instance: Instance<'_>, place: &str) -> Cell {
+    let instance_name = instance.name.clone();
+    let o = Observed { status: Status::Ok, messages: instance.free_logged() };
+    let mut failures = o.message_problems(&instance_name);
+    if o.has_error_message() {
+        failures.push(format!("fmi2FreeInstance logged an error: {:?}", o.first_text()));
+    }
+    if failures.is_empty() {
+        Cell::pass("freed")
+    } else {
+        let failures = failures.into_iter().map(|e| format!("fmi2FreeInstance in {place}: {e}"));
+        Cell { text: "**FAIL**".into(), failures: failures.collect() }
     }
 }
 

@@ -18,7 +18,7 @@
 
 use std::fmt::Write as _;
 
-use crate::drive::{self, Driven, Observed, Poison, Start, observe};
+use crate::drive::{self, Driven, Observed, Poison, Probing, Start, observe};
 use crate::ffi::fmi2EventInfo;
 use crate::fmu::{Fmu, Instance};
 use crate::recorder::Status;
@@ -74,7 +74,7 @@ impl MeColumn {
 pub fn probe(instance: &Instance<'_>) -> Result<MeState, String> {
     let nx = instance.md().number_of_states();
     let mut signature = [false; 4];
-    let mut seen = Vec::new();
+    let mut probing = Probing::default();
     for (k, call) in me::PROBES.into_iter().enumerate() {
         let observed = observe(instance, |i| match call {
             Call::Cs(Function::GetReal) => i.get_real(Some(&[]), 0, Some(&mut [])),
@@ -90,19 +90,9 @@ pub fn probe(instance: &Instance<'_>) -> Result<MeState, String> {
             }
             _ => i.get_nominals_of_continuous_states(Some(&mut vec![0.0; nx]), nx),
         });
-        signature[k] = match observed.status {
-            Status::Ok => true,
-            Status::Error if observed.is_illegal() => false,
-            other => {
-                return Err(format!(
-                    "probe {call} returned {other} ({:?}), neither fmi2OK nor an illegal call sequence",
-                    observed.first_text()
-                ));
-            }
-        };
-        seen.push(format!("{call} {}", if signature[k] { "allowed" } else { "illegal" }));
+        signature[k] = probing.answer(call, &observed, &[Status::Ok], "fmi2OK")?;
     }
-    me::state_from_probes(signature).ok_or_else(|| format!("no state matches the probes: {}", seen.join(", ")))
+    probing.state(me::state_from_probes(signature))
 }
 
 /// Drives a fresh Model Exchange instance to `column`'s state; with `capture_at_end`, takes an
@@ -401,22 +391,7 @@ fn measure_free(fmu: &Fmu, poison: Option<&Poison>, column: MeColumn) -> Cell {
             text: "**FAIL** (setup)".into(),
             failures: vec![format!("fmi2FreeInstance in {}: setup: {e}", column.title())],
         },
-        Ok((d, _)) => {
-            let instance_name = d.instance.name.clone();
-            let o = Observed { status: Status::Ok, messages: d.instance.free_logged() };
-            let mut failures = o.message_problems(&instance_name);
-            if o.has_error_message() {
-                failures.push(format!("fmi2FreeInstance logged an error: {:?}", o.first_text()));
-            }
-            if failures.is_empty() {
-                Cell::pass("freed")
-            } else {
-                let failures = failures
-                    .into_iter()
-                    .map(|e| format!("fmi2FreeInstance in {} (Model Exchange): {e}", column.title()));
-                Cell { text: "**FAIL**".into(), failures: failures.collect() }
-            }
-        }
+        Ok((d, _)) => matrix::free_cell(d.instance, &format!("{} (Model Exchange)", column.title())),
     }
 }
 
