@@ -4,46 +4,59 @@
 
 use std::fmt;
 
-/// States of an FMI 2.0 co-simulation slave (the standard's names). `StartAndEnd` and `Fatal`
-/// have no instance to call, so they are not listed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum State {
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepInProgress,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
+/// One of the standards' lists as data: an enum of the names in the list, `ALL` in the list's
+/// order, the text beside each name by the `fn` named (a state's name, a function's C name),
+/// and `Display` by that text.
+macro_rules! named_enum {
+    (
+        $(#[$doc:meta])* pub enum $enum:ident;
+        $(#[$fn_doc:meta])* fn $text:ident { $($(#[$variant_doc:meta])* $variant:ident => $name:literal,)+ }
+    ) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+        pub enum $enum {
+            $($(#[$variant_doc])* $variant,)+
+        }
+
+        impl $enum {
+            pub const ALL: [$enum; [$(stringify!($variant)),+].len()] = [$(Self::$variant),+];
+
+            $(#[$fn_doc])*
+            pub const fn $text(self) -> &'static str {
+                match self {
+                    $(Self::$variant => $name,)+
+                }
+            }
+        }
+
+        impl fmt::Display for $enum {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.$text())
+            }
+        }
+    };
+}
+#[cfg(feature = "loader")]
+pub(crate) use named_enum;
+
+named_enum! {
+    /// States of an FMI 2.0 co-simulation slave (the standard's names). `StartAndEnd` and `Fatal`
+    /// have no instance to call, so they are not listed.
+    pub enum State;
+    /// What the standard's table calls the state.
+    fn name {
+        Instantiated => "Instantiated",
+        InitializationMode => "InitializationMode",
+        StepComplete => "StepComplete",
+        StepInProgress => "StepInProgress",
+        StepFailed => "StepFailed",
+        StepCanceled => "StepCanceled",
+        Terminated => "Terminated",
+        Error => "Error",
+    }
 }
 
 impl State {
-    pub const ALL: [State; 8] = [
-        Self::Instantiated,
-        Self::InitializationMode,
-        Self::StepComplete,
-        Self::StepInProgress,
-        Self::StepFailed,
-        Self::StepCanceled,
-        Self::Terminated,
-        Self::Error,
-    ];
-
-    /// What the standard's table calls the state.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::Instantiated => "Instantiated",
-            Self::InitializationMode => "InitializationMode",
-            Self::StepComplete => "StepComplete",
-            Self::StepInProgress => "StepInProgress",
-            Self::StepFailed => "StepFailed",
-            Self::StepCanceled => "StepCanceled",
-            Self::Terminated => "Terminated",
-            Self::Error => "Error",
-        }
-    }
-
     /// Why a state cannot be reached by a synchronous slave whose `fmi2DoStep` never returns
     /// `fmi2Discard` or `fmi2Pending`; `None` if it can.
     pub const fn unreachable_because(self) -> Option<&'static str> {
@@ -56,45 +69,41 @@ impl State {
     }
 }
 
-impl fmt::Display for State {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+named_enum! {
+    /// Every FMI 2.0 co-simulation function that takes an instance (`fmi2FreeInstance` aside).
+    pub enum Function;
+    fn c_name {
+        SetDebugLogging => "fmi2SetDebugLogging",
+        SetupExperiment => "fmi2SetupExperiment",
+        EnterInitializationMode => "fmi2EnterInitializationMode",
+        ExitInitializationMode => "fmi2ExitInitializationMode",
+        Terminate => "fmi2Terminate",
+        Reset => "fmi2Reset",
+        GetReal => "fmi2GetReal",
+        GetInteger => "fmi2GetInteger",
+        GetBoolean => "fmi2GetBoolean",
+        GetString => "fmi2GetString",
+        SetReal => "fmi2SetReal",
+        SetInteger => "fmi2SetInteger",
+        SetBoolean => "fmi2SetBoolean",
+        SetString => "fmi2SetString",
+        GetFmuState => "fmi2GetFMUstate",
+        SetFmuState => "fmi2SetFMUstate",
+        FreeFmuState => "fmi2FreeFMUstate",
+        SerializedFmuStateSize => "fmi2SerializedFMUstateSize",
+        SerializeFmuState => "fmi2SerializeFMUstate",
+        DeSerializeFmuState => "fmi2DeSerializeFMUstate",
+        GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
+        SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
+        GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
+        DoStep => "fmi2DoStep",
+        CancelStep => "fmi2CancelStep",
+        GetStatus => "fmi2GetStatus",
+        GetRealStatus => "fmi2GetRealStatus",
+        GetIntegerStatus => "fmi2GetIntegerStatus",
+        GetBooleanStatus => "fmi2GetBooleanStatus",
+        GetStringStatus => "fmi2GetStringStatus",
     }
-}
-
-/// Every FMI 2.0 co-simulation function that takes an instance (`fmi2FreeInstance` aside).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Function {
-    SetDebugLogging,
-    SetupExperiment,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    Terminate,
-    Reset,
-    GetReal,
-    GetInteger,
-    GetBoolean,
-    GetString,
-    SetReal,
-    SetInteger,
-    SetBoolean,
-    SetString,
-    GetFmuState,
-    SetFmuState,
-    FreeFmuState,
-    SerializedFmuStateSize,
-    SerializeFmuState,
-    DeSerializeFmuState,
-    GetDirectionalDerivative,
-    SetRealInputDerivatives,
-    GetRealOutputDerivatives,
-    DoStep,
-    CancelStep,
-    GetStatus,
-    GetRealStatus,
-    GetIntegerStatus,
-    GetBooleanStatus,
-    GetStringStatus,
 }
 
 use State::*;
@@ -118,74 +127,6 @@ const SETTERS: u16 = mask(&[Instantiated, InitializationMode, StepComplete]);
 const STATUS: u16 = mask(&[StepComplete, StepInProgress, StepFailed, Terminated]);
 
 impl Function {
-    pub const ALL: [Function; 30] = [
-        Self::SetDebugLogging,
-        Self::SetupExperiment,
-        Self::EnterInitializationMode,
-        Self::ExitInitializationMode,
-        Self::Terminate,
-        Self::Reset,
-        Self::GetReal,
-        Self::GetInteger,
-        Self::GetBoolean,
-        Self::GetString,
-        Self::SetReal,
-        Self::SetInteger,
-        Self::SetBoolean,
-        Self::SetString,
-        Self::GetFmuState,
-        Self::SetFmuState,
-        Self::FreeFmuState,
-        Self::SerializedFmuStateSize,
-        Self::SerializeFmuState,
-        Self::DeSerializeFmuState,
-        Self::GetDirectionalDerivative,
-        Self::SetRealInputDerivatives,
-        Self::GetRealOutputDerivatives,
-        Self::DoStep,
-        Self::CancelStep,
-        Self::GetStatus,
-        Self::GetRealStatus,
-        Self::GetIntegerStatus,
-        Self::GetBooleanStatus,
-        Self::GetStringStatus,
-    ];
-
-    pub const fn c_name(self) -> &'static str {
-        match self {
-            Self::SetDebugLogging => "fmi2SetDebugLogging",
-            Self::SetupExperiment => "fmi2SetupExperiment",
-            Self::EnterInitializationMode => "fmi2EnterInitializationMode",
-            Self::ExitInitializationMode => "fmi2ExitInitializationMode",
-            Self::Terminate => "fmi2Terminate",
-            Self::Reset => "fmi2Reset",
-            Self::GetReal => "fmi2GetReal",
-            Self::GetInteger => "fmi2GetInteger",
-            Self::GetBoolean => "fmi2GetBoolean",
-            Self::GetString => "fmi2GetString",
-            Self::SetReal => "fmi2SetReal",
-            Self::SetInteger => "fmi2SetInteger",
-            Self::SetBoolean => "fmi2SetBoolean",
-            Self::SetString => "fmi2SetString",
-            Self::GetFmuState => "fmi2GetFMUstate",
-            Self::SetFmuState => "fmi2SetFMUstate",
-            Self::FreeFmuState => "fmi2FreeFMUstate",
-            Self::SerializedFmuStateSize => "fmi2SerializedFMUstateSize",
-            Self::SerializeFmuState => "fmi2SerializeFMUstate",
-            Self::DeSerializeFmuState => "fmi2DeSerializeFMUstate",
-            Self::GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
-            Self::SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
-            Self::GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
-            Self::DoStep => "fmi2DoStep",
-            Self::CancelStep => "fmi2CancelStep",
-            Self::GetStatus => "fmi2GetStatus",
-            Self::GetRealStatus => "fmi2GetRealStatus",
-            Self::GetIntegerStatus => "fmi2GetIntegerStatus",
-            Self::GetBooleanStatus => "fmi2GetBooleanStatus",
-            Self::GetStringStatus => "fmi2GetStringStatus",
-        }
-    }
-
     /// The states in which the standard's table marks the function (x or a footnote).
     const fn allowed_mask(self) -> u16 {
         match self {
@@ -309,12 +250,6 @@ impl Function {
     }
 }
 
-impl fmt::Display for Function {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.c_name())
-    }
-}
-
 /// What an optional function depends on in the model description.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Capability {
@@ -372,90 +307,36 @@ pub mod me {
 
     use super::Function;
 
-    /// States of an FMI 2.0 Model Exchange instance (the standard's names; StartAndEnd and
-    /// Fatal have no instance to call).
-    #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-    pub enum MeState {
-        Instantiated,
-        InitializationMode,
-        EventMode,
-        ContinuousTimeMode,
-        Terminated,
-        Error,
+    named_enum! {
+        /// States of an FMI 2.0 Model Exchange instance (the standard's names; StartAndEnd and
+        /// Fatal have no instance to call).
+        pub enum MeState;
+        fn name {
+            Instantiated => "Instantiated",
+            InitializationMode => "InitializationMode",
+            EventMode => "EventMode",
+            ContinuousTimeMode => "ContinuousTimeMode",
+            Terminated => "Terminated",
+            Error => "Error",
+        }
     }
 
     use MeState::*;
 
-    impl MeState {
-        pub const ALL: [MeState; 6] =
-            [Instantiated, InitializationMode, EventMode, ContinuousTimeMode, Terminated, Error];
-
-        pub const fn name(self) -> &'static str {
-            match self {
-                Instantiated => "Instantiated",
-                InitializationMode => "InitializationMode",
-                EventMode => "EventMode",
-                ContinuousTimeMode => "ContinuousTimeMode",
-                Terminated => "Terminated",
-                Error => "Error",
-            }
-        }
-    }
-
-    impl fmt::Display for MeState {
-        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-            f.write_str(self.name())
-        }
-    }
-
-    /// The ten functions only Model Exchange has.
-    #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-    pub enum MeFunction {
-        EnterEventMode,
-        NewDiscreteStates,
-        EnterContinuousTimeMode,
-        CompletedIntegratorStep,
-        SetTime,
-        SetContinuousStates,
-        GetDerivatives,
-        GetEventIndicators,
-        GetContinuousStates,
-        GetNominalsOfContinuousStates,
-    }
-
-    impl MeFunction {
-        pub const ALL: [MeFunction; 10] = [
-            Self::EnterEventMode,
-            Self::NewDiscreteStates,
-            Self::EnterContinuousTimeMode,
-            Self::CompletedIntegratorStep,
-            Self::SetTime,
-            Self::SetContinuousStates,
-            Self::GetDerivatives,
-            Self::GetEventIndicators,
-            Self::GetContinuousStates,
-            Self::GetNominalsOfContinuousStates,
-        ];
-
-        pub const fn c_name(self) -> &'static str {
-            match self {
-                Self::EnterEventMode => "fmi2EnterEventMode",
-                Self::NewDiscreteStates => "fmi2NewDiscreteStates",
-                Self::EnterContinuousTimeMode => "fmi2EnterContinuousTimeMode",
-                Self::CompletedIntegratorStep => "fmi2CompletedIntegratorStep",
-                Self::SetTime => "fmi2SetTime",
-                Self::SetContinuousStates => "fmi2SetContinuousStates",
-                Self::GetDerivatives => "fmi2GetDerivatives",
-                Self::GetEventIndicators => "fmi2GetEventIndicators",
-                Self::GetContinuousStates => "fmi2GetContinuousStates",
-                Self::GetNominalsOfContinuousStates => "fmi2GetNominalsOfContinuousStates",
-            }
-        }
-    }
-
-    impl fmt::Display for MeFunction {
-        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-            f.write_str(self.c_name())
+    named_enum! {
+        /// The ten functions only Model Exchange has.
+        pub enum MeFunction;
+        fn c_name {
+            EnterEventMode => "fmi2EnterEventMode",
+            NewDiscreteStates => "fmi2NewDiscreteStates",
+            EnterContinuousTimeMode => "fmi2EnterContinuousTimeMode",
+            CompletedIntegratorStep => "fmi2CompletedIntegratorStep",
+            SetTime => "fmi2SetTime",
+            SetContinuousStates => "fmi2SetContinuousStates",
+            GetDerivatives => "fmi2GetDerivatives",
+            GetEventIndicators => "fmi2GetEventIndicators",
+            GetContinuousStates => "fmi2GetContinuousStates",
+            GetNominalsOfContinuousStates => "fmi2GetNominalsOfContinuousStates",
         }
     }
 

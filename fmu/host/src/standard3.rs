@@ -14,30 +14,22 @@ use std::fmt;
 
 use crate::md3::Variability;
 use crate::md3::{Causality, Kind, ModelDescription3, VarType};
+use crate::standard::named_enum;
 
-/// The four ways to instantiate an FMI 3.0 FMU that have different state machines.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Interface {
-    /// `fmi3InstantiateCoSimulation(eventModeUsed = false)`.
-    CsNoEvent,
-    /// `fmi3InstantiateCoSimulation(eventModeUsed = true)` (needs `hasEventMode`).
-    CsEvent,
-    ModelExchange,
-    ScheduledExecution,
+named_enum! {
+    /// The four ways to instantiate an FMI 3.0 FMU that have different state machines.
+    pub enum Interface;
+    fn name {
+        /// `fmi3InstantiateCoSimulation(eventModeUsed = false)`.
+        CsNoEvent => "Co-Simulation without event mode",
+        /// `fmi3InstantiateCoSimulation(eventModeUsed = true)` (needs `hasEventMode`).
+        CsEvent => "Co-Simulation with event mode",
+        ModelExchange => "Model Exchange",
+        ScheduledExecution => "Scheduled Execution",
+    }
 }
 
 impl Interface {
-    pub const ALL: [Interface; 4] = [Self::CsNoEvent, Self::CsEvent, Self::ModelExchange, Self::ScheduledExecution];
-
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::CsNoEvent => "Co-Simulation without event mode",
-            Self::CsEvent => "Co-Simulation with event mode",
-            Self::ModelExchange => "Model Exchange",
-            Self::ScheduledExecution => "Scheduled Execution",
-        }
-    }
-
     pub const fn kind(self) -> Kind {
         match self {
             Self::CsNoEvent | Self::CsEvent => Kind::CoSimulation,
@@ -120,68 +112,30 @@ impl Interface {
     }
 }
 
-impl fmt::Display for Interface {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+named_enum! {
+    /// The states of the FMI 3.0 state machines (the standard's names), and `Error`, which FMI
+    /// 3.0 does not have (listed to say so).
+    pub enum State3;
+    fn name {
+        Instantiated => "Instantiated",
+        ConfigurationMode => "Configuration Mode",
+        InitializationMode => "Initialization Mode",
+        EventMode => "Event Mode",
+        ContinuousTimeMode => "Continuous-Time Mode",
+        StepMode => "Step Mode",
+        StepDiscarded => "Step Discarded",
+        ClockActivationMode => "Clock Activation Mode",
+        ClockUpdateMode => "Clock Update Mode",
+        IntermediateUpdateMode => "Intermediate Update Mode",
+        ReconfigurationMode => "Reconfiguration Mode",
+        Terminated => "Terminated",
+        Error => "Error",
     }
-}
-
-/// The states of the FMI 3.0 state machines (the standard's names), and `Error`, which FMI
-/// 3.0 does not have (listed to say so).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum State3 {
-    Instantiated,
-    ConfigurationMode,
-    InitializationMode,
-    EventMode,
-    ContinuousTimeMode,
-    StepMode,
-    StepDiscarded,
-    ClockActivationMode,
-    ClockUpdateMode,
-    IntermediateUpdateMode,
-    ReconfigurationMode,
-    Terminated,
-    Error,
 }
 
 use State3::*;
 
 impl State3 {
-    pub const ALL: [State3; 13] = [
-        Instantiated,
-        ConfigurationMode,
-        InitializationMode,
-        EventMode,
-        ContinuousTimeMode,
-        StepMode,
-        StepDiscarded,
-        ClockActivationMode,
-        ClockUpdateMode,
-        IntermediateUpdateMode,
-        ReconfigurationMode,
-        Terminated,
-        Error,
-    ];
-
-    pub const fn name(self) -> &'static str {
-        match self {
-            Instantiated => "Instantiated",
-            ConfigurationMode => "Configuration Mode",
-            InitializationMode => "Initialization Mode",
-            EventMode => "Event Mode",
-            ContinuousTimeMode => "Continuous-Time Mode",
-            StepMode => "Step Mode",
-            StepDiscarded => "Step Discarded",
-            ClockActivationMode => "Clock Activation Mode",
-            ClockUpdateMode => "Clock Update Mode",
-            IntermediateUpdateMode => "Intermediate Update Mode",
-            ReconfigurationMode => "Reconfiguration Mode",
-            Terminated => "Terminated",
-            Error => "Error",
-        }
-    }
-
     /// Why a host cannot drive an instance of `md` into this state; `None` if it can.
     pub fn unreachable_because(self, md: &ModelDescription3) -> Option<&'static str> {
         let structural = md.variables.iter().any(|v| v.causality == Causality::StructuralParameter);
@@ -209,12 +163,6 @@ impl State3 {
             }
             _ => None,
         }
-    }
-}
-
-impl fmt::Display for State3 {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
     }
 }
 
