@@ -13,10 +13,23 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use super::export::*;
 use super::types::*;
 
-/// Messages the FMU logged for one instance: (status, category, text).
+/// One message an FMU logged.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Message {
+    /// The instance name the FMU passed.
+    pub name: String,
+    /// Its status.
+    pub status: fmi2Status,
+    /// Its category (`logStatusError`, ...).
+    pub category: String,
+    /// Its text.
+    pub text: String,
+}
+
+/// Messages the FMU logged for one instance.
 #[derive(Debug, Default)]
 pub struct Log {
-    messages: Mutex<Vec<(fmi2Status, String, String)>>,
+    messages: Mutex<Vec<Message>>,
     /// While set, messages are only counted, so that recording them allocates nothing.
     count_only: AtomicBool,
     counted: AtomicUsize,
@@ -36,7 +49,12 @@ impl Log {
 
     /// The texts of every message recorded, oldest first.
     pub fn texts(&self) -> Vec<String> {
-        self.messages.lock().unwrap_or_else(|e| e.into_inner()).iter().map(|m| m.2.clone()).collect()
+        self.messages.lock().unwrap_or_else(|e| e.into_inner()).iter().map(|m| m.text.clone()).collect()
+    }
+
+    /// The latest message; panics if there is none (a test bug).
+    pub fn last_message(&self) -> Message {
+        self.messages.lock().unwrap_or_else(|e| e.into_inner()).last().cloned().expect("a message was logged")
     }
 
     /// The text of the latest message, if any.
@@ -57,7 +75,7 @@ impl Log {
     /// The texts of the messages recorded after the first `n`.
     pub fn texts_since(&self, n: usize) -> Vec<String> {
         let messages = self.messages.lock().unwrap_or_else(|e| e.into_inner());
-        messages.iter().skip(n).map(|m| m.2.clone()).collect()
+        messages.iter().skip(n).map(|m| m.text.clone()).collect()
     }
 
     /// Forgets the messages recorded so far (an instance reused for many inputs).
@@ -68,22 +86,24 @@ impl Log {
 
 unsafe extern "C" fn record(
     env: fmi2ComponentEnvironment,
-    _name: fmi2String,
+    name: fmi2String,
     status: fmi2Status,
     category: fmi2String,
-    _format: fmi2String,
+    format: fmi2String,
     arg: *const c_char,
 ) {
-    // SAFETY: `env` is the boxed `Log` of a live `TestInstance`; the FMU passes NUL-terminated
-    // strings and the format "%s" with one string argument.
+    // SAFETY: `env` is the `Log` of [`callbacks`], alive while the instance is; the FMU passes
+    // NUL-terminated strings and the format "%s" with one string argument.
     unsafe {
+        assert_eq!(CStr::from_ptr(format), c"%s", "message must be passed as an argument of %s");
         let log = &*env.cast::<Log>();
         if log.count_only.load(Ordering::Relaxed) {
             log.counted.fetch_add(1, Ordering::Relaxed);
             return;
         }
         let s = |p: *const c_char| CStr::from_ptr(p).to_string_lossy().into_owned();
-        log.messages.lock().unwrap_or_else(|e| e.into_inner()).push((status, s(category), s(arg)));
+        let message = Message { name: s(name), status, category: s(category), text: s(arg) };
+        log.messages.lock().unwrap_or_else(|e| e.into_inner()).push(message);
     }
 }
 
@@ -136,6 +156,38 @@ pub unsafe extern "C" fn record3(
     log.0.lock().unwrap_or_else(|e| e.into_inner()).push(text.to_string_lossy().into_owned());
 }
 
+/// The callbacks of an instance that logs into `log` (no allocator: FMI 2.0's are unused); `log`
+/// must outlive the instance.
+pub fn callbacks(log: ptr::NonNull<Log>) -> fmi2CallbackFunctions {
+    #[cfg(not(miri))]
+    type Fixed =
+        unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
+    // SAFETY: see the module docs: same ABI for the fixed arguments and the first variadic one.
+    #[cfg(not(miri))]
+    let logger = unsafe {
+        std::mem::transmute::<
+            Fixed,
+            unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
+        >(record)
+    };
+    #[cfg(miri)]
+    let logger: unsafe extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+        ...
+    ) = record_variadic;
+    fmi2CallbackFunctions {
+        logger: Some(logger),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: log.as_ptr().cast(),
+    }
+}
+
 /// The value reference of variable `name` of slave `S` (panics if there is none: a test bug).
 pub fn vr<S: crate::Model>(name: &str) -> u32 {
     let index = S::VARIABLES.iter().position(|v| v.name() == name);
@@ -174,39 +226,7 @@ impl TestInstance {
         let log = ptr::NonNull::from(Box::leak(Box::<Log>::default()));
         let guid = CString::new(super::boundary::factory().token(crate::calls::Standard::Fmi2)).unwrap_or_default();
         let name = CString::new(name).unwrap_or_default();
-        #[cfg(not(miri))]
-        type Fixed = unsafe extern "C" fn(
-            fmi2ComponentEnvironment,
-            fmi2String,
-            fmi2Status,
-            fmi2String,
-            fmi2String,
-            *const c_char,
-        );
-        // SAFETY: see the module docs: same ABI for the fixed arguments and the first variadic one.
-        #[cfg(not(miri))]
-        let logger = unsafe {
-            std::mem::transmute::<
-                Fixed,
-                unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
-            >(record)
-        };
-        #[cfg(miri)]
-        let logger: unsafe extern "C" fn(
-            fmi2ComponentEnvironment,
-            fmi2String,
-            fmi2Status,
-            fmi2String,
-            fmi2String,
-            ...
-        ) = record_variadic;
-        let functions = fmi2CallbackFunctions {
-            logger: Some(logger),
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: log.as_ptr().cast(),
-        };
+        let functions = callbacks(log);
         // SAFETY: valid strings and callbacks; the FMU copies `functions`; `log` outlives the instance.
         let c =
             unsafe { fmi2Instantiate(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), ptr::null(), &functions, 0, 0) };
