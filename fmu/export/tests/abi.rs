@@ -1,9 +1,9 @@
 //! Calls the exported `extern "C"` functions in-process, as an importer would, on a toy slave.
 
-use std::ffi::{CStr, CString, c_char};
+use std::ffi::{CStr, CString};
 use std::ptr;
-use std::sync::Mutex;
 
+use fmi_export::ffi::testing::{Log, callbacks};
 use fmi_export::ffi::*;
 use fmi_export::{Causality::*, DefaultExperiment, Model, ModelError, Var};
 
@@ -62,100 +62,12 @@ const K: u32 = 2;
 const N: u32 = 3;
 const ON: u32 = 4;
 
-#[derive(Debug, Clone, PartialEq)]
-struct Message {
-    name: String,
-    status: fmi2Status,
-    category: String,
-    text: String,
-}
-
-/// What the logger saw; also the `componentEnvironment`, so each test has its own.
-#[derive(Debug, Default)]
-struct Recorder {
-    messages: Mutex<Vec<Message>>,
-}
-
-impl Recorder {
-    fn last(&self) -> Message {
-        self.messages.lock().unwrap().last().cloned().expect("a message was logged")
-    }
-    fn texts(&self) -> Vec<String> {
-        self.messages.lock().unwrap().iter().map(|m| m.text.clone()).collect()
-    }
-}
-
-/// Stable Rust cannot define a C-variadic function; on x86-64 SysV a callee with one fixed
-/// `char*` in place of `...` reads the first variadic pointer argument correctly.
-unsafe extern "C" fn record(
-    env: fmi2ComponentEnvironment,
-    name: fmi2String,
-    status: fmi2Status,
-    category: fmi2String,
-    format: fmi2String,
-    arg: *const c_char,
-) {
-    // SAFETY: env is the &Recorder given at instantiate; strings are valid NUL-terminated C strings.
-    unsafe {
-        let recorder = &*env.cast::<Recorder>();
-        assert_eq!(CStr::from_ptr(format), c"%s", "message must be passed as an argument of %s");
-        let s = |p: *const c_char| CStr::from_ptr(p).to_string_lossy().into_owned();
-        recorder.messages.lock().unwrap().push(Message { name: s(name), status, category: s(category), text: s(arg) });
-    }
-}
-
-/// [`record`] as the C-variadic function the logger type is: Miri checks that caller and
-/// callee agree on it, and its nightly can define one (C-variadic definitions are stable from
-/// Rust 1.99; this project's stable is older).
-#[cfg(miri)]
-unsafe extern "C" fn record_variadic(
-    env: fmi2ComponentEnvironment,
-    name: fmi2String,
-    status: fmi2Status,
-    category: fmi2String,
-    format: fmi2String,
-    mut args: ...
-) {
-    // SAFETY: the FMU passes the format "%s" and one NUL-terminated string argument.
-    unsafe { record(env, name, status, category, format, args.next_arg::<*const c_char>()) }
-}
-
-fn callbacks(recorder: &Recorder) -> fmi2CallbackFunctions {
-    #[cfg(not(miri))]
-    type Fixed =
-        unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
-    // SAFETY: see `record`: same ABI for the fixed arguments and the first variadic pointer.
-    #[cfg(not(miri))]
-    let logger = unsafe {
-        std::mem::transmute::<
-            Fixed,
-            unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
-        >(record)
-    };
-    #[cfg(miri)]
-    let logger: unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        fmi2Status,
-        fmi2String,
-        fmi2String,
-        ...
-    ) = record_variadic;
-    fmi2CallbackFunctions {
-        logger: Some(logger),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: ptr::from_ref(recorder).cast_mut().cast(),
-    }
-}
-
 fn guid() -> CString {
     CString::new(fmi_export::guid::<Toy>()).unwrap()
 }
 
-fn instantiate(name: &CStr, recorder: &Recorder) -> fmi2Component {
-    let functions = callbacks(recorder);
+fn instantiate(name: &CStr, recorder: &Log) -> fmi2Component {
+    let functions = callbacks(recorder.into());
     // SAFETY: valid strings and callbacks; `functions` is copied by the FMU.
     unsafe { fmi2Instantiate(name.as_ptr(), fmi2CoSimulation, guid().as_ptr(), ptr::null(), &functions, 0, 0) }
 }
@@ -171,13 +83,13 @@ impl Drop for Fmu {
 }
 
 impl Fmu {
-    fn new(recorder: &Recorder) -> Self {
+    fn new(recorder: &Log) -> Self {
         let c = instantiate(c"toy", recorder);
         assert!(!c.is_null(), "{:?}", recorder.texts());
         Fmu(c)
     }
 
-    fn initialized(recorder: &Recorder) -> Self {
+    fn initialized(recorder: &Log) -> Self {
         let fmu = Self::new(recorder);
         // SAFETY: live instance.
         unsafe {
@@ -218,27 +130,27 @@ fn version_and_platform() {
 
 #[test]
 fn wrong_guid_returns_null_and_says_why() {
-    let recorder = Recorder::default();
-    let functions = callbacks(&recorder);
+    let recorder = Log::default();
+    let functions = callbacks((&recorder).into());
     // SAFETY: valid arguments.
     let c =
         unsafe { fmi2Instantiate(c"toy".as_ptr(), fmi2CoSimulation, c"{0}".as_ptr(), ptr::null(), &functions, 0, 0) };
     assert!(c.is_null());
-    let m = recorder.last();
+    let m = recorder.last_message();
     assert!(m.text.starts_with("fmi2Instantiate: Wrong GUID {0}. Expected {"), "{}", m.text);
     assert_eq!((m.status, m.category.as_str(), m.name.as_str()), (fmi2Error, "logStatusError", "toy"));
 }
 
 #[test]
 fn instantiate_rejects_model_exchange_and_nulls() {
-    let recorder = Recorder::default();
-    let functions = callbacks(&recorder);
+    let recorder = Log::default();
+    let functions = callbacks((&recorder).into());
     let no_logger = fmi2CallbackFunctions { logger: None, ..functions };
     // SAFETY: valid or NULL arguments, as the tests intend.
     unsafe {
         let me = fmi2Instantiate(c"toy".as_ptr(), fmi2ModelExchange, guid().as_ptr(), ptr::null(), &functions, 0, 0);
         assert!(me.is_null());
-        assert!(recorder.last().text.contains("co-simulation only"));
+        assert!(recorder.last_message().text.contains("co-simulation only"));
         assert!(
             fmi2Instantiate(c"toy".as_ptr(), fmi2CoSimulation, guid().as_ptr(), ptr::null(), ptr::null(), 0, 0)
                 .is_null()
@@ -250,11 +162,11 @@ fn instantiate_rejects_model_exchange_and_nulls() {
         assert!(
             fmi2Instantiate(ptr::null(), fmi2CoSimulation, guid().as_ptr(), ptr::null(), &functions, 0, 0).is_null()
         );
-        assert!(recorder.last().text.contains("instanceName is NULL"));
+        assert!(recorder.last_message().text.contains("instanceName is NULL"));
         assert!(
             fmi2Instantiate(c"toy".as_ptr(), fmi2CoSimulation, ptr::null(), ptr::null(), &functions, 0, 0).is_null()
         );
-        assert!(recorder.last().text.contains("fmuGUID is NULL"));
+        assert!(recorder.last_message().text.contains("fmuGUID is NULL"));
     }
 }
 
@@ -278,17 +190,17 @@ fn null_component_is_an_error_everywhere() {
 
 #[test]
 fn do_step_before_initialization_is_an_illegal_call() {
-    let recorder = Recorder::default();
+    let recorder = Log::default();
     let fmu = Fmu::new(&recorder);
     assert_eq!(fmu.do_step(0.0, 0.1), fmi2Error);
-    let m = recorder.last();
+    let m = recorder.last_message();
     assert_eq!(m.text, "fmi2DoStep: Illegal call sequence (state Instantiated).");
     assert_eq!((m.status, m.category.as_str()), (fmi2Error, "logStatusError"));
 }
 
 #[test]
 fn a_full_run_produces_outputs() {
-    let recorder = Recorder::default();
+    let recorder = Log::default();
     let fmu = Fmu::initialized(&recorder);
     assert_eq!(fmu.set_real(&[U], &[1.5]), fmi2OK);
     let mut t = 0.0;
@@ -314,40 +226,42 @@ fn a_full_run_produces_outputs() {
 
 #[test]
 fn bad_value_references_and_types_are_rejected() {
-    let recorder = Recorder::default();
+    let recorder = Log::default();
     let fmu = Fmu::initialized(&recorder);
     let mut out = [0.0; 2];
     let mut flag: fmi2Boolean = 7;
     // SAFETY: live instance; arrays of nvr elements, or NULL with nvr = 0 / > 0 as tested.
     unsafe {
         assert_eq!(fmi2GetReal(fmu.0, [Y, 99].as_ptr(), 2, out.as_mut_ptr()), fmi2Error);
-        assert!(recorder.last().text.contains("value reference 99 does not exist"));
+        assert!(recorder.last_message().text.contains("value reference 99 does not exist"));
         assert_eq!(fmi2GetReal(fmu.0, [Y, N].as_ptr(), 2, out.as_mut_ptr()), fmi2Error);
-        assert!(recorder.last().text.contains("variable n (vr 3) is Integer, not Real"));
+        assert!(recorder.last_message().text.contains("variable n (vr 3) is Integer, not Real"));
         assert_eq!(fmi2GetReal(fmu.0, ptr::null(), 0, ptr::null_mut()), fmi2OK);
         assert_eq!(fmi2GetReal(fmu.0, ptr::null(), 1, out.as_mut_ptr()), fmi2Error);
-        assert!(recorder.last().text.contains("NULL"));
+        assert!(recorder.last_message().text.contains("NULL"));
         assert_eq!(fmi2GetString(fmu.0, &U, 1, &mut ptr::null()), fmi2Error);
         assert_eq!(fmi2GetString(fmu.0, ptr::null(), 0, ptr::null_mut()), fmi2OK);
         assert_eq!(fmi2GetBoolean(fmu.0, &ON, 1, &mut flag), fmi2OK);
         assert_eq!(flag, fmi2True);
         assert_eq!(fmi2SetBoolean(fmu.0, &ON, 1, &-5), fmi2OK); // nonzero is true
         assert_eq!(fmi2SetInteger(fmu.0, &N, 1, &1), fmi2Error);
-        assert!(recorder.last().text.ends_with("variable n (vr 3) cannot be set"));
+        assert!(recorder.last_message().text.ends_with("variable n (vr 3) cannot be set"));
     }
     assert_eq!(fmu.set_real(&[Y], &[1.0]), fmi2Error);
-    assert!(recorder.last().text.ends_with("variable y (vr 1) cannot be set"));
+    assert!(recorder.last_message().text.ends_with("variable y (vr 1) cannot be set"));
     assert_eq!(fmu.set_real(&[K], &[1.0]), fmi2Error, "fixed parameter in step mode");
-    assert!(recorder.last().text.contains("variable k (vr 2) is fixed and cannot be set in state StepComplete"));
+    assert!(
+        recorder.last_message().text.contains("variable k (vr 2) is fixed and cannot be set in state StepComplete")
+    );
 }
 
 #[test]
 fn non_finite_reals_are_rejected_before_anything_is_written() {
-    let recorder = Recorder::default();
+    let recorder = Log::default();
     let fmu = Fmu::new(&recorder);
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         assert_eq!(fmu.set_real(&[K, U], &[5.0, bad]), fmi2Error);
-        assert!(recorder.last().text.contains("variable u (vr 0): a Real value must be finite"));
+        assert!(recorder.last_message().text.contains("variable u (vr 0): a Real value must be finite"));
     }
     // SAFETY: live instance.
     unsafe { assert_eq!(fmi2EnterInitializationMode(fmu.0), fmi2OK) };
@@ -356,16 +270,16 @@ fn non_finite_reals_are_rejected_before_anything_is_written() {
 
 #[test]
 fn a_panicking_model_poisons_only_its_instance() {
-    let recorder = Recorder::default();
+    let recorder = Log::default();
     let fmu = Fmu::initialized(&recorder);
     let other = Fmu::initialized(&recorder);
     assert_eq!(fmu.set_real(&[U], &[13.0]), fmi2OK);
     assert_eq!(fmu.do_step(0.0, 0.1), fmi2Error);
-    let m = recorder.last();
+    let m = recorder.last_message();
     assert_eq!((m.status, m.category.as_str()), (fmi2Error, "logStatusError"));
     assert_eq!(m.text, "fmi2DoStep: panic: unlucky input");
     assert_eq!(fmu.do_step(0.0, 0.1), fmi2Error);
-    assert_eq!(recorder.last().text, "fmi2DoStep: Illegal call sequence (state Error).");
+    assert_eq!(recorder.last_message().text, "fmi2DoStep: Illegal call sequence (state Error).");
     assert_eq!(fmu.get_real(U), 13.0, "getters still work for debugging");
     assert_eq!(other.set_real(&[U], &[1.0]), fmi2OK);
     assert_eq!(other.do_step(0.0, 0.1), fmi2OK);
@@ -375,31 +289,31 @@ fn a_panicking_model_poisons_only_its_instance() {
 
 #[test]
 fn model_errors_are_logged_verbatim_even_with_percent_signs() {
-    let recorder = Recorder::default();
+    let recorder = Log::default();
     let fmu = Fmu::initialized(&recorder);
     assert_eq!(fmu.set_real(&[U], &[-1.0]), fmi2OK);
     assert_eq!(fmu.do_step(0.0, 0.1), fmi2Error);
-    assert_eq!(recorder.last().text, "fmi2DoStep: u = -1 < 0 is 100% invalid: %s %n %d");
+    assert_eq!(recorder.last_message().text, "fmi2DoStep: u = -1 < 0 is 100% invalid: %s %n %d");
     // SAFETY: live instance.
     unsafe { assert_eq!(fmi2Terminate(fmu.0), fmi2Error, "state Error allows only reset/free") };
 }
 
 #[test]
 fn instances_are_independent() {
-    let (ra, rb) = (Recorder::default(), Recorder::default());
+    let (ra, rb) = (Log::default(), Log::default());
     let (a, b) = (Fmu::initialized(&ra), Fmu::initialized(&rb));
     a.set_real(&[U], &[1.0]);
     b.set_real(&[U], &[4.0]);
     assert_eq!((a.do_step(0.0, 0.5), b.do_step(0.0, 0.25)), (fmi2OK, fmi2OK));
     assert_eq!((a.get_real(Y), b.get_real(Y)), (2.0, 8.0));
     assert_eq!(b.do_step(0.5, 0.25), fmi2Error, "b is at t = 0.25, not a's 0.5");
-    assert!(rb.last().text.contains("currentCommunicationPoint 0.5 does not match"));
+    assert!(rb.last_message().text.contains("currentCommunicationPoint 0.5 does not match"));
     assert!(ra.texts().is_empty(), "a's logger saw nothing of b");
 }
 
 #[test]
 fn reset_returns_to_start_values() {
-    let recorder = Recorder::default();
+    let recorder = Log::default();
     let fmu = Fmu::initialized(&recorder);
     fmu.set_real(&[U], &[1.0]);
     assert_eq!(fmu.do_step(0.0, 0.1), fmi2OK);
@@ -416,21 +330,21 @@ fn reset_returns_to_start_values() {
 
 #[test]
 fn communication_point_mismatch_and_bad_steps_are_errors() {
-    let recorder = Recorder::default();
+    let recorder = Log::default();
     let fmu = Fmu::initialized(&recorder);
     assert_eq!(fmu.do_step(0.2, 0.1), fmi2Error);
-    assert!(recorder.last().text.contains("does not match the end of the previous step (0)"));
+    assert!(recorder.last_message().text.contains("does not match the end of the previous step (0)"));
     assert_eq!(fmu.do_step(0.0, -0.1), fmi2Error);
     assert_eq!(fmu.do_step(0.0, f64::NAN), fmi2Error);
     assert_eq!(fmu.do_step(0.0, 2.0), fmi2Error);
-    assert!(recorder.last().text.contains("would pass stopTime 1"));
+    assert!(recorder.last_message().text.contains("would pass stopTime 1"));
     assert_eq!(fmu.do_step(0.0, 0.1), fmi2OK, "argument errors leave the instance usable");
     assert_eq!(fmu.do_step(0.1 + 1e-13, 0.1), fmi2OK, "master drift is tolerated");
 }
 
 #[test]
 fn environment_and_copied_instance_name_are_passed_back() {
-    let recorder = Recorder::default();
+    let recorder = Log::default();
     let mut name = CString::new("first-name").unwrap().into_bytes_with_nul();
     // SAFETY: `name` is NUL-terminated.
     let c = instantiate(unsafe { CStr::from_bytes_with_nul_unchecked(&name) }, &recorder);
@@ -438,12 +352,12 @@ fn environment_and_copied_instance_name_are_passed_back() {
     *name.last_mut().unwrap() = 0;
     let fmu = Fmu(c);
     assert_eq!(fmu.do_step(0.0, 0.1), fmi2Error);
-    assert_eq!(recorder.last().name, "first-name"); // and `record` found its Recorder via env
+    assert_eq!(recorder.last_message().name, "first-name"); // and `record` found its Log via env
 }
 
 #[test]
 fn debug_logging_controls_call_messages() {
-    let recorder = Recorder::default();
+    let recorder = Log::default();
     let fmu = Fmu::new(&recorder);
     let categories = [c"logCalls".as_ptr()];
     let unknown = [c"logEverythingPlease".as_ptr()];
@@ -451,13 +365,13 @@ fn debug_logging_controls_call_messages() {
     unsafe {
         assert_eq!(fmi2SetDebugLogging(fmu.0, 1, 1, categories.as_ptr()), fmi2OK);
         assert_eq!(fmi2EnterInitializationMode(fmu.0), fmi2OK);
-        let m = recorder.last();
+        let m = recorder.last_message();
         assert_eq!(
             (m.text.as_str(), m.category.as_str(), m.status),
             ("fmi2EnterInitializationMode()", "logCalls", fmi2OK)
         );
         assert_eq!(fmi2SetDebugLogging(fmu.0, 1, 1, unknown.as_ptr()), fmi2Error);
-        assert!(recorder.last().text.contains("unknown log category \"logEverythingPlease\""));
+        assert!(recorder.last_message().text.contains("unknown log category \"logEverythingPlease\""));
         assert_eq!(fmi2SetDebugLogging(fmu.0, 1, 1, ptr::null()), fmi2Error);
         assert_eq!(fmi2SetDebugLogging(fmu.0, 0, 0, ptr::null()), fmi2OK);
         let before = recorder.texts().len();
@@ -468,7 +382,7 @@ fn debug_logging_controls_call_messages() {
 
 #[test]
 fn unsupported_functions_explain_themselves() {
-    let recorder = Recorder::default();
+    let recorder = Log::default();
     let fmu = Fmu::initialized(&recorder);
     let mut status: fmi2Status = -1;
     // SAFETY: live instance; the pointers are never dereferenced by unsupported functions.
@@ -478,7 +392,7 @@ fn unsupported_functions_explain_themselves() {
             fmi2Error
         );
         assert_eq!(fmi2SetRealInputDerivatives(fmu.0, &U, 1, &1, &0.0), fmi2Error);
-        assert!(recorder.last().text.contains("canInterpolateInputs=false"));
+        assert!(recorder.last_message().text.contains("canInterpolateInputs=false"));
         assert_eq!(fmi2CancelStep(fmu.0), fmi2Error);
         assert_eq!(fmi2GetStatus(fmu.0, fmi2DoStepStatus, &mut status), fmi2Discard);
     }
@@ -487,7 +401,7 @@ fn unsupported_functions_explain_themselves() {
 
 #[test]
 fn fmu_state_through_the_c_functions() {
-    let recorder = Recorder::default();
+    let recorder = Log::default();
     let fmu = Fmu::initialized(&recorder);
     let other = Fmu::initialized(&recorder);
     assert_eq!(fmu.set_real(&[U], &[1.5]), fmi2OK);
@@ -497,7 +411,7 @@ fn fmu_state_through_the_c_functions() {
     // SAFETY: live instances; every pointer is valid or deliberately NULL.
     unsafe {
         assert_eq!(fmi2GetFMUstate(fmu.0, ptr::null_mut()), fmi2Error);
-        assert!(recorder.last().text.contains("FMUstate is NULL"));
+        assert!(recorder.last_message().text.contains("FMUstate is NULL"));
         assert_eq!(fmi2GetFMUstate(fmu.0, &mut state), fmi2OK);
         assert!(!state.is_null());
         assert_eq!(fmi2SerializedFMUstateSize(fmu.0, state, ptr::null_mut()), fmi2Error);
@@ -519,7 +433,7 @@ fn fmu_state_through_the_c_functions() {
         assert_eq!(fmi2SetFMUstate(other.0, ptr::null_mut()), fmi2Error);
         let forged: fmi2FMUstate = ptr::without_provenance_mut(0x1000);
         assert_eq!(fmi2SetFMUstate(other.0, forged), fmi2Error);
-        assert!(recorder.last().text.contains("not a live FMU state"));
+        assert!(recorder.last_message().text.contains("not a live FMU state"));
         assert_eq!(fmi2FreeFMUstate(other.0, &mut copy), fmi2OK);
         assert!(copy.is_null(), "freed states are set to NULL");
         assert_eq!(fmi2FreeFMUstate(other.0, &mut copy), fmi2OK, "freeing NULL does nothing");
@@ -530,16 +444,16 @@ fn fmu_state_through_the_c_functions() {
 
 #[test]
 fn empty_or_null_instance_name_returns_null() {
-    let recorder = Recorder::default();
-    let functions = callbacks(&recorder);
+    let recorder = Log::default();
+    let functions = callbacks((&recorder).into());
     // SAFETY: valid arguments apart from the names under test.
     unsafe {
         let c = fmi2Instantiate(c"".as_ptr(), fmi2CoSimulation, guid().as_ptr(), ptr::null(), &functions, 0, 0);
         assert!(c.is_null());
-        assert!(recorder.last().text.contains("instanceName is empty"), "{:?}", recorder.last());
+        assert!(recorder.last_message().text.contains("instanceName is empty"), "{:?}", recorder.last_message());
         let c = fmi2Instantiate(ptr::null(), fmi2CoSimulation, guid().as_ptr(), ptr::null(), &functions, 0, 0);
         assert!(c.is_null());
-        assert!(recorder.last().text.contains("instanceName is NULL"));
+        assert!(recorder.last_message().text.contains("instanceName is NULL"));
     }
 }
 
