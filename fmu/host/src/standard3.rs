@@ -184,55 +184,88 @@ pub const TYPES: [VarType; 13] = [
     VarType::Binary,
 ];
 
-/// Every FMI 3.0 function that takes an instance, `fmi3FreeInstance` aside (70).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Function3 {
-    SetDebugLogging,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    EnterEventMode,
-    Terminate,
-    Reset,
-    Get(VarType),
-    GetClock,
-    Set(VarType),
-    SetClock,
-    GetNumberOfVariableDependencies,
-    GetVariableDependencies,
-    GetFmuState,
-    SetFmuState,
-    FreeFmuState,
-    SerializedFmuStateSize,
-    SerializeFmuState,
-    DeserializeFmuState,
-    GetDirectionalDerivative,
-    GetAdjointDerivative,
-    EnterConfigurationMode,
-    ExitConfigurationMode,
-    GetIntervalDecimal,
-    GetIntervalFraction,
-    GetShiftDecimal,
-    GetShiftFraction,
-    SetIntervalDecimal,
-    SetIntervalFraction,
-    SetShiftDecimal,
-    SetShiftFraction,
-    EvaluateDiscreteStates,
-    UpdateDiscreteStates,
-    EnterContinuousTimeMode,
-    CompletedIntegratorStep,
-    SetTime,
-    SetContinuousStates,
-    GetContinuousStateDerivatives,
-    GetEventIndicators,
-    GetContinuousStates,
-    GetNominalsOfContinuousStates,
-    GetNumberOfEventIndicators,
-    GetNumberOfContinuousStates,
-    EnterStepMode,
-    GetOutputDerivatives,
-    DoStep,
-    ActivateModelPartition,
+/// FMI 3.0's list of functions as data: the enum, `all()` in the list's order (a typed
+/// function once for each type of the array after `for`) and each one's name after `fmi3`.
+macro_rules! function_list {
+    ($(#[$doc:meta])* pub enum $enum:ident { $($variant:ident $(($arg:ty) for $types:expr)? => $name:literal,)+ }) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+        pub enum $enum {
+            $($variant $(($arg))?,)+
+        }
+
+        impl $enum {
+            /// Every function, in the order of `fmi3FunctionTypes.h`.
+            pub fn all() -> Vec<$enum> {
+                let mut v = Vec::new();
+                $(function_list!(@push v, $variant $(, $types)?);)+
+                v
+            }
+
+            /// The name after `fmi3` (of a typed function, the part before its type's name).
+            const fn base_name(self) -> &'static str {
+                match self {
+                    $(function_list!(@pattern $variant $(, $arg)?) => $name,)+
+                }
+            }
+        }
+    };
+    (@push $v:ident, $variant:ident) => { $v.extend([Self::$variant]) };
+    (@push $v:ident, $variant:ident, $types:expr) => { $v.extend($types.map(Self::$variant)) };
+    (@pattern $variant:ident) => { Self::$variant };
+    (@pattern $variant:ident, $arg:ty) => { Self::$variant(_) };
+}
+
+function_list! {
+    /// Every FMI 3.0 function that takes an instance, `fmi3FreeInstance` aside (70).
+    pub enum Function3 {
+        SetDebugLogging => "SetDebugLogging",
+        EnterInitializationMode => "EnterInitializationMode",
+        ExitInitializationMode => "ExitInitializationMode",
+        EnterEventMode => "EnterEventMode",
+        Terminate => "Terminate",
+        Reset => "Reset",
+        Get(VarType) for TYPES => "Get",
+        GetClock => "GetClock",
+        Set(VarType) for TYPES => "Set",
+        SetClock => "SetClock",
+        GetNumberOfVariableDependencies => "GetNumberOfVariableDependencies",
+        GetVariableDependencies => "GetVariableDependencies",
+        GetFmuState => "GetFMUState",
+        SetFmuState => "SetFMUState",
+        FreeFmuState => "FreeFMUState",
+        SerializedFmuStateSize => "SerializedFMUStateSize",
+        SerializeFmuState => "SerializeFMUState",
+        DeserializeFmuState => "DeserializeFMUState",
+        GetDirectionalDerivative => "GetDirectionalDerivative",
+        GetAdjointDerivative => "GetAdjointDerivative",
+        EnterConfigurationMode => "EnterConfigurationMode",
+        ExitConfigurationMode => "ExitConfigurationMode",
+        GetIntervalDecimal => "GetIntervalDecimal",
+        GetIntervalFraction => "GetIntervalFraction",
+        GetShiftDecimal => "GetShiftDecimal",
+        GetShiftFraction => "GetShiftFraction",
+        SetIntervalDecimal => "SetIntervalDecimal",
+        SetIntervalFraction => "SetIntervalFraction",
+        SetShiftDecimal => "SetShiftDecimal",
+        SetShiftFraction => "SetShiftFraction",
+        EvaluateDiscreteStates => "EvaluateDiscreteStates",
+        UpdateDiscreteStates => "UpdateDiscreteStates",
+        EnterContinuousTimeMode => "EnterContinuousTimeMode",
+        CompletedIntegratorStep => "CompletedIntegratorStep",
+        SetTime => "SetTime",
+        SetContinuousStates => "SetContinuousStates",
+        GetContinuousStateDerivatives => "GetContinuousStateDerivatives",
+        GetEventIndicators => "GetEventIndicators",
+        GetContinuousStates => "GetContinuousStates",
+        GetNominalsOfContinuousStates => "GetNominalsOfContinuousStates",
+        GetNumberOfEventIndicators => "GetNumberOfEventIndicators",
+        GetNumberOfContinuousStates => "GetNumberOfContinuousStates",
+        EnterStepMode => "EnterStepMode",
+        GetOutputDerivatives => "GetOutputDerivatives",
+        DoStep => "DoStep",
+        ActivateModelPartition => "ActivateModelPartition",
+    }
 }
 
 /// Whether the standard allows a call in a state.
@@ -331,114 +364,12 @@ const INITIALIZED: u16 = set(&[EventMode, ContinuousTimeMode, StepMode, StepDisc
 const ME_EVALUATION: u16 = set(&[InitializationMode, EventMode, ContinuousTimeMode, Terminated]);
 
 impl Function3 {
-    /// Every function, in the order of `fmi3FunctionTypes.h`.
-    pub fn all() -> Vec<Function3> {
-        use Function3::*;
-        let mut v =
-            vec![SetDebugLogging, EnterInitializationMode, ExitInitializationMode, EnterEventMode, Terminate, Reset];
-        v.extend(TYPES.map(Get));
-        v.push(GetClock);
-        v.extend(TYPES.map(Set));
-        v.extend([
-            SetClock,
-            GetNumberOfVariableDependencies,
-            GetVariableDependencies,
-            GetFmuState,
-            SetFmuState,
-            FreeFmuState,
-            SerializedFmuStateSize,
-            SerializeFmuState,
-            DeserializeFmuState,
-            GetDirectionalDerivative,
-            GetAdjointDerivative,
-            EnterConfigurationMode,
-            ExitConfigurationMode,
-            GetIntervalDecimal,
-            GetIntervalFraction,
-            GetShiftDecimal,
-            GetShiftFraction,
-            SetIntervalDecimal,
-            SetIntervalFraction,
-            SetShiftDecimal,
-            SetShiftFraction,
-            EvaluateDiscreteStates,
-            UpdateDiscreteStates,
-            EnterContinuousTimeMode,
-            CompletedIntegratorStep,
-            SetTime,
-            SetContinuousStates,
-            GetContinuousStateDerivatives,
-            GetEventIndicators,
-            GetContinuousStates,
-            GetNominalsOfContinuousStates,
-            GetNumberOfEventIndicators,
-            GetNumberOfContinuousStates,
-            EnterStepMode,
-            GetOutputDerivatives,
-            DoStep,
-            ActivateModelPartition,
-        ]);
-        v
-    }
-
     pub fn c_name(self) -> String {
         use Function3::*;
         match self {
             Get(t) => format!("fmi3Get{}", t.name()),
             Set(t) => format!("fmi3Set{}", t.name()),
             other => format!("fmi3{}", other.base_name()),
-        }
-    }
-
-    const fn base_name(self) -> &'static str {
-        use Function3::*;
-        match self {
-            SetDebugLogging => "SetDebugLogging",
-            EnterInitializationMode => "EnterInitializationMode",
-            ExitInitializationMode => "ExitInitializationMode",
-            EnterEventMode => "EnterEventMode",
-            Terminate => "Terminate",
-            Reset => "Reset",
-            Get(_) => "Get",
-            GetClock => "GetClock",
-            Set(_) => "Set",
-            SetClock => "SetClock",
-            GetNumberOfVariableDependencies => "GetNumberOfVariableDependencies",
-            GetVariableDependencies => "GetVariableDependencies",
-            GetFmuState => "GetFMUState",
-            SetFmuState => "SetFMUState",
-            FreeFmuState => "FreeFMUState",
-            SerializedFmuStateSize => "SerializedFMUStateSize",
-            SerializeFmuState => "SerializeFMUState",
-            DeserializeFmuState => "DeserializeFMUState",
-            GetDirectionalDerivative => "GetDirectionalDerivative",
-            GetAdjointDerivative => "GetAdjointDerivative",
-            EnterConfigurationMode => "EnterConfigurationMode",
-            ExitConfigurationMode => "ExitConfigurationMode",
-            GetIntervalDecimal => "GetIntervalDecimal",
-            GetIntervalFraction => "GetIntervalFraction",
-            GetShiftDecimal => "GetShiftDecimal",
-            GetShiftFraction => "GetShiftFraction",
-            SetIntervalDecimal => "SetIntervalDecimal",
-            SetIntervalFraction => "SetIntervalFraction",
-            SetShiftDecimal => "SetShiftDecimal",
-            SetShiftFraction => "SetShiftFraction",
-            EvaluateDiscreteStates => "EvaluateDiscreteStates",
-            UpdateDiscreteStates => "UpdateDiscreteStates",
-            EnterContinuousTimeMode => "EnterContinuousTimeMode",
-            CompletedIntegratorStep => "CompletedIntegratorStep",
-            SetTime => "SetTime",
-            SetContinuousStates => "SetContinuousStates",
-            GetContinuousStateDerivatives => "GetContinuousStateDerivatives",
-            GetEventIndicators => "GetEventIndicators",
-            GetContinuousStates => "GetContinuousStates",
-            GetNominalsOfContinuousStates => "GetNominalsOfContinuousStates",
-            GetNumberOfEventIndicators => "GetNumberOfEventIndicators",
-            GetNumberOfContinuousStates => "GetNumberOfContinuousStates",
-            EnterStepMode => "EnterStepMode",
-            GetOutputDerivatives => "GetOutputDerivatives",
-            DoStep => "DoStep",
-            ActivateModelPartition => "ActivateModelPartition",
         }
     }
 
