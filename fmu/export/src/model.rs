@@ -20,6 +20,18 @@ pub struct DefaultExperiment {
     pub tolerance: Option<f64>,
 }
 
+impl DefaultExperiment {
+    /// From time 0 to `stop_time`, the importer choosing the step and the tolerance.
+    pub const fn until(stop_time: f64) -> Self {
+        Self { start_time: 0.0, stop_time, step_size: None, tolerance: None }
+    }
+
+    /// With the communication step `step_size`.
+    pub const fn with_step(self, step_size: f64) -> Self {
+        Self { step_size: Some(step_size), ..self }
+    }
+}
+
 /// The clock of [`Model::SAMPLE_CLOCK`]: a `<Clock>` of the FMI 3.0 model description.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SampleClock {
