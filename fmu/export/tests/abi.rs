@@ -30,8 +30,7 @@ static VARS: [V; 5] = [
 impl Model for Toy {
     const MODEL_NAME: &'static str = "Toy";
     const DESCRIPTION: &'static str = "gain for ABI tests";
-    const DEFAULT_EXPERIMENT: DefaultExperiment =
-        DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: Some(0.1), tolerance: None };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(1.0).with_step(0.1);
     const VARIABLES: &'static [Var<Self>] = &VARS;
     fn new() -> Self {
         Self { u: 0.0, y: 0.0, k: 2.0, n: 0, on: true }

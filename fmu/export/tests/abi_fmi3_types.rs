@@ -50,8 +50,7 @@ static VARS: [V; 12] = [
 impl Model for Types {
     const MODEL_NAME: &'static str = "Types";
     const DESCRIPTION: &'static str = "FMI 3.0's types through the C boundary";
-    const DEFAULT_EXPERIMENT: DefaultExperiment =
-        DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: Some(0.1), tolerance: None };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(1.0).with_step(0.1);
     const VARIABLES: &'static [Var<Self>] = &VARS;
     fn new() -> Self {
         Self { f: 0.5, b: 0, q: 0, s: "Set me!".into(), bytes: b"foo".to_vec(), e: 1 }

@@ -122,8 +122,7 @@ impl RoadProfile {
 impl Model for RoadProfile {
     const MODEL_NAME: &'static str = "RoadProfile";
     const DESCRIPTION: &'static str = "Road height under the tyre: flat, the 20 mm / 10 rad/s half-sine bump, the bench cam (assumed eccentric) or an ISO 8608 random road";
-    const DEFAULT_EXPERIMENT: DefaultExperiment =
-        DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: Some(0.001), tolerance: None };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(1.0).with_step(0.001);
 
     const VARIABLES: &'static [Var<Self>] = &VARIABLES;
 

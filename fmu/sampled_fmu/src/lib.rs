@@ -17,8 +17,7 @@ use vcm_adrc::sampling::{LoopError, MAX_OUTPUT_DELAY, SampledLoop};
 pub const DEFAULT_SAMPLE_TIME: f64 = 0.001;
 
 /// Both controllers' default experiment: one second, one step a sample.
-pub const DEFAULT_EXPERIMENT: DefaultExperiment =
-    DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: Some(DEFAULT_SAMPLE_TIME), tolerance: None };
+pub const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(1.0).with_step(DEFAULT_SAMPLE_TIME);
 
 /// A fresh loop of [`DEFAULT_SAMPLE_TIME`], unsaturated, its limit when saturated Table 1's 63.4 V.
 pub fn new_loop<C: Controller>() -> SampledLoop<C> {

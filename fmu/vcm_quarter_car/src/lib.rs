@@ -466,8 +466,7 @@ static VARIABLES: [V; 55] = [
 impl Model for VcmQuarterCar {
     const MODEL_NAME: &'static str = "VcmQuarterCar";
     const DESCRIPTION: &'static str = "Quarter car with a voice-coil motor between body and wheel (Pan, Luo, Wu, Actuators 2022, 11, 351, Table 1), advanced exactly by a matrix exponential";
-    const DEFAULT_EXPERIMENT: DefaultExperiment =
-        DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: Some(0.001), tolerance: None };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(1.0).with_step(0.001);
 
     const VARIABLES: &'static [Var<Self>] = &VARIABLES;
 

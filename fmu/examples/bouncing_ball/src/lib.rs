@@ -91,8 +91,7 @@ impl Model for BouncingBall {
     const MODEL_NAME: &'static str = "BouncingBall";
     const DESCRIPTION: &'static str =
         "This model calculates the trajectory, over time, of a ball dropped from a height of 1 m";
-    const DEFAULT_EXPERIMENT: DefaultExperiment =
-        DefaultExperiment { start_time: 0.0, stop_time: 3.0, step_size: Some(0.01), tolerance: None };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(3.0).with_step(0.01);
     const VARIABLES: &'static [Var<Self>] = &VARIABLES;
 
     fn new() -> Self {

@@ -26,8 +26,7 @@ static VARIABLES: [V; 4] = [
 impl Model for Dahlquist {
     const MODEL_NAME: &'static str = "Dahlquist";
     const DESCRIPTION: &'static str = "This model implements the Dahlquist test equation.";
-    const DEFAULT_EXPERIMENT: DefaultExperiment =
-        DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: Some(0.1), tolerance: None };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(10.0).with_step(0.1);
     const VARIABLES: &'static [Var<Self>] = &VARIABLES;
 
     fn new() -> Self {

@@ -117,8 +117,7 @@ static VARIABLES: [V; 35] = {
 impl Model for Feedthrough {
     const MODEL_NAME: &'static str = "Feedthrough";
     const DESCRIPTION: &'static str = "A model to test different variable types, causalities, and variabilities";
-    const DEFAULT_EXPERIMENT: DefaultExperiment =
-        DefaultExperiment { start_time: 0.0, stop_time: 2.0, step_size: None, tolerance: None };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(2.0);
     const VARIABLES: &'static [Var<Self>] = &VARIABLES;
     const MODEL_EXCHANGE: bool = true;
 

@@ -49,8 +49,7 @@ impl Stair {
 impl Model for Stair {
     const MODEL_NAME: &'static str = "Stair";
     const DESCRIPTION: &'static str = "This model generates a stair signal using time events";
-    const DEFAULT_EXPERIMENT: DefaultExperiment =
-        DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: Some(0.2), tolerance: None };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(10.0).with_step(0.2);
     const VARIABLES: &'static [Var<Self>] = &VARIABLES;
 
     fn new() -> Self {

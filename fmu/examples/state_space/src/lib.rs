@@ -157,8 +157,7 @@ impl StateSpace {
 impl Model for StateSpace {
     const MODEL_NAME: &'static str = "StateSpace";
     const DESCRIPTION: &'static str = "This model implements a linear time-invariant (LTI) system";
-    const DEFAULT_EXPERIMENT: DefaultExperiment =
-        DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: None, tolerance: None };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(10.0);
     const VARIABLES: &'static [Var<Self>] = &VARIABLES;
     /// Its inputs and states are arrays, which FMI 2.0 has not.
     const FMI2: bool = false;

@@ -51,8 +51,7 @@ impl VanDerPol {
 impl Model for VanDerPol {
     const MODEL_NAME: &'static str = "VanDerPol";
     const DESCRIPTION: &'static str = "This model implements the van der Pol oscillator";
-    const DEFAULT_EXPERIMENT: DefaultExperiment =
-        DefaultExperiment { start_time: 0.0, stop_time: 20.0, step_size: Some(1e-2), tolerance: None };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(20.0).with_step(1e-2);
     const VARIABLES: &'static [Var<Self>] = &VARIABLES;
 
     fn new() -> Self {

@@ -33,8 +33,7 @@ static VARS: [V; 6] = [
 impl Model for Toy {
     const MODEL_NAME: &'static str = "Toy";
     const DESCRIPTION: &'static str = "gain";
-    const DEFAULT_EXPERIMENT: DefaultExperiment =
-        DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: Some(0.1), tolerance: None };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(1.0).with_step(0.1);
     const VARIABLES: &'static [Var<Self>] = &VARS;
     fn new() -> Self {
         Self { u: 0.0, y: 0.0, k: 2.0, g: 1.0, n: 0, on: true }
@@ -405,8 +404,7 @@ static BOUNDED_VARS: [Var<Bounded>; 2] = [
 impl Model for Bounded {
     const MODEL_NAME: &'static str = "Bounded";
     const DESCRIPTION: &'static str = "declared bounds";
-    const DEFAULT_EXPERIMENT: DefaultExperiment =
-        DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: Some(0.1), tolerance: None };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(1.0).with_step(0.1);
     const VARIABLES: &'static [Var<Self>] = &BOUNDED_VARS;
     fn new() -> Self {
         Self { mode: 1, u: 0.0 }
