@@ -379,6 +379,47 @@ pub fn input_values(md: &ModelDescription, k: usize) -> (Vec<u32>, Vec<f64>) {
         .unzip()
 }
 
+/// The poison a drive to Error needs (`to_error`), or none.
+pub(crate) fn poison_for(to_error: bool, poison: Option<&Poison>) -> Result<Option<&Poison>, String> {
+    match (to_error, poison) {
+        (true, None) => Err("state Error is not reachable: no parameter value fails".into()),
+        (true, p) => Ok(p),
+        (false, _) => Ok(None),
+    }
+}
+
+/// The start of both FMI 2.0 drives: the poison set, if any, and with `enter`
+/// fmi2SetupExperiment (to `stop`) and fmi2EnterInitializationMode.
+pub(crate) fn initialize(
+    i: &Instance<'_>,
+    poison: Option<&Poison>,
+    enter: bool,
+    stop: Option<f64>,
+) -> Result<(), String> {
+    if let Some(poison) = poison {
+        ok(&format!("fmi2SetReal etc. {}", poison.describe()), set(i, poison.variable.value_reference, poison.value))?;
+    }
+    if enter {
+        ok("fmi2SetupExperiment", observe(i, |i| i.setup_experiment(None, 0.0, stop)))?;
+        ok("fmi2EnterInitializationMode", observe(i, Instance::enter_initialization_mode))?;
+    }
+    Ok(())
+}
+
+/// fmi2ExitInitializationMode with `poison` set: it must fail as a model error (Error).
+pub(crate) fn exit_poisoned(i: &Instance<'_>, poison: &Poison) -> Result<(), String> {
+    let exit = observe(i, Instance::exit_initialization_mode);
+    if exit.status != Status::Error || exit.is_illegal() {
+        return Err(format!(
+            "fmi2ExitInitializationMode with {} returned {} ({:?}), not a model error",
+            poison.describe(),
+            exit.status,
+            exit.first_text()
+        ));
+    }
+    Ok(())
+}
+
 /// Drives a fresh instance named `name` to `start`; with `capture_at_end`, takes an FMU
 /// state where the sequence ends (for Error: just before the failing
 /// fmi2ExitInitializationMode, as no state can be taken in Error).
@@ -397,30 +438,13 @@ pub fn drive<'a>(
         Start::StepCompleteWithStop(stop) => Some(stop),
         _ => None,
     };
-    let poison = match (start, poison) {
-        (Start::Error, None) => return Err("state Error is not reachable: no parameter value fails".into()),
-        (_, p) => p,
-    };
-    if let (Start::Error, Some(poison)) = (start, poison) {
-        ok(&format!("fmi2SetReal etc. {}", poison.describe()), set(i, poison.variable.value_reference, poison.value))?;
-    }
-    if start != Start::Instantiated {
-        ok("fmi2SetupExperiment", observe(i, |i| i.setup_experiment(None, 0.0, stop)))?;
-        ok("fmi2EnterInitializationMode", observe(i, Instance::enter_initialization_mode))?;
-    }
-    if let (Start::Error, Some(poison)) = (start, poison) {
+    let poison = poison_for(start == Start::Error, poison)?;
+    initialize(i, poison, start != Start::Instantiated, stop)?;
+    if let Some(poison) = poison {
         if capture_at_end {
             driven.capture = Some(capture(i, State::InitializationMode, 0.0)?);
         }
-        let exit = observe(i, Instance::exit_initialization_mode);
-        if exit.status != Status::Error || exit.is_illegal() {
-            return Err(format!(
-                "fmi2ExitInitializationMode with {} returned {} ({:?}), not a model error",
-                poison.describe(),
-                exit.status,
-                exit.first_text()
-            ));
-        }
+        exit_poisoned(i, poison)?;
     } else if let Start::StepFailed(n) = start {
         ok("fmi2ExitInitializationMode", observe(i, Instance::exit_initialization_mode))?;
         for k in 0..n {

@@ -111,33 +111,15 @@ pub fn drive<'a>(
     let mut saved = None;
     let i = &driven.instance;
     let target = column.state();
-    let poison = match (column, poison) {
-        (MeColumn::Error, None) => return Err("state Error is not reachable: no parameter value fails".into()),
-        (_, p) => p,
-    };
-    if let (MeColumn::Error, Some(poison)) = (column, poison) {
-        let what = format!("fmi2SetReal etc. {}", poison.describe());
-        ok(&what, drive::set(i, poison.variable.value_reference, poison.value))?;
-    }
-    if column != MeColumn::Instantiated {
-        ok("fmi2SetupExperiment", observe(i, |i| i.setup_experiment(None, 0.0, None)))?;
-        ok("fmi2EnterInitializationMode", observe(i, Instance::enter_initialization_mode))?;
-    }
-    if let (MeColumn::Error, Some(poison)) = (column, poison) {
+    let poison = drive::poison_for(column == MeColumn::Error, poison)?;
+    drive::initialize(i, poison, column != MeColumn::Instantiated, None)?;
+    if let Some(poison) = poison {
         if capture_at_end {
             // The state kind is recorded in `saved`; `Capture::state` is a co-simulation state.
             driven.capture = Some(drive::capture(i, State::InitializationMode, 0.0)?);
             saved = Some(MeState::InitializationMode);
         }
-        let exit = observe(i, Instance::exit_initialization_mode);
-        if exit.status != Status::Error || exit.is_illegal() {
-            return Err(format!(
-                "fmi2ExitInitializationMode with {} returned {} ({:?}), not a model error",
-                poison.describe(),
-                exit.status,
-                exit.first_text()
-            ));
-        }
+        drive::exit_poisoned(i, poison)?;
     } else if !matches!(column, MeColumn::Instantiated | MeColumn::InitializationMode) {
         ok("fmi2ExitInitializationMode", observe(i, Instance::exit_initialization_mode))?;
         if column != MeColumn::EventMode {
