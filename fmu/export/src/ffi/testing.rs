@@ -140,6 +140,33 @@ impl Log3 {
     }
 }
 
+/// A Co-Simulation instance (FMI 3.0, no event mode, no early return) of this binary's FMU in
+/// state Instantiated, logging into `log`, which must outlive it; panics if that fails. The
+/// caller frees it (`fmi3FreeInstance`).
+pub fn co_simulation3(name: &str, log: &Log3) -> super::fmi3::fmi3Instance {
+    let token = CString::new(super::boundary::factory().token(crate::calls::Standard::Fmi3)).unwrap_or_default();
+    let name = CString::new(name).unwrap_or_default();
+    // SAFETY: valid strings, a live environment and a logger of the right type.
+    let i = unsafe {
+        super::fmi3::fmi3InstantiateCoSimulation(
+            name.as_ptr(),
+            token.as_ptr(),
+            ptr::null(),
+            false,
+            true,
+            false,
+            false,
+            ptr::null(),
+            0,
+            log.environment(),
+            Some(record3),
+            None,
+        )
+    };
+    assert!(!i.is_null(), "fmi3InstantiateCoSimulation failed: {}", log.last());
+    i
+}
+
 /// The FMI 3.0 logger (`fmi3LogMessageCallback`) that records into the [`Log3`] of the
 /// instance environment.
 ///
