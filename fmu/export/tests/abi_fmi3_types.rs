@@ -8,7 +8,7 @@ use std::ffi::{CStr, CString, c_char};
 use std::ptr;
 
 use fmi_export::ffi::fmi3::*;
-use fmi_export::ffi::testing::{Log3, record3};
+use fmi_export::ffi::testing::{Log3, co_simulation3};
 use fmi_export::{Causality::*, DefaultExperiment, EnumerationItem, EnumerationType, Model, Var};
 
 /// Each output is its input.
@@ -78,25 +78,9 @@ const E_OUT: u32 = 12;
 
 /// An initialized Co-Simulation instance logging into `log`.
 fn instantiate(log: &Log3) -> fmi3Instance {
-    let name = CString::new("types").unwrap();
-    let token = CString::new(fmi_export::instantiation_token::<Types>()).unwrap();
-    // SAFETY: valid strings, a live environment and a logger of the right type.
+    let i = co_simulation3("types", log);
+    // SAFETY: a live instance.
     unsafe {
-        let i = fmi3InstantiateCoSimulation(
-            name.as_ptr(),
-            token.as_ptr(),
-            ptr::null(),
-            false,
-            true,
-            false,
-            false,
-            ptr::null(),
-            0,
-            log.environment(),
-            Some(record3),
-            None,
-        );
-        assert!(!i.is_null());
         assert_eq!(fmi3EnterInitializationMode(i, false, 0.0, 0.0, false, 0.0), fmi3OK);
         assert_eq!(fmi3ExitInitializationMode(i), fmi3OK);
         i

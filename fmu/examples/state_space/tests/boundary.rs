@@ -8,7 +8,7 @@ use std::ffi::CString;
 use std::ptr;
 
 use fmi_export::ffi::fmi3::*;
-use fmi_export::ffi::testing::{Log3, record3};
+use fmi_export::ffi::testing::{Log3, co_simulation3, record3};
 use state_space::StateSpace;
 
 // The Reference FMUs' value references (`time` 0).
@@ -30,27 +30,7 @@ fn token() -> CString {
 
 /// A Co-Simulation instance in state Instantiated, logging into `log`.
 fn co_simulation(log: &Log3) -> fmi3Instance {
-    let name = CString::new("ss").unwrap();
-    let token = token();
-    // SAFETY: valid strings, a live environment and a logger of the right type.
-    let i = unsafe {
-        fmi3InstantiateCoSimulation(
-            name.as_ptr(),
-            token.as_ptr(),
-            ptr::null(),
-            false,
-            true,
-            false,
-            false,
-            ptr::null(),
-            0,
-            log.environment(),
-            Some(record3),
-            None,
-        )
-    };
-    assert!(!i.is_null());
-    i
+    co_simulation3("ss", log)
 }
 
 /// Sets `m`, `n`, `r` in Configuration Mode.
