@@ -22,7 +22,6 @@
 //!   successful time is the one reached;
 //! - fmi2FreeInstance logs no error.
 
-use std::collections::BTreeMap;
 use std::ffi::{CStr, CString};
 use std::fmt::Write as _;
 use std::sync::Arc;
@@ -31,47 +30,12 @@ use std::time::Instant;
 use crate::drive::{self, Observed, observe};
 use crate::ffi::{fmi2ModelExchange, fmi2Status};
 use crate::fmu::{Callbacks, Fmu, Instance};
-use crate::fuzz_driver::{Config, Hang, Progress, kind_of, run_sequences, run_watched, stream_of};
+use crate::fuzz_driver::{Config, Hang, Progress, Stats, kind_of, run_sequences, run_watched, stream_of};
 use crate::recorder::Status;
 use crate::md::{Causality, ModelDescription, ScalarVariable, VarType, Variability};
 use crate::mutate;
 use crate::rng::Rng;
 use crate::standard::{Function, State};
-
-/// What happened on one FMU.
-#[derive(Debug, Clone, Default)]
-pub struct Stats {
-    pub fmu: String,
-    pub sequences: usize,
-    pub instances: usize,
-    /// FMI calls made, probes, instantiate and free included.
-    pub calls: u64,
-    /// Of which probes of the host's own (to learn a state).
-    pub probe_calls: u64,
-    /// Calls per function name and status.
-    pub histogram: BTreeMap<String, BTreeMap<String, u64>>,
-    /// Generated calls per state the host knew the instance to be in.
-    pub by_state: BTreeMap<String, u64>,
-    /// Corrupted serialized states that were accepted (none expected).
-    pub mutated_accepted: u64,
-    pub mutated_rejected: u64,
-    /// FNV-1a over every (function, status) in order: equal for equal runs.
-    pub digest: u64,
-    pub failures: u64,
-    /// Failures by kind (the message with its numbers and arguments blanked).
-    pub failure_kinds: BTreeMap<String, u64>,
-    pub seconds: f64,
-}
-
-impl Stats {
-    fn count(&mut self, name: &str, status: Status) {
-        self.calls += 1;
-        *self.histogram.entry(name.to_owned()).or_default().entry(status.to_string()).or_default() += 1;
-        for b in name.bytes().chain(status.to_c().to_le_bytes()) {
-            self.digest = (self.digest ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-}
 
 /// A failed check, with the calls leading to it.
 #[derive(Debug, Clone)]
@@ -1476,7 +1440,7 @@ pub fn fuzz_fmu(fmu: &Fmu, config: &Config, progress: &Progress) -> Outcome {
         fmu,
         md: &fmu.md,
         rng: Rng::stream(config.seed, stream_of(&fmu.md.model_name)),
-        stats: Stats { fmu: fmu.file_name(), digest: 0xcbf2_9ce4_8422_2325, ..Stats::default() },
+        stats: Stats::new(fmu.file_name()),
         failures: Vec::new(),
         handles: Vec::new(),
         blobs: Vec::new(),
@@ -1546,20 +1510,7 @@ pub fn run(fmus: Vec<Fmu>, config: &Config) -> (String, bool) {
         );
     }
     for (stats, failures) in &results {
-        let _ = writeln!(
-            text,
-            "{}: {} sequences, {} instances, {} calls ({} of them probes), {:.1} s, digest {:016x}, corrupted states accepted {} / rejected {}, failures {}",
-            stats.fmu,
-            stats.sequences,
-            stats.instances,
-            stats.calls,
-            stats.probe_calls,
-            stats.seconds,
-            stats.digest,
-            stats.mutated_accepted,
-            stats.mutated_rejected,
-            stats.failures
-        );
+        let _ = writeln!(text, "{stats}");
         total.sequences += stats.sequences;
         total.instances += stats.instances;
         total.calls += stats.calls;

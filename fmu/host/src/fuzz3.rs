@@ -21,29 +21,12 @@ use std::time::Instant;
 use crate::drive3::{ok, probe, start_time};
 use crate::recorder::Status;
 use crate::fmu3::{Fmu3, Instance3};
-use crate::fuzz_driver::{Config, Progress, kind_of, run_sequences, run_watched, stream_of};
+use crate::fuzz_driver::{Config, Progress, Stats, kind_of, run_sequences, run_watched, stream_of};
 use crate::matrix3;
 use crate::md3::{Causality, VarType};
 use crate::mutate;
 use crate::rng::Rng;
 use crate::standard3::{Allowed, Capability, Function3, State3};
-
-/// What happened on one FMU.
-#[derive(Debug, Clone, Default)]
-pub struct Stats3 {
-    pub fmu: String,
-    pub sequences: usize,
-    pub instances: usize,
-    pub calls: u64,
-    pub probe_calls: u64,
-    pub mutated_rejected: u64,
-    pub mutated_accepted: u64,
-    pub histogram: BTreeMap<String, BTreeMap<String, u64>>,
-    pub digest: u64,
-    pub failures: u64,
-    pub failure_kinds: BTreeMap<String, u64>,
-    pub seconds: f64,
-}
 
 /// One instance as the host models it.
 struct Tracked<'a> {
@@ -67,7 +50,7 @@ struct Handle {
 struct Fuzzer3<'a> {
     fmu: &'a Fmu3,
     rng: Rng,
-    stats: Stats3,
+    stats: Stats,
     failures: Vec<String>,
     progress: &'a Progress,
     h: f64,
@@ -105,11 +88,7 @@ impl<'a> Fuzzer3<'a> {
     }
 
     fn count(&mut self, name: &str, status: Status) {
-        self.stats.calls += 1;
-        *self.stats.histogram.entry(name.to_owned()).or_default().entry(status.to_string()).or_default() += 1;
-        for b in name.bytes().chain(status.to_c().to_le_bytes()) {
-            self.stats.digest = (self.stats.digest ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-        }
+        self.stats.count(name, status);
     }
 
     fn note(&self, line: String) {
@@ -435,14 +414,14 @@ impl<'a> Fuzzer3<'a> {
 }
 
 /// What fuzzing one FMU found: its statistics and the first failures in full.
-pub type Outcome3 = (Stats3, Vec<String>);
+pub type Outcome3 = (Stats, Vec<String>);
 
 /// Fuzzes one FMU.
 pub fn fuzz_fmu(fmu: &Fmu3, config: &Config, progress: &Progress) -> Outcome3 {
     let mut f = Fuzzer3 {
         fmu,
         rng: Rng::stream(config.seed, stream_of(&fmu.md.model_name)),
-        stats: Stats3 { fmu: fmu.file_name(), digest: 0xcbf2_9ce4_8422_2325, ..Stats3::default() },
+        stats: Stats::new(fmu.file_name()),
         failures: Vec::new(),
         progress,
         h: fmu.md.step_size(),
@@ -497,20 +476,7 @@ pub fn run(fmus: Vec<Fmu3>, config: &Config) -> (String, bool) {
     let mut kinds: BTreeMap<String, u64> = BTreeMap::new();
     results.sort_by(|a, b| a.0.fmu.cmp(&b.0.fmu));
     for (s, failures) in &results {
-        let _ = writeln!(
-            text,
-            "{}: {} sequences, {} instances, {} calls ({} of them probes), {:.1} s, digest {:016x}, corrupted states accepted {} / rejected {}, failures {}",
-            s.fmu,
-            s.sequences,
-            s.instances,
-            s.calls,
-            s.probe_calls,
-            s.seconds,
-            s.digest,
-            s.mutated_accepted,
-            s.mutated_rejected,
-            s.failures
-        );
+        let _ = writeln!(text, "{s}");
         calls += s.calls;
         sequences += s.sequences;
         instances += s.instances;

@@ -3,8 +3,11 @@
 //! return is reported with the calls leading to it ([`run_watched`]); an FMU's random stream
 //! ([`stream_of`]) and the kind of a failure, for counting them ([`kind_of`]).
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+
+use crate::recorder::Status;
 
 /// Settings of one run (both fuzzers).
 #[derive(Debug, Clone, Copy)]
@@ -16,6 +19,67 @@ pub struct Config {
     pub max_calls: usize,
     /// A call running longer than this is a hang.
     pub call_timeout: std::time::Duration,
+}
+
+/// What happened on one FMU (both standards; `by_state` is FMI 2.0's only).
+#[derive(Debug, Clone, Default)]
+pub struct Stats {
+    pub fmu: String,
+    pub sequences: usize,
+    pub instances: usize,
+    /// FMI calls made, probes, instantiate and free included.
+    pub calls: u64,
+    /// Of which probes of the host's own (to learn a state).
+    pub probe_calls: u64,
+    /// Calls per function name and status.
+    pub histogram: BTreeMap<String, BTreeMap<String, u64>>,
+    /// Generated calls per state the host knew the instance to be in.
+    pub by_state: BTreeMap<String, u64>,
+    /// Corrupted serialized states that were accepted (none expected).
+    pub mutated_accepted: u64,
+    pub mutated_rejected: u64,
+    /// FNV-1a over every (function, status) in order: equal for equal runs.
+    pub digest: u64,
+    pub failures: u64,
+    /// Failures by kind (the message with its numbers and arguments blanked).
+    pub failure_kinds: BTreeMap<String, u64>,
+    pub seconds: f64,
+}
+
+impl Stats {
+    /// Nothing yet on the FMU named `fmu`; the digest starts at FNV-1a's offset basis.
+    pub(crate) fn new(fmu: String) -> Self {
+        Self { fmu, digest: 0xcbf2_9ce4_8422_2325, ..Self::default() }
+    }
+
+    /// One call of function `name` and what it returned: counted and digested.
+    pub(crate) fn count(&mut self, name: &str, status: Status) {
+        self.calls += 1;
+        *self.histogram.entry(name.to_owned()).or_default().entry(status.to_string()).or_default() += 1;
+        for b in name.bytes().chain(status.to_c().to_le_bytes()) {
+            self.digest = (self.digest ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+}
+
+/// The line of the fuzzers' reports on one FMU.
+impl std::fmt::Display for Stats {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}: {} sequences, {} instances, {} calls ({} of them probes), {:.1} s, digest {:016x}, corrupted states accepted {} / rejected {}, failures {}",
+            self.fmu,
+            self.sequences,
+            self.instances,
+            self.calls,
+            self.probe_calls,
+            self.seconds,
+            self.digest,
+            self.mutated_accepted,
+            self.mutated_rejected,
+            self.failures
+        )
+    }
 }
 
 /// What a fuzzing thread is doing, readable by the watchdog: the calls of the current
