@@ -59,6 +59,22 @@ impl Observed {
     }
 }
 
+/// `fmi2GetDirectionalDerivative` of `unknown` with respect to `known`, seeded with ones.
+pub fn directional_derivative(instance: &Instance<'_>, unknown: &[u32], known: &[u32]) -> Observed {
+    let dv_known = vec![1.0; known.len()];
+    let mut dv_unknown = vec![0.0; unknown.len()];
+    observe(instance, |i| {
+        i.get_directional_derivative(
+            Some(unknown),
+            unknown.len(),
+            Some(known),
+            known.len(),
+            Some(&dv_known),
+            Some(&mut dv_unknown),
+        )
+    })
+}
+
 /// Runs `call` on `instance` and collects what it logged meanwhile.
 pub fn observe<'a>(instance: &Instance<'a>, call: impl FnOnce(&Instance<'a>) -> Status) -> Observed {
     let mark = instance.recorder().len();

@@ -772,22 +772,10 @@ impl<'a> Fuzzer<'a> {
             Op::DirectionalDerivative { n_unknown, n_known, null } => {
                 let reals: Vec<u32> = md.of_type(VarType::Real).map(|v| v.value_reference).collect();
                 let pick = |k: usize| reals.iter().copied().cycle().take(k).collect::<Vec<u32>>();
-                let (unknown, known) = (pick(*n_unknown), pick(*n_known));
-                let dv_known = vec![1.0; known.len()];
-                let mut dv_unknown = vec![0.0; unknown.len()];
                 if *null {
                     observe(i, |i| i.get_directional_derivative(None, *n_unknown, None, *n_known, None, None))
                 } else {
-                    observe(i, |i| {
-                        i.get_directional_derivative(
-                            Some(&unknown),
-                            unknown.len(),
-                            Some(&known),
-                            known.len(),
-                            Some(&dv_known),
-                            Some(&mut dv_unknown),
-                        )
-                    })
+                    drive::directional_derivative(i, &pick(*n_unknown), &pick(*n_known))
                 }
             }
             Op::SetInputDerivatives { n, null } => {

@@ -347,18 +347,7 @@ pub(crate) fn call_valid(d: &Driven<'_>, f: Function, state: State) -> Valid {
         Function::GetDirectionalDerivative => {
             let unknown: Vec<u32> = first(VarType::Real, Causality::Output).into_iter().collect();
             let known: Vec<u32> = first(VarType::Real, Causality::Input).into_iter().collect();
-            let dv_known = vec![1.0; known.len()];
-            let mut dv_unknown = vec![0.0; unknown.len()];
-            observe(i, |i| {
-                i.get_directional_derivative(
-                    Some(&unknown),
-                    unknown.len(),
-                    Some(&known),
-                    known.len(),
-                    Some(&dv_known),
-                    Some(&mut dv_unknown),
-                )
-            })
+            drive::directional_derivative(i, &unknown, &known)
         }
         Function::SetRealInputDerivatives => {
             let vrs: Vec<u32> = first(VarType::Real, Causality::Input).into_iter().collect();

@@ -11,7 +11,7 @@ use crate::recorder::{Message, Status};
 use crate::fmu3::{DiscreteUpdate, Fmu3, Instance3, MeArray, Plain, StepResult};
 use crate::md3::{Causality, VarType};
 use crate::mutate::{self, Mutation};
-use crate::standard3::{Allowed, Capability, Function3, Interface, State3};
+use crate::standard3::{self, Allowed, Capability, Function3, Interface, State3};
 
 /// The result of a run.
 #[derive(Debug, Default)]
@@ -442,18 +442,10 @@ fn bad_inputs(fmu: &Fmu3, interface: Interface) -> Vec<(String, Result<String, S
     }
     // FMI 3.0's other numeric types and the Enumerations, where the model has inputs of them:
     // a value of another type, an output, a non-finite Float32, a value that is no item's.
-    for t in [
-        VarType::Float32,
-        VarType::Int8,
-        VarType::UInt8,
-        VarType::Int16,
-        VarType::UInt16,
-        VarType::Int32,
-        VarType::UInt32,
-        VarType::Int64,
-        VarType::UInt64,
-        VarType::Enumeration,
-    ] {
+    let other_numeric = standard3::TYPES
+        .into_iter()
+        .filter(|t| !matches!(t, VarType::Float64 | VarType::Boolean | VarType::String | VarType::Binary));
+    for t in other_numeric.chain([VarType::Enumeration]) {
         let Some(v) = md.variables.iter().find(|v| v.causality == Causality::Input && v.var_type == t) else {
             continue;
         };
