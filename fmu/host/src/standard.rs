@@ -39,6 +39,24 @@ macro_rules! named_enum {
 #[cfg(feature = "loader")]
 pub(crate) use named_enum;
 
+/// `const fn $name(states: &[$state]) -> $bits`: a set of states as the bits of their
+/// positions in the list (a `const fn` cannot be generic over the state type).
+macro_rules! state_set {
+    ($name:ident, $state:ty, $bits:ty) => {
+        const fn $name(states: &[$state]) -> $bits {
+            let mut m = 0;
+            let mut i = 0;
+            while i < states.len() {
+                m |= 1 << states[i] as $bits;
+                i += 1;
+            }
+            m
+        }
+    };
+}
+#[cfg(feature = "loader")]
+pub(crate) use state_set;
+
 named_enum! {
     /// States of an FMI 2.0 co-simulation slave (the standard's names). `StartAndEnd` and `Fatal`
     /// have no instance to call, so they are not listed.
@@ -108,15 +126,7 @@ named_enum! {
 
 use State::*;
 
-const fn mask(states: &[State]) -> u16 {
-    let mut m = 0;
-    let mut i = 0;
-    while i < states.len() {
-        m |= 1 << states[i] as u16;
-        i += 1;
-    }
-    m
-}
+state_set!(mask, State, u16);
 
 const ANY: u16 = mask(&State::ALL);
 /// Every state but StepInProgress (the columns marked for fmi2Reset, fmi2FreeInstance, and
@@ -381,15 +391,7 @@ pub mod me {
 
         /// The states in which the standard's Model Exchange table marks the function.
         const fn allowed_mask(self) -> u8 {
-            const fn mask(states: &[MeState]) -> u8 {
-                let mut m = 0;
-                let mut i = 0;
-                while i < states.len() {
-                    m |= 1 << states[i] as u8;
-                    i += 1;
-                }
-                m
-            }
+            state_set!(mask, MeState, u8);
             const ANY: u8 = mask(&MeState::ALL);
             const GETTERS: u8 = mask(&[InitializationMode, EventMode, ContinuousTimeMode, Terminated, Error]);
             use Function as F;

@@ -14,7 +14,7 @@ use std::fmt;
 
 use crate::md3::Variability;
 use crate::md3::{Causality, Kind, ModelDescription3, VarType};
-use crate::standard::named_enum;
+use crate::standard::{named_enum, state_set};
 
 named_enum! {
     /// The four ways to instantiate an FMI 3.0 FMU that have different state machines.
@@ -316,15 +316,7 @@ impl Capability {
     }
 }
 
-const fn set(states: &[State3]) -> u16 {
-    let mut m = 0;
-    let mut i = 0;
-    while i < states.len() {
-        m |= 1 << states[i] as u16;
-        i += 1;
-    }
-    m
-}
+state_set!(set, State3, u16);
 
 /// Super state FMU State Settable (§2.3.1): every state of the instance's life.
 const SETTABLE: u16 = set(&State3::ALL) & !set(&[Error]);
