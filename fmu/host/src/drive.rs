@@ -333,15 +333,10 @@ pub fn find_step_failed(fmu: &Fmu) -> Result<Option<usize>, String> {
     let steps = ((stop / h).ceil() as usize).min(MAX_STEPS_TO_DISCARD);
     let instance = fmu.instantiate("step-failed-search")?;
     let i = &instance;
-    ok("fmi2SetupExperiment", observe(i, |i| i.setup_experiment(None, 0.0, None)))?;
-    ok("fmi2EnterInitializationMode", observe(i, Instance::enter_initialization_mode))?;
+    initialize(i, None, true, None)?;
     ok("fmi2ExitInitializationMode", observe(i, Instance::exit_initialization_mode))?;
     for k in 0..steps {
-        let (vrs, values) = input_values(&fmu.md, k);
-        ok("fmi2SetReal (inputs)", observe(i, |i| i.set_real(Some(&vrs), vrs.len(), Some(&values))))?;
-        let t = k as f64 * h;
-        let step = observe(i, |i| i.do_step(t, h, false));
-        match step.status {
+        match input_step(i, k, h)?.status {
             Status::Ok => {}
             Status::Discard => return Ok(Some(k + 1)),
             // An error (e.g. an open-loop controller diverging on the host's ramp inputs)
@@ -393,6 +388,14 @@ pub fn input_values(md: &ModelDescription, k: usize) -> (Vec<u32>, Vec<f64>) {
         .enumerate()
         .map(|(i, v)| (v.value_reference, v.start_real().unwrap_or(0.0) + 0.01 * (k + 1) as f64 * (i + 1) as f64))
         .unzip()
+}
+
+/// Step `k` (from k·h, of `h`) with the inputs of [`input_values`] for `k` set first: what
+/// fmi2DoStep returned.
+fn input_step(i: &Instance<'_>, k: usize, h: f64) -> Result<Observed, String> {
+    let (vrs, values) = input_values(&i.fmu.md, k);
+    ok("fmi2SetReal (inputs)", observe(i, |i| i.set_real(Some(&vrs), vrs.len(), Some(&values))))?;
+    Ok(observe(i, |i| i.do_step(k as f64 * h, h, false)))
 }
 
 /// The poison a drive to Error needs (`to_error`), or none.
@@ -464,10 +467,8 @@ pub fn drive<'a>(
     } else if let Start::StepFailed(n) = start {
         ok("fmi2ExitInitializationMode", observe(i, Instance::exit_initialization_mode))?;
         for k in 0..n {
-            let (vrs, values) = input_values(&fmu.md, k);
-            ok("fmi2SetReal (inputs)", observe(i, |i| i.set_real(Some(&vrs), vrs.len(), Some(&values))))?;
             let t = k as f64 * h;
-            let step = observe(i, |i| i.do_step(t, h, false));
+            let step = input_step(i, k, h)?;
             let expected = if k + 1 == n { Status::Discard } else { Status::Ok };
             if step.status != expected {
                 return Err(format!("fmi2DoStep({t}, {h}), step {} of {n}, returned {}, expected {expected}", k + 1, step.status));
@@ -477,9 +478,7 @@ pub fn drive<'a>(
         }
     } else if !matches!(start, Start::Instantiated | Start::InitializationMode) {
         ok("fmi2ExitInitializationMode", observe(i, Instance::exit_initialization_mode))?;
-        let (vrs, values) = input_values(&fmu.md, 0);
-        ok("fmi2SetReal (inputs)", observe(i, |i| i.set_real(Some(&vrs), vrs.len(), Some(&values))))?;
-        ok("fmi2DoStep", observe(i, |i| i.do_step(0.0, h, false)))?;
+        ok("fmi2DoStep", input_step(i, 0, h)?)?;
         driven.time = h;
         match start {
             Start::Terminated => ok("fmi2Terminate", observe(i, Instance::terminate))?,

@@ -9,6 +9,7 @@
 //! of states, so which of them come back as "Illegal call sequence" names the state.
 
 use std::ffi::{CStr, CString};
+use std::fmt::Write as _;
 
 use crate::drive::{self, Driven, Observed, Poison, Start, Value, observe, probe};
 use crate::ffi::{fmi2CoSimulation, fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2ModelExchange, fmi2PendingStatus};
@@ -1168,6 +1169,13 @@ pub(crate) fn bad_input_rows(s: &Subject<'_>) -> Vec<Row> {
     rows.extend(instantiate_rows(s));
     rows.push(null_instance_row(s));
     rows
+}
+
+/// The head of a call × state table: the function column, then a column per title.
+pub(crate) fn table_head<'t>(md: &mut String, titles: impl IntoIterator<Item = &'t str>) {
+    let titles: Vec<&str> = titles.into_iter().collect();
+    let _ = writeln!(md, "| function |{}", titles.iter().map(|t| format!(" {t} |")).collect::<String>());
+    let _ = writeln!(md, "|---|{}", "---|".repeat(titles.len()));
 }
 
 pub(crate) fn escape(s: &str) -> String {

@@ -428,15 +428,7 @@ pub fn section(fmu: &Fmu, poison: Option<&Poison>) -> (String, Vec<String>, usiz
         fmu.md.number_of_states(),
         fmu.md.number_of_event_indicators
     );
-    let _ = write!(md, "| function |");
-    for c in MeColumn::ALL {
-        let _ = write!(md, " {} |", c.title());
-    }
-    let _ = write!(md, "\n|---|");
-    for _ in MeColumn::ALL {
-        let _ = write!(md, "---|");
-    }
-    md.push('\n');
+    matrix::table_head(&mut md, MeColumn::ALL.map(MeColumn::title));
     let mut rows: Vec<Call> = Call::all().into_iter().filter(|c| !c.is_cs_only()).collect();
     rows.extend(Call::all().into_iter().filter(|c| c.is_cs_only()));
     for call in rows {

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use crate::drive::{self, Start, probe};
 use crate::fmu::Fmu;
-use crate::matrix::{Cell, Column, Subject, bad_input_rows, escape, measure, measure_free};
+use crate::matrix::{Cell, Column, Subject, bad_input_rows, escape, measure, measure_free, table_head};
 use crate::matrix_me;
 use crate::standard::me::MeFunction;
 use crate::standard::{Function, State};
@@ -104,15 +104,7 @@ encoded in the host from the standard (`fmu/host/src/standard.rs`), not taken fr
     for s in &subjects {
         let name = s.fmu.file_name();
         let _ = writeln!(md, "## {name}: call × state matrix\n");
-        let _ = write!(md, "| function |");
-        for c in Column::ALL {
-            let _ = write!(md, " {} |", c.title());
-        }
-        let _ = write!(md, "\n|---|");
-        for _ in Column::ALL {
-            let _ = write!(md, "---|");
-        }
-        md.push('\n');
+        table_head(&mut md, Column::ALL.map(Column::title));
         let mut fmu_failures = Vec::new();
         for f in Function::ALL {
             let _ = write!(md, "| {f} |");
