@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::ptr;
 
 use crate::ffi::*;
-use crate::loader::{self, Layout, c_text};
+use crate::loader::{self, Layout, c_text, call};
 use crate::md::{self, ModelDescription};
 use crate::pointers::{array, array_mut, handle, slot};
 use crate::recorder::{Message, Recorder, Status};
@@ -280,14 +280,6 @@ impl Drop for Instance<'_> {
     fn drop(&mut self) {
         self.free_now();
     }
-}
-
-macro_rules! call {
-    ($self:ident, $f:ident ( $($arg:expr),* )) => {{
-        // SAFETY: `c` is this live instance; every pointer argument is NULL or points to at
-        // least as many elements as the count passed with it (see `array`), valid for the call.
-        Status::from_c(unsafe { ($self.fmu.api.$f)($self.c, $($arg),*) })
-    }};
 }
 
 impl<'a> Instance<'a> {

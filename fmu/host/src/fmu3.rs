@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::ptr;
 
 use crate::ffi3::*;
-use crate::loader::{self, Layout, c_text};
+use crate::loader::{self, Layout, c_text, call};
 use crate::md3::{self, ModelDescription3, VarType};
 use crate::pointers::{array, array_mut, handle, out, slot};
 use crate::recorder::{Message, Recorder, Status};
@@ -267,14 +267,6 @@ impl Drop for Instance3<'_> {
     }
 }
 
-macro_rules! call3 {
-    ($self:ident, $f:ident ( $($arg:expr),* )) => {{
-        // SAFETY: `c` is this live instance; every pointer argument is NULL or points to at
-        // least as many elements as the count passed with it, valid for the call.
-        Status::from_c(unsafe { ($self.fmu.api.$f)($self.c, $($arg),*) })
-    }};
-}
-
 /// Bytes per value of a typed function's `values[]` (String and Binary: a pointer).
 const fn width(t: VarType) -> usize {
     match t {
@@ -354,11 +346,11 @@ impl<'a> Instance3<'a> {
     pub fn set_debug_logging(&self, on: bool, n: usize, categories: Option<&[Option<&CStr>]>) -> Status {
         let owned: Option<Vec<fmi3String>> =
             categories.map(|c| c.iter().map(|s| s.map_or(ptr::null(), CStr::as_ptr)).collect());
-        call3!(self, set_debug_logging(on, n, array(owned.as_deref(), n)))
+        call!(self, set_debug_logging(on, n, array(owned.as_deref(), n)))
     }
 
     pub fn enter_initialization_mode(&self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Status {
-        call3!(
+        call!(
             self,
             enter_initialization_mode(
                 tolerance.is_some(),
@@ -372,15 +364,15 @@ impl<'a> Instance3<'a> {
 
     pub fn plain(&self, f: Plain) -> Status {
         match f {
-            Plain::ExitInitializationMode => call3!(self, exit_initialization_mode()),
-            Plain::EnterEventMode => call3!(self, enter_event_mode()),
-            Plain::Terminate => call3!(self, terminate()),
-            Plain::Reset => call3!(self, reset()),
-            Plain::EnterConfigurationMode => call3!(self, enter_configuration_mode()),
-            Plain::ExitConfigurationMode => call3!(self, exit_configuration_mode()),
-            Plain::EvaluateDiscreteStates => call3!(self, evaluate_discrete_states()),
-            Plain::EnterContinuousTimeMode => call3!(self, enter_continuous_time_mode()),
-            Plain::EnterStepMode => call3!(self, enter_step_mode()),
+            Plain::ExitInitializationMode => call!(self, exit_initialization_mode()),
+            Plain::EnterEventMode => call!(self, enter_event_mode()),
+            Plain::Terminate => call!(self, terminate()),
+            Plain::Reset => call!(self, reset()),
+            Plain::EnterConfigurationMode => call!(self, enter_configuration_mode()),
+            Plain::ExitConfigurationMode => call!(self, exit_configuration_mode()),
+            Plain::EvaluateDiscreteStates => call!(self, evaluate_discrete_states()),
+            Plain::EnterContinuousTimeMode => call!(self, enter_continuous_time_mode()),
+            Plain::EnterStepMode => call!(self, enter_step_mode()),
         }
     }
 
@@ -399,22 +391,22 @@ impl<'a> Instance3<'a> {
         let p = if null_values { ptr::null_mut() } else { buf.as_mut_ptr() };
         let vrp = array(vr, n);
         let status = match t {
-            VarType::Float32 => call3!(self, get_float32(vrp, n, p.cast(), n_values)),
-            VarType::Float64 => call3!(self, get_float64(vrp, n, p.cast(), n_values)),
-            VarType::Int8 => call3!(self, get_int8(vrp, n, p.cast(), n_values)),
-            VarType::UInt8 => call3!(self, get_uint8(vrp, n, p.cast(), n_values)),
-            VarType::Int16 => call3!(self, get_int16(vrp, n, p.cast(), n_values)),
-            VarType::UInt16 => call3!(self, get_uint16(vrp, n, p.cast(), n_values)),
-            VarType::Int32 => call3!(self, get_int32(vrp, n, p.cast(), n_values)),
-            VarType::UInt32 => call3!(self, get_uint32(vrp, n, p.cast(), n_values)),
-            VarType::Int64 | VarType::Enumeration => call3!(self, get_int64(vrp, n, p.cast(), n_values)),
-            VarType::UInt64 => call3!(self, get_uint64(vrp, n, p.cast(), n_values)),
-            VarType::Boolean => call3!(self, get_boolean(vrp, n, p.cast(), n_values)),
-            VarType::String => call3!(self, get_string(vrp, n, p.cast(), n_values)),
+            VarType::Float32 => call!(self, get_float32(vrp, n, p.cast(), n_values)),
+            VarType::Float64 => call!(self, get_float64(vrp, n, p.cast(), n_values)),
+            VarType::Int8 => call!(self, get_int8(vrp, n, p.cast(), n_values)),
+            VarType::UInt8 => call!(self, get_uint8(vrp, n, p.cast(), n_values)),
+            VarType::Int16 => call!(self, get_int16(vrp, n, p.cast(), n_values)),
+            VarType::UInt16 => call!(self, get_uint16(vrp, n, p.cast(), n_values)),
+            VarType::Int32 => call!(self, get_int32(vrp, n, p.cast(), n_values)),
+            VarType::UInt32 => call!(self, get_uint32(vrp, n, p.cast(), n_values)),
+            VarType::Int64 | VarType::Enumeration => call!(self, get_int64(vrp, n, p.cast(), n_values)),
+            VarType::UInt64 => call!(self, get_uint64(vrp, n, p.cast(), n_values)),
+            VarType::Boolean => call!(self, get_boolean(vrp, n, p.cast(), n_values)),
+            VarType::String => call!(self, get_string(vrp, n, p.cast(), n_values)),
             VarType::Binary => {
                 let mut sizes = vec![0usize; n_values.max(1)];
                 let sp = if null_values { ptr::null_mut() } else { sizes.as_mut_ptr() };
-                call3!(self, get_binary(vrp, n, sp, p.cast(), n_values))
+                call!(self, get_binary(vrp, n, sp, p.cast(), n_values))
             }
             VarType::Clock => {
                 let mut clocks = vec![false; n];
@@ -439,22 +431,22 @@ impl<'a> Instance3<'a> {
         let p = if values.is_some() { bytes.as_ptr() } else { ptr::null() };
         let vrp = array(vr, n);
         match t {
-            VarType::Float32 => call3!(self, set_float32(vrp, n, p.cast(), n_values)),
-            VarType::Float64 => call3!(self, set_float64(vrp, n, p.cast(), n_values)),
-            VarType::Int8 => call3!(self, set_int8(vrp, n, p.cast(), n_values)),
-            VarType::UInt8 => call3!(self, set_uint8(vrp, n, p.cast(), n_values)),
-            VarType::Int16 => call3!(self, set_int16(vrp, n, p.cast(), n_values)),
-            VarType::UInt16 => call3!(self, set_uint16(vrp, n, p.cast(), n_values)),
-            VarType::Int32 => call3!(self, set_int32(vrp, n, p.cast(), n_values)),
-            VarType::UInt32 => call3!(self, set_uint32(vrp, n, p.cast(), n_values)),
-            VarType::Int64 | VarType::Enumeration => call3!(self, set_int64(vrp, n, p.cast(), n_values)),
-            VarType::UInt64 => call3!(self, set_uint64(vrp, n, p.cast(), n_values)),
-            VarType::Boolean => call3!(self, set_boolean(vrp, n, p.cast(), n_values)),
-            VarType::String => call3!(self, set_string(vrp, n, p.cast(), n_values)),
+            VarType::Float32 => call!(self, set_float32(vrp, n, p.cast(), n_values)),
+            VarType::Float64 => call!(self, set_float64(vrp, n, p.cast(), n_values)),
+            VarType::Int8 => call!(self, set_int8(vrp, n, p.cast(), n_values)),
+            VarType::UInt8 => call!(self, set_uint8(vrp, n, p.cast(), n_values)),
+            VarType::Int16 => call!(self, set_int16(vrp, n, p.cast(), n_values)),
+            VarType::UInt16 => call!(self, set_uint16(vrp, n, p.cast(), n_values)),
+            VarType::Int32 => call!(self, set_int32(vrp, n, p.cast(), n_values)),
+            VarType::UInt32 => call!(self, set_uint32(vrp, n, p.cast(), n_values)),
+            VarType::Int64 | VarType::Enumeration => call!(self, set_int64(vrp, n, p.cast(), n_values)),
+            VarType::UInt64 => call!(self, set_uint64(vrp, n, p.cast(), n_values)),
+            VarType::Boolean => call!(self, set_boolean(vrp, n, p.cast(), n_values)),
+            VarType::String => call!(self, set_string(vrp, n, p.cast(), n_values)),
             VarType::Binary => {
                 let sizes = vec![0usize; n_values.max(1)];
                 let sp = if values.is_some() { sizes.as_ptr() } else { ptr::null() };
-                call3!(self, set_binary(vrp, n, sp, p.cast(), n_values))
+                call!(self, set_binary(vrp, n, sp, p.cast(), n_values))
             }
             VarType::Clock => {
                 let v: Option<Vec<bool>> = values.map(|v| v.iter().map(|&x| x != 0.0).collect());
@@ -464,45 +456,45 @@ impl<'a> Instance3<'a> {
     }
 
     pub fn get_clock(&self, vr: Option<&[u32]>, n: usize, values: Option<&mut [bool]>) -> Status {
-        call3!(self, get_clock(array(vr, n), n, array_mut(values, n)))
+        call!(self, get_clock(array(vr, n), n, array_mut(values, n)))
     }
 
     pub fn set_clock(&self, vr: Option<&[u32]>, n: usize, values: Option<&[bool]>) -> Status {
-        call3!(self, set_clock(array(vr, n), n, array(values, n)))
+        call!(self, set_clock(array(vr, n), n, array(values, n)))
     }
 
     pub fn get_number_of_variable_dependencies(&self, vr: u32, n: Option<&mut usize>) -> Status {
-        call3!(self, get_number_of_variable_dependencies(vr, out(n)))
+        call!(self, get_number_of_variable_dependencies(vr, out(n)))
     }
 
     /// `fmi3GetVariableDependencies` with buffers of `n` elements.
     pub fn get_variable_dependencies(&self, vr: u32, n: usize) -> Status {
         let (mut a, mut b, mut c, mut d) = (vec![0usize; n], vec![0u32; n], vec![0usize; n], vec![0i32; n]);
-        call3!(self, get_variable_dependencies(vr, a.as_mut_ptr(), b.as_mut_ptr(), c.as_mut_ptr(), d.as_mut_ptr(), n))
+        call!(self, get_variable_dependencies(vr, a.as_mut_ptr(), b.as_mut_ptr(), c.as_mut_ptr(), d.as_mut_ptr(), n))
     }
 
     pub fn get_fmu_state(&self, state: Option<&mut usize>) -> Status {
-        call3!(self, get_fmu_state(slot(state)))
+        call!(self, get_fmu_state(slot(state)))
     }
 
     pub fn set_fmu_state(&self, state: usize) -> Status {
-        call3!(self, set_fmu_state(handle(state)))
+        call!(self, set_fmu_state(handle(state)))
     }
 
     pub fn free_fmu_state(&self, state: Option<&mut usize>) -> Status {
-        call3!(self, free_fmu_state(slot(state)))
+        call!(self, free_fmu_state(slot(state)))
     }
 
     pub fn serialized_fmu_state_size(&self, state: usize, size: Option<&mut usize>) -> Status {
-        call3!(self, serialized_fmu_state_size(handle(state), out(size)))
+        call!(self, serialized_fmu_state_size(handle(state), out(size)))
     }
 
     pub fn serialize_fmu_state(&self, state: usize, size: usize, bytes: Option<&mut [u8]>) -> Status {
-        call3!(self, serialize_fmu_state(handle(state), array_mut(bytes, size), size))
+        call!(self, serialize_fmu_state(handle(state), array_mut(bytes, size), size))
     }
 
     pub fn deserialize_fmu_state(&self, bytes: Option<&[u8]>, size: usize, state: Option<&mut usize>) -> Status {
-        call3!(self, deserialize_fmu_state(array(bytes, size), size, slot(state)))
+        call!(self, deserialize_fmu_state(array(bytes, size), size, slot(state)))
     }
 
     /// `fmi3GetDirectionalDerivative` (or, `adjoint`, `fmi3GetAdjointDerivative`).
@@ -526,9 +518,9 @@ impl<'a> Instance3<'a> {
             array_mut(sensitivity, n_sensitivity),
         );
         if adjoint {
-            call3!(self, get_adjoint_derivative(u, n_unknowns, k, n_knowns, s, n_seed, o, n_sensitivity))
+            call!(self, get_adjoint_derivative(u, n_unknowns, k, n_knowns, s, n_seed, o, n_sensitivity))
         } else {
-            call3!(self, get_directional_derivative(u, n_unknowns, k, n_knowns, s, n_seed, o, n_sensitivity))
+            call!(self, get_directional_derivative(u, n_unknowns, k, n_knowns, s, n_seed, o, n_sensitivity))
         }
     }
 
@@ -539,32 +531,32 @@ impl<'a> Instance3<'a> {
         intervals: Option<&mut [f64]>,
         qualifiers: Option<&mut [i32]>,
     ) -> Status {
-        call3!(self, get_interval_decimal(array(vr, n), n, array_mut(intervals, n), array_mut(qualifiers, n)))
+        call!(self, get_interval_decimal(array(vr, n), n, array_mut(intervals, n), array_mut(qualifiers, n)))
     }
 
     pub fn get_interval_fraction(&self, vr: Option<&[u32]>, n: usize, null: bool) -> Status {
         let (mut c, mut r, mut q) = (vec![0u64; n], vec![0u64; n], vec![0i32; n]);
         let p = |v: &mut Vec<u64>| if null { ptr::null_mut() } else { v.as_mut_ptr() };
         let qp = if null { ptr::null_mut() } else { q.as_mut_ptr() };
-        call3!(self, get_interval_fraction(array(vr, n), n, p(&mut c), p(&mut r), qp))
+        call!(self, get_interval_fraction(array(vr, n), n, p(&mut c), p(&mut r), qp))
     }
 
     pub fn get_shift_decimal(&self, vr: Option<&[u32]>, n: usize, shifts: Option<&mut [f64]>) -> Status {
-        call3!(self, get_shift_decimal(array(vr, n), n, array_mut(shifts, n)))
+        call!(self, get_shift_decimal(array(vr, n), n, array_mut(shifts, n)))
     }
 
     pub fn get_shift_fraction(&self, vr: Option<&[u32]>, n: usize, null: bool) -> Status {
         let (mut c, mut r) = (vec![0u64; n], vec![0u64; n]);
         let p = |v: &mut Vec<u64>| if null { ptr::null_mut() } else { v.as_mut_ptr() };
-        call3!(self, get_shift_fraction(array(vr, n), n, p(&mut c), p(&mut r)))
+        call!(self, get_shift_fraction(array(vr, n), n, p(&mut c), p(&mut r)))
     }
 
     /// `fmi3SetIntervalDecimal` (or, `shift`, `fmi3SetShiftDecimal`).
     pub fn set_decimal(&self, shift: bool, vr: Option<&[u32]>, n: usize, values: Option<&[f64]>) -> Status {
         if shift {
-            call3!(self, set_shift_decimal(array(vr, n), n, array(values, n)))
+            call!(self, set_shift_decimal(array(vr, n), n, array(values, n)))
         } else {
-            call3!(self, set_interval_decimal(array(vr, n), n, array(values, n)))
+            call!(self, set_interval_decimal(array(vr, n), n, array(values, n)))
         }
     }
 
@@ -579,16 +571,16 @@ impl<'a> Instance3<'a> {
     ) -> Status {
         let (c, r) = (array(counters, n), array(resolutions, n));
         if shift {
-            call3!(self, set_shift_fraction(array(vr, n), n, c, r))
+            call!(self, set_shift_fraction(array(vr, n), n, c, r))
         } else {
-            call3!(self, set_interval_fraction(array(vr, n), n, c, r))
+            call!(self, set_interval_fraction(array(vr, n), n, c, r))
         }
     }
 
     /// `fmi3UpdateDiscreteStates` (all six outputs NULL for `None`).
     pub fn update_discrete_states(&self, result: Option<&mut DiscreteUpdate>) -> Status {
         match result {
-            None => call3!(
+            None => call!(
                 self,
                 update_discrete_states(
                     ptr::null_mut(),
@@ -599,7 +591,7 @@ impl<'a> Instance3<'a> {
                     ptr::null_mut()
                 )
             ),
-            Some(r) => call3!(
+            Some(r) => call!(
                 self,
                 update_discrete_states(
                     &raw mut r.discrete_states_need_update,
@@ -615,35 +607,35 @@ impl<'a> Instance3<'a> {
 
     pub fn completed_integrator_step(&self, no_set_prior: bool, flags: Option<&mut [bool; 2]>) -> Status {
         match flags {
-            None => call3!(self, completed_integrator_step(no_set_prior, ptr::null_mut(), ptr::null_mut())),
-            Some([a, b]) => call3!(self, completed_integrator_step(no_set_prior, ptr::from_mut(a), ptr::from_mut(b))),
+            None => call!(self, completed_integrator_step(no_set_prior, ptr::null_mut(), ptr::null_mut())),
+            Some([a, b]) => call!(self, completed_integrator_step(no_set_prior, ptr::from_mut(a), ptr::from_mut(b))),
         }
     }
 
     pub fn set_time(&self, t: f64) -> Status {
-        call3!(self, set_time(t))
+        call!(self, set_time(t))
     }
 
     pub fn set_continuous_states(&self, x: Option<&[f64]>, n: usize) -> Status {
-        call3!(self, set_continuous_states(array(x, n), n))
+        call!(self, set_continuous_states(array(x, n), n))
     }
 
     pub fn me_array(&self, which: MeArray, values: Option<&mut [f64]>, n: usize) -> Status {
         let p = array_mut(values, n);
         match which {
-            MeArray::Derivatives => call3!(self, get_continuous_state_derivatives(p, n)),
-            MeArray::EventIndicators => call3!(self, get_event_indicators(p, n)),
-            MeArray::States => call3!(self, get_continuous_states(p, n)),
-            MeArray::Nominals => call3!(self, get_nominals_of_continuous_states(p, n)),
+            MeArray::Derivatives => call!(self, get_continuous_state_derivatives(p, n)),
+            MeArray::EventIndicators => call!(self, get_event_indicators(p, n)),
+            MeArray::States => call!(self, get_continuous_states(p, n)),
+            MeArray::Nominals => call!(self, get_nominals_of_continuous_states(p, n)),
         }
     }
 
     /// `fmi3GetNumberOfContinuousStates` (or, `indicators`, `…EventIndicators`).
     pub fn get_count(&self, indicators: bool, n: Option<&mut usize>) -> Status {
         if indicators {
-            call3!(self, get_number_of_event_indicators(out(n)))
+            call!(self, get_number_of_event_indicators(out(n)))
         } else {
-            call3!(self, get_number_of_continuous_states(out(n)))
+            call!(self, get_number_of_continuous_states(out(n)))
         }
     }
 
@@ -655,16 +647,16 @@ impl<'a> Instance3<'a> {
         values: Option<&mut [f64]>,
         n_values: usize,
     ) -> Status {
-        call3!(self, get_output_derivatives(array(vr, n), n, array(orders, n), array_mut(values, n_values), n_values))
+        call!(self, get_output_derivatives(array(vr, n), n, array(orders, n), array_mut(values, n_values), n_values))
     }
 
     pub fn do_step(&self, t: f64, h: f64, no_set_prior: bool, result: Option<&mut StepResult>) -> Status {
         match result {
-            None => call3!(
+            None => call!(
                 self,
                 do_step(t, h, no_set_prior, ptr::null_mut(), ptr::null_mut(), ptr::null_mut(), ptr::null_mut())
             ),
-            Some(r) => call3!(
+            Some(r) => call!(
                 self,
                 do_step(
                     t,
@@ -680,6 +672,6 @@ impl<'a> Instance3<'a> {
     }
 
     pub fn activate_model_partition(&self, clock: u32, t: f64) -> Status {
-        call3!(self, activate_model_partition(clock, t))
+        call!(self, activate_model_partition(clock, t))
     }
 }

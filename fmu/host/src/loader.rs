@@ -101,6 +101,18 @@ macro_rules! sym {
 }
 pub(crate) use sym;
 
+/// The function `$f` of an instance's table called on it, `($self.fmu.api.$f)($self.c, args…)`,
+/// as a [`Status`](crate::recorder::Status): the instance methods of both standards.
+macro_rules! call {
+    ($self:ident, $f:ident ( $($arg:expr),* )) => {{
+        // SAFETY: `c` is this live instance; every pointer argument is NULL or points to at
+        // least as many elements as the count passed with it (see `crate::pointers`), valid for
+        // the call.
+        $crate::recorder::Status::from_c(unsafe { ($self.fmu.api.$f)($self.c, $($arg),*) })
+    }};
+}
+pub(crate) use call;
+
 /// A standard's table of C functions: a struct with a field per function, of its type, and an
 /// `unsafe fn resolve` that looks each up ([`sym!`]) by the symbol name written beside it, so a
 /// function is named once. The attributes before `resolve` are its documentation (with the
