@@ -13,9 +13,9 @@ use std::path::{Path, PathBuf};
 use std::ptr;
 
 use crate::ffi::*;
-use crate::loader::{self, Layout, c_text, call};
+use crate::loader::{self, Layout, c_text, call, fmu_state_methods};
 use crate::md::{self, ModelDescription};
-use crate::pointers::{array, array_mut, handle, slot};
+use crate::pointers::{array, array_mut};
 use crate::recorder::{Message, Recorder, Status};
 
 /// The logger with its variadic tail declared as one `char*`: stable Rust cannot define a
@@ -387,31 +387,7 @@ impl<'a> Instance<'a> {
         call!(self, set_string(array(vr, n), n, array(owned.as_deref(), n)))
     }
 
-    /// `fmi2GetFMUstate(c, slot)`: `slot` is the importer's `fmi2FMUstate` variable (NULL for
-    /// `None`); its value on entry is passed as is (0 asks for a new state).
-    pub fn get_fmu_state(&self, state: Option<&mut usize>) -> Status {
-        call!(self, get_fmu_state(slot(state)))
-    }
-
-    pub fn set_fmu_state(&self, state: usize) -> Status {
-        call!(self, set_fmu_state(handle(state)))
-    }
-
-    pub fn free_fmu_state(&self, state: Option<&mut usize>) -> Status {
-        call!(self, free_fmu_state(slot(state)))
-    }
-
-    pub fn serialized_fmu_state_size(&self, state: usize, size: Option<&mut usize>) -> Status {
-        call!(self, serialized_fmu_state_size(handle(state), size.map_or(ptr::null_mut(), ptr::from_mut)))
-    }
-
-    pub fn serialize_fmu_state(&self, state: usize, size: usize, out: Option<&mut [u8]>) -> Status {
-        call!(self, serialize_fmu_state(handle(state), array_mut(out, size).cast::<fmi2Byte>(), size))
-    }
-
-    pub fn de_serialize_fmu_state(&self, bytes: Option<&[u8]>, size: usize, state: Option<&mut usize>) -> Status {
-        call!(self, de_serialize_fmu_state(array(bytes, size).cast::<fmi2Byte>(), size, slot(state)))
-    }
+    fmu_state_methods!(de_serialize_fmu_state);
 
     #[allow(clippy::too_many_arguments)]
     pub fn get_directional_derivative(

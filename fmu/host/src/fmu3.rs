@@ -11,9 +11,9 @@ use std::path::{Path, PathBuf};
 use std::ptr;
 
 use crate::ffi3::*;
-use crate::loader::{self, Layout, c_text, call};
+use crate::loader::{self, Layout, c_text, call, fmu_state_methods};
 use crate::md3::{self, ModelDescription3, VarType};
-use crate::pointers::{array, array_mut, handle, out, slot};
+use crate::pointers::{array, array_mut, out};
 use crate::recorder::{Message, Recorder, Status};
 use crate::standard3::Interface;
 
@@ -473,29 +473,7 @@ impl<'a> Instance3<'a> {
         call!(self, get_variable_dependencies(vr, a.as_mut_ptr(), b.as_mut_ptr(), c.as_mut_ptr(), d.as_mut_ptr(), n))
     }
 
-    pub fn get_fmu_state(&self, state: Option<&mut usize>) -> Status {
-        call!(self, get_fmu_state(slot(state)))
-    }
-
-    pub fn set_fmu_state(&self, state: usize) -> Status {
-        call!(self, set_fmu_state(handle(state)))
-    }
-
-    pub fn free_fmu_state(&self, state: Option<&mut usize>) -> Status {
-        call!(self, free_fmu_state(slot(state)))
-    }
-
-    pub fn serialized_fmu_state_size(&self, state: usize, size: Option<&mut usize>) -> Status {
-        call!(self, serialized_fmu_state_size(handle(state), out(size)))
-    }
-
-    pub fn serialize_fmu_state(&self, state: usize, size: usize, bytes: Option<&mut [u8]>) -> Status {
-        call!(self, serialize_fmu_state(handle(state), array_mut(bytes, size), size))
-    }
-
-    pub fn deserialize_fmu_state(&self, bytes: Option<&[u8]>, size: usize, state: Option<&mut usize>) -> Status {
-        call!(self, deserialize_fmu_state(array(bytes, size), size, slot(state)))
-    }
+    fmu_state_methods!(deserialize_fmu_state);
 
     /// `fmi3GetDirectionalDerivative` (or, `adjoint`, `fmi3GetAdjointDerivative`).
     #[allow(clippy::too_many_arguments)]

@@ -113,6 +113,41 @@ macro_rules! call {
 }
 pub(crate) use call;
 
+/// The FMU-state methods of an instance, alike in both standards but for the name of
+/// deserializing (`$deserialize`), each calling the function of its name ([`call!`]).
+macro_rules! fmu_state_methods {
+    ($deserialize:ident) => {
+        /// `GetFMUstate(c, state)`: `state` is the importer's FMU-state variable (NULL for
+        /// `None`); its value on entry is passed as is (0 asks for a new state).
+        pub fn get_fmu_state(&self, state: Option<&mut usize>) -> $crate::recorder::Status {
+            call!(self, get_fmu_state($crate::pointers::slot(state)))
+        }
+
+        pub fn set_fmu_state(&self, state: usize) -> $crate::recorder::Status {
+            call!(self, set_fmu_state($crate::pointers::handle(state)))
+        }
+
+        pub fn free_fmu_state(&self, state: Option<&mut usize>) -> $crate::recorder::Status {
+            call!(self, free_fmu_state($crate::pointers::slot(state)))
+        }
+
+        pub fn serialized_fmu_state_size(&self, state: usize, size: Option<&mut usize>) -> $crate::recorder::Status {
+            call!(self, serialized_fmu_state_size($crate::pointers::handle(state), $crate::pointers::out(size)))
+        }
+
+        pub fn serialize_fmu_state(&self, state: usize, size: usize, bytes: Option<&mut [u8]>) -> $crate::recorder::Status {
+            let bytes = $crate::pointers::array_mut(bytes, size).cast();
+            call!(self, serialize_fmu_state($crate::pointers::handle(state), bytes, size))
+        }
+
+        pub fn $deserialize(&self, bytes: Option<&[u8]>, size: usize, state: Option<&mut usize>) -> $crate::recorder::Status {
+            let bytes = $crate::pointers::array(bytes, size).cast();
+            call!(self, $deserialize(bytes, size, $crate::pointers::slot(state)))
+        }
+    };
+}
+pub(crate) use fmu_state_methods;
+
 /// A standard's table of C functions: a struct with a field per function, of its type, and an
 /// `unsafe fn resolve` that looks each up ([`sym!`]) by the symbol name written beside it, so a
 /// function is named once. The attributes before `resolve` are its documentation (with the
