@@ -167,6 +167,17 @@ fn instance_state_starts(i: &Instance<'_>) -> Vec<f64> {
     i.md().states().into_iter().map(|v| v.and_then(|v| v.start_real()).unwrap_or(0.0)).collect()
 }
 
+/// An array of `n` reals read by `get` (NaN where it writes nothing), and what the call logged.
+fn read_array<'a>(
+    i: &Instance<'a>,
+    n: usize,
+    get: fn(&Instance<'a>, Option<&mut [f64]>, usize) -> Status,
+) -> (Observed, Vec<f64>) {
+    let mut out = vec![f64::NAN; n];
+    let o = observe(i, |i| get(i, Some(&mut out), n));
+    (o, out)
+}
+
 /// Calls a Model Exchange function once with valid arguments (arrays sized from the model
 /// description) on any instance; `state` is the state it is in (for `fmi2SetTime`).
 fn call_me_function(d: &Driven<'_>, f: MeFunction, state: Option<MeState>) -> matrix::Valid {
@@ -225,26 +236,22 @@ fn call_me_function(d: &Driven<'_>, f: MeFunction, state: Option<MeState>) -> ma
             observe(i, |i| i.set_continuous_states(Some(&x), x.len()))
         }
         MeFunction::GetDerivatives => {
-            let mut out = vec![f64::NAN; nx];
-            let o = observe(i, |i| i.get_derivatives(Some(&mut out), nx));
+            let (o, out) = read_array(i, nx, Instance::get_derivatives);
             finite("derivatives", &out, &o);
             o
         }
         MeFunction::GetEventIndicators => {
-            let mut out = vec![f64::NAN; nz];
-            let o = observe(i, |i| i.get_event_indicators(Some(&mut out), nz));
+            let (o, out) = read_array(i, nz, Instance::get_event_indicators);
             finite("event indicators", &out, &o);
             o
         }
         MeFunction::GetContinuousStates => {
-            let mut out = vec![f64::NAN; nx];
-            let o = observe(i, |i| i.get_continuous_states(Some(&mut out), nx));
+            let (o, out) = read_array(i, nx, Instance::get_continuous_states);
             finite("states", &out, &o);
             o
         }
         MeFunction::GetNominalsOfContinuousStates => {
-            let mut out = vec![f64::NAN; nx];
-            let o = observe(i, |i| i.get_nominals_of_continuous_states(Some(&mut out), nx));
+            let (o, out) = read_array(i, nx, Instance::get_nominals_of_continuous_states);
             if o.status == Status::Ok && out.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
                 problem = Some(format!("nominals not finite and > 0: {out:?}"));
             }

@@ -189,17 +189,6 @@ fn causality(s: Option<&str>) -> Result<Causality, String> {
     })
 }
 
-fn variability(s: Option<&str>) -> Result<Variability, String> {
-    Ok(match s.unwrap_or("continuous") {
-        "constant" => Variability::Constant,
-        "fixed" => Variability::Fixed,
-        "tunable" => Variability::Tunable,
-        "discrete" => Variability::Discrete,
-        "continuous" => Variability::Continuous,
-        other => return Err(format!("unknown variability \"{other}\"")),
-    })
-}
-
 /// Parses a model description. Unknown elements are ignored.
 pub fn parse(xml: &str) -> Result<ModelDescription, String> {
     let mut shared = Shared::default();
@@ -260,7 +249,7 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
                 md.variables.push(ScalarVariable {
                     value_reference: vr.trim().parse().map_err(|_| format!("{var_name}: valueReference \"{vr}\""))?,
                     causality: causality(sv.get("causality").map(String::as_str))?,
-                    variability: variability(sv.get("variability").map(String::as_str))?,
+                    variability: Variability::parse(sv.get("variability").map_or("continuous", String::as_str))?,
                     initial: sv.get("initial").cloned(),
                     var_type,
                     start: t.remove("start"),

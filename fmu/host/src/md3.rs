@@ -328,16 +328,11 @@ fn causality(s: Option<&str>) -> Result<Causality, String> {
 
 /// FMI 3.0 `variability`; the default is `continuous` for Float32/Float64, else `discrete`.
 fn variability(s: Option<&str>, t: VarType) -> Result<Variability, String> {
-    Ok(match s {
-        None if matches!(t, VarType::Float32 | VarType::Float64) => Variability::Continuous,
-        None => Variability::Discrete,
-        Some("constant") => Variability::Constant,
-        Some("fixed") => Variability::Fixed,
-        Some("tunable") => Variability::Tunable,
-        Some("discrete") => Variability::Discrete,
-        Some("continuous") => Variability::Continuous,
-        Some(other) => return Err(format!("unknown variability \"{other}\"")),
-    })
+    match s {
+        None if matches!(t, VarType::Float32 | VarType::Float64) => Ok(Variability::Continuous),
+        None => Ok(Variability::Discrete),
+        Some(s) => Variability::parse(s),
+    }
 }
 
 fn value_reference(a: &Attrs, key: &str, what: &str) -> Result<Option<u32>, String> {

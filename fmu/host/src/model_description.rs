@@ -19,6 +19,21 @@ pub enum Variability {
     Continuous,
 }
 
+impl Variability {
+    /// A `variability` attribute's value (each standard applies its own default where there
+    /// is none).
+    pub(crate) fn parse(s: &str) -> Result<Self, String> {
+        Ok(match s {
+            "constant" => Self::Constant,
+            "fixed" => Self::Fixed,
+            "tunable" => Self::Tunable,
+            "discrete" => Self::Discrete,
+            "continuous" => Self::Continuous,
+            other => return Err(format!("unknown variability \"{other}\"")),
+        })
+    }
+}
+
 /// The `<DefaultExperiment>` element.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DefaultExperiment {
