@@ -173,40 +173,21 @@ impl Function {
     /// The footnote of the table cell, if any (which variables, or "debugging only").
     pub const fn footnote(self, state: State) -> Option<u8> {
         use Function as F;
-        match (self, state) {
-            (F::SetReal | F::SetInteger | F::SetBoolean | F::SetString, Instantiated) => Some(1),
-            (F::GetReal | F::GetInteger | F::GetBoolean | F::GetString, InitializationMode) => Some(2),
-            (F::SetReal | F::SetInteger | F::SetBoolean | F::SetString, InitializationMode) => Some(3),
-            (F::SetReal | F::SetInteger | F::SetBoolean | F::SetString, StepComplete) => Some(6),
-            (
-                F::GetReal
-                | F::GetInteger
-                | F::GetBoolean
-                | F::GetString
-                | F::GetFmuState
-                | F::GetDirectionalDerivative
-                | F::GetRealOutputDerivatives,
-                Error,
-            ) => Some(7),
-            (
-                F::GetReal
-                | F::GetInteger
-                | F::GetBoolean
-                | F::GetString
-                | F::GetFmuState
-                | F::GetDirectionalDerivative,
-                StepCanceled,
-            ) => Some(7),
-            (
-                F::GetReal
-                | F::GetInteger
-                | F::GetBoolean
-                | F::GetString
-                | F::GetFmuState
-                | F::GetDirectionalDerivative
-                | F::GetRealOutputDerivatives,
-                StepFailed,
-            ) => Some(8),
+        let get = matches!(self, F::GetReal | F::GetInteger | F::GetBoolean | F::GetString);
+        let set = matches!(self, F::SetReal | F::SetInteger | F::SetBoolean | F::SetString);
+        // What may still be read after an error or a canceled step (footnote 7; after a
+        // failed step, 8): the variables, an FMU state, directional derivatives and (not
+        // after a canceled step) output derivatives.
+        let read = get || matches!(self, F::GetFmuState | F::GetDirectionalDerivative);
+        let output_derivatives = matches!(self, F::GetRealOutputDerivatives);
+        match state {
+            Instantiated if set => Some(1),
+            InitializationMode if get => Some(2),
+            InitializationMode if set => Some(3),
+            StepComplete if set => Some(6),
+            Error if read || output_derivatives => Some(7),
+            StepCanceled if read => Some(7),
+            StepFailed if read || output_derivatives => Some(8),
             _ => None,
         }
     }
