@@ -83,6 +83,25 @@ impl Args {
         })
     }
 
+    /// A matrix's end: its markdown written ([`Args::write_out`]), a line with the number of
+    /// FMUs, `counts`, the failures and `more`, then each failure; whether there were none.
+    fn finish(
+        &self,
+        command: &str,
+        markdown: &str,
+        fmus: usize,
+        counts: &str,
+        failures: &[String],
+        more: &str,
+    ) -> Result<bool, String> {
+        self.write_out(command, markdown)?;
+        println!("fmi-host {command}: {fmus} FMUs, {counts}, {} failures{more}", failures.len());
+        for f in failures {
+            eprintln!("FAIL {f}");
+        }
+        Ok(failures.is_empty())
+    }
+
     /// The command line as the generated file names it.
     fn shown(&self, command: &str) -> String {
         let names: Vec<String> = self.fmus.iter().map(|p| shown_path(p)).collect();
@@ -111,12 +130,10 @@ impl Args {
 /// The options `fuzz` and `fuzz3` take.
 const FUZZ_OPTIONS: &[&str] = &["sequences", "seed", "calls", "call-timeout"];
 
-/// Prints a matrix's failures; whether there were none.
-fn report_failures(failures: &[String]) -> Result<bool, String> {
-    for f in failures {
-        eprintln!("FAIL {f}");
-    }
-    Ok(failures.is_empty())
+/// Prints a fuzzer's report; whether every check held.
+fn printed((text, ok): (String, bool)) -> Result<bool, String> {
+    print!("{text}");
+    Ok(ok)
 }
 
 fn run() -> Result<bool, String> {
@@ -129,44 +146,28 @@ fn run() -> Result<bool, String> {
             let args = parse(rest, &["out"])?;
             let fmus = args.load()?;
             let report = matrix_report::run(&fmus, &args.shown("matrix"));
-            args.write_out("matrix", &report.markdown)?;
-            println!(
-                "fmi-host matrix: {} FMUs, {} co-simulation and {} Model Exchange call × state cells, {} bad inputs, {} failures",
-                fmus.len(),
-                report.cells,
-                report.me_cells,
-                report.bad_inputs,
-                report.failures.len()
+            let counts = format!(
+                "{} co-simulation and {} Model Exchange call × state cells, {} bad inputs",
+                report.cells, report.me_cells, report.bad_inputs
             );
-            report_failures(&report.failures)
+            args.finish("matrix", &report.markdown, fmus.len(), &counts, &report.failures, "")
         }
         "fuzz" => {
             let args = parse(rest, FUZZ_OPTIONS)?;
-            let (text, ok) = fuzz::run(args.load()?, &args.fuzz_config()?);
-            print!("{text}");
-            Ok(ok)
+            printed(fuzz::run(args.load()?, &args.fuzz_config()?))
         }
         "matrix3" => {
             let args = parse(rest, &["out"])?;
             let fmus = args.load3()?;
             let started = std::time::Instant::now();
             let report = matrix3::run(&fmus, &args.shown("matrix3"));
-            args.write_out("matrix3", &report.markdown)?;
-            println!(
-                "fmi-host matrix3: {} FMUs, {} call × state cells, {} bad inputs, {} failures, {:.1} s",
-                fmus.len(),
-                report.cells,
-                report.bad_inputs,
-                report.failures.len(),
-                started.elapsed().as_secs_f64()
-            );
-            report_failures(&report.failures)
+            let counts = format!("{} call × state cells, {} bad inputs", report.cells, report.bad_inputs);
+            let took = format!(", {:.1} s", started.elapsed().as_secs_f64());
+            args.finish("matrix3", &report.markdown, fmus.len(), &counts, &report.failures, &took)
         }
         "fuzz3" => {
             let args = parse(rest, FUZZ_OPTIONS)?;
-            let (text, ok) = fuzz3::run(args.load3()?, &args.fuzz_config()?);
-            print!("{text}");
-            Ok(ok)
+            printed(fuzz3::run(args.load3()?, &args.fuzz_config()?))
         }
         "help" | "--help" | "-h" => {
             println!("{USAGE}");
