@@ -1439,11 +1439,7 @@ pub fn fuzz_fmu(fmu: &Fmu, config: &Config, progress: &Progress) -> Outcome {
         max_calls: config.max_calls.max(1),
         trace: std::env::var_os("FMI_HOST_TRACE").is_some_and(|v| v == "1"),
     };
-    fuzzer.stats.seconds = run_sequences(config, progress, |s| {
-        fuzzer.sequence(s);
-        fuzzer.stats.sequences += 1;
-        fuzzer.stats.calls
-    });
+    run_sequences(config, progress, &mut fuzzer, Fuzzer::sequence, |f| &mut f.stats);
     (fuzzer.stats, fuzzer.failures)
 }
 

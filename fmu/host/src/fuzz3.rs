@@ -430,11 +430,7 @@ pub fn fuzz_fmu(fmu: &Fmu3, config: &Config, progress: &Progress) -> Outcome3 {
         blobs: BTreeMap::new(),
         sequence: 0,
     };
-    f.stats.seconds = run_sequences(config, progress, |s| {
-        f.sequence(s);
-        f.stats.sequences += 1;
-        f.stats.calls
-    });
+    run_sequences(config, progress, &mut f, Fuzzer3::sequence, |f| &mut f.stats);
     (f.stats, f.failures)
 }
 

@@ -184,16 +184,24 @@ where
     results
 }
 
-/// Runs `config.sequences` sequences (`sequence` runs the one numbered and returns the calls
-/// made so far), telling `progress` after each; returns the seconds they took.
-pub(crate) fn run_sequences(config: &Config, progress: &Progress, mut sequence: impl FnMut(usize) -> u64) -> f64 {
+/// Runs `config.sequences` sequences of `fuzzer` (`sequence` runs the one numbered), counting
+/// them and their time in its `stats` and telling `progress` after each.
+pub(crate) fn run_sequences<F>(
+    config: &Config,
+    progress: &Progress,
+    fuzzer: &mut F,
+    sequence: fn(&mut F, usize),
+    stats: fn(&mut F) -> &mut Stats,
+) {
     let started = Instant::now();
     for s in 0..config.sequences {
-        let calls = sequence(s);
+        sequence(fuzzer, s);
+        let stats = stats(fuzzer);
+        stats.sequences += 1;
         progress.sequences_done.store(s as u64 + 1, std::sync::atomic::Ordering::Relaxed);
-        progress.calls.store(calls, std::sync::atomic::Ordering::Relaxed);
+        progress.calls.store(stats.calls, std::sync::atomic::Ordering::Relaxed);
     }
-    started.elapsed().as_secs_f64()
+    stats(fuzzer).seconds = started.elapsed().as_secs_f64();
 }
 
 /// The random stream of an FMU: from its model name, so that what an FMU gets does not depend
