@@ -1451,14 +1451,9 @@ pub fn run(fmus: Vec<Fmu>, config: &Config) -> (String, bool) {
     let started = Instant::now();
     // A hung thread outlives this function, so it shares what it uses.
     let fmus: Vec<Arc<Fmu>> = fmus.into_iter().map(Arc::new).collect();
-    let config_copy = *config;
     let mut hung: Vec<String> = Vec::new();
     let mut hung_partial: Vec<(String, u64, u64)> = Vec::new();
-    let results = run_watched(
-        &fmus,
-        config.call_timeout,
-        move |fmu, p| fuzz_fmu(fmu, &config_copy, p),
-        |k, hang| {
+    let results = run_watched(&fmus, config, fuzz_fmu, |k, hang| {
             let Hang { current, history, sequences_done: done, calls } = hang;
             let mut report = format!(
                 "HANG {}: in sequence {done} (after {done} complete sequences, {calls} calls), a call has not \

@@ -439,13 +439,8 @@ pub fn fuzz_fmu(fmu: &Fmu3, config: &Config, progress: &Progress) -> Outcome3 {
 pub fn run(fmus: Vec<Fmu3>, config: &Config) -> (String, bool) {
     let started = Instant::now();
     let fmus: Vec<Arc<Fmu3>> = fmus.into_iter().map(Arc::new).collect();
-    let copy = *config;
     let mut hung = Vec::new();
-    let results = run_watched(
-        &fmus,
-        config.call_timeout,
-        move |fmu, p| fuzz_fmu(fmu, &copy, p),
-        |k, hang| {
+    let results = run_watched(&fmus, config, fuzz_fmu, |k, hang| {
             let report = format!(
                 "HANG {}: a call has not returned after {} s: {}\n  the calls of its sequence: {}",
                 fmus[k].file_name(),

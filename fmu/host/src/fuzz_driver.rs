@@ -137,14 +137,14 @@ pub struct Hang {
     pub calls: u64,
 }
 
-/// Runs `work` on every FMU, one thread each, and watches them: a call that runs longer than
-/// `timeout` is handed to `on_hang` with the index of its FMU, and its thread is left running
+/// Runs `work` on every FMU with `config`, one thread each, and watches them: a call that runs
+/// longer than `config.call_timeout` is handed to `on_hang` with the index of its FMU, and its thread is left running
 /// (it cannot be stopped, so the caller must exit the process when this returns). Returns each
 /// FMU's outcome, in the order of `fmus`, `None` for a hung one.
 pub fn run_watched<F, O>(
     fmus: &[Arc<F>],
-    timeout: Duration,
-    work: impl Fn(&F, &Progress) -> O + Send + Copy + 'static,
+    config: &Config,
+    work: fn(&F, &Config, &Progress) -> O,
     mut on_hang: impl FnMut(usize, Hang),
 ) -> Vec<Option<O>>
 where
@@ -152,6 +152,7 @@ where
     O: Send + 'static,
 {
     let _ = epoch();
+    let (config, timeout) = (*config, config.call_timeout);
     // A hung thread outlives this function, so it shares what it uses.
     let progress: Vec<Arc<Progress>> = fmus.iter().map(|_| Arc::new(Progress::default())).collect();
     let mut threads: Vec<Option<std::thread::JoinHandle<O>>> = fmus
@@ -159,7 +160,7 @@ where
         .zip(&progress)
         .map(|(fmu, p)| {
             let (fmu, p) = (Arc::clone(fmu), Arc::clone(p));
-            Some(std::thread::spawn(move || work(&fmu, &p)))
+            Some(std::thread::spawn(move || work(&fmu, &config, &p)))
         })
         .collect();
     let mut results: Vec<Option<O>> = (0..fmus.len()).map(|_| None).collect();
