@@ -224,8 +224,22 @@ pub(crate) fn call_valid(d: &Driven<'_>, f: Function, state: State) -> Valid {
     let md = i.md();
     let h = md.step_size();
     let mut problem = None;
-    let mut nvr0 = false;
     let first = |t: VarType, c: Causality| md.of_type(t).find(|v| v.causality == c).map(|v| v.value_reference);
+    // The variables a typed fmi2Get or fmi2Set reads or writes in `state`; none, for a typed
+    // function, marks the cell (nvr = 0).
+    let (typed, vars) = match f {
+        Function::GetReal => (true, drive::gettable_in(md, VarType::Real, state)),
+        Function::GetInteger => (true, drive::gettable_in(md, VarType::Integer, state)),
+        Function::GetBoolean => (true, drive::gettable_in(md, VarType::Boolean, state)),
+        Function::GetString => (true, drive::gettable_in(md, VarType::String, state)),
+        Function::SetReal => (true, drive::settable_in(md, VarType::Real, state)),
+        Function::SetInteger => (true, drive::settable_in(md, VarType::Integer, state)),
+        Function::SetBoolean => (true, drive::settable_in(md, VarType::Boolean, state)),
+        Function::SetString => (true, drive::settable_in(md, VarType::String, state)),
+        _ => (false, Vec::new()),
+    };
+    let mut nvr0 = typed && vars.is_empty();
+    let vrs = vrs_of(&vars);
     let observed = match f {
         Function::SetDebugLogging => {
             let names: Vec<CString> =
@@ -240,8 +254,6 @@ pub(crate) fn call_valid(d: &Driven<'_>, f: Function, state: State) -> Valid {
         Function::Reset => observe(i, Instance::reset),
         Function::CancelStep => observe(i, Instance::cancel_step),
         Function::GetReal => {
-            let vrs = vrs_of(&drive::gettable_in(md, VarType::Real, state));
-            nvr0 = vrs.is_empty();
             let mut out = vec![f64::NAN; vrs.len()];
             let o = observe(i, |i| i.get_real(Some(&vrs), vrs.len(), Some(&mut out)));
             // In Error the values are "usable for debugging only" (footnote 7).
@@ -251,14 +263,10 @@ pub(crate) fn call_valid(d: &Driven<'_>, f: Function, state: State) -> Valid {
             o
         }
         Function::GetInteger => {
-            let vrs = vrs_of(&drive::gettable_in(md, VarType::Integer, state));
-            nvr0 = vrs.is_empty();
             let mut out = vec![0; vrs.len()];
             observe(i, |i| i.get_integer(Some(&vrs), vrs.len(), Some(&mut out)))
         }
         Function::GetBoolean => {
-            let vrs = vrs_of(&drive::gettable_in(md, VarType::Boolean, state));
-            nvr0 = vrs.is_empty();
             let mut out = vec![-1; vrs.len()];
             let o = observe(i, |i| i.get_boolean(Some(&vrs), vrs.len(), Some(&mut out)));
             if o.status == Status::Ok && out.iter().any(|&b| b != 0 && b != 1) {
@@ -267,39 +275,25 @@ pub(crate) fn call_valid(d: &Driven<'_>, f: Function, state: State) -> Valid {
             o
         }
         Function::GetString => {
-            let vrs = vrs_of(&drive::gettable_in(md, VarType::String, state));
-            nvr0 = vrs.is_empty();
             let mut out = vec![0usize; vrs.len()];
             observe(i, |i| i.get_string(Some(&vrs), vrs.len(), Some(&mut out)))
         }
         Function::SetReal => {
-            let vars = drive::settable_in(md, VarType::Real, state);
-            nvr0 = vars.is_empty();
             let values: Vec<f64> = vars.iter().filter_map(|v| v.start_real()).collect();
-            let vrs = vrs_of(&vars);
             observe(i, |i| i.set_real(Some(&vrs), vrs.len(), Some(&values)))
         }
         Function::SetInteger => {
-            let vars = drive::settable_in(md, VarType::Integer, state);
-            nvr0 = vars.is_empty();
             let values: Vec<i32> = vars.iter().filter_map(|v| v.start_integer()).collect();
-            let vrs = vrs_of(&vars);
             observe(i, |i| i.set_integer(Some(&vrs), vrs.len(), Some(&values)))
         }
         Function::SetBoolean => {
-            let vars = drive::settable_in(md, VarType::Boolean, state);
-            nvr0 = vars.is_empty();
             let values: Vec<i32> = vars.iter().filter_map(|v| v.start_boolean()).map(i32::from).collect();
-            let vrs = vrs_of(&vars);
             observe(i, |i| i.set_boolean(Some(&vrs), vrs.len(), Some(&values)))
         }
         Function::SetString => {
-            let vars = drive::settable_in(md, VarType::String, state);
-            nvr0 = vars.is_empty();
             let owned: Vec<CString> =
                 vars.iter().map(|v| CString::new(v.start.clone().unwrap_or_default()).unwrap_or_default()).collect();
             let values: Vec<Option<&CStr>> = owned.iter().map(|s| Some(s.as_c_str())).collect();
-            let vrs = vrs_of(&vars);
             observe(i, |i| i.set_string(Some(&vrs), vrs.len(), Some(&values)))
         }
         Function::GetFmuState => {
