@@ -6,10 +6,12 @@
 //! not depend on the FMUs' crates or their FMI layer; the FMI 2.0.4 co-simulation
 //! calling-sequence table it checks against is written here from the standard ([`standard`]).
 //!
-//! - Standard-neutral: [`loader`] (unzip, `dlopen`, symbol lookup), [`recorder`] (statuses and
+//! - Standard-neutral: [`loader`] (unzip, `dlopen`, symbol lookup, the macros that declare a
+//!   standard's function table and call an instance's functions), [`recorder`] (statuses and
 //!   logged messages), [`pointers`] (the pointer arguments of a call), [`fuzz_driver`] (a
-//!   thread per FMU under a hang watchdog), [`model_description`] (the XML walk and what both
-//!   model descriptions share), [`mutate`], [`rng`].
+//!   thread per FMU under a hang watchdog, the fuzzers' settings and statistics),
+//!   [`model_description`] (the XML walk and what both model descriptions share), [`mutate`],
+//!   [`rng`].
 //! - [`matrix`]: every function in every state, and a table of bad inputs; [`matrix_me`] the
 //!   Model Exchange matrices; [`matrix_report`] the markdown of both (`docs/boundary.md`).
 //! - [`fuzz`]: random call sequences with random arguments, checked call by call.

@@ -1,7 +1,7 @@
 //! Loading an `.fmu`, whatever its standard: unzip the archive, read `modelDescription.xml`,
 //! write the binary into a private temporary directory and `dlopen` it, never to unload it;
 //! resolving the binary's functions by name ([`sym!`]) into a standard's table of them
-//! ([`function_table!`], its C types by [`status_functions!`]); and reading the C strings an
+//! (`function_table!`, its C types by `status_functions!`); and reading the C strings an
 //! FMU hands back. The per-standard parts (which model description, which binary folder, which
 //! function table) are the arguments of [`load`].
 
