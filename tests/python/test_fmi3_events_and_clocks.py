@@ -56,6 +56,12 @@ def initialise(fmu, fmi3=True):
     fmu.exitInitializationMode()
 
 
+def terminate_and_free(*fmus):
+    for fmu in fmus:
+        fmu.terminate()
+        fmu.freeInstance()
+
+
 def status_of(fmu, function, *args) -> int:
     return getattr(fmu.dll, function)(fmu.component, *args)
 
@@ -128,9 +134,7 @@ def run_event_mode_loop(fmi3_dir, tmp_path, controller, steps=400):
         c.enterStepMode()
         voltages.append(u)
         ys.append(y)
-    for fmu in (c, p):
-        fmu.terminate()
-        fmu.freeInstance()
+    terminate_and_free(c, p)
     return voltages, ys
 
 
@@ -156,9 +160,7 @@ def run_plain_loop(folder, tmp_path, controller, fmi3, steps=400):
         y = get_real(p, [pvr["body_displacement"]])[0]
         voltages.append(u)
         ys.append(y)
-    for fmu in (c, p):
-        fmu.terminate()
-        fmu.freeInstance()
+    terminate_and_free(c, p)
     return voltages, ys
 
 
@@ -301,8 +303,7 @@ def test_scheduled_execution_closed_loop_equals_the_fmi2_loop_bit_for_bit(fmi3_d
         y = p.getFloat64([pvr["body_displacement"]])[0]
         voltages.append(u)
         ys.append(y)
-    c.terminate()
-    c.freeInstance()
+    terminate_and_free(c)
     assert (voltages, ys) == run_plain_loop(fmi3_dir.parent, tmp_path, controller, fmi3=False)
 
 
