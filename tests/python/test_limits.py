@@ -350,17 +350,23 @@ def input_changes(inputs, stop_time):
     return [k * H for k in range(1, round(stop_time / H)) if (v(k), r(k)) != (v(k - 1), r(k - 1))]
 
 
-def me_result(fmu_path, reals, stop_time=T_END, relative_tolerance=1e-10, inputs=(voltage_at, road_at),
-              output_interval=H, **solver):
-    """The plant in Model Exchange under fmpy's CVode, the inputs as the Co-Simulation's
-    (stepped: each change at a repeated time), every event recorded."""
+def stepped_signals(inputs, stop_time):
+    """The inputs as fmpy's input table, stepped as the Co-Simulation's: each change at a
+    repeated time, the old value and then the new."""
     v, r = inputs
     rows = [(0.0, v(0), r(0))]
     for t in input_changes(inputs, stop_time):
         k = round(t / H)
         rows += [(t, *rows[-1][1:]), (t, v(k), r(k))]
     rows.append((stop_time, *rows[-1][1:]))
-    signals = np.array(rows, dtype=[("time", float), ("voltage", float), ("road_height", float)])
+    return np.array(rows, dtype=[("time", float), ("voltage", float), ("road_height", float)])
+
+
+def me_result(fmu_path, reals, stop_time=T_END, relative_tolerance=1e-10, inputs=(voltage_at, road_at),
+              output_interval=H, **solver):
+    """The plant in Model Exchange under fmpy's CVode, the inputs as the Co-Simulation's
+    (stepped: each change at a repeated time), every event recorded."""
+    signals = stepped_signals(inputs, stop_time)
     return simulate_fmu(str(fmu_path), fmi_type="ModelExchange", start_values=reals, input=signals,
                         stop_time=stop_time, output_interval=output_interval, relative_tolerance=relative_tolerance,
                         record_events=True, output=list(STATES), **solver)
@@ -581,13 +587,7 @@ def test_fmi3_equals_fmi2_with_every_mechanism_on(fmu_dir, interface):
     """The stops, the clamp, friction and the bridge all on, the stick-slip inputs: the FMI 3.0
     FMU's outputs equal the FMI 2.0 FMU's bit for bit, in Co-Simulation and under CVode."""
     reals = MECHANISMS["everything"]
-    v, r = FRICTION_INPUTS
-    rows = [(0.0, v(0), r(0))]
-    for t in input_changes(FRICTION_INPUTS, T_END):
-        k = round(t / H)
-        rows += [(t, *rows[-1][1:]), (t, v(k), r(k))]
-    rows.append((T_END, *rows[-1][1:]))
-    signals = np.array(rows, dtype=[("time", float), ("voltage", float), ("road_height", float)])
+    signals = stepped_signals(FRICTION_INPUTS, T_END)
     outputs = list(STATES) + ["stop_force", "driver_voltage", "friction_force"]
     results = [simulate_fmu(str(path), fmi_type=interface, start_values=reals, input=signals, stop_time=T_END,
                             output_interval=H, step_size=H, relative_tolerance=1e-10, output=outputs)
