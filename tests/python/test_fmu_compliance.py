@@ -7,6 +7,7 @@ import math
 import re
 import shutil
 import subprocess
+import tomllib
 import zipfile
 from pathlib import Path
 
@@ -144,8 +145,14 @@ def test_documentation_and_licence_are_packaged(fmu_dir, project_root, name):
     with zipfile.ZipFile(fmu_path(fmu_dir, name)) as z:
         index = z.read("documentation/index.html").decode("utf-8")
         licence = z.read("documentation/licenses/LICENSE").decode("utf-8")
-    fragment = (project_root / "fmu" / CRATE_DIRS[name] / "documentation.html").read_text(encoding="utf-8")
+    crate = project_root / "fmu" / CRATE_DIRS[name]
+    fragment = (crate / "documentation.html").read_text(encoding="utf-8")
     assert fragment.strip() and fragment.strip() in index
+    # The fragments it shares with other FMUs (the controllers' sampled loop), each in full.
+    with open(crate / "Cargo.toml", "rb") as f:
+        shared = tomllib.load(f)["package"]["metadata"]["fmu"].get("shared-documentation", [])
+    for path in shared:
+        assert (crate / path).read_text(encoding="utf-8").strip() in index, path
     assert index.lstrip().lower().startswith("<!doctype html")
     assert "Actuators" in fragment and "2022, 11, 351" in fragment
     # The generated variables table lists every variable.

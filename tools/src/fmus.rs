@@ -5,7 +5,11 @@
 //! model-identifier = "RoadProfile"       # the FMU's file stem and the model's modelIdentifier
 //! boundary-tests = ["boundary", "scale"] # optional: its tests through the C boundary, in process
 //! example = true                         # optional: an example (fmu/examples/), see below
+//! shared-documentation = ["../sampled_fmu/documentation.html"] # optional: fragments it shares
 //! ```
+//!
+//! `shared-documentation` names HTML fragments (relative to the crate) that the FMU's page
+//! carries after its own `documentation.html`: what several FMUs share is written once.
 //!
 //! An example (the re-implemented Reference FMUs) keeps its model descriptions in
 //! `modelDescription/examples/` and is packaged by `package --examples` into
@@ -36,6 +40,8 @@ pub struct Fmu {
     pub boundary_tests: Vec<String>,
     /// An example (`example = true`).
     pub example: bool,
+    /// The documentation fragments it shares with other FMUs (`shared-documentation`), resolved.
+    pub shared_documentation: Vec<PathBuf>,
 }
 
 impl Fmu {
@@ -93,14 +99,17 @@ fn discover() -> Result<Vec<Fmu>, DynError> {
         if !is_model_identifier(id) {
             return Err(bad(&format!("model-identifier {id:?} is not a C identifier")).into());
         }
-        let boundary_tests = match &fmu["boundary-tests"] {
-            serde_json::Value::Null => Vec::new(),
-            serde_json::Value::Array(tests) => tests
-                .iter()
-                .map(|t| t.as_str().map(str::to_owned).ok_or_else(|| bad("boundary-tests must be strings")))
-                .collect::<Result<_, _>>()?,
-            _ => return Err(bad("boundary-tests must be a list of test target names").into()),
+        let strings = |key: &str| -> Result<Vec<String>, String> {
+            match &fmu[key] {
+                serde_json::Value::Null => Ok(Vec::new()),
+                serde_json::Value::Array(items) => items
+                    .iter()
+                    .map(|t| t.as_str().map(str::to_owned).ok_or_else(|| bad(&format!("{key} must be strings"))))
+                    .collect(),
+                _ => Err(bad(&format!("{key} must be a list of strings"))),
+            }
         };
+        let boundary_tests = strings("boundary-tests")?;
         let example = match &fmu["example"] {
             serde_json::Value::Null => false,
             serde_json::Value::Bool(example) => *example,
@@ -108,7 +117,15 @@ fn discover() -> Result<Vec<Fmu>, DynError> {
         };
         let manifest = PathBuf::from(package["manifest_path"].as_str().ok_or_else(|| bad("no manifest_path"))?);
         let dir = manifest.parent().ok_or_else(|| bad("manifest without a folder"))?.to_path_buf();
-        fmus.push(Fmu { id: id.to_owned(), package: name.to_owned(), dir, boundary_tests, example });
+        let shared_documentation = strings("shared-documentation")?.iter().map(|f| dir.join(f)).collect();
+        fmus.push(Fmu {
+            id: id.to_owned(),
+            package: name.to_owned(),
+            dir,
+            boundary_tests,
+            example,
+            shared_documentation,
+        });
     }
     fmus.sort_by(|a, b| a.dir.cmp(&b.dir));
     let mut ids: Vec<&str> = fmus.iter().map(|f| f.id.as_str()).collect();

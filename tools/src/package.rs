@@ -563,9 +563,20 @@ fn inputs_from(fmu: &Fmu, descriptions: &Path) -> Result<Inputs, DynError> {
     Ok(Inputs {
         reference,
         model_description: read_text(&model_description_path)?,
-        fragment: read_text(&fragment_path)? + "\n" + &read_text(&layer_path)?,
+        fragment: fragment(&fragment_path, &fmu.shared_documentation, &layer_path)?,
         model_description_path,
     })
+}
+
+/// The page's hand-written part: the FMU's own fragment, those it shares with other FMUs
+/// (`shared-documentation`), then the layer's.
+fn fragment(own: &Path, shared: &[PathBuf], layer: &Path) -> Result<String, DynError> {
+    let mut parts = vec![read_text(own)?];
+    for path in shared {
+        parts.push(read_text(path).map_err(|e| format!("shared-documentation: {e}"))?);
+    }
+    parts.push(read_text(layer)?);
+    Ok(parts.join("\n"))
 }
 
 fn read(path: &Path) -> Result<Vec<u8>, DynError> {
