@@ -51,21 +51,19 @@ class Unzipped:
         self.md = read_model_description(str(path))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
 
-    def model(self, instance_name=None) -> FMU2Model:
-        return FMU2Model(
+    def _open(self, cls, interface, instance_name):
+        return cls(
             guid=self.md.guid,
             unzipDirectory=self.directory,
-            modelIdentifier=self.md.modelExchange.modelIdentifier,
+            modelIdentifier=interface.modelIdentifier,
             instanceName=instance_name or self.name,
         )
 
+    def model(self, instance_name=None) -> FMU2Model:
+        return self._open(FMU2Model, self.md.modelExchange, instance_name)
+
     def slave(self, instance_name=None) -> FMU2Slave:
-        return FMU2Slave(
-            guid=self.md.guid,
-            unzipDirectory=self.directory,
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName=instance_name or self.name,
-        )
+        return self._open(FMU2Slave, self.md.coSimulation, instance_name)
 
 
 @pytest.fixture(scope="module")
