@@ -140,6 +140,13 @@ def blob_at(u, instance, steps):
     return fmu.serializeFMUState(fmu.getFMUState())
 
 
+def blob_in_state(fmu, state):
+    """The serialized state of `fmu`, checked to carry the code of the FMI state `state`."""
+    blob = fmu.serializeFMUState(fmu.getFMUState())
+    assert blob[state_code_offset(blob)] == STATE_CODES[state]
+    return blob
+
+
 # --- traces -----------------------------------------------------------------------------------
 
 
@@ -485,17 +492,22 @@ def test_a_bad_blob_is_refused_and_changes_nothing(unzipped, name, damage, text)
 # --- modes ------------------------------------------------------------------------------------
 
 
+def restored_from(u, state, source, target):
+    """A state taken in `state` from `source(u, "source")` (checked to carry its code), restored
+    into `target(u, "target")` after ten steps of it: the next step is refused as an illegal
+    call in that state. Returns the target and its ten steps' outputs."""
+    blob = blob_in_state(source(u, "source"), state)
+    fmu = target(u, "target")
+    before = run(u, fmu, 0, 10)
+    restore(fmu, blob)
+    expect_error(fmu.doStep, 10 * H, H, text=f"Illegal call sequence (state {state})", instance="target")
+    return fmu, before
+
+
 @pytest.mark.parametrize("name", FMUS)
 def test_a_state_from_instantiated_restores_instantiated(unzipped, name):
     u = unzipped[name]
-    source = instantiated(u, "source")
-    blob = source.serializeFMUState(source.getFMUState())
-    assert blob[state_code_offset(blob)] == STATE_CODES["Instantiated"]
-
-    target = configured(u, "target")
-    before = run(u, target, 0, 10)
-    restore(target, blob)
-    expect_error(target.doStep, 10 * H, H, text="Illegal call sequence (state Instantiated)", instance="target")
+    target, before = restored_from(u, "Instantiated", instantiated, configured)
     target.setupExperiment(startTime=0.0)
     target.enterInitializationMode()
     target.exitInitializationMode()
@@ -508,14 +520,7 @@ def test_a_state_from_instantiated_restores_instantiated(unzipped, name):
 @pytest.mark.parametrize("name", FMUS)
 def test_a_state_from_initialization_mode_restores_initialization_mode(unzipped, name):
     u = unzipped[name]
-    source = initialising(u, "source")
-    blob = source.serializeFMUState(source.getFMUState())
-    assert blob[state_code_offset(blob)] == STATE_CODES["InitializationMode"]
-
-    target = with_defaults(u, "target")
-    run(u, target, 0, 10)
-    restore(target, blob)
-    expect_error(target.doStep, 10 * H, H, text="Illegal call sequence (state InitializationMode)", instance="target")
+    target, _ = restored_from(u, "InitializationMode", initialising, with_defaults)
     expect_error(target.setupExperiment, None, 0.0, None, text="Illegal call sequence", instance="target")
     target.exitInitializationMode()
     # The parameters set in Initialization Mode came back with the state.
@@ -529,8 +534,7 @@ def test_a_state_after_terminate_restores_terminated(unzipped, name):
     run(u, source, 0, 50)
     final = outputs_now(u, source)
     source.terminate()
-    blob = source.serializeFMUState(source.getFMUState())
-    assert blob[state_code_offset(blob)] == STATE_CODES["Terminated"]
+    blob = blob_in_state(source, "Terminated")
 
     target = instantiated(u, "target")
     restore(target, blob)
