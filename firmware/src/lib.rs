@@ -24,12 +24,21 @@ extern crate alloc;
 use alloc::vec::Vec;
 
 use strum::{FromRepr, IntoStaticStr};
+// A build of some of the controllers (its features) uses some of these.
+#[allow(unused_imports)]
 use vcm_adrc::adrc::{Adrc, AdrcParams};
-use vcm_adrc::control::{Controller, Pid, PidParams};
+use vcm_adrc::control::Controller;
+#[allow(unused_imports)]
+use vcm_adrc::control::{Pid, PidParams};
+#[allow(unused_imports)]
 use vcm_adrc::ladrc::{Ladrc, LadrcParams};
-use vcm_adrc::plant::{ParamError, PlantParams};
+use vcm_adrc::plant::ParamError;
+#[cfg(feature = "closed-loop")]
+use vcm_adrc::plant::PlantParams;
 use vcm_adrc::road::Iso8608;
-use vcm_adrc::simulate::{Scenario, SimError, Trace, simulate};
+use vcm_adrc::simulate::{Scenario, SimError};
+#[cfg(feature = "closed-loop")]
+use vcm_adrc::simulate::{Trace, simulate};
 
 /// The input's first four bytes.
 pub const MAGIC: [u8; 4] = *b"VCMF";
@@ -163,6 +172,8 @@ pub enum InputError {
     UnknownCode(u8),
     /// A controller parameter the library rejects (e.g. a sample time that is not > 0).
     Param(ParamError),
+    /// A controller, precision or mode this build of the firmware leaves out (its features).
+    NotInThisBuild,
 }
 
 impl Header {
@@ -283,19 +294,34 @@ fn f64_at(b: &[u8], at: usize) -> f64 {
 }
 
 /// One controller in one precision, built as the FMU (or, for the LADRC, the library's
-/// `ControllerKind::build`) builds it.
+/// `ControllerKind::build`) builds it. The features `adrc`, `pid`, `ladrc`, `single` and
+/// `double` (all on by default) choose which the firmware carries: a build of one controller
+/// in one precision (with `closed-loop` off) is what its flash and RAM are measured on.
 #[derive(Debug)]
 pub enum Firmware {
+    #[cfg(all(feature = "adrc", feature = "double"))]
     AdrcDouble(Adrc<f64>),
+    #[cfg(all(feature = "adrc", feature = "single"))]
     AdrcSingle(Adrc<f32>),
+    #[cfg(all(feature = "pid", feature = "double"))]
     PidDouble(Pid<f64>),
+    #[cfg(all(feature = "pid", feature = "single"))]
     PidSingle(Pid<f32>),
+    #[cfg(all(feature = "ladrc", feature = "double"))]
     LadrcDouble(Ladrc<f64>),
+    #[cfg(all(feature = "ladrc", feature = "single"))]
     LadrcSingle(Ladrc<f32>),
 }
 
+#[cfg(not(all(
+    any(feature = "adrc", feature = "pid", feature = "ladrc"),
+    any(feature = "single", feature = "double")
+)))]
+compile_error!("the firmware needs at least one of the features adrc, pid, ladrc and one of single, double");
+
 impl Firmware {
     pub fn new(header: &Header) -> Result<Self, InputError> {
+        #[allow(unused_imports)] // a build of one precision uses one of them
         use Precision::{Double, Single};
         let (h, voltage_limit) = (header.sample_time, header.voltage_limit);
         if !(h.is_finite() && h > 0.0) {
@@ -303,16 +329,27 @@ impl Firmware {
         }
         // The parameters are computed in f64 and rounded once to the controller's precision,
         // as the gains of a firmware are computed offline.
-        let adrc = AdrcParams { voltage_limit, ..AdrcParams::for_sample_time(h) };
-        let pid = PidParams { voltage_limit, ..PidParams::for_sample_time(h) };
-        let ladrc = LadrcParams { voltage_limit, ..LadrcParams::default() };
+        #[allow(unused_variables)] // in a build without the controller
+        let adrc = || AdrcParams { voltage_limit, ..AdrcParams::for_sample_time(h) };
+        #[allow(unused_variables)]
+        let pid = || PidParams { voltage_limit, ..PidParams::for_sample_time(h) };
+        #[allow(unused_variables)]
+        let ladrc = || LadrcParams { voltage_limit, ..LadrcParams::default() };
         let built = match (header.kind, header.precision) {
-            (Kind::Adrc, Double) => Adrc::new(adrc).map(Self::AdrcDouble),
-            (Kind::Adrc, Single) => Adrc::<f32>::with_precision(adrc).map(Self::AdrcSingle),
-            (Kind::Pid, Double) => Pid::new(pid).map(Self::PidDouble),
-            (Kind::Pid, Single) => Pid::<f32>::with_precision(pid).map(Self::PidSingle),
-            (Kind::Ladrc, Double) => Ladrc::new(ladrc).map(Self::LadrcDouble),
-            (Kind::Ladrc, Single) => Ladrc::<f32>::with_precision(ladrc).map(Self::LadrcSingle),
+            #[cfg(all(feature = "adrc", feature = "double"))]
+            (Kind::Adrc, Double) => Adrc::new(adrc()).map(Self::AdrcDouble),
+            #[cfg(all(feature = "adrc", feature = "single"))]
+            (Kind::Adrc, Single) => Adrc::<f32>::with_precision(adrc()).map(Self::AdrcSingle),
+            #[cfg(all(feature = "pid", feature = "double"))]
+            (Kind::Pid, Double) => Pid::new(pid()).map(Self::PidDouble),
+            #[cfg(all(feature = "pid", feature = "single"))]
+            (Kind::Pid, Single) => Pid::<f32>::with_precision(pid()).map(Self::PidSingle),
+            #[cfg(all(feature = "ladrc", feature = "double"))]
+            (Kind::Ladrc, Double) => Ladrc::new(ladrc()).map(Self::LadrcDouble),
+            #[cfg(all(feature = "ladrc", feature = "single"))]
+            (Kind::Ladrc, Single) => Ladrc::<f32>::with_precision(ladrc()).map(Self::LadrcSingle),
+            #[allow(unreachable_patterns)] // with every feature on, every pair is above
+            _ => return Err(InputError::NotInThisBuild),
         };
         built.map_err(InputError::Param)
     }
@@ -321,11 +358,17 @@ impl Firmware {
     /// measurement to f32 on the way in, as it would read an ADC, and its command is exact in f64).
     pub fn controller(&mut self) -> &mut dyn Controller {
         match self {
+            #[cfg(all(feature = "adrc", feature = "double"))]
             Self::AdrcDouble(c) => c,
+            #[cfg(all(feature = "adrc", feature = "single"))]
             Self::AdrcSingle(c) => c,
+            #[cfg(all(feature = "pid", feature = "double"))]
             Self::PidDouble(c) => c,
+            #[cfg(all(feature = "pid", feature = "single"))]
             Self::PidSingle(c) => c,
+            #[cfg(all(feature = "ladrc", feature = "double"))]
             Self::LadrcDouble(c) => c,
+            #[cfg(all(feature = "ladrc", feature = "single"))]
             Self::LadrcSingle(c) => c,
         }
     }
@@ -384,6 +427,9 @@ pub fn run(header: &Header, samples: &[(f64, f64)], clock: &dyn Stopwatch) -> Re
             let commands: Vec<f64> = samples.iter().map(|&(r, y)| timed.step(r, y, h)).collect();
             commands.into_iter().map(|command| Output { command, body_displacement: f64::NAN, ticks: 0 }).collect()
         }
+        #[cfg(not(feature = "closed-loop"))]
+        Mode::ClosedLoop(_) => return Err(RunError::Input(InputError::NotInThisBuild)),
+        #[cfg(feature = "closed-loop")]
         Mode::ClosedLoop(road) => {
             let scenario = road.scenario().map_err(|e| RunError::Input(InputError::Param(e)))?;
             let trace: Trace = simulate(&PlantParams::default(), &mut timed, &scenario, h).map_err(RunError::Loop)?;

@@ -102,6 +102,9 @@ fn input_error(e: InputError) -> &'static str {
         InputError::NotAnInput => "the input is not a vcm_firmware input of this version",
         InputError::UnknownCode(_) => "the input names a controller, precision or mode this firmware does not carry",
         InputError::Param(e) => e.name,
+        InputError::NotInThisBuild => {
+            "this build of the firmware leaves out the controller, precision or mode the input asks for"
+        }
     }
 }
 

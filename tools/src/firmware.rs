@@ -19,15 +19,30 @@ pub fn check(packaged: bool) -> Result<(), DynError> {
     let for_the_target = ["-p", "vcm_firmware", "--target", nostd::TARGET, "--profile", PROFILE];
     // The microcontroller's side (`firmware/src/mcu.rs`) compiles only for the target: linted there.
     run(cargo().args(["clippy", "--quiet"]).args(for_the_target).args(["--", "-D", "warnings"]))?;
+    // One build per controller and precision, without the closed loop: what each costs in flash
+    // and RAM on its own (each only recompiles this crate); then the whole firmware, which runs.
+    let variants = target_dir().join("firmware/elf");
+    std::fs::create_dir_all(&variants)?;
+    let elf: PathBuf = target_dir().join(nostd::TARGET).join(PROFILE).join("vcm_firmware");
+    for controller in ["adrc", "pid", "ladrc"] {
+        for precision in ["double", "single"] {
+            let features = format!("{controller},{precision}");
+            run(cargo()
+                .args(["build", "--quiet", "--no-default-features", "--features", &features])
+                .args(for_the_target))?;
+            std::fs::copy(&elf, variants.join(format!("{controller}-{precision}")))?;
+        }
+    }
     run(cargo().args(["build", "--quiet"]).args(for_the_target))?;
     run(cargo().args(["build", "--quiet", "--release", "-p", "firmware_check", "-p", "cosim_master"]))?;
     if !packaged {
         package::package(true, &fmu_dir())?;
     }
-    let elf: PathBuf = target_dir().join(nostd::TARGET).join(PROFILE).join("vcm_firmware");
     run(std::process::Command::new(target_dir().join("release/firmware_check"))
         .arg("--elf")
         .arg(elf)
+        .arg("--variants")
+        .arg(variants)
         .arg("--master")
         .arg(target_dir().join("release/cosim_master"))
         .arg("--fmu-dir")

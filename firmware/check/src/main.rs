@@ -1,4 +1,4 @@
-//! `firmware_check --elf FIRMWARE --master COSIM_MASTER --fmu-dir DIR --out DIR`: the firmware
+//! `firmware_check --elf FIRMWARE --variants DIR --master COSIM_MASTER --fmu-dir DIR --out DIR`: the firmware
 //! (`vcm_firmware`, built for `thumbv7em-none-eabihf`) under QEMU on the paper's scenarios, its
 //! commands against the FMUs' and against the same code on this host, and what it costs on the
 //! emulated core. `cargo xtask firmware` builds everything and runs this.
@@ -23,6 +23,8 @@ type DynError = Box<dyn std::error::Error>;
 /// What the command line names.
 struct Paths {
     elf: PathBuf,
+    /// Builds of one controller in one precision each, named `<controller>-<precision>`.
+    variants: PathBuf,
     master: PathBuf,
     fmu_dir: PathBuf,
     out: PathBuf,
@@ -36,7 +38,13 @@ fn parse(args: &[String]) -> Result<Paths, String> {
             .map(PathBuf::from)
             .ok_or_else(|| format!("missing {flag} PATH"))
     };
-    Ok(Paths { elf: named("--elf")?, master: named("--master")?, fmu_dir: named("--fmu-dir")?, out: named("--out")? })
+    Ok(Paths {
+        elf: named("--elf")?,
+        variants: named("--variants")?,
+        master: named("--master")?,
+        fmu_dir: named("--fmu-dir")?,
+        out: named("--out")?,
+    })
 }
 
 fn main() -> ExitCode {
@@ -45,7 +53,7 @@ fn main() -> ExitCode {
         Ok(paths) => paths,
         Err(e) => {
             eprintln!(
-                "firmware_check: {e}\nusage: firmware_check --elf ELF --master COSIM_MASTER --fmu-dir DIR --out DIR"
+                "firmware_check: {e}\nusage: firmware_check --elf ELF --variants DIR --master COSIM_MASTER --fmu-dir DIR --out DIR"
             );
             return ExitCode::from(2);
         }
@@ -64,7 +72,14 @@ fn run(paths: &Paths) -> Result<(), DynError> {
     let recordings = record::all(&paths.master, &paths.fmu_dir, &paths.out.join("recorded"))?;
     let runs = replay::all(&paths.elf, &recordings, &paths.out.join("runs"))?;
     let size = report::elf_size(&paths.elf)?;
-    let (text, failures) = report::write(&recordings, &runs, &size);
+    let mut variants = Vec::new();
+    for entry in std::fs::read_dir(&paths.variants)? {
+        let path = entry?.path();
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        variants.push((name, report::elf_size(&path)?));
+    }
+    variants.sort_by(|a, b| a.0.cmp(&b.0));
+    let (text, failures) = report::write(&recordings, &runs, &size, &variants);
     std::fs::write(paths.out.join("report.md"), &text)?;
     println!("{text}");
     println!("firmware_check: wrote {}", paths.out.join("report.md").display());

@@ -61,7 +61,12 @@ fn instructions(ticks: u32) -> f64 {
 }
 
 /// The report and the broken bounds.
-pub fn write(recordings: &[Recording], runs: &[Run], size: &Size) -> (String, Vec<String>) {
+pub fn write(
+    recordings: &[Recording],
+    runs: &[Run],
+    size: &Size,
+    variants: &[(String, Size)],
+) -> (String, Vec<String>) {
     let mut failures = Vec::new();
     let mut out = String::new();
     let find = |i: usize, p: Precision| runs.iter().find(|r| r.recording == Some(i) && r.header.precision == p);
@@ -190,6 +195,19 @@ pub fn write(recordings: &[Recording], runs: &[Run], size: &Size) -> (String, Ve
         size.bss,
         vcm_firmware::HEAP_BYTES
     );
+    let _ = writeln!(
+        out,
+        "\nOne controller in one precision, replay only (a build with the features of that controller and precision, without the closed loop; the semihosting I/O included):\n"
+    );
+    table_head(&mut out, &["build", "flash [bytes]", "static RAM besides the heap [bytes]"]);
+    for (name, size) in variants {
+        let _ = writeln!(
+            out,
+            "| {name} | {} | {} |",
+            size.text + size.data,
+            (size.data + size.bss).saturating_sub(vcm_firmware::HEAP_BYTES as u64)
+        );
+    }
     closed_loops(&mut out, &mut failures, runs);
     (out, failures)
 }
