@@ -127,6 +127,22 @@ def initialise(fmu, u, reals=None, integers=None, booleans=None, start_time=0.0,
     return fmu
 
 
+def instantiated(u: Unzipped):
+    """A co-simulation slave of `u` instantiated with the tests' callbacks: in state Instantiated."""
+    fmu = u.slave()
+    fmu.instantiate(callbacks=CALLBACKS)
+    return fmu
+
+
+def initialising(u: Unzipped, start_time=0.0, stop_time=None):
+    """A co-simulation slave of `u` in Initialization Mode, its experiment from `start_time` (to
+    `stop_time`, where given)."""
+    fmu = instantiated(u)
+    fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
+    fmu.enterInitializationMode()
+    return fmu
+
+
 def stop(fmu):
     fmu.terminate()
     fmu.freeInstance()
@@ -212,10 +228,7 @@ def test_adrc_defaults_are_table_3(unzipped):
     used = {v.name: v for v in u.md.modelVariables if v.name.endswith("_used")}
     assert sorted(used) == ["beta01_used", "beta02_used", "beta03_used"]
     assert all(v.causality == "calculatedParameter" and v.start is None for v in used.values())
-    fmu = u.slave()
-    fmu.instantiate(callbacks=CALLBACKS)
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
+    fmu = initialising(u)
     in_initialization = used_eso_gains(u, fmu)
     fmu.exitInitializationMode()
     after = used_eso_gains(u, fmu)
@@ -452,10 +465,7 @@ def test_plant_direct_feedthrough_is_the_road_into_tyre_deflection_and_wheel_acc
     current limit). The declared dependencies say the same: inputs appear only there (states are
     knowns too, for Model Exchange)."""
     u = unzipped["VcmQuarterCar"]
-    fmu = u.slave()
-    fmu.instantiate(callbacks=CALLBACKS)
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
+    fmu = initialising(u)
     fmu.setReal([u.vr["road_height"], u.vr["voltage"]], [0.01, 2.0])
     outputs = [v.name for v in u.md.modelVariables if v.causality == "output"]
     values = dict(zip(outputs, fmu.getReal([u.vr[n] for n in outputs])))
@@ -495,10 +505,7 @@ def test_road_height_in_initialization_mode_is_the_start_value(unzipped):
     """road_height is an InitialUnknown (initial="calculated"): in Initialization Mode fmi2GetReal
     must return xr(startTime) for the parameters set (FMI 2.0.4 §4.2.4, §2.2.8 InitialUnknowns)."""
     u = unzipped["RoadProfile"]
-    fmu = u.slave()
-    fmu.instantiate(callbacks=CALLBACKS)
-    fmu.setupExperiment(startTime=0.3)
-    fmu.enterInitializationMode()
+    fmu = initialising(u, start_time=0.3)
     fmu.setInteger([u.vr["profile"]], [2])
     in_init = fmu.getReal([u.vr["road_height"]])[0]
     fmu.exitInitializationMode()
@@ -525,8 +532,7 @@ def test_start_time_shifts_the_sample_instants(unzipped):
 @pytest.mark.parametrize("name", FMUS)
 def test_do_step_before_initialisation_is_an_illegal_call(unzipped, name):
     u = unzipped[name]
-    fmu = u.slave()
-    fmu.instantiate(callbacks=CALLBACKS)
+    fmu = instantiated(u)
     expect_error(fmu.doStep, 0.0, H, text="fmi2DoStep: Illegal call sequence (state Instantiated).", instance=name)
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
@@ -609,10 +615,7 @@ def test_output_cannot_be_set(unzipped, name):
 
 def test_calculated_parameter_cannot_be_set(unzipped):
     u = unzipped["AdrcController"]
-    fmu = u.slave()
-    fmu.instantiate(callbacks=CALLBACKS)
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
+    fmu = initialising(u)
     expect_error(fmu.setReal, [u.vr["beta01_used"]], [500.0], text="beta01_used", instance="AdrcController")
     fmu.exitInitializationMode()
     assert fmu.getReal([u.vr["beta01_used"]])[0] == pytest.approx(1 / H, rel=1e-15)
@@ -638,10 +641,7 @@ def test_do_step_time_arguments(unzipped, name):
 @pytest.mark.parametrize("name", FMUS)
 def test_step_past_defined_stop_time(unzipped, name):
     u = unzipped[name]
-    fmu = u.slave()
-    fmu.instantiate(callbacks=CALLBACKS)
-    fmu.setupExperiment(startTime=0.0, stopTime=2 * H)
-    fmu.enterInitializationMode()
+    fmu = initialising(u, stop_time=2 * H)
     fmu.exitInitializationMode()
     fmu.doStep(0.0, H)
     fmu.doStep(H, H)
@@ -670,10 +670,7 @@ def test_step_past_defined_stop_time(unzipped, name):
 )
 def test_invalid_parameter_is_rejected_at_exit_initialisation(unzipped, name, parameter, value, setter):
     u = unzipped[name]
-    fmu = u.slave()
-    fmu.instantiate(callbacks=CALLBACKS)
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
+    fmu = initialising(u)
     if parameter == "vehicle_speed":
         fmu.setInteger([u.vr["profile"]], [3])  # validated only when the random road is selected
     getattr(fmu, setter)([u.vr[parameter]], [value])
