@@ -3,6 +3,7 @@
 #[cfg(feature = "alloc")]
 use alloc::{vec, vec::Vec};
 use core::f64::consts::PI;
+use core::fmt;
 
 #[cfg(feature = "alloc")]
 use rand_chacha::ChaCha8Rng;
@@ -428,6 +429,106 @@ impl RoadProfile {
     }
 }
 
+/// The road's parameters as the `RoadProfile` FMU (and the sweep driver, which mirrors it)
+/// take them: the integers as given, before their ranges are checked.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoadParams {
+    /// 0 flat, 1 half-sine bump, 2 bench cam, 3 ISO 8608 random road.
+    pub profile: i64,
+    /// The bump (profile 1).
+    pub bump: HalfSineBump,
+    /// The cam (profile 2).
+    pub cam: Cam,
+    /// ISO 8608 class 0 (A) to 7 (H) (profile 3).
+    pub road_class: i64,
+    /// Vehicle speed over the random road \[m/s\] (profile 3).
+    pub vehicle_speed: f64,
+    /// Seed of the random road's phases, >= 0 (profile 3).
+    pub seed: i64,
+    /// Number of harmonics of the random road, 1 to [`MAX_HARMONICS`] (profile 3).
+    pub harmonics: i64,
+}
+
+impl Default for RoadParams {
+    /// The FMU's defaults: the half-sine bump, and the default [`Iso8608`] road's integers.
+    fn default() -> Self {
+        let iso = Iso8608::default();
+        Self {
+            profile: 1,
+            bump: HalfSineBump::default(),
+            cam: Cam::default(),
+            road_class: iso.class as i64,
+            vehicle_speed: iso.speed,
+            seed: iso.seed as i64,
+            harmonics: iso.harmonics.into(),
+        }
+    }
+}
+
+/// Why [`RoadProfile::from_params`] rejected a parameter set.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RoadParamError {
+    /// An integer parameter out of its range.
+    Integer {
+        /// Name of the parameter (as in the FMU variable names).
+        name: &'static str,
+        /// The rejected value.
+        value: i64,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// A real parameter rejected by [`RoadProfile::validate`] or [`RandomRoad::new`].
+    Param(ParamError),
+}
+
+impl fmt::Display for RoadParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Integer { name, value, expected } => {
+                write!(f, "parameter {name} = {value} is invalid: expected {expected}")
+            }
+            Self::Param(e) => e.fmt(f),
+        }
+    }
+}
+
+impl core::error::Error for RoadParamError {}
+
+impl From<ParamError> for RoadParamError {
+    fn from(e: ParamError) -> Self {
+        Self::Param(e)
+    }
+}
+
+#[cfg(feature = "alloc")]
+impl RoadProfile {
+    /// The road of `p`, validated: the mapping of the `RoadProfile` FMU's parameters, with its
+    /// messages for invalid ones (the integers' checked here, the reals' by
+    /// [`RandomRoad::new`] and [`RoadProfile::validate`]).
+    pub fn from_params(p: &RoadParams) -> Result<Self, RoadParamError> {
+        let invalid = |name, value, expected| RoadParamError::Integer { name, value, expected };
+        let road = match p.profile {
+            0 => RoadProfile::Flat,
+            1 => RoadProfile::HalfSineBump(p.bump),
+            2 => RoadProfile::Cam(p.cam),
+            3 => {
+                let class = i32::try_from(p.road_class)
+                    .ok()
+                    .and_then(RoadClass::from_index)
+                    .ok_or_else(|| invalid("road_class", p.road_class, "0 (A) to 7 (H)"))?;
+                let seed = u64::try_from(p.seed).map_err(|_| invalid("seed", p.seed, "a value >= 0"))?;
+                let harmonics =
+                    u32::try_from(p.harmonics).map_err(|_| invalid("harmonics", p.harmonics, "1 to 100000"))?;
+                let iso = Iso8608 { class, speed: p.vehicle_speed, seed, harmonics };
+                RoadProfile::Random(RandomRoad::new(&iso)?)
+            }
+            other => return Err(invalid("profile", other, "0 flat, 1 bump, 2 cam or 3 random")),
+        };
+        road.validate()?;
+        Ok(road)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -446,6 +547,41 @@ mod tests {
         assert_eq!(road.height(0.0), 0.0);
         assert!((road.height(0.6) - 0.01).abs() < 1e-12); // half a turn at 50 rpm
         assert!(road.height(1.2).abs() < 1e-12);
+    }
+
+    #[cfg(feature = "alloc")]
+    #[test]
+    fn from_params_maps_the_fmu_parameters_and_names_the_invalid_one() {
+        use alloc::string::ToString;
+        let iso = Iso8608::default();
+        let p = RoadParams { profile: 3, ..RoadParams::default() };
+        assert_eq!(RoadProfile::from_params(&p), Ok(RoadProfile::Random(RandomRoad::new(&iso).unwrap())));
+        assert_eq!(RoadProfile::from_params(&RoadParams { profile: 0, ..p }), Ok(RoadProfile::Flat));
+        assert_eq!(
+            RoadProfile::from_params(&RoadParams { profile: 1, ..p }),
+            Ok(RoadProfile::HalfSineBump(HalfSineBump::default()))
+        );
+        assert_eq!(RoadProfile::from_params(&RoadParams { profile: 2, ..p }), Ok(RoadProfile::Cam(Cam::default())));
+        let message = |q: RoadParams| RoadProfile::from_params(&q).unwrap_err().to_string();
+        assert_eq!(
+            message(RoadParams { profile: 4, ..p }),
+            "parameter profile = 4 is invalid: expected 0 flat, 1 bump, 2 cam or 3 random"
+        );
+        assert_eq!(
+            message(RoadParams { road_class: 8, ..p }),
+            "parameter road_class = 8 is invalid: expected 0 (A) to 7 (H)"
+        );
+        assert_eq!(message(RoadParams { seed: -1, ..p }), "parameter seed = -1 is invalid: expected a value >= 0");
+        assert_eq!(
+            message(RoadParams { harmonics: -1, ..p }),
+            "parameter harmonics = -1 is invalid: expected 1 to 100000"
+        );
+        let speed = RandomRoad::new(&Iso8608 { speed: 0.0, ..iso }).unwrap_err().to_string();
+        assert_eq!(message(RoadParams { vehicle_speed: 0.0, ..p }), speed);
+        let frequency = RoadProfile::HalfSineBump(HalfSineBump { frequency: 0.0, ..HalfSineBump::default() });
+        let frequency = frequency.validate().unwrap_err().to_string();
+        let bump = HalfSineBump { frequency: 0.0, ..HalfSineBump::default() };
+        assert_eq!(message(RoadParams { profile: 1, bump, ..p }), frequency);
     }
 
     #[cfg(feature = "alloc")]

@@ -30,7 +30,7 @@ use vcm_adrc::adrc::{Adrc, AdrcParams};
 use vcm_adrc::control::{Controller, Pid, PidParams, voltage_limit};
 use vcm_adrc::metrics::{Metrics, report_json};
 use vcm_adrc::plant::{BackEmfSign, PlantParams};
-use vcm_adrc::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadClass, RoadProfile};
+use vcm_adrc::road::{RoadParams, RoadProfile};
 use vcm_adrc::sensor::SensorParams;
 use vcm_adrc::simulate::{Scenario, simulate_measured};
 
@@ -54,17 +54,7 @@ struct Case {
     sample_time: f64,
     limit_voltage: bool,
     voltage_limit: f64,
-    road: RoadSettings,
-}
-
-struct RoadSettings {
-    profile: i64,
-    bump: HalfSineBump,
-    cam: Cam,
-    road_class: i64,
-    vehicle_speed: f64,
-    seed: i64,
-    harmonics: i64,
+    road: RoadParams,
 }
 
 fn number(name: &str, text: &str) -> Result<f64, String> {
@@ -106,15 +96,7 @@ impl Case {
             sample_time: 0.001,
             limit_voltage: false,
             voltage_limit: DEFAULT_VOLTAGE_LIMIT,
-            road: RoadSettings {
-                profile: 1,
-                bump: HalfSineBump::default(),
-                cam: Cam::default(),
-                road_class: Iso8608::default().class as i64,
-                vehicle_speed: Iso8608::default().speed,
-                seed: Iso8608::default().seed as i64,
-                harmonics: i64::from(Iso8608::default().harmonics),
-            },
+            road: RoadParams::default(),
         };
         let mut id = None;
         let mut pid_names = Vec::new();
@@ -241,29 +223,7 @@ impl Case {
 
     /// The road as `RoadProfile` realises it, with its messages for invalid integers.
     fn road(&self) -> Result<RoadProfile, String> {
-        let r = &self.road;
-        let invalid = |name: &str, value: i64, expected: &str| {
-            format!("parameter {name} = {value} is invalid: expected {expected}")
-        };
-        let road = match r.profile {
-            0 => RoadProfile::Flat,
-            1 => RoadProfile::HalfSineBump(r.bump),
-            2 => RoadProfile::Cam(r.cam),
-            3 => {
-                let class = i32::try_from(r.road_class)
-                    .ok()
-                    .and_then(RoadClass::from_index)
-                    .ok_or_else(|| invalid("road_class", r.road_class, "0 (A) to 7 (H)"))?;
-                let seed = u64::try_from(r.seed).map_err(|_| invalid("seed", r.seed, "a value >= 0"))?;
-                let harmonics =
-                    u32::try_from(r.harmonics).map_err(|_| invalid("harmonics", r.harmonics, "1 to 100000"))?;
-                let iso = Iso8608 { class, speed: r.vehicle_speed, seed, harmonics };
-                RoadProfile::Random(RandomRoad::new(&iso).map_err(|e| e.to_string())?)
-            }
-            other => return Err(invalid("profile", other, "0 flat, 1 bump, 2 cam or 3 random")),
-        };
-        road.validate().map_err(|e| e.to_string())?;
-        Ok(road)
+        RoadProfile::from_params(&self.road).map_err(|e| e.to_string())
     }
 
     fn controller(&self) -> Result<Box<dyn Controller>, String> {

@@ -3,7 +3,7 @@
 #![forbid(unsafe_code)]
 
 use fmi_export::{Causality::*, DefaultExperiment, Model, ModelError, StateFields, Var};
-use vcm_adrc::road::{Cam, HalfSineBump, Iso8608, RandomRoad, RoadClass, RoadCursor, RoadProfile as Road};
+use vcm_adrc::road::{Cam, HalfSineBump, Iso8608, RoadCursor, RoadParams, RoadProfile as Road};
 
 /// The FMU's variables and the realised road.
 #[derive(Debug)]
@@ -94,28 +94,16 @@ impl RoadProfile {
     }
 
     fn realise(&self) -> Result<Road, ModelError> {
-        let invalid = |name: &str, value: i32, expected: &str| -> ModelError {
-            format!("parameter {name} = {value} is invalid: expected {expected}").into()
+        let params = RoadParams {
+            profile: self.profile.into(),
+            bump: self.bump,
+            cam: self.cam,
+            road_class: self.road_class.into(),
+            vehicle_speed: self.vehicle_speed,
+            seed: self.seed.into(),
+            harmonics: self.harmonics.into(),
         };
-        let road = match self.profile {
-            0 => Road::Flat,
-            1 => Road::HalfSineBump(self.bump),
-            2 => Road::Cam(self.cam),
-            3 => {
-                let class = RoadClass::from_index(self.road_class)
-                    .ok_or_else(|| invalid("road_class", self.road_class, "0 (A) to 7 (H)"))?;
-                let seed = u64::try_from(self.seed).map_err(|_| invalid("seed", self.seed, "a value >= 0"))?;
-                let harmonics =
-                    u32::try_from(self.harmonics).map_err(|_| invalid("harmonics", self.harmonics, "1 to 100000"))?;
-                let iso = Iso8608 { class, speed: self.vehicle_speed, seed, harmonics };
-                Road::Random(RandomRoad::new(&iso).map_err(|e| e.to_string())?)
-            }
-            other => {
-                return Err(invalid("profile", other, "0 flat, 1 bump, 2 cam or 3 random"));
-            }
-        };
-        road.validate().map_err(|e| e.to_string())?;
-        Ok(road)
+        Road::from_params(&params).map_err(|e| e.to_string().into())
     }
 }
 
@@ -189,6 +177,7 @@ fmi_export::export_fmu!(RoadProfile);
 #[cfg(test)]
 mod tests {
     use super::*;
+    use vcm_adrc::road::RandomRoad;
 
     /// Model Exchange through the slave's own calls: a solver sets the time, forward in small
     /// steps, back to retry, to the same time again, and reads the road each time; a fixed-step
