@@ -11,19 +11,9 @@ import csv
 from pathlib import Path
 
 from cosim import BENCH, BENCH_SENSOR, PLANT_OUTPUTS, SCENARIOS, metrics, run_closed_loop
+from figures_of_merit import TITLES, table_columns
 
-COLUMNS = (
-    ("overshoot", "overshoot [mm]", 1e3),
-    ("rise_time_50", "rise 50 % [s]", 1.0),
-    ("settling_time_5", "settling 5 % [s]", 1.0),
-    ("settling_time_2", "settling 2 % [s]", 1.0),
-    ("peak_body_displacement", "peak body [mm]", 1e3),
-    ("peak_suspension_deflection", "peak susp. defl. [mm]", 1e3),
-    ("peak_tire_deflection", "peak tyre defl. [mm]", 1e3),
-    ("rms_body_acceleration", "RMS body acc. [m/s2]", 1.0),
-    ("peak_voltage", "peak voltage [V]", 1.0),
-    ("peak_current", "peak current [A]", 1.0),
-)
+COLUMNS = table_columns(*TITLES)
 
 
 def fmt(value, scale):

@@ -54,6 +54,8 @@ from pathlib import Path
 
 import numpy as np
 
+from figures_of_merit import table_columns
+
 TOOLS = Path(__file__).resolve().parent
 PROJECT_ROOT = TOOLS.parent
 
@@ -1079,6 +1081,7 @@ def run_study(study: Study, out: Path, engine: str = "fmu", workers: int | None 
             if scheduler:
                 client = Client(scheduler)
                 client.upload_file(str(TOOLS / "cosim.py"))
+                client.upload_file(str(TOOLS / "figures_of_merit.py"))  # sweep.py imports it
                 client.upload_file(str(Path(__file__).resolve()))
                 # The workers may not see the client's files: they get copies.
                 config = _ship(client, config)
@@ -1137,15 +1140,8 @@ def run_study(study: Study, out: Path, engine: str = "fmu", workers: int | None 
 # Summary: markdown table, worst cases, box plots
 # --------------------------------------------------------------------------------------------
 
-SUMMARY_METRICS = (
-    ("peak_body_displacement", "peak body [mm]", 1e3),
-    ("peak_suspension_deflection", "peak susp. defl. [mm]", 1e3),
-    ("rms_body_acceleration", "RMS body acc. [m/s2]", 1.0),
-    ("overshoot", "overshoot [mm]", 1e3),
-    ("settling_time_2", "settling 2 % [s]", 1.0),
-    ("peak_voltage", "peak voltage [V]", 1.0),
-    ("peak_current", "peak current [A]", 1.0),
-)
+SUMMARY_METRICS = table_columns("peak_body_displacement", "peak_suspension_deflection", "rms_body_acceleration",
+                                "overshoot", "settling_time_2", "peak_voltage", "peak_current")
 
 
 def _f(v):
