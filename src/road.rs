@@ -682,6 +682,17 @@ mod cursor_tests {
         [multiples, summed, after_step]
     }
 
+    /// Reads `road` at each of [`fixed_steps`]' series of times through a fresh cursor: all on
+    /// the definition, and most reads rotations (otherwise this would test the direct sum
+    /// against itself). `what` names the road in the failure messages.
+    fn assert_fixed_steps_rotate_on_the_definition(road: &RandomRoad, what: core::fmt::Arguments<'_>) {
+        for times in fixed_steps() {
+            let (worst, rotated) = compare(road, times);
+            assert!(worst <= TOLERANCE, "{what}: {worst:e} m");
+            assert!(rotated > 0.9, "{what}: only {rotated} of the reads were rotated");
+        }
+    }
+
     fn rng() -> ChaCha8Rng {
         ChaCha8Rng::seed_from_u64(30)
     }
@@ -693,12 +704,7 @@ mod cursor_tests {
     #[test]
     fn fixed_steps_rotate_and_stay_on_the_definition() {
         let road = random_road(RoadClass::C, 20.0, 1);
-        for times in fixed_steps() {
-            let (worst, rotated) = compare(&road, times);
-            assert!(worst <= TOLERANCE, "{worst:e} m");
-            // Most reads are rotations: otherwise this would test the direct sum against itself.
-            assert!(rotated > 0.9, "only {rotated} of the reads were rotated");
-        }
+        assert_fixed_steps_rotate_on_the_definition(&road, format_args!("class C, 20 m/s, seed 1"));
     }
 
     #[test]
@@ -730,11 +736,8 @@ mod cursor_tests {
             for speed in [5.0, 20.0, 40.0] {
                 for seed in [1, 7] {
                     let road = random_road(class, speed, seed);
-                    for times in fixed_steps() {
-                        let (worst, rotated) = compare(&road, times);
-                        assert!(worst <= TOLERANCE, "class {class:?}, {speed} m/s, seed {seed}: {worst:e} m");
-                        assert!(rotated > 0.9, "class {class:?}, {speed} m/s: {rotated} rotated");
-                    }
+                    let what = format_args!("class {class:?}, {speed} m/s, seed {seed}");
+                    assert_fixed_steps_rotate_on_the_definition(&road, what);
                 }
             }
         }
