@@ -131,22 +131,32 @@ fn run(plant: &mut LimitedPlant, u: &PlantInputs, steps: usize, h: f64) -> Vec<(
     switches
 }
 
+/// Steps `limited` and `linear` by 1 ms for each pair of `inputs` (the limited plant's, the
+/// linear plant's), the limited plant switching mode at none of them, and checks that they end
+/// in the same state: the same equations stepped another way (16 products of a sixteenth
+/// step's exponential per step), so equal to rounding. `what` opens the failure message.
+fn assert_steps_as_the_linear_plant(
+    mut limited: LimitedPlant,
+    mut linear: Plant,
+    inputs: impl IntoIterator<Item = (PlantInputs, PlantInputs)>,
+    what: &str,
+) {
+    for (u_limited, u_linear) in inputs {
+        assert!(limited.step(&u_limited, 1e-3).unwrap().is_empty(), "{what}switched mode");
+        linear.step(&u_linear, 1e-3).unwrap();
+    }
+    let (a, b) = (limited.state().to_array(), linear.state().to_array());
+    for i in 0..5 {
+        assert!((a[i] - b[i]).abs() <= 1e-10 * b[i].abs().max(1e-6), "{what}{i}: {a:?} vs {b:?}");
+    }
+}
+
 #[test]
 fn without_limits_it_is_the_linear_plant() {
     let p = PlantParams::default();
-    let mut limited = LimitedPlant::new(p, Limits::NONE).unwrap();
-    let mut linear = Plant::new(p).unwrap();
     let u = PlantInputs { voltage: 12.0, road_height: 0.01 };
-    for _ in 0..500 {
-        assert!(limited.step(&u, 1e-3).unwrap().is_empty());
-        linear.step(&u, 1e-3).unwrap();
-    }
-    let (a, b) = (limited.state().to_array(), linear.state().to_array());
-    // The same equations stepped another way (16 products of a sixteenth step's exponential per
-    // step): equal to rounding.
-    for i in 0..5 {
-        assert!((a[i] - b[i]).abs() <= 1e-10 * b[i].abs().max(1e-6), "{i}: {a:?} vs {b:?}");
-    }
+    let (limited, linear) = (LimitedPlant::new(p, Limits::NONE).unwrap(), Plant::new(p).unwrap());
+    assert_steps_as_the_linear_plant(limited, linear, (0..500).map(|_| (u, u)), "");
 }
 
 #[test]
@@ -478,18 +488,14 @@ fn viscous_friction_alone_is_a_damper_beside_the_suspensions() {
     // No dry friction, so no sticking: the linear plant with Cs + Cf, to the rounding of two
     // ways of stepping the same equations.
     let p = PlantParams::default();
-    let mut with_friction = LimitedPlant::new(p, Limits { friction_viscous: 25.0, ..Limits::NONE }).unwrap();
-    let mut damper = Plant::new(PlantParams { damping: p.damping + 25.0, ..p }).unwrap();
+    let with_friction = LimitedPlant::new(p, Limits { friction_viscous: 25.0, ..Limits::NONE }).unwrap();
+    let damper = Plant::new(PlantParams { damping: p.damping + 25.0, ..p }).unwrap();
     assert_eq!((with_friction.mode_count(), with_friction.mode().friction), (9, Friction::None));
-    for k in 0..300 {
+    let inputs = (0..300).map(|k| {
         let u = PlantInputs { voltage: if k % 40 < 20 { 24.0 } else { -24.0 }, road_height: 0.01 };
-        assert!(with_friction.step(&u, 1e-3).unwrap().is_empty());
-        damper.step(&u, 1e-3).unwrap();
-    }
-    let (a, b) = (with_friction.state().to_array(), damper.state().to_array());
-    for i in 0..5 {
-        assert!((a[i] - b[i]).abs() <= 1e-10 * b[i].abs().max(1e-6), "{i}: {a:?} vs {b:?}");
-    }
+        (u, u)
+    });
+    assert_steps_as_the_linear_plant(with_friction, damper, inputs, "");
 }
 
 #[test]
@@ -499,16 +505,10 @@ fn the_bridge_applies_its_rounded_average_and_holds_the_current_at_zero_within_i
     // linear plant driven by that voltage.
     let rounded = Limits { bridge_supply: 24.0, pwm_steps: 100, ..Limits::NONE };
     for (command, applied) in [(10.0, 0.42 * 24.0), (-40.0, -24.0), (24.0, 24.0)] {
-        let mut bridge = LimitedPlant::new(p, rounded).unwrap();
-        let mut linear = Plant::new(p).unwrap();
-        for _ in 0..200 {
-            assert!(bridge.step(&PlantInputs { voltage: command, road_height: 0.0 }, 1e-3).unwrap().is_empty());
-            linear.step(&PlantInputs { voltage: applied, road_height: 0.0 }, 1e-3).unwrap();
-        }
-        let (a, b) = (bridge.state().to_array(), linear.state().to_array());
-        for i in 0..5 {
-            assert!((a[i] - b[i]).abs() <= 1e-10 * b[i].abs().max(1e-6), "{command} V, {i}: {a:?} vs {b:?}");
-        }
+        let (bridge, linear) = (LimitedPlant::new(p, rounded).unwrap(), Plant::new(p).unwrap());
+        let inputs =
+            (PlantInputs { voltage: command, road_height: 0.0 }, PlantInputs { voltage: applied, road_height: 0.0 });
+        assert_steps_as_the_linear_plant(bridge, linear, (0..200).map(|_| inputs), &format!("{command} V, "));
     }
     // 2 us of dead time at 20 kHz from 24 V: the loss is dV = 2 Vs td f = 1.92 V.
     let l = Limits { bridge_supply: 24.0, pwm_frequency: 20e3, dead_time: 2e-6, ..Limits::NONE };
