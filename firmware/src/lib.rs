@@ -1,5 +1,6 @@
 //! The controllers as firmware: what the microcontroller program (`src/main.rs`) and the host
-//! that checks it (`firmware/check`) share. `no_std`, no allocation, no I/O.
+//! that checks it (`firmware/check`) share. `no_std` and no I/O; it allocates (the outputs, and
+//! in closed loop the trace and the random road).
 //!
 //! A run is one controller, in one precision, either
 //!
@@ -7,7 +8,7 @@
 //!   ([`HEADER_BYTES`]) and then, per sample, the setpoint and the measured displacement
 //!   ([`INPUT_BYTES`], two little-endian f64); or
 //! - in closed loop with the library's plant on one of the paper's scenarios, all on the
-//!   microcontroller ([`Mode::ClosedLoop`], [`closed_loop`]): the input is the header alone.
+//!   microcontroller ([`Mode::ClosedLoop`], [`run`]): the input is the header alone.
 //!
 //! The output is, per sample, the command, the body displacement (closed loop; NaN in a replay)
 //! and the counter's ticks of the controller's step ([`OUTPUT_BYTES`]), then a [`Trailer`] (the
@@ -131,6 +132,16 @@ impl Road {
             Road::Random => Scenario::random(&Iso8608::default())?,
         })
     }
+
+    /// The `RoadProfile` FMU's `profile` that gives this scenario's road.
+    pub fn road_profile(self) -> i32 {
+        match self {
+            Road::Step => 0,
+            Road::Bump => 1,
+            Road::Cam => 2,
+            Road::Random => 3,
+        }
+    }
 }
 
 impl Mode {
@@ -168,7 +179,7 @@ pub struct Header {
 pub enum InputError {
     /// Not this protocol, or another version of it.
     NotAnInput,
-    /// A controller or precision code this firmware does not know.
+    /// A controller, precision or mode code this firmware does not know.
     UnknownCode(u8),
     /// A controller parameter the library rejects (e.g. a sample time that is not > 0).
     Param(ParamError),
@@ -177,14 +188,6 @@ pub enum InputError {
 }
 
 impl Header {
-    /// The scenario of a closed loop; `None` for a replay.
-    pub fn mode_scenario(&self) -> Option<Scenario> {
-        match self.mode {
-            Mode::Replay => None,
-            Mode::ClosedLoop(road) => road.scenario().ok(),
-        }
-    }
-
     pub fn to_bytes(&self) -> [u8; HEADER_BYTES] {
         let mut b = [0u8; HEADER_BYTES];
         b[..4].copy_from_slice(&MAGIC);

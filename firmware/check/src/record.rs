@@ -8,9 +8,8 @@ use std::process::{Command, Stdio};
 
 use vcm_adrc::ladrc::{Ladrc, LadrcParams};
 use vcm_adrc::plant::PlantParams;
-use vcm_adrc::road::Iso8608;
 use vcm_adrc::simulate::{Scenario, simulate};
-use vcm_firmware::Kind;
+use vcm_firmware::{Kind, Road};
 
 use crate::DynError;
 
@@ -32,14 +31,10 @@ pub struct Recording {
     pub commands: Vec<f64>,
 }
 
-/// The paper's scenarios with RoadProfile's `profile` for each.
+/// The paper's scenarios, those the firmware's closed loop runs, with RoadProfile's `profile`
+/// for each.
 fn scenarios() -> Result<Vec<(Scenario, i32)>, DynError> {
-    Ok(vec![
-        (Scenario::step(), 0),
-        (Scenario::bump(), 1),
-        (Scenario::cam(), 2),
-        (Scenario::random(&Iso8608::default())?, 3),
-    ])
+    Road::ALL.into_iter().map(|road| Ok((road.scenario()?, road.road_profile()))).collect()
 }
 
 /// ADRC and PID from the FMUs through `master` (traces in `dir`), the linear ADRC natively.

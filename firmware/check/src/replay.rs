@@ -30,6 +30,8 @@ pub struct Run {
     pub header: Header,
     /// The scenario's name.
     pub scenario: &'static str,
+    /// The scenario's setpoint \[m\].
+    pub setpoint: f64,
     /// For a replay, the index of its recording.
     pub recording: Option<usize>,
     pub mcu: Vec<Output>,
@@ -49,7 +51,7 @@ impl Run {
 pub fn all(elf: &Path, recordings: &[Recording], dir: &Path) -> Result<Vec<Run>, DynError> {
     std::fs::create_dir_all(dir)?;
     let elf = std::path::absolute(elf)?;
-    let mut jobs: Vec<(Header, &'static str, Option<usize>)> = Vec::new();
+    let mut jobs: Vec<(Header, &'static str, f64, Option<usize>)> = Vec::new();
     for (i, recording) in recordings.iter().enumerate() {
         for precision in Precision::ALL {
             let header = Header {
@@ -60,7 +62,8 @@ pub fn all(elf: &Path, recordings: &[Recording], dir: &Path) -> Result<Vec<Run>,
                 sample_time: SAMPLE_TIME,
                 voltage_limit: recording.voltage_limit,
             };
-            jobs.push((header, recording.scenario, Some(i)));
+            let setpoint = recording.setpoint.first().copied().unwrap_or(0.0);
+            jobs.push((header, recording.scenario, setpoint, Some(i)));
         }
     }
     for kind in Kind::ALL {
@@ -75,7 +78,7 @@ pub fn all(elf: &Path, recordings: &[Recording], dir: &Path) -> Result<Vec<Run>,
                     sample_time: SAMPLE_TIME,
                     voltage_limit: scenario.voltage_limit,
                 };
-                jobs.push((header, scenario.name, None));
+                jobs.push((header, scenario.name, scenario.setpoint, None));
             }
         }
     }
@@ -84,9 +87,11 @@ pub fn all(elf: &Path, recordings: &[Recording], dir: &Path) -> Result<Vec<Run>,
         let results: Vec<Result<Run, String>> = std::thread::scope(|scope| {
             let handles: Vec<_> = pair
                 .iter()
-                .map(|&(header, scenario, recording)| {
+                .map(|&(header, scenario, setpoint, recording)| {
                     let (elf, samples) = (&elf, recording.map(|i| samples_of(&recordings[i])).unwrap_or_default());
-                    scope.spawn(move || one(elf, header, scenario, recording, &samples, dir).map_err(|e| e.to_string()))
+                    scope.spawn(move || {
+                        one(elf, header, (scenario, setpoint), recording, &samples, dir).map_err(|e| e.to_string())
+                    })
                 })
                 .collect();
             handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err("a run's thread panicked".into()))).collect()
@@ -105,7 +110,7 @@ fn samples_of(recording: &Recording) -> Vec<(f64, f64)> {
 fn one(
     elf: &Path,
     header: Header,
-    scenario: &'static str,
+    (scenario, setpoint): (&'static str, f64),
     recording: Option<usize>,
     samples: &[(f64, f64)],
     dir: &Path,
@@ -170,5 +175,5 @@ fn one(
     let trailer = Trailer::parse(out[n * OUTPUT_BYTES..].try_into()?);
     let native =
         vcm_firmware::run(&header, samples, &NoStopwatch).map_err(|e| format!("{name} on this host: {e:?}"))?;
-    Ok(Run { header, scenario, recording, mcu, trailer, native })
+    Ok(Run { header, scenario, setpoint, recording, mcu, trailer, native })
 }

@@ -282,14 +282,13 @@ fn table_head(out: &mut String, columns: &[&str]) {
 
 /// The figures of merit of a closed loop's outputs.
 fn metrics(run: &Run) -> Metrics {
-    let setpoint = run.header.mode_scenario().map_or(0.0, |s| s.setpoint);
     let trace: Vec<Sample> = run
         .mcu
         .iter()
         .enumerate()
         .map(|(k, o)| Sample {
             time: k as f64 * run.header.sample_time,
-            setpoint,
+            setpoint: run.setpoint,
             road_height: 0.0,
             voltage: o.command,
             plant: PlantOutputs { body_displacement: o.body_displacement, ..PlantOutputs::default() },
