@@ -44,9 +44,10 @@ pub fn check() -> Result<(), DynError> {
 
 /// The layer's C ABI tests alone, for `cargo xtask test`'s soundness lane: `abi.rs` (every
 /// exported FMI 2.0 function on a toy slave) and `abi_fmi3_types.rs` (FMI 3.0's types through
-/// their C functions), where the layer's `unsafe` is. The FMU crates' boundary tests, the
-/// layer's unit tests and the plant's sensor and rate tests take 12 more minutes of one core
-/// (measured in the lane: with them the suite took 28 min of its 25): `cargo xtask miri`.
+/// their C functions), where the layer's `unsafe` is. The other FMU crates' boundary tests (all
+/// but [`LANE_FMUS`], see [`check_boundary`]), the layer's unit tests and the plant's sensor and
+/// rate tests stay with `cargo xtask miri` (with every FMU's boundary tests in the lane the
+/// suite took 28 min of its 25).
 pub fn check_abi() -> Result<(), DynError> {
     let layer = runs()?.into_iter().filter(|run| run.get(1).is_some_and(|p| p == "fmi_export"));
     check_runs(layer.filter(|run| run.iter().any(|a| a == "--test")).collect())
