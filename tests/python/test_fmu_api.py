@@ -160,6 +160,14 @@ def expect_error(call, *args, text: str, instance: str):
     assert all(m.category == "logStatusError" and m.environment == ENVIRONMENT for m in logged), logged
 
 
+def expect_refused_for_the_first(u: Unzipped, chosen, method: str, *values):
+    """In Step Complete, `method` on the first variable `chosen` picks is refused with its name."""
+    variable = next(v for v in u.md.modelVariables if chosen(v))
+    fmu = start(u)
+    expect_error(getattr(fmu, method), [variable.valueReference], *values, text=variable.name, instance=u.name)
+    stop(fmu)
+
+
 # --- an independent transcription of MODEL.md's controllers ----------------------------------
 
 
@@ -560,11 +568,7 @@ def test_unknown_value_reference(unzipped, name):
 
 @pytest.mark.parametrize("name", FMUS)
 def test_wrong_type_for_a_value_reference(unzipped, name):
-    u = unzipped[name]
-    real = next(v for v in u.md.modelVariables if v.type == "Real")
-    fmu = start(u)
-    expect_error(fmu.getInteger, [real.valueReference], text=real.name, instance=name)
-    stop(fmu)
+    expect_refused_for_the_first(unzipped[name], lambda v: v.type == "Real", "getInteger")
 
 
 @pytest.mark.parametrize(
@@ -606,11 +610,7 @@ def test_fixed_parameter_cannot_be_set_after_initialisation(unzipped, name, para
 
 @pytest.mark.parametrize("name", FMUS)
 def test_output_cannot_be_set(unzipped, name):
-    u = unzipped[name]
-    output = next(v for v in u.md.modelVariables if v.causality == "output")
-    fmu = start(u)
-    expect_error(fmu.setReal, [output.valueReference], [1.0], text=output.name, instance=name)
-    stop(fmu)
+    expect_refused_for_the_first(unzipped[name], lambda v: v.causality == "output", "setReal", [1.0])
 
 
 def test_calculated_parameter_cannot_be_set(unzipped):
