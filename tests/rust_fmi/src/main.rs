@@ -372,6 +372,12 @@ fn strip_units(xml: &str) -> String {
     text
 }
 
+/// A run that matched the reference, else its mismatches (joined) or its error.
+fn matched(run: Result<Run, String>) -> Result<Run, String> {
+    let run = run?;
+    if run.mismatches.is_empty() { Ok(run) } else { Err(run.mismatches.join("; ")) }
+}
+
 fn check(fmu: &Path, reference: &Path) -> Result<bool, String> {
     let import: Fmi3Import =
         fmi::import::new(std::io::Cursor::new(without_units(fmu)?)).map_err(|e| format!("{}: {e}", fmu.display()))?;
@@ -385,14 +391,10 @@ fn check(fmu: &Path, reference: &Path) -> Result<bool, String> {
     let mut traces = Vec::new();
     for event_mode in [false, true] {
         let label = if event_mode { "Co-Simulation with event mode" } else { "Co-Simulation" };
-        match run(&import, &case, event_mode) {
-            Ok(r) if r.mismatches.is_empty() => {
+        match matched(run(&import, &case, event_mode)) {
+            Ok(r) => {
                 println!("rust-fmi: {name}: {label}: {} steps match the reference ({} events)", r.steps, r.events);
                 traces.push(r.trace);
-            }
-            Ok(r) => {
-                ok = false;
-                println!("rust-fmi: {name}: {label}: FAILED: {}", r.mismatches.join("; "));
             }
             Err(e) => {
                 ok = false;
@@ -401,16 +403,12 @@ fn check(fmu: &Path, reference: &Path) -> Result<bool, String> {
         }
     }
     if md.model_exchange.is_some() {
-        match run_me(&import, &case) {
-            Ok(r) if r.mismatches.is_empty() => println!(
+        match matched(run_me(&import, &case)) {
+            Ok(r) => println!(
                 "rust-fmi: {name}: Model Exchange (this host's RK4): {} steps match the reference to {ME_TOLERANCE:e} \
                  (largest difference {:.1e} of the column's range; {} events)",
                 r.steps, r.worst, r.events
             ),
-            Ok(r) => {
-                ok = false;
-                println!("rust-fmi: {name}: Model Exchange: FAILED: {}", r.mismatches.join("; "));
-            }
             Err(e) => {
                 ok = false;
                 println!("rust-fmi: {name}: Model Exchange: FAILED: {e}");
