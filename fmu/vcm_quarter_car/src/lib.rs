@@ -242,6 +242,29 @@ const ALL_STATES: &[&str] =
 
 type V = Var<VcmQuarterCar>;
 
+/// A real parameter that reads and writes the field at `$field` (such as `limits.stroke`).
+macro_rules! parameter {
+    ($name:literal, $($field:ident).+) => {
+        V::real($name, Parameter, |s| s.$($field).+).set_real(|s, v| s.$($field).+ = v)
+    };
+}
+
+/// A real parameter of the plant, named as its field of `PlantParams`: setting it computes `A`
+/// and `B` again.
+macro_rules! plant_parameter {
+    ($field:ident) => {
+        V::real(stringify!($field), Parameter, |s| s.params.$field)
+            .set_real(|s, v| s.set_parameter(|s| s.params.$field = v))
+    };
+}
+
+/// A state of the plant as an output, named as its field of `PlantState`: it depends on itself.
+macro_rules! state_output {
+    ($field:ident) => {
+        V::real(stringify!($field), Output, |s| s.state().$field).depends_on(&[stringify!($field)])
+    };
+}
+
 static VARIABLES: [V; 55] = [
     V::real("voltage", Input, |s| s.inputs.voltage)
         .set_real(|s, v| s.inputs.voltage = v)
@@ -251,26 +274,14 @@ static VARIABLES: [V; 55] = [
         .set_real(|s, v| s.inputs.road_height = v)
         .unit("m")
         .describe("road height under the tyre xr, held over the communication step"),
-    V::real("body_displacement", Output, |s| s.state().body_displacement)
-        .unit("m")
-        .depends_on(&["body_displacement"])
-        .describe("body displacement x from static equilibrium"),
-    V::real("body_velocity", Output, |s| s.state().body_velocity)
-        .unit("m/s")
-        .depends_on(&["body_velocity"])
-        .describe("body velocity x'"),
+    state_output!(body_displacement).unit("m").describe("body displacement x from static equilibrium"),
+    state_output!(body_velocity).unit("m/s").describe("body velocity x'"),
     V::real("body_acceleration", Output, VcmQuarterCar::body_acceleration)
         .unit("m/s2")
         .depends_on(ALL_STATES)
         .describe("body acceleration x''"),
-    V::real("wheel_displacement", Output, |s| s.state().wheel_displacement)
-        .unit("m")
-        .depends_on(&["wheel_displacement"])
-        .describe("wheel displacement xw from static equilibrium"),
-    V::real("wheel_velocity", Output, |s| s.state().wheel_velocity)
-        .unit("m/s")
-        .depends_on(&["wheel_velocity"])
-        .describe("wheel velocity xw'"),
+    state_output!(wheel_displacement).unit("m").describe("wheel displacement xw from static equilibrium"),
+    state_output!(wheel_velocity).unit("m/s").describe("wheel velocity xw'"),
     V::real("suspension_deflection", Output, |s| s.state().wheel_displacement - s.state().body_displacement)
         .unit("m")
         .depends_on(&["body_displacement", "wheel_displacement"])
@@ -279,50 +290,20 @@ static VARIABLES: [V; 55] = [
         .unit("m")
         .depends_on(&["road_height", "wheel_displacement"])
         .describe("tyre deflection xr - xw (direct feedthrough of road_height)"),
-    V::real("coil_current", Output, |s| s.state().coil_current)
-        .unit("A")
-        .depends_on(&["coil_current"])
-        .describe("coil current ia"),
+    state_output!(coil_current).unit("A").describe("coil current ia"),
     V::real("actuator_force", Output, |s| s.params.force_constant * s.state().coil_current)
         .unit("N")
         .depends_on(&["coil_current"])
         .describe("motor force kF*ia on the body, upward positive (its reaction acts on the wheel)"),
-    V::real("body_mass", Parameter, |s| s.params.body_mass)
-        .set_real(|s, v| s.set_parameter(|s| s.params.body_mass = v))
-        .unit("kg")
-        .describe("sprung mass mb"),
-    V::real("wheel_mass", Parameter, |s| s.params.wheel_mass)
-        .set_real(|s, v| s.set_parameter(|s| s.params.wheel_mass = v))
-        .unit("kg")
-        .describe("unsprung mass mw"),
-    V::real("spring_stiffness", Parameter, |s| s.params.spring_stiffness)
-        .set_real(|s, v| s.set_parameter(|s| s.params.spring_stiffness = v))
-        .unit("N/m")
-        .describe("suspension spring stiffness Ks"),
-    V::real("damping", Parameter, |s| s.params.damping)
-        .set_real(|s, v| s.set_parameter(|s| s.params.damping = v))
-        .unit("N.s/m")
-        .describe("suspension damping Cs"),
-    V::real("tire_stiffness", Parameter, |s| s.params.tire_stiffness)
-        .set_real(|s, v| s.set_parameter(|s| s.params.tire_stiffness = v))
-        .unit("N/m")
-        .describe("tyre stiffness Kt"),
-    V::real("coil_inductance", Parameter, |s| s.params.coil_inductance)
-        .set_real(|s, v| s.set_parameter(|s| s.params.coil_inductance = v))
-        .unit("H")
-        .describe("coil inductance La"),
-    V::real("coil_resistance", Parameter, |s| s.params.coil_resistance)
-        .set_real(|s, v| s.set_parameter(|s| s.params.coil_resistance = v))
-        .unit("Ohm")
-        .describe("coil resistance Ra"),
-    V::real("force_constant", Parameter, |s| s.params.force_constant)
-        .set_real(|s, v| s.set_parameter(|s| s.params.force_constant = v))
-        .unit("N/A")
-        .describe("motor force constant kF"),
-    V::real("back_emf_constant", Parameter, |s| s.params.back_emf_constant)
-        .set_real(|s, v| s.set_parameter(|s| s.params.back_emf_constant = v))
-        .unit("V.s/m")
-        .describe("back-EMF constant kb"),
+    plant_parameter!(body_mass).unit("kg").describe("sprung mass mb"),
+    plant_parameter!(wheel_mass).unit("kg").describe("unsprung mass mw"),
+    plant_parameter!(spring_stiffness).unit("N/m").describe("suspension spring stiffness Ks"),
+    plant_parameter!(damping).unit("N.s/m").describe("suspension damping Cs"),
+    plant_parameter!(tire_stiffness).unit("N/m").describe("tyre stiffness Kt"),
+    plant_parameter!(coil_inductance).unit("H").describe("coil inductance La"),
+    plant_parameter!(coil_resistance).unit("Ohm").describe("coil resistance Ra"),
+    plant_parameter!(force_constant).unit("N/A").describe("motor force constant kF"),
+    plant_parameter!(back_emf_constant).unit("V.s/m").describe("back-EMF constant kb"),
     V::boolean("paper_back_emf_sign", Parameter, |s| s.paper_back_emf_sign)
         .set_boolean(|s, v| s.set_parameter(|s| s.paper_back_emf_sign = v))
         .describe("use the paper's ve = kb*(xw' - x'), which creates energy, instead of ve = kb*(x' - xw')"),
@@ -348,20 +329,16 @@ static VARIABLES: [V; 55] = [
         .unit("m")
         .depends_on(&["body_displacement"])
         .describe("body displacement as the bench's sensor reads it: noise, range, resolution, DAQ (wire it to a controller's measured_displacement)"),
-    V::real("sensor_resolution", Parameter, |s| s.sensor_params.resolution)
-        .set_real(|s, v| s.sensor_params.resolution = v)
+    parameter!("sensor_resolution", sensor_params.resolution)
         .unit("m")
         .describe("sensor resolution: the reading is rounded to a multiple of it; 0: ideal (the bench's laser: 20e-6)"),
-    V::real("sensor_range", Parameter, |s| s.sensor_params.range)
-        .set_real(|s, v| s.sensor_params.range = v)
+    parameter!("sensor_range", sensor_params.range)
         .unit("m")
         .describe("sensor range: the reading is clipped to +-range; 0: unlimited (the bench's laser: 0.05)"),
-    V::real("sensor_noise", Parameter, |s| s.sensor_params.noise_std)
-        .set_real(|s, v| s.sensor_params.noise_std = v)
+    parameter!("sensor_noise", sensor_params.noise_std)
         .unit("m")
         .describe("standard deviation of the sensor's white noise; 0: none"),
-    V::real("sensor_noise_interval", Parameter, |s| s.sensor_params.noise_interval)
-        .set_real(|s, v| s.sensor_params.noise_interval = v)
+    parameter!("sensor_noise_interval", sensor_params.noise_interval)
         .unit("s")
         .describe("one noise value holds over each such interval from the start time (the measurement's sampling)"),
     V::integer("sensor_seed", Parameter, |s| s.sensor_params.noise_seed as i32)
@@ -370,34 +347,27 @@ static VARIABLES: [V; 55] = [
     V::integer("daq_bits", Parameter, |s| s.daq_bits)
         .set_integer(|s, v| (s.daq_bits, s.sensor_params.daq_bits) = (v, u32::try_from(v).unwrap_or(u32::MAX)))
         .describe("resolution of the DAQ's converter in bits; 0: no DAQ (the bench's: 16)"),
-    V::real("daq_span", Parameter, |s| s.sensor_params.daq_span)
-        .set_real(|s, v| s.sensor_params.daq_span = v)
+    parameter!("daq_span", sensor_params.daq_span)
         .unit("V")
         .describe("the DAQ converts -daq_span to +daq_span (the bench's: 10)"),
-    V::real("sensor_gain", Parameter, |s| s.sensor_params.gain)
-        .set_real(|s, v| s.sensor_params.gain = v)
+    parameter!("sensor_gain", sensor_params.gain)
         .unit("V/m")
         .describe("the sensor's output voltage per metre, into the DAQ (the bench's: 10 V per 50 mm)"),
     // The bench's limits (vcm_adrc::limits), appended as the sensor was; all off by default,
     // and then the plant is the linear one, bit for bit.
-    V::real("current_limit", Parameter, |s| s.limits.current_limit)
-        .set_real(|s, v| s.limits.current_limit = v)
+    parameter!("current_limit", limits.current_limit)
         .unit("A")
         .describe("the driver's current limit: it clamps its voltage so that |ia| stays at or below it; 0: none (the bench's: 10.6)"),
-    V::real("thrust_limit", Parameter, |s| s.limits.thrust_limit)
-        .set_real(|s, v| s.limits.thrust_limit = v)
+    parameter!("thrust_limit", limits.thrust_limit)
         .unit("N")
         .describe("the motor's thrust limit, enforced as a current limit of thrust_limit/force_constant; 0: none (the bench's: 87)"),
-    V::real("motor_stroke", Parameter, |s| s.limits.stroke)
-        .set_real(|s, v| s.limits.stroke = v)
+    parameter!("motor_stroke", limits.stroke)
         .unit("m")
         .describe("total motor stroke: end-stops at a suspension deflection of +-motor_stroke/2; 0: none (the bench's: 0.0563)"),
-    V::real("stop_stiffness", Parameter, |s| s.limits.stop_stiffness)
-        .set_real(|s, v| s.limits.stop_stiffness = v)
+    parameter!("stop_stiffness", limits.stop_stiffness)
         .unit("N/m")
         .describe("stiffness Kc of the end-stops' contact (a spring beside the suspension past the stop)"),
-    V::real("stop_damping", Parameter, |s| s.limits.stop_damping)
-        .set_real(|s, v| s.limits.stop_damping = v)
+    parameter!("stop_damping", limits.stop_damping)
         .unit("N.s/m")
         .describe("damping Cc of the end-stops' contact (a damper beside the spring; the two together only push: contact ends where their force reaches 0)"),
     V::real("stop_force", Output, VcmQuarterCar::stop_force)
@@ -419,16 +389,13 @@ static VARIABLES: [V; 55] = [
     V::real("negative_current_limit_indicator", Local, |s| s.indicator(3))
         .describe("event indicator: off the negative current limit ia + I [A]; at it va + Ra*I - ve [V], < 0 while the command pushes the current further (1 without a limit)"),
     // Friction between body and wheel (vcm_adrc::limits), appended; off by default.
-    V::real("friction_coulomb", Parameter, |s| s.limits.friction_coulomb)
-        .set_real(|s, v| s.limits.friction_coulomb = v)
+    parameter!("friction_coulomb", limits.friction_coulomb)
         .unit("N")
         .describe("Coulomb friction Fc between body and wheel while they slide (the motor's guide, the suspension's bearings): -Fc sign(x' - xw') on the body; 0: none"),
-    V::real("friction_static", Parameter, |s| s.limits.friction_static)
-        .set_real(|s, v| s.limits.friction_static = v)
+    parameter!("friction_static", limits.friction_static)
         .unit("N")
         .describe("static friction Fs: body and wheel stick (x' = xw', a mode) while the force that holds them is at most Fs, and break away when it reaches Fs; 0: friction_coulomb; else at least friction_coulomb"),
-    V::real("friction_viscous", Parameter, |s| s.limits.friction_viscous)
-        .set_real(|s, v| s.limits.friction_viscous = v)
+    parameter!("friction_viscous", limits.friction_viscous)
         .unit("N.s/m")
         .describe("viscous friction Cf between body and wheel, -Cf (x' - xw') on the body beside the suspension's damping; 0: none"),
     V::real("friction_force", Output, VcmQuarterCar::friction_force)
@@ -440,21 +407,16 @@ static VARIABLES: [V; 55] = [
     V::real("backward_slide_indicator", Local, |s| s.indicator(5))
         .describe("event indicator: sliding, x' - xw' [m/s], < 0 while the body slides down the wheel; stuck, Fs - f [N], < 0 past breakaway downward (1 without dry friction)"),
     // The H-bridge that drives the coil (vcm_adrc::limits), appended; off by default.
-    V::real("bridge_supply", Parameter, |s| s.limits.bridge_supply)
-        .set_real(|s, v| s.limits.bridge_supply = v)
+    parameter!("bridge_supply", limits.bridge_supply)
         .unit("V")
         .describe("supply Vs of the H-bridge that drives the coil: the voltage applied is the PWM's average, the command clamped to +-Vs, rounded to pwm_steps and less the dead time's loss; 0: no bridge, the command is applied (the bench's: 24)"),
-    V::real("pwm_frequency", Parameter, |s| s.limits.pwm_frequency)
-        .set_real(|s, v| s.limits.pwm_frequency = v)
-        .unit("Hz")
-        .describe("the bridge's PWM frequency f"),
+    parameter!("pwm_frequency", limits.pwm_frequency).unit("Hz").describe("the bridge's PWM frequency f"),
     V::integer("pwm_steps", Parameter, |s| s.limits.pwm_steps as i32)
         .set_integer(|s, v| s.limits.pwm_steps = v as u32)
         .min(0.0)
         .max(1e9)
         .describe("counts per PWM period N: the duty is a multiple of 1/N; 0: continuous"),
-    V::real("dead_time", Parameter, |s| s.limits.dead_time)
-        .set_real(|s, v| s.limits.dead_time = v)
+    parameter!("dead_time", limits.dead_time)
         .unit("s")
         .describe("dead time td per switching of a bridge leg: the diodes then conduct against the current, a loss of 2 Vs td f; the current stays at 0 while the command less the back-EMF is within it; less than half the PWM period; 0: none"),
     V::real("positive_current_indicator", Local, |s| s.indicator(6))
