@@ -1,65 +1,21 @@
-//! Calls the exported `extern "C"` functions in-process, as an importer would, on a toy slave.
+//! Calls the exported `extern "C"` functions in-process, as an importer would, on the layer's toy
+//! slave (`ffi::testing::Toy`: y = k * g * u at each step; u = 13 panics, u < 0 is a model error
+//! whose message contains `%`).
 
 use std::ffi::{CStr, CString};
 use std::ptr;
 
-use fmi_export::ffi::testing::{Log, callbacks};
+use fmi_export::Model;
+use fmi_export::ffi::testing::{Log, Toy, callbacks};
 use fmi_export::ffi::*;
-use fmi_export::{Causality::*, DefaultExperiment, Model, ModelError, Var};
-
-/// y = k * u at each step; u = 13 panics, u < 0 is a model error whose message contains `%`.
-#[derive(Debug)]
-pub struct Toy {
-    u: f64,
-    y: f64,
-    k: f64,
-    n: i32,
-    on: bool,
-}
-
-type V = Var<Toy>;
-
-static VARS: [V; 5] = [
-    V::real("u", Input, |s| s.u).set_real(|s, v| s.u = v).unit("m").describe("input"),
-    V::real("y", Output, |s| s.y).unit("m").describe("output").depends_on(&["u"]),
-    V::real("k", Parameter, |s| s.k).set_real(|s, v| s.k = v).unit("1"),
-    V::integer("n", Output, |s| s.n).describe("steps taken"),
-    V::boolean("on", Input, |s| s.on).set_boolean(|s, v| s.on = v),
-];
-
-impl Model for Toy {
-    const MODEL_NAME: &'static str = "Toy";
-    const DESCRIPTION: &'static str = "gain for ABI tests";
-    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(1.0).with_step(0.1);
-    const VARIABLES: &'static [Var<Self>] = &VARS;
-    fn new() -> Self {
-        Self { u: 0.0, y: 0.0, k: 2.0, n: 0, on: true }
-    }
-    fn exit_initialization(&mut self, _: f64) -> Result<(), ModelError> {
-        Ok(())
-    }
-    fn do_step(&mut self, _: f64, _: f64) -> Result<(), ModelError> {
-        assert!(self.u != 13.0, "unlucky input");
-        if self.u < 0.0 {
-            return Err(format!("u = {} < 0 is 100% invalid: %s %n %d", self.u).into());
-        }
-        self.y = self.k * self.u;
-        self.n += 1;
-        Ok(())
-    }
-    fn state_fields(&mut self, fields: &mut fmi_export::StateFields<'_>) {
-        fields.real("y", &mut self.y);
-        fields.integer("n", &mut self.n);
-    }
-}
 
 fmi_export::export_fmu!(Toy);
 
 const U: u32 = 0;
 const Y: u32 = 1;
 const K: u32 = 2;
-const N: u32 = 3;
-const ON: u32 = 4;
+const N: u32 = 4;
+const ON: u32 = 5;
 
 fn guid() -> CString {
     CString::new(fmi_export::guid::<Toy>()).unwrap()
@@ -234,7 +190,7 @@ fn bad_value_references_and_types_are_rejected() {
         assert_eq!(fmi2GetReal(fmu.0, [Y, 99].as_ptr(), 2, out.as_mut_ptr()), fmi2Error);
         assert!(recorder.last_message().text.contains("value reference 99 does not exist"));
         assert_eq!(fmi2GetReal(fmu.0, [Y, N].as_ptr(), 2, out.as_mut_ptr()), fmi2Error);
-        assert!(recorder.last_message().text.contains("variable n (vr 3) is Integer, not Real"));
+        assert!(recorder.last_message().text.contains("variable n (vr 4) is Integer, not Real"));
         assert_eq!(fmi2GetReal(fmu.0, ptr::null(), 0, ptr::null_mut()), fmi2OK);
         assert_eq!(fmi2GetReal(fmu.0, ptr::null(), 1, out.as_mut_ptr()), fmi2Error);
         assert!(recorder.last_message().text.contains("NULL"));
@@ -244,7 +200,7 @@ fn bad_value_references_and_types_are_rejected() {
         assert_eq!(flag, fmi2True);
         assert_eq!(fmi2SetBoolean(fmu.0, &ON, 1, &-5), fmi2OK); // nonzero is true
         assert_eq!(fmi2SetInteger(fmu.0, &N, 1, &1), fmi2Error);
-        assert!(recorder.last_message().text.ends_with("variable n (vr 3) cannot be set"));
+        assert!(recorder.last_message().text.ends_with("variable n (vr 4) cannot be set"));
     }
     assert_eq!(fmu.set_real(&[Y], &[1.0]), fmi2Error);
     assert!(recorder.last_message().text.ends_with("variable y (vr 1) cannot be set"));
@@ -484,9 +440,10 @@ fn model_description_matches_the_table() {
         }
     }
     assert_eq!(guid, fmi_export::guid::<Toy>());
-    let expected: Vec<_> = VARS.iter().enumerate().map(|(vr, v)| (v.name().to_owned(), vr.to_string())).collect();
+    let expected: Vec<_> =
+        Toy::VARIABLES.iter().enumerate().map(|(vr, v)| (v.name().to_owned(), vr.to_string())).collect();
     assert_eq!(variables, expected);
-    assert_eq!(outputs, [("2".into(), "1".into()), ("4".into(), String::new())]);
+    assert_eq!(outputs, [("2".into(), String::new()), ("5".into(), String::new())]);
     assert!(xml.contains("<CoSimulation modelIdentifier=\"Toy\" canHandleVariableCommunicationStepSize=\"true\""));
     assert!(xml.contains("<Unit name=\"m\">\n      <BaseUnit m=\"1\"/>"));
 }

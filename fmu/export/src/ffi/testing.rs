@@ -1,6 +1,7 @@
 //! An in-process host for an FMU crate's own tests (feature `testing`): it calls this binary's
 //! exported C functions exactly as an importer would, with a recording logger, so FMU crates can
-//! test threads, many instances, long runs and FMU state through the real boundary.
+//! test threads, many instances, long runs and FMU state through the real boundary; and
+//! [`Toy`], the model of the layer's own tests.
 //!
 //! The logger relies on the x86-64 System V calling convention (a callee declared with one fixed
 //! `char*` in place of `...` reads the first variadic argument): test use only.
@@ -12,6 +13,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use super::export::*;
 use super::types::*;
+use crate::Causality::{Input, Output, Parameter};
+use crate::{DefaultExperiment, Model, ModelError, Var, Variability};
 
 /// One message an FMU logged.
 #[derive(Debug, Clone, PartialEq)]
@@ -419,6 +422,61 @@ impl Drop for TestInstance {
             fmi2FreeInstance(self.c);
             drop(Box::from_raw(self.log.as_ptr()));
         }
+    }
+}
+
+/// The layer's own test model, for its unit tests and its C ABI tests (which export it with
+/// `export_fmu!`): y = k * g * u, sampled at `do_step`. u = 13 panics, u < 0 is a model error
+/// whose message contains `%`, k > 100 is refused at initialization, and the input 42 ends the
+/// simulation (for the termination tests).
+#[derive(Debug)]
+pub struct Toy {
+    pub(crate) u: f64,
+    pub(crate) y: f64,
+    pub(crate) k: f64,
+    pub(crate) g: f64,
+    pub(crate) n: i32,
+    pub(crate) on: bool,
+}
+
+/// Written `V::real`, not `Var::real`: the element type cannot reach a closure inside a method chain.
+type V = Var<Toy>;
+
+static TOY_VARS: [V; 6] = [
+    V::real("u", Input, |s| s.u).set_real(|s, v| s.u = v).unit("m"),
+    V::real("y", Output, |s| s.y).unit("m"),
+    V::real("k", Parameter, |s| s.k).set_real(|s, v| s.k = v).unit("1"),
+    V::real("g", Parameter, |s| s.g).set_real(|s, v| s.g = v).variability(Variability::Tunable),
+    V::integer("n", Output, |s| s.n),
+    V::boolean("on", Input, |s| s.on).set_boolean(|s, v| s.on = v),
+];
+
+impl Model for Toy {
+    const MODEL_NAME: &'static str = "Toy";
+    const DESCRIPTION: &'static str = "gain";
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(1.0).with_step(0.1);
+    const VARIABLES: &'static [Var<Self>] = &TOY_VARS;
+    fn new() -> Self {
+        Self { u: 0.0, y: 0.0, k: 2.0, g: 1.0, n: 0, on: true }
+    }
+    fn exit_initialization(&mut self, _: f64) -> Result<(), ModelError> {
+        if self.k > 100.0 { Err("k too large".into()) } else { Ok(()) }
+    }
+    fn do_step(&mut self, _: f64, _: f64) -> Result<(), ModelError> {
+        assert!(self.u != 13.0, "unlucky input");
+        if self.u < 0.0 {
+            return Err(format!("u = {} < 0 is 100% invalid: %s %n %d", self.u).into());
+        }
+        self.y = self.k * self.g * self.u;
+        self.n += 1;
+        Ok(())
+    }
+    fn state_fields(&mut self, fields: &mut crate::StateFields<'_>) {
+        fields.real("y", &mut self.y);
+        fields.integer("n", &mut self.n);
+    }
+    fn terminated(&self) -> bool {
+        self.u == 42.0
     }
 }
 

@@ -1,4 +1,4 @@
-//! The core's unit tests, with `Toy`, the model other modules' tests use too.
+//! The core's unit tests, on `Toy`, the layer's test model, which other modules' tests use too.
 use std::sync::{Arc, Mutex};
 
 use super::*;
@@ -7,61 +7,13 @@ use crate::model::{guid, instantiation_token};
 use crate::var::CBool;
 use crate::{Causality::*, DefaultExperiment, ModelError};
 
-/// y = k * u, sampled at `do_step`; fails if u is negative at a step.
-#[derive(Debug)]
-pub(crate) struct Toy {
-    u: f64,
-    y: f64,
-    k: f64,
-    g: f64,
-    n: i32,
-    on: bool,
-}
-
-/// Written `V::real`, not `Var::real`: the element type cannot reach a closure inside a method chain.
-type V = Var<Toy>;
-
-static VARS: [V; 6] = [
-    V::real("u", Input, |s| s.u).set_real(|s, v| s.u = v).unit("m"),
-    V::real("y", Output, |s| s.y).unit("m"),
-    V::real("k", Parameter, |s| s.k).set_real(|s, v| s.k = v).unit("1"),
-    V::real("g", Parameter, |s| s.g).set_real(|s, v| s.g = v).variability(Variability::Tunable),
-    V::integer("n", Output, |s| s.n),
-    V::boolean("on", Input, |s| s.on).set_boolean(|s, v| s.on = v),
-];
-
-impl Model for Toy {
-    const MODEL_NAME: &'static str = "Toy";
-    const DESCRIPTION: &'static str = "gain";
-    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(1.0).with_step(0.1);
-    const VARIABLES: &'static [Var<Self>] = &VARS;
-    fn new() -> Self {
-        Self { u: 0.0, y: 0.0, k: 2.0, g: 1.0, n: 0, on: true }
-    }
-    fn exit_initialization(&mut self, _: f64) -> Result<(), ModelError> {
-        if self.k > 100.0 { Err("k too large".into()) } else { Ok(()) }
-    }
-    fn do_step(&mut self, _: f64, _: f64) -> Result<(), ModelError> {
-        if self.u < 0.0 {
-            return Err("u < 0".into());
-        }
-        self.y = self.k * self.g * self.u;
-        self.n += 1;
-        Ok(())
-    }
-    fn state_fields(&mut self, fields: &mut crate::StateFields<'_>) {
-        fields.real("y", &mut self.y);
-        fields.integer("n", &mut self.n);
-    }
-    /// The input 42 ends the simulation (for the termination tests).
-    fn terminated(&self) -> bool {
-        self.u == 42.0
-    }
-}
+/// In `ffi::testing`, since the C ABI tests (tests/abi.rs) export it too.
+pub(crate) use crate::ffi::testing::Toy;
 
 type Messages = Arc<Mutex<Vec<(Status, String, String)>>>;
 
-fn instance() -> (Instance<Toy>, Messages) {
+/// An instance of `M` whose logger records into the messages returned.
+fn instance_of<M: Model>() -> (Instance<M>, Messages) {
     let messages = Messages::default();
     let sink = messages.clone();
     let logger = Logger::new(
@@ -69,6 +21,10 @@ fn instance() -> (Instance<Toy>, Messages) {
         false,
     );
     (Instance::new(logger), messages)
+}
+
+fn instance() -> (Instance<Toy>, Messages) {
+    instance_of()
 }
 
 fn initialized() -> (Instance<Toy>, Messages) {
@@ -168,7 +124,7 @@ fn model_error_poisons_until_reset() {
     let (mut i, m) = initialized();
     i.set_real(&[0], &[-1.0]);
     assert_eq!(i.do_step(0.0, 0.1), Status::Error);
-    assert_eq!(last(&m), "logStatusError: fmi2DoStep: u < 0");
+    assert_eq!(last(&m), "logStatusError: fmi2DoStep: u = -1 < 0 is 100% invalid: %s %n %d");
     assert_eq!(i.state(), State::Error);
     assert_eq!(i.do_step(0.0, 0.1), Status::Error);
     assert_eq!(i.reset(), Status::Ok);
@@ -420,13 +376,7 @@ impl Model for Bounded {
 
 #[test]
 fn a_value_outside_the_declared_range_is_refused_at_set_whatever_the_path() {
-    let messages = Messages::default();
-    let sink = messages.clone();
-    let logger = Logger::new(
-        Box::new(move |s, c, m| sink.lock().unwrap().push((s, c.name().into(), m.to_string_lossy().into()))),
-        false,
-    );
-    let mut i = Instance::<Bounded>::new(logger);
+    let (mut i, messages) = instance_of::<Bounded>();
     for (mode, accepted) in [(0, true), (3, true), (4, false), (-1, false)] {
         assert_eq!(i.set_integer(&[0], &[mode]) == Status::Ok, accepted, "mode = {mode}");
     }
