@@ -3,7 +3,7 @@
 //! conservation through an elastic contact, the closed-form restitution of a damped one, the
 //! work of the stop force, a stop that never pulls, static equilibrium on a stop.
 
-use vcm_adrc::limits::{Bridge, Contact, Drive, Friction, LimitedPlant, Limits, Mode};
+use vcm_adrc::limits::{Bridge, Contact, Drive, Friction, LimitedPlant, Limits, Mode, Switches};
 use vcm_adrc::plant::{Plant, PlantInputs, PlantParams, PlantState, stored_energy};
 
 /// The piecewise right-hand side written independently: the stop force from the deflection's
@@ -122,6 +122,13 @@ fn fine_located(p: &PlantParams, l: &Limits, s0: [f64; 5], u: &PlantInputs, t: f
     (s, switches)
 }
 
+/// The default plant with the limits `l`, its inputs (a constant `voltage` on a flat road) and
+/// its parameters.
+fn driven(l: Limits, voltage: f64) -> (PlantParams, PlantInputs, LimitedPlant) {
+    let p = PlantParams::default();
+    (p, PlantInputs { voltage, road_height: 0.0 }, LimitedPlant::new(p, l).unwrap())
+}
+
 fn run(plant: &mut LimitedPlant, u: &PlantInputs, steps: usize, h: f64) -> Vec<(f64, Mode)> {
     let mut switches = Vec::new();
     for k in 0..steps {
@@ -162,10 +169,8 @@ fn without_limits_it_is_the_linear_plant() {
 #[test]
 fn a_contact_is_located_where_fine_integration_finds_it() {
     // A 40 V command drives the body down and the wheel up into the compression stop.
-    let p = PlantParams::default();
     let l = Limits { stroke: 56.3e-3, ..Limits::NONE };
-    let u = PlantInputs { voltage: -40.0, road_height: 0.0 };
-    let mut plant = LimitedPlant::new(p, l).unwrap();
+    let (p, u, mut plant) = driven(l, -40.0);
     let switches = run(&mut plant, &u, 300, 1e-3);
     let contact = switches.iter().find(|(_, m)| m.contact == Contact::Compression).expect("it reaches the stop").0;
     let (end, fine_switches) = fine_located(&p, &l, [0.0; 5], &u, 0.3, 1e-5);
@@ -213,10 +218,8 @@ fn energy_is_conserved_through_an_elastic_contact() {
 #[test]
 fn the_driver_holds_the_current_at_its_limit() {
     // 63.4 V into the coil would drive about 10 A through it at first; a 5 A limit clamps it.
-    let p = PlantParams::default();
     let l = Limits { current_limit: 5.0, ..Limits::NONE };
-    let u = PlantInputs { voltage: 63.4, road_height: 0.0 };
-    let mut plant = LimitedPlant::new(p, l).unwrap();
+    let (p, u, mut plant) = driven(l, 63.4);
     let mut peak: f64 = 0.0;
     let mut switches = Vec::new();
     for k in 0..200 {
@@ -239,10 +242,8 @@ fn the_driver_holds_the_current_at_its_limit() {
 
 #[test]
 fn a_body_pressed_onto_a_stop_rests_there_without_chattering() {
-    let p = PlantParams::default();
     let l = Limits { stroke: 56.3e-3, ..Limits::NONE };
-    let u = PlantInputs { voltage: -20.0, road_height: 0.0 };
-    let mut plant = LimitedPlant::new(p, l).unwrap();
+    let (p, u, mut plant) = driven(l, -20.0);
     let mut late = 0;
     for k in 0..3000 {
         let found = plant.step(&u, 1e-3).unwrap();
@@ -327,6 +328,36 @@ fn the_restitution_of_a_contact_is_the_clamped_kelvin_voigt_closed_form() {
     }
 }
 
+/// Steps `plant` by `h` and adds the work of `power` over the step to `work` by the trapezoidal
+/// rule; a step with a switch in it is redone in 1000 sub-steps, each handed to `sub_step` with
+/// the mode it started in and its switches. Returns the step's switches.
+fn step_adding_work(
+    plant: &mut LimitedPlant,
+    u: &PlantInputs,
+    h: f64,
+    work: &mut f64,
+    power: impl Fn(&LimitedPlant) -> f64,
+    mut sub_step: impl FnMut(Mode, &Switches, &LimitedPlant),
+) -> Switches {
+    let before = plant.clone();
+    let found = plant.step(u, h).unwrap();
+    if found.is_empty() {
+        *work += 0.5 * h * (power(&before) + power(plant));
+        return found;
+    }
+    *plant = before;
+    for _ in 0..1000 {
+        let before = power(plant);
+        let mode = plant.mode();
+        let found = plant.step(u, h / 1000.0).unwrap();
+        // Each side of a switch in its own mode: the end of a sub-step with a switch in it is
+        // already in the new one, so the jump costs at most half a sub-step.
+        *work += 0.5 * h / 1000.0 * (before + power(plant));
+        sub_step(mode, &found, plant);
+    }
+    found
+}
+
 #[test]
 fn the_stop_force_does_the_work_the_masses_lose() {
     // Two masses bouncing between damped stops, nothing else dissipating: the mechanical energy
@@ -346,28 +377,15 @@ fn the_stop_force_does_the_work_the_masses_lose() {
     let (e0, mut work, mut contacts, mut at_release) = (energy(&plant), 0.0, 0, Vec::new());
     let h = 1e-5;
     for _ in 0..10_000 {
-        let before = plant.clone();
-        let found = plant.step(&u, h).unwrap();
-        if found.is_empty() {
-            work += 0.5 * h * (power(&before) + power(&plant));
-            continue;
-        }
-        plant = before;
-        for _ in 0..1000 {
-            let before = power(&plant);
-            let mode = plant.mode();
-            let found = plant.step(&u, h / 1000.0).unwrap();
-            // Each side of a switch in its own mode: the end of a sub-step with a switch in it
-            // is already in the new one, so the jump costs at most half a sub-step.
-            work += 0.5 * h / 1000.0 * (before + power(&plant));
+        step_adding_work(&mut plant, &u, h, &mut work, power, |mode, found, plant| {
             if !found.is_empty() {
                 if mode.contact == Contact::Free {
                     contacts += 1;
                 } else {
-                    at_release.push(energy(&plant));
+                    at_release.push(energy(plant));
                 }
             }
-        }
+        });
     }
     assert!(contacts >= 3, "{contacts} contacts");
     let lost = e0 - energy(&plant);
@@ -460,19 +478,8 @@ fn friction_does_the_work_the_masses_lose_and_they_end_stuck() {
     let (e0, mut work, mut slides) = (energy(&plant), 0.0, 0);
     let h = 1e-5;
     for _ in 0..300_000 {
-        let before = plant.clone();
-        let found = plant.step(&u, h).unwrap();
-        if found.is_empty() {
-            work += 0.5 * h * (power(&before) + power(&plant));
-            continue;
-        }
+        let found = step_adding_work(&mut plant, &u, h, &mut work, power, |_, _, _| ());
         slides += found.first().filter(|s| s.to.friction != Friction::Stuck).count();
-        plant = before;
-        for _ in 0..1000 {
-            let before = power(&plant);
-            plant.step(&u, h / 1000.0).unwrap();
-            work += 0.5 * h / 1000.0 * (before + power(&plant));
-        }
     }
     let lost = e0 - energy(&plant);
     assert!(slides >= 2, "{slides} slides the other way");
