@@ -46,6 +46,13 @@ impl AdrcController {
 
 type V = Var<AdrcController>;
 
+/// A real parameter of the controller, named as its field of `AdrcParams`.
+macro_rules! parameter {
+    ($field:ident) => {
+        V::real(stringify!($field), Parameter, |s| s.params.$field).set_real(|s, v| s.params.$field = v)
+    };
+}
+
 static VARIABLES: [V; 28] = [
     sampled_fmu::reference_var("body-height setpoint v0"),
     sampled_fmu::measured_displacement_var(),
@@ -59,56 +66,23 @@ static VARIABLES: [V; 28] = [
         .unit("m")
         .describe("tracking-differentiator output v1"),
     sampled_fmu::sample_time_var("controller sample time h (the automatic ESO gains beta01..03 follow it)"),
-    V::real("r0", Parameter, |s| s.params.r0)
-        .set_real(|s, v| s.params.r0 = v)
-        .unit("m/s2")
-        .describe("TD speed factor (acceleration bound of the transient)"),
-    V::real("h0", Parameter, |s| s.params.h0).set_real(|s, v| s.params.h0 = v).unit("s").describe("TD filter factor"),
-    V::real("delta", Parameter, |s| s.params.delta)
-        .set_real(|s, v| s.params.delta = v)
-        .unit("m")
-        .describe("ESO linear-zone width of fal"),
-    V::real("alpha1", Parameter, |s| s.params.alpha1)
-        .set_real(|s, v| s.params.alpha1 = v)
-        .unit("1")
-        .describe("ESO fal exponent in the z2 correction"),
-    V::real("alpha2", Parameter, |s| s.params.alpha2)
-        .set_real(|s, v| s.params.alpha2 = v)
-        .unit("1")
-        .describe("ESO fal exponent in the z3 correction"),
-    V::real("b", Parameter, |s| s.params.b)
-        .set_real(|s, v| s.params.b = v)
-        .describe("input gain assumed by the ESO [m/(s2 V)]"),
-    V::real("beta01", Parameter, |s| s.params.beta01)
-        .set_real(|s, v| s.params.beta01 = v)
-        .describe("ESO gain on z1. 0 (default): Han's rule 1/h for sample_time; > 0: this gain"),
-    V::real("beta02", Parameter, |s| s.params.beta02)
-        .set_real(|s, v| s.params.beta02 = v)
+    parameter!(r0).unit("m/s2").describe("TD speed factor (acceleration bound of the transient)"),
+    parameter!(h0).unit("s").describe("TD filter factor"),
+    parameter!(delta).unit("m").describe("ESO linear-zone width of fal"),
+    parameter!(alpha1).unit("1").describe("ESO fal exponent in the z2 correction"),
+    parameter!(alpha2).unit("1").describe("ESO fal exponent in the z3 correction"),
+    parameter!(b).describe("input gain assumed by the ESO [m/(s2 V)]"),
+    parameter!(beta01).describe("ESO gain on z1. 0 (default): Han's rule 1/h for sample_time; > 0: this gain"),
+    parameter!(beta02)
         .describe("ESO gain on z2. 0 (default): Han's rule 1/(1.6 h^1.5) for sample_time; > 0: this gain"),
-    V::real("beta03", Parameter, |s| s.params.beta03)
-        .set_real(|s, v| s.params.beta03 = v)
+    parameter!(beta03)
         .describe("ESO gain on z3. 0 (default): Han's rule 1/(8.6 h^2.2) for sample_time; > 0: this gain"),
-    V::real("alpha11", Parameter, |s| s.params.alpha11)
-        .set_real(|s, v| s.params.alpha11 = v)
-        .unit("1")
-        .describe("NLSEF fal exponent on the position error (0 < alpha11 < 1)"),
-    V::real("alpha12", Parameter, |s| s.params.alpha12)
-        .set_real(|s, v| s.params.alpha12 = v)
-        .unit("1")
-        .describe("NLSEF fal exponent on the velocity error (> 1)"),
-    V::real("delta1", Parameter, |s| s.params.delta1)
-        .set_real(|s, v| s.params.delta1 = v)
-        .unit("m")
-        .describe("NLSEF linear-zone width of fal"),
-    V::real("beta11", Parameter, |s| s.params.beta11)
-        .set_real(|s, v| s.params.beta11 = v)
-        .describe("NLSEF gain on the position error (Table 3: 500; 1500 is the other reading)"),
-    V::real("beta12", Parameter, |s| s.params.beta12)
-        .set_real(|s, v| s.params.beta12 = v)
-        .describe("NLSEF gain on the velocity error"),
-    V::real("b0", Parameter, |s| s.params.b0)
-        .set_real(|s, v| s.params.b0 = v)
-        .describe("compensation gain: u = (u0 - z3)/b0 [m/(s2 V)]"),
+    parameter!(alpha11).unit("1").describe("NLSEF fal exponent on the position error (0 < alpha11 < 1)"),
+    parameter!(alpha12).unit("1").describe("NLSEF fal exponent on the velocity error (> 1)"),
+    parameter!(delta1).unit("m").describe("NLSEF linear-zone width of fal"),
+    parameter!(beta11).describe("NLSEF gain on the position error (Table 3: 500; 1500 is the other reading)"),
+    parameter!(beta12).describe("NLSEF gain on the velocity error"),
+    parameter!(b0).describe("compensation gain: u = (u0 - z3)/b0 [m/(s2 V)]"),
     sampled_fmu::limit_voltage_var("saturate the command at +-voltage_limit (the ESO is fed the applied voltage)"),
     sampled_fmu::voltage_limit_var(),
     V::real("beta01_used", CalculatedParameter, |s| s.effective_params().beta01)
