@@ -27,23 +27,35 @@ pub trait ModelExchangeCalls {
     fn get_event_indicators(&mut self, z: &mut [f64]) -> Status;
     fn get_continuous_states(&mut self, x: &mut [f64]) -> Status;
     fn get_nominals_of_continuous_states(&mut self, x: &mut [f64]) -> Status;
-    /// `fmi2GetDirectionalDerivative`, both interfaces: `dv_unknown = J dv_known`.
-    fn get_directional_derivative(
+    /// The directional derivative (`fmi2GetDirectionalDerivative`, both interfaces, and FMI 3.0's)
+    /// or FMI 3.0's adjoint one, as `kind` says, from the same partial derivatives.
+    fn get_derivative(
         &mut self,
-        unknowns: &[u32],
-        knowns: &[u32],
-        dv_known: &[f64],
-        dv_unknown: &mut [f64],
-    ) -> Status;
-    /// `fmi3GetAdjointDerivative`: `sensitivity = seed^T J`, one entry per known, from the same
-    /// partial derivatives as the directional one.
-    fn get_adjoint_derivative(
-        &mut self,
+        kind: Derivative,
         unknowns: &[u32],
         knowns: &[u32],
         seed: &[f64],
-        sensitivity: &mut [f64],
+        out: &mut [f64],
     ) -> Status;
+}
+
+/// Which product of the partial derivatives `J` a derivative call asks for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Derivative {
+    /// `dv_unknown = J dv_known`: the seed has one entry per known, the result one per unknown.
+    Directional,
+    /// `sensitivity = seed^T J`: the seed has one entry per unknown, the result one per known.
+    Adjoint,
+}
+
+impl Derivative {
+    /// The function the call is checked and logged as.
+    pub fn function(self) -> Function {
+        match self {
+            Self::Directional => Function::GetDirectionalDerivative,
+            Self::Adjoint => Function::GetAdjointDerivative,
+        }
+    }
 }
 
 /// What an event iteration tells the importer (one iteration always suffices here).
@@ -178,34 +190,24 @@ impl<S: Model> ModelExchangeCalls for Instance<S> {
         self.fill(Function::GetNominalsOfContinuousStates, ("x_nominal", "nx"), x, n, S::nominals)
     }
 
-    fn get_directional_derivative(
+    fn get_derivative(
         &mut self,
-        unknowns: &[u32],
-        knowns: &[u32],
-        dv_known: &[f64],
-        dv_unknown: &mut [f64],
-    ) -> Status {
-        let seed = Seed { name: "dvKnown", values: dv_known, of: knowns.len() };
-        let sensitivity = ("dvUnknown", dv_unknown.len(), unknowns.len());
-        self.partial_derivatives(Function::GetDirectionalDerivative, unknowns, knowns, seed, sensitivity, |j| {
-            for (out, &u) in dv_unknown.iter_mut().zip(unknowns) {
-                *out = knowns.iter().zip(dv_known).map(|(&k, &dv)| j(u, k) * dv).sum();
-            }
-        })
-    }
-
-    fn get_adjoint_derivative(
-        &mut self,
+        kind: Derivative,
         unknowns: &[u32],
         knowns: &[u32],
         seed: &[f64],
-        sensitivity: &mut [f64],
+        out: &mut [f64],
     ) -> Status {
-        let seed_of = Seed { name: "seed", values: seed, of: unknowns.len() };
-        let lengths = ("sensitivity", sensitivity.len(), knowns.len());
-        self.partial_derivatives(Function::GetAdjointDerivative, unknowns, knowns, seed_of, lengths, |j| {
-            for (out, &k) in sensitivity.iter_mut().zip(knowns) {
-                *out = unknowns.iter().zip(seed).map(|(&u, &s)| s * j(u, k)).sum();
+        self.partial_derivatives(kind, unknowns, knowns, seed, out.len(), |j| match kind {
+            Derivative::Directional => {
+                for (out, &u) in out.iter_mut().zip(unknowns) {
+                    *out = knowns.iter().zip(seed).map(|(&k, &dv)| j(u, k) * dv).sum();
+                }
+            }
+            Derivative::Adjoint => {
+                for (out, &k) in out.iter_mut().zip(knowns) {
+                    *out = unknowns.iter().zip(seed).map(|(&u, &s)| s * j(u, k)).sum();
+                }
             }
         })
     }
@@ -223,38 +225,35 @@ fn event_indicators<S: Model>(slave: &S, z: &mut [f64]) {
     }
 }
 
-/// A seed vector of a derivative call: its argument name, its values and the count it must have.
-struct Seed<'a> {
-    name: &'static str,
-    values: &'a [f64],
-    of: usize,
-}
-
 impl<S: Model> Instance<S> {
     /// What the directional and the adjoint derivative share: every check (capability,
     /// lengths, finite seed, the interface's knowns and unknowns, every partial defined) before
     /// `write` gets the partial derivatives `j(unknown, known)`.
     fn partial_derivatives(
         &mut self,
-        f: Function,
+        kind: Derivative,
         unknowns: &[u32],
         knowns: &[u32],
-        seed: Seed<'_>,
-        (out_name, out_len, expected_out_len): (&'static str, usize, usize),
+        seed: &[f64],
+        out_len: usize,
         write: impl FnOnce(&dyn Fn(u32, u32) -> f64),
     ) -> Status {
+        // The arguments as the messages name them (the directional derivative's by FMI 2.0), and
+        // the count each must have.
+        let ((seed_name, seed_of), (out_name, out_of)) = match kind {
+            Derivative::Directional => (("dvKnown", knowns.len()), ("dvUnknown", unknowns.len())),
+            Derivative::Adjoint => (("seed", unknowns.len()), ("sensitivity", knowns.len())),
+        };
+        let f = kind.function();
         let args = |w: &mut fmt::Formatter<'_>| write!(w, "nUnknown={}, nKnown={}", unknowns.len(), knowns.len());
         Self::status(self.call(f, args, |this| {
             if !S::PROVIDES_DIRECTIONAL_DERIVATIVE {
                 return Err(Failure::rejected(format_args!("not supported ({})", f.missing_capability())));
             }
-            expect_len(seed.name, seed.values.len(), seed.of)?;
-            expect_len(out_name, out_len, expected_out_len)?;
-            if let Some(j) = seed.values.iter().position(|v| !v.is_finite()) {
-                return Err(Failure::rejected(format_args!(
-                    "{}[{j}] must be finite, got {}",
-                    seed.name, seed.values[j]
-                )));
+            expect_len(seed_name, seed.len(), seed_of)?;
+            expect_len(out_name, out_len, out_of)?;
+            if let Some(j) = seed.iter().position(|v| !v.is_finite()) {
+                return Err(Failure::rejected(format_args!("{seed_name}[{j}] must be finite, got {}", seed[j])));
             }
             // In Co-Simulation the knowns are the inputs and the unknowns the outputs (FMI 2.0.4
             // §4.2.1); Model Exchange adds the states and their derivatives.

@@ -21,6 +21,7 @@ use super::hot::hot_calls;
 use super::types::*;
 use crate::calls::{Function, Interface, Standard, Status};
 use crate::logging::{Category, Logger, Message};
+use crate::model_exchange::Derivative;
 use crate::var::CBool;
 
 /// `fmi2GetTypesPlatform`: `"default"`.
@@ -401,7 +402,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 slice_mut(dvUnknown, nUnknown),
             ) {
                 (Some(unknowns), Some(knowns), Some(dv_known), Some(dv_unknown)) => {
-                    i.get_directional_derivative(unknowns, knowns, dv_known, dv_unknown)
+                    i.get_derivative(Derivative::Directional, unknowns, knowns, dv_known, dv_unknown)
                 }
                 _ => i.reject(f, NULL_ARRAY),
             }

@@ -26,6 +26,7 @@ use crate::ffi::fmu_state_calls;
 use crate::ffi::model_exchange::fill;
 use crate::instance::{Component, Typed, TypedMut};
 use crate::logging::{Category, Logger, Message};
+use crate::model_exchange::Derivative;
 use crate::var::CBool;
 
 /// `fmi3GetVersion`: `"3.0"`.
@@ -1393,22 +1394,20 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
 
 // --- derivatives -----------------------------------------------------------------------------
 
-/// The derivative calls' arguments as slices (`unknowns`, `knowns`, `seed`, `sensitivity`),
-/// then `body`: what the directional and the adjoint derivative share.
-type DerivativeBody = fn(&mut dyn Component, &[u32], &[u32], &[f64], &mut [f64]) -> Status;
-
+/// What the directional and the adjoint derivative share: the arguments as slices (`unknowns`,
+/// `knowns`, `seed`, `sensitivity`), the value references as indices, then the core's `kind`.
+///
 /// # Safety
 /// `instance` is NULL or live; each array is NULL or holds its stated number of elements.
-#[allow(clippy::too_many_arguments, reason = "the C signature's arguments, passed on")]
 unsafe fn derivative(
     instance: fmi3Instance,
-    f: Function,
+    kind: Derivative,
     (unknowns, n_unknowns): (*const fmi3ValueReference, usize),
     (knowns, n_knowns): (*const fmi3ValueReference, usize),
     (seed, n_seed): (*const fmi3Float64, usize),
     (sensitivity, n_sensitivity): (*mut fmi3Float64, usize),
-    body: DerivativeBody,
 ) -> fmi3Status {
+    let f = kind.function();
     // SAFETY: guaranteed by the caller.
     unsafe {
         with_instance(instance, f, |i| {
@@ -1420,7 +1419,7 @@ unsafe fn derivative(
             ) {
                 (Some(unknowns), Some(knowns), Some(seed), Some(sensitivity)) => {
                     let (unknowns, knowns) = (Indices::of(i, unknowns), Indices::of(i, knowns));
-                    body(i, &unknowns, &knowns, seed, sensitivity)
+                    i.get_derivative(kind, &unknowns, &knowns, seed, sensitivity)
                 }
                 _ => i.reject(f, NULL_ARRAY),
             }
@@ -1445,12 +1444,11 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
     unsafe {
         derivative(
             instance,
-            Function::GetDirectionalDerivative,
+            Derivative::Directional,
             (unknowns, nUnknowns),
             (knowns, nKnowns),
             (seed, nSeed),
             (sensitivity, nSensitivity),
-            |i, u, k, s, out| i.get_directional_derivative(u, k, s, out),
         )
     }
 }
@@ -1472,12 +1470,11 @@ pub unsafe extern "C" fn fmi3GetAdjointDerivative(
     unsafe {
         derivative(
             instance,
-            Function::GetAdjointDerivative,
+            Derivative::Adjoint,
             (unknowns, nUnknowns),
             (knowns, nKnowns),
             (seed, nSeed),
             (sensitivity, nSensitivity),
-            |i, u, k, s, out| i.get_adjoint_derivative(u, k, s, out),
         )
     }
 }
