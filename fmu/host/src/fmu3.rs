@@ -142,6 +142,9 @@ impl Fmu3 {
         let env = Box::new(Env { name: name.clone(), recorder: Recorder::default() });
         let env_ptr = ptr::from_ref::<Env>(&env).cast_mut().cast::<c_void>();
         let cstr = |s: &Option<CString>| s.as_ref().map_or(ptr::null(), |s| s.as_ptr());
+        // The arguments all three functions begin with.
+        let (name_ptr, token, resources) = (cstr(&args.name), cstr(&args.token), cstr(&args.resource_path));
+        let (visible, logging_on) = (args.visible, args.logging_on);
         let logger: fmi3LogMessageCallback = if args.logger { Some(record) } else { None };
         // SAFETY: every string is NULL or NUL-terminated and valid for the call; the FMU copies
         // what it keeps. The environment it keeps is boxed and owned by the instance, which
@@ -149,20 +152,14 @@ impl Fmu3 {
         let c = unsafe {
             match args.interface {
                 Interface::ModelExchange => (self.api.instantiate_model_exchange)(
-                    cstr(&args.name),
-                    cstr(&args.token),
-                    cstr(&args.resource_path),
-                    args.visible,
-                    args.logging_on,
-                    env_ptr,
-                    logger,
+                    name_ptr, token, resources, visible, logging_on, env_ptr, logger,
                 ),
                 Interface::CsNoEvent | Interface::CsEvent => (self.api.instantiate_co_simulation)(
-                    cstr(&args.name),
-                    cstr(&args.token),
-                    cstr(&args.resource_path),
-                    args.visible,
-                    args.logging_on,
+                    name_ptr,
+                    token,
+                    resources,
+                    visible,
+                    logging_on,
                     args.event_mode_used,
                     args.early_return_allowed,
                     ptr::null(),
@@ -172,16 +169,7 @@ impl Fmu3 {
                     None,
                 ),
                 Interface::ScheduledExecution => (self.api.instantiate_scheduled_execution)(
-                    cstr(&args.name),
-                    cstr(&args.token),
-                    cstr(&args.resource_path),
-                    args.visible,
-                    args.logging_on,
-                    env_ptr,
-                    logger,
-                    None,
-                    None,
-                    None,
+                    name_ptr, token, resources, visible, logging_on, env_ptr, logger, None, None, None,
                 ),
             }
         };
@@ -319,6 +307,34 @@ fn decode(t: VarType, b: &[u8]) -> f64 {
     }
 }
 
+/// `match $t` calling the `fmi3Get<t>` (`get`) or `fmi3Set<t>` (`set`) of each type whose
+/// function takes `(vr, nvr, values, nValues)` with `$args`, and `$other` for Binary and Clock:
+/// the table of those functions, written once for both directions.
+macro_rules! typed_call {
+    ($self:ident, $t:expr, $dir:ident $args:tt, { $($other:tt)* }) => {
+        typed_call!(@$dir $self, $t, $args, { $($other)* },
+            VarType::Float32 => get_float32 set_float32,
+            VarType::Float64 => get_float64 set_float64,
+            VarType::Int8 => get_int8 set_int8,
+            VarType::UInt8 => get_uint8 set_uint8,
+            VarType::Int16 => get_int16 set_int16,
+            VarType::UInt16 => get_uint16 set_uint16,
+            VarType::Int32 => get_int32 set_int32,
+            VarType::UInt32 => get_uint32 set_uint32,
+            VarType::Int64 | VarType::Enumeration => get_int64 set_int64,
+            VarType::UInt64 => get_uint64 set_uint64,
+            VarType::Boolean => get_boolean set_boolean,
+            VarType::String => get_string set_string,
+        )
+    };
+    (@get $self:ident, $t:expr, $args:tt, { $($other:tt)* }, $($v:pat => $get:ident $set:ident,)+) => {
+        match $t { $($v => call!($self, $get $args),)+ $($other)* }
+    };
+    (@set $self:ident, $t:expr, $args:tt, { $($other:tt)* }, $($v:pat => $get:ident $set:ident,)+) => {
+        match $t { $($v => call!($self, $set $args),)+ $($other)* }
+    };
+}
+
 impl<'a> Instance3<'a> {
     pub fn recorder(&self) -> &Recorder {
         &self.env.recorder
@@ -390,19 +406,7 @@ impl<'a> Instance3<'a> {
         let mut buf = vec![0u8; n_values.max(1) * 8];
         let p = if null_values { ptr::null_mut() } else { buf.as_mut_ptr() };
         let vrp = array(vr, n);
-        let status = match t {
-            VarType::Float32 => call!(self, get_float32(vrp, n, p.cast(), n_values)),
-            VarType::Float64 => call!(self, get_float64(vrp, n, p.cast(), n_values)),
-            VarType::Int8 => call!(self, get_int8(vrp, n, p.cast(), n_values)),
-            VarType::UInt8 => call!(self, get_uint8(vrp, n, p.cast(), n_values)),
-            VarType::Int16 => call!(self, get_int16(vrp, n, p.cast(), n_values)),
-            VarType::UInt16 => call!(self, get_uint16(vrp, n, p.cast(), n_values)),
-            VarType::Int32 => call!(self, get_int32(vrp, n, p.cast(), n_values)),
-            VarType::UInt32 => call!(self, get_uint32(vrp, n, p.cast(), n_values)),
-            VarType::Int64 | VarType::Enumeration => call!(self, get_int64(vrp, n, p.cast(), n_values)),
-            VarType::UInt64 => call!(self, get_uint64(vrp, n, p.cast(), n_values)),
-            VarType::Boolean => call!(self, get_boolean(vrp, n, p.cast(), n_values)),
-            VarType::String => call!(self, get_string(vrp, n, p.cast(), n_values)),
+        let status = typed_call!(self, t, get(vrp, n, p.cast(), n_values), {
             VarType::Binary => {
                 let mut sizes = vec![0usize; n_values.max(1)];
                 let sp = if null_values { ptr::null_mut() } else { sizes.as_mut_ptr() };
@@ -413,7 +417,7 @@ impl<'a> Instance3<'a> {
                 let status = self.get_clock(vr, n, if null_values { None } else { Some(&mut clocks[..]) });
                 return (status, clocks.into_iter().map(|c| f64::from(u8::from(c))).collect());
             }
-        };
+        });
         let values = (0..n_values).map(|k| decode(t, &buf[k * w..])).collect();
         (status, values)
     }
@@ -430,19 +434,7 @@ impl<'a> Instance3<'a> {
         bytes.resize(bytes.len().max(8), 0);
         let p = if values.is_some() { bytes.as_ptr() } else { ptr::null() };
         let vrp = array(vr, n);
-        match t {
-            VarType::Float32 => call!(self, set_float32(vrp, n, p.cast(), n_values)),
-            VarType::Float64 => call!(self, set_float64(vrp, n, p.cast(), n_values)),
-            VarType::Int8 => call!(self, set_int8(vrp, n, p.cast(), n_values)),
-            VarType::UInt8 => call!(self, set_uint8(vrp, n, p.cast(), n_values)),
-            VarType::Int16 => call!(self, set_int16(vrp, n, p.cast(), n_values)),
-            VarType::UInt16 => call!(self, set_uint16(vrp, n, p.cast(), n_values)),
-            VarType::Int32 => call!(self, set_int32(vrp, n, p.cast(), n_values)),
-            VarType::UInt32 => call!(self, set_uint32(vrp, n, p.cast(), n_values)),
-            VarType::Int64 | VarType::Enumeration => call!(self, set_int64(vrp, n, p.cast(), n_values)),
-            VarType::UInt64 => call!(self, set_uint64(vrp, n, p.cast(), n_values)),
-            VarType::Boolean => call!(self, set_boolean(vrp, n, p.cast(), n_values)),
-            VarType::String => call!(self, set_string(vrp, n, p.cast(), n_values)),
+        typed_call!(self, t, set(vrp, n, p.cast(), n_values), {
             VarType::Binary => {
                 let sizes = vec![0usize; n_values.max(1)];
                 let sp = if values.is_some() { sizes.as_ptr() } else { ptr::null() };
@@ -452,7 +444,7 @@ impl<'a> Instance3<'a> {
                 let v: Option<Vec<bool>> = values.map(|v| v.iter().map(|&x| x != 0.0).collect());
                 self.set_clock(vr, n, v.as_deref())
             }
-        }
+        })
     }
 
     pub fn get_clock(&self, vr: Option<&[u32]>, n: usize, values: Option<&mut [bool]>) -> Status {
