@@ -232,11 +232,11 @@ impl AdrcParams {
     /// Rejects non-finite values, non-positive r0, h0, delta, delta1, b0 and limits, negative
     /// gains, and exponents outside (0, 2].
     pub fn validate(&self) -> Result<(), ParamError> {
-        require_positive("r0", self.r0)?;
-        require_positive("h0", self.h0)?;
-        require_positive("delta", self.delta)?;
-        require_positive("delta1", self.delta1)?;
-        require_positive("b0", self.b0)?;
+        for (name, value) in
+            [("r0", self.r0), ("h0", self.h0), ("delta", self.delta), ("delta1", self.delta1), ("b0", self.b0)]
+        {
+            require_positive(name, value)?;
+        }
         for (name, value) in [
             ("b", self.b),
             ("beta01", self.beta01),
