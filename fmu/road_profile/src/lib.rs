@@ -23,49 +23,40 @@ pub struct RoadProfile {
 
 type V = Var<RoadProfile>;
 
+/// A `real` or `integer` parameter that reads and writes the field at `$field` (such as `bump.height`).
+macro_rules! parameter {
+    (real $name:literal, $($field:ident).+) => {
+        V::real($name, Parameter, |s| s.$($field).+).set_real(|s, v| s.$($field).+ = v)
+    };
+    (integer $name:literal, $($field:ident).+) => {
+        V::integer($name, Parameter, |s| s.$($field).+).set_integer(|s, v| s.$($field).+ = v)
+    };
+}
+
 static VARIABLES: [V; 11] = [
     V::real("road_height", Output, |s| s.road_height())
         .unit("m")
         .describe("road height xr at the current communication point"),
-    V::integer("profile", Parameter, |s| s.profile)
-        .set_integer(|s, v| s.profile = v)
+    parameter!(integer "profile", profile)
         .min(0.0)
         .max(3.0)
         .describe("0 flat, 1 half-sine bump, 2 bench cam, 3 ISO 8608 random road"),
-    V::real("bump_height", Parameter, |s| s.bump.height)
-        .set_real(|s, v| s.bump.height = v)
-        .unit("m")
-        .describe("bump amplitude"),
-    V::real("bump_frequency", Parameter, |s| s.bump.frequency)
-        .set_real(|s, v| s.bump.frequency = v)
+    parameter!(real "bump_height", bump.height).unit("m").describe("bump amplitude"),
+    parameter!(real "bump_frequency", bump.frequency)
         .unit("rad/s")
         .describe("bump angular frequency: xr = bump_height*sin(bump_frequency*(t - bump_start)) for half a period"),
-    V::real("bump_start", Parameter, |s| s.bump.start)
-        .set_real(|s, v| s.bump.start = v)
-        .unit("s")
-        .describe("time the bump starts"),
-    V::real("cam_lift", Parameter, |s| s.cam.lift)
-        .set_real(|s, v| s.cam.lift = v)
+    parameter!(real "bump_start", bump.start).unit("s").describe("time the bump starts"),
+    parameter!(real "cam_lift", cam.lift)
         .unit("m")
         .describe("peak-to-peak lift of the (assumed eccentric) cam: xr = cam_lift/2*(1 - cos(2*pi*cam_speed/60*t))"),
-    V::real("cam_speed", Parameter, |s| s.cam.speed_rpm)
-        .set_real(|s, v| s.cam.speed_rpm = v)
-        .describe("cam speed [rpm]"),
-    V::integer("road_class", Parameter, |s| s.road_class)
-        .set_integer(|s, v| s.road_class = v)
+    parameter!(real "cam_speed", cam.speed_rpm).describe("cam speed [rpm]"),
+    parameter!(integer "road_class", road_class)
         .min(0.0)
         .max(7.0)
         .describe("ISO 8608 class: 0 = A (very good) ... 7 = H (very poor)"),
-    V::real("vehicle_speed", Parameter, |s| s.vehicle_speed)
-        .set_real(|s, v| s.vehicle_speed = v)
-        .unit("m/s")
-        .describe("vehicle speed over the random road"),
-    V::integer("seed", Parameter, |s| s.seed)
-        .set_integer(|s, v| s.seed = v)
-        .min(0.0)
-        .describe("seed of the random road's phases (same seed, same road)"),
-    V::integer("harmonics", Parameter, |s| s.harmonics)
-        .set_integer(|s, v| s.harmonics = v)
+    parameter!(real "vehicle_speed", vehicle_speed).unit("m/s").describe("vehicle speed over the random road"),
+    parameter!(integer "seed", seed).min(0.0).describe("seed of the random road's phases (same seed, same road)"),
+    parameter!(integer "harmonics", harmonics)
         .min(1.0)
         .max(100000.0)
         .describe("number of harmonics summed for the random road"),
