@@ -54,20 +54,22 @@ pub trait SampledFmu {
     fn controller_fields(controller: &mut Self::Controller, fields: &mut StateFields<'_>);
 }
 
+/// A real variable of a `F: SampledFmu` that reads and writes the loop's field `$field`.
+macro_rules! loop_real {
+    ($name:literal, $causality:ident, $field:ident) => {
+        Var::real($name, Causality::$causality, |s: &F| s.sampled_ref().$field)
+            .set_real(|s: &mut F, v| s.sampled().$field = v)
+    };
+}
+
 /// The input `reference`, the loop's setpoint \[m\], described as `description`.
 pub const fn reference_var<F: SampledFmu + Model>(description: &'static str) -> Var<F> {
-    Var::real("reference", Causality::Input, |s: &F| s.sampled_ref().setpoint)
-        .set_real(|s: &mut F, v| s.sampled().setpoint = v)
-        .unit("m")
-        .describe(description)
+    loop_real!("reference", Input, setpoint).unit("m").describe(description)
 }
 
 /// The input `measured_displacement`, the loop's measurement \[m\].
 pub const fn measured_displacement_var<F: SampledFmu + Model>() -> Var<F> {
-    Var::real("measured_displacement", Causality::Input, |s: &F| s.sampled_ref().measurement)
-        .set_real(|s: &mut F, v| s.sampled().measurement = v)
-        .unit("m")
-        .describe("measured body displacement y = x")
+    loop_real!("measured_displacement", Input, measurement).unit("m").describe("measured body displacement y = x")
 }
 
 /// The output `voltage`, the held command \[V\], described as `description`.
@@ -80,10 +82,7 @@ pub const fn voltage_var<F: SampledFmu + Model>(description: &'static str) -> Va
 
 /// The parameter `sample_time` \[s\], described as `description`.
 pub const fn sample_time_var<F: SampledFmu + Model>(description: &'static str) -> Var<F> {
-    Var::real("sample_time", Causality::Parameter, |s: &F| s.sampled_ref().sample_time)
-        .set_real(|s: &mut F, v| s.sampled().sample_time = v)
-        .unit("s")
-        .describe(description)
+    loop_real!("sample_time", Parameter, sample_time).unit("s").describe(description)
 }
 
 /// The parameter `limit_voltage`, whether the command saturates, described as `description`.
@@ -95,8 +94,7 @@ pub const fn limit_voltage_var<F: SampledFmu + Model>(description: &'static str)
 
 /// The parameter `voltage_limit`, the saturation voltage \[V\].
 pub const fn voltage_limit_var<F: SampledFmu + Model>() -> Var<F> {
-    Var::real("voltage_limit", Causality::Parameter, |s: &F| s.sampled_ref().voltage_limit)
-        .set_real(|s: &mut F, v| s.sampled().voltage_limit = v)
+    loop_real!("voltage_limit", Parameter, voltage_limit)
         .unit("V")
         .describe("saturation voltage when limit_voltage (Table 1: 63.4; bench supply: 24)")
 }
