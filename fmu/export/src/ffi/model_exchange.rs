@@ -7,6 +7,7 @@
 use super::boundary::{NULL_ARRAY, slice, slice_mut, with_instance};
 use super::types::*;
 use crate::calls::{Function, Status};
+use crate::instance::Component;
 
 /// `fmi2EnterEventMode`: enters Event Mode (Model Exchange only).
 #[unsafe(no_mangle)]
@@ -60,19 +61,30 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     terminateSimulation: *mut fmi2Boolean,
 ) -> fmi2Status {
     let _ = noSetFMUStatePriorToCurrentPoint; // states stay valid either way
-    let f = Function::CompletedIntegratorStep;
     // SAFETY: the two flags are NULL or writable.
     unsafe {
-        with_instance(c, f, |i| match (enterEventMode.as_mut(), terminateSimulation.as_mut()) {
-            (Some(enter), Some(terminate)) => {
-                let status = i.completed_integrator_step();
-                if status == Status::Ok {
-                    (*enter, *terminate) = (fmi2False, fmi2Boolean::from(i.model_terminated()));
-                }
-                status
-            }
-            _ => i.reject(f, "enterEventMode or terminateSimulation is NULL"),
+        with_instance(c, Function::CompletedIntegratorStep, |i| {
+            completed_integrator_step(i, (enterEventMode.as_mut(), terminateSimulation.as_mut()))
         })
+    }
+}
+
+/// What `fmi2CompletedIntegratorStep` and `fmi3CompletedIntegratorStep` do once their two flags
+/// are references (`None` for NULL): `enterEventMode` false and `terminateSimulation`
+/// [`crate::Model::terminated`], in the standard's Boolean `B`.
+pub(crate) fn completed_integrator_step<B: From<bool>>(
+    i: &mut dyn Component,
+    flags: (Option<&mut B>, Option<&mut B>),
+) -> Status {
+    match flags {
+        (Some(enter), Some(terminate)) => {
+            let status = i.completed_integrator_step();
+            if status == Status::Ok {
+                (*enter, *terminate) = (B::from(false), B::from(i.model_terminated()));
+            }
+            status
+        }
+        _ => i.reject(Function::CompletedIntegratorStep, "enterEventMode or terminateSimulation is NULL"),
     }
 }
 
@@ -106,7 +118,7 @@ pub(crate) unsafe fn fill(
     f: Function,
     out: *mut fmi2Real,
     n: usize,
-    body: impl FnOnce(&mut dyn crate::instance::Component, &mut [f64]) -> Status,
+    body: impl FnOnce(&mut dyn Component, &mut [f64]) -> Status,
 ) -> fmi2Status {
     // SAFETY: forwarded from the caller.
     unsafe {

@@ -23,7 +23,7 @@ use crate::ffi::boundary::{
     NULL_ARRAY, catch, factory, get_values, set_values, slice, slice_mut, string, texts, with_instance,
 };
 use crate::ffi::fmu_state_calls;
-use crate::ffi::model_exchange::fill;
+use crate::ffi::model_exchange::{completed_integrator_step, fill};
 use crate::instance::{Component, Typed, TypedMut};
 use crate::logging::{Category, Logger, Message};
 use crate::model_exchange::Derivative;
@@ -1631,18 +1631,10 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
     terminateSimulation: *mut fmi3Boolean,
 ) -> fmi3Status {
     let _ = noSetFMUStatePriorToCurrentPoint; // states stay valid either way
-    let f = Function::CompletedIntegratorStep;
     // SAFETY: both out-pointers are NULL or writable.
     unsafe {
-        with_instance(instance, f, |i| match (enterEventMode.as_mut(), terminateSimulation.as_mut()) {
-            (Some(enter), Some(terminate)) => {
-                let status = i.completed_integrator_step();
-                if status == Status::Ok {
-                    (*enter, *terminate) = (false, i.model_terminated());
-                }
-                status
-            }
-            _ => i.reject(f, "enterEventMode or terminateSimulation is NULL"),
+        with_instance(instance, Function::CompletedIntegratorStep, |i| {
+            completed_integrator_step(i, (enterEventMode.as_mut(), terminateSimulation.as_mut()))
         })
     }
 }
