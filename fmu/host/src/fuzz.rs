@@ -30,7 +30,7 @@ use std::time::Instant;
 use crate::drive::{self, Observed, observe};
 use crate::ffi::{fmi2ModelExchange, fmi2Status};
 use crate::fmu::{Callbacks, Fmu, Instance};
-use crate::fuzz_driver::{Config, Hang, Progress, Stats, kind_of, run_sequences, run_watched, stream_of};
+use crate::fuzz_driver::{Config, Hang, Progress, Stats, kind_of, random_calls, run_sequences, run_watched, stream_of};
 use crate::recorder::Status;
 use crate::md::{Causality, ModelDescription, ScalarVariable, VarType, Variability};
 use crate::mutate;
@@ -1381,11 +1381,7 @@ impl<'a> Fuzzer<'a> {
         if all.is_empty() {
             return;
         }
-        let calls = self.rng.between(1, self.max_calls);
-        for _ in 0..calls {
-            let k = self.rng.below(all.len());
-            self.step(&mut all, k);
-        }
+        random_calls(self.max_calls, self, &mut all, |f| &mut f.rng, Self::step);
         // Free in a random order; the states of each die with it.
         while !all.is_empty() {
             let t = all.swap_remove(self.rng.below(all.len()));

@@ -21,7 +21,7 @@ use std::time::Instant;
 use crate::drive3::{ok, probe, start_time};
 use crate::recorder::Status;
 use crate::fmu3::{Fmu3, Instance3};
-use crate::fuzz_driver::{Config, Progress, Stats, kind_of, run_sequences, run_watched, stream_of};
+use crate::fuzz_driver::{Config, Progress, Stats, kind_of, random_calls, run_sequences, run_watched, stream_of};
 use crate::matrix3;
 use crate::md3::{Causality, VarType};
 use crate::mutate;
@@ -387,11 +387,7 @@ impl<'a> Fuzzer3<'a> {
         if all.is_empty() {
             return;
         }
-        let calls = self.rng.between(1, self.max_calls);
-        for _ in 0..calls {
-            let k = self.rng.below(all.len());
-            self.step(&mut all, k);
-        }
+        random_calls(self.max_calls, self, &mut all, |f| &mut f.rng, Self::step);
         // Free FMU states still live, then the instances in random order.
         for h in std::mem::take(&mut self.handles) {
             if h.live {

@@ -8,6 +8,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::recorder::Status;
+use crate::rng::Rng;
 
 /// Settings of one run (both fuzzers).
 #[derive(Debug, Clone, Copy)]
@@ -203,6 +204,22 @@ pub(crate) fn run_sequences<F>(
         progress.calls.store(stats.calls, std::sync::atomic::Ordering::Relaxed);
     }
     stats(fuzzer).seconds = started.elapsed().as_secs_f64();
+}
+
+/// The calls of a sequence on its instances `all` (at least one): 1 to `max_calls` of them,
+/// each by `step` on an instance drawn from the fuzzer's `rng`.
+pub(crate) fn random_calls<F, T>(
+    max_calls: usize,
+    fuzzer: &mut F,
+    all: &mut [T],
+    rng: fn(&mut F) -> &mut Rng,
+    step: fn(&mut F, &mut [T], usize),
+) {
+    let calls = rng(fuzzer).between(1, max_calls);
+    for _ in 0..calls {
+        let k = rng(fuzzer).below(all.len());
+        step(fuzzer, all, k);
+    }
 }
 
 /// The random stream of an FMU: from its model name, so that what an FMU gets does not depend
