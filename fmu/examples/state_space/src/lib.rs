@@ -11,8 +11,8 @@
 #![forbid(unsafe_code)]
 
 use fmi_export::{
-    Causality::*, DefaultExperiment, Dimension::Of, Elements, Model, ModelError, SetElements, StateFields, Var,
-    Variability::Tunable,
+    Causality::*, DefaultExperiment, Dimension, Dimension::Of, Elements, Model, ModelError, SetElements, StateFields,
+    Var, Variability::Tunable,
 };
 
 /// The longest Runge-Kutta substep of Co-Simulation \[s\].
@@ -44,43 +44,40 @@ pub struct StateSpace {
 
 type V = Var<StateSpace>;
 
+/// One of the sizes `m`, `n`, `r`: a structural parameter from 0 to [`MAX_SIZE`].
+const fn size(
+    name: &'static str,
+    get: fn(&StateSpace) -> u64,
+    set: fn(&mut StateSpace, u64),
+    description: &'static str,
+) -> V {
+    V::uint64(name, StructuralParameter, get).set_uint64(set).min(0.0).max(MAX_SIZE).describe(description)
+}
+
+/// A matrix or `x0`: a tunable array parameter of `dimensions`.
+const fn tunable(
+    name: &'static str,
+    dimensions: &'static [Dimension],
+    get: fn(&StateSpace) -> &[f64],
+    set: fn(&mut StateSpace, &[f64]),
+    description: &'static str,
+) -> V {
+    V::array(name, Parameter, dimensions, Elements::Real(get))
+        .set_array(SetElements::Real(set))
+        .variability(Tunable)
+        .describe(description)
+}
+
 static VARIABLES: [V; 13] = [
     V::real("time", Independent, |s| s.time).describe("Simulation time"),
-    V::uint64("m", StructuralParameter, |s| s.m)
-        .set_uint64(|s, v| s.resize(v, s.n, s.r))
-        .min(0.0)
-        .max(MAX_SIZE)
-        .describe("Number of inputs"),
-    V::uint64("n", StructuralParameter, |s| s.n)
-        .set_uint64(|s, v| s.resize(s.m, v, s.r))
-        .min(0.0)
-        .max(MAX_SIZE)
-        .describe("Number of states"),
-    V::uint64("r", StructuralParameter, |s| s.r)
-        .set_uint64(|s, v| s.resize(s.m, s.n, v))
-        .min(0.0)
-        .max(MAX_SIZE)
-        .describe("Number of outputs"),
-    V::array("A", Parameter, &[Of("n"), Of("n")], Elements::Real(|s| &s.a))
-        .set_array(SetElements::Real(|s, v| s.set(|s| &mut s.a, v)))
-        .variability(Tunable)
-        .describe("Matrix coefficient A"),
-    V::array("B", Parameter, &[Of("n"), Of("m")], Elements::Real(|s| &s.b))
-        .set_array(SetElements::Real(|s, v| s.set(|s| &mut s.b, v)))
-        .variability(Tunable)
-        .describe("Matrix coefficient B"),
-    V::array("C", Parameter, &[Of("r"), Of("n")], Elements::Real(|s| &s.c))
-        .set_array(SetElements::Real(|s, v| s.set(|s| &mut s.c, v)))
-        .variability(Tunable)
-        .describe("Matrix coefficient C"),
-    V::array("D", Parameter, &[Of("r"), Of("m")], Elements::Real(|s| &s.d))
-        .set_array(SetElements::Real(|s, v| s.set(|s| &mut s.d, v)))
-        .variability(Tunable)
-        .describe("Matrix coefficient D"),
-    V::array("x0", Parameter, &[Of("n")], Elements::Real(|s| &s.x0))
-        .set_array(SetElements::Real(|s, v| s.x0.copy_from_slice(v)))
-        .variability(Tunable)
-        .describe("Initial state vector"),
+    size("m", |s| s.m, |s, v| s.resize(v, s.n, s.r), "Number of inputs"),
+    size("n", |s| s.n, |s, v| s.resize(s.m, v, s.r), "Number of states"),
+    size("r", |s| s.r, |s, v| s.resize(s.m, s.n, v), "Number of outputs"),
+    tunable("A", &[Of("n"), Of("n")], |s| &s.a, |s, v| s.set(|s| &mut s.a, v), "Matrix coefficient A"),
+    tunable("B", &[Of("n"), Of("m")], |s| &s.b, |s, v| s.set(|s| &mut s.b, v), "Matrix coefficient B"),
+    tunable("C", &[Of("r"), Of("n")], |s| &s.c, |s, v| s.set(|s| &mut s.c, v), "Matrix coefficient C"),
+    tunable("D", &[Of("r"), Of("m")], |s| &s.d, |s, v| s.set(|s| &mut s.d, v), "Matrix coefficient D"),
+    tunable("x0", &[Of("n")], |s| &s.x0, |s, v| s.x0.copy_from_slice(v), "Initial state vector"),
     V::array("u", Input, &[Of("m")], Elements::Real(|s| &s.u))
         .set_array(SetElements::Real(|s, v| s.set(|s| &mut s.u, v)))
         .describe("Input vector"),
