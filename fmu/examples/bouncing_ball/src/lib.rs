@@ -26,21 +26,18 @@ pub struct BouncingBall {
 
 type V = Var<BouncingBall>;
 
+/// A state, `h` or `v`: an output that starts where the importer sets it and a bounce re-initialises.
+macro_rules! state {
+    ($field:ident) => {
+        V::real(stringify!($field), Output, |s| s.$field).initial(Exact).set_real(|s, x| s.$field = x).reinit()
+    };
+}
+
 static VARIABLES: [V; 8] = [
     V::real("time", Independent, |s| s.time).describe("Simulation time"),
-    V::real("h", Output, |s| s.h)
-        .initial(Exact)
-        .set_real(|s, x| s.h = x)
-        .reinit()
-        .unit("m")
-        .describe("Position of the ball"),
+    state!(h).unit("m").describe("Position of the ball"),
     V::real("der(h)", Local, |s| s.v).depends_on(&["v"]).unit("m/s").describe("Derivative of h"),
-    V::real("v", Output, |s| s.v)
-        .initial(Exact)
-        .set_real(|s, x| s.v = x)
-        .reinit()
-        .unit("m/s")
-        .describe("Velocity of the ball"),
+    state!(v).unit("m/s").describe("Velocity of the ball"),
     V::real("der(v)", Local, |s| s.g).unit("m/s2").describe("Derivative of v"),
     V::real("g", Parameter, |s| s.g).set_real(|s, x| s.g = x).unit("m/s2").describe("Gravity acting on the ball"),
     V::real("e", Parameter, |s| s.e)
