@@ -148,6 +148,35 @@ pub fn report_json(id: Option<i64>, result: Result<Metrics, alloc::string::Strin
     out
 }
 
+/// The sweep engines' loop (`sweep_cases`, `cosim_master`): every non-blank line of stdin is a
+/// case, which `run` parses and runs into its id and result; each gets its [`report_json`] line
+/// on stdout, flushed at once. Exit status 2 where stdin is not text (the message opened by
+/// `program`), 1 where stdout fails.
+#[cfg(feature = "std")]
+pub fn serve_cases(
+    program: &str,
+    mut run: impl FnMut(&str) -> (Option<i64>, Result<Metrics, alloc::string::String>),
+) -> std::process::ExitCode {
+    use std::io::{BufRead, Write};
+    use std::process::ExitCode;
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    for line in std::io::stdin().lock().lines() {
+        let Ok(line) = line else {
+            eprintln!("{program}: stdin is not readable text");
+            return ExitCode::from(2);
+        };
+        if line.trim().is_empty() {
+            continue;
+        }
+        let (id, result) = run(&line);
+        if writeln!(out, "{}", report_json(id, result)).and_then(|()| out.flush()).is_err() {
+            return ExitCode::FAILURE;
+        }
+    }
+    ExitCode::SUCCESS
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

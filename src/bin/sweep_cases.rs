@@ -23,12 +23,11 @@
 //! diverging loop (a command that is not finite, with the controller FMUs' message). Every
 //! number is printed in shortest round-trip form. Exit status 2 for an unreadable stdin only.
 
-use std::io::{self, BufRead, Write};
 use std::process::ExitCode;
 
 use vcm_adrc::adrc::{Adrc, AdrcParams};
 use vcm_adrc::control::{Controller, Pid, PidParams, voltage_limit};
-use vcm_adrc::metrics::{Metrics, report_json};
+use vcm_adrc::metrics::{Metrics, serve_cases};
 use vcm_adrc::plant::{BackEmfSign, PlantParams};
 use vcm_adrc::road::{RoadParams, RoadProfile};
 use vcm_adrc::sensor::SensorParams;
@@ -261,21 +260,8 @@ impl Case {
 }
 
 fn main() -> ExitCode {
-    let stdout = io::stdout();
-    let mut out = stdout.lock();
-    for line in io::stdin().lock().lines() {
-        let Ok(line) = line else {
-            eprintln!("sweep_cases: stdin is not readable text");
-            return ExitCode::from(2);
-        };
-        if line.trim().is_empty() {
-            continue;
-        }
-        let (id, case) = Case::parse(&line);
-        let result = case.and_then(|c| c.run());
-        if writeln!(out, "{}", report_json(id, result)).and_then(|()| out.flush()).is_err() {
-            return ExitCode::FAILURE;
-        }
-    }
-    ExitCode::SUCCESS
+    serve_cases("sweep_cases", |line| {
+        let (id, case) = Case::parse(line);
+        (id, case.and_then(|c| c.run()))
+    })
 }

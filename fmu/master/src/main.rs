@@ -8,7 +8,7 @@
 //! (`case=17 controller=PID setpoint=0 stop_time=1 plant.body_mass=6.1 road.seed=5 ...`; here a
 //! `role.name` is any variable of that FMU, set by its declared type in Initialization Mode), with
 //! an optional `master=jacobi` (default `gauss-seidel`). For each case one JSON line is printed
-//! and flushed at once (`vcm_adrc::metrics::report_json`), so a caller can time each case.
+//! and flushed at once (`vcm_adrc::metrics::serve_cases`), so a caller can time each case.
 //!
 //! The loop is the fmpy master's of `tools/sweep.py`, call for call, so the two give the same
 //! trajectories bit for bit: at every t_k = k*h (h = `controller.sample_time`, 1 ms unless set),
@@ -22,13 +22,13 @@
 //! round-trip form: `time,setpoint,measured_displacement,voltage,body_displacement`, what the
 //! controller read and commanded at each t_k (the firmware's replays, `cargo xtask firmware`).
 
-use std::io::{self, BufRead, Write};
+use std::io::{self, Write};
 use std::path::Path;
 use std::process::ExitCode;
 
 use fmi_host::md::VarType;
 use fmi_host::{Fmu, Instance, Status};
-use vcm_adrc::metrics::{Metrics, report_json};
+use vcm_adrc::metrics::{Metrics, serve_cases};
 use vcm_adrc::plant::PlantOutputs;
 use vcm_adrc::simulate::Sample;
 
@@ -357,21 +357,8 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let stdout = io::stdout();
-    let mut out = stdout.lock();
-    for line in io::stdin().lock().lines() {
-        let Ok(line) = line else {
-            eprintln!("cosim_master: stdin is not readable text");
-            return ExitCode::from(2);
-        };
-        if line.trim().is_empty() {
-            continue;
-        }
-        let (id, case) = Case::parse(&line);
-        let result = case.and_then(|c| master.run(&c));
-        if writeln!(out, "{}", report_json(id, result)).and_then(|()| out.flush()).is_err() {
-            return ExitCode::FAILURE;
-        }
-    }
-    ExitCode::SUCCESS
+    serve_cases("cosim_master", |line| {
+        let (id, case) = Case::parse(line);
+        (id, case.and_then(|c| master.run(&c)))
+    })
 }
