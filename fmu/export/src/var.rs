@@ -242,6 +242,27 @@ macro_rules! table_access {
     };
 }
 
+/// A scalar type's builder `$ctor` (read-only) and `$setter`, which makes such a variable
+/// settable and panics on a variable of another type; in `impl<S> Var<S>`.
+macro_rules! scalar_builders {
+    ($(#[$ctor_doc:meta])* $ctor:ident, $(#[$setter_doc:meta])* $setter:ident, $variant:ident($t:ty)) => {
+        $(#[$ctor_doc])*
+        pub const fn $ctor(name: &'static str, causality: Causality, get: fn(&S) -> $t) -> Self {
+            Self::new(name, causality, Access::$variant { get, set: None })
+        }
+
+        $(#[$setter_doc])*
+        pub const fn $setter(self, f: fn(&mut S, $t)) -> Self {
+            match self.access {
+                Access::$variant { get, .. } => {
+                    Self { access: Access::$variant { get, set: Some(f) }, ..self }.with_settable_states()
+                }
+                _ => panic!(concat!(stringify!($setter), " on a variable that is not ", stringify!($variant))),
+            }
+        }
+    };
+}
+
 macro_rules! define_access {
     ($(($variant:ident, $t:ty, $ctor:ident, $setter:ident, $tag:literal, $name:literal, $get:ident, $set:ident)),* $(,)?) => {
         /// An array variable's getter ([`Var::array`]), by element type: the elements in
@@ -360,19 +381,12 @@ macro_rules! define_access {
 
         impl<S> Var<S> {
             $(
-                #[doc = concat!("An FMI 3.0 `", $name, "` variable (FMI 3.0 only: not in the FMI 2.0 description); read-only until [`Var::", stringify!($setter), "`].")]
-                pub const fn $ctor(name: &'static str, causality: Causality, get: fn(&S) -> $t) -> Self {
-                    Self::new(name, causality, Access::$variant { get, set: None })
-                }
-
-                #[doc = concat!("Makes a `", $name, "` variable settable. Panics on another type, as [`Var::set_real`].")]
-                pub const fn $setter(self, f: fn(&mut S, $t)) -> Self {
-                    match self.access {
-                        Access::$variant { get, .. } => {
-                            Self { access: Access::$variant { get, set: Some(f) }, ..self }.with_settable_states()
-                        }
-                        _ => panic!(concat!(stringify!($setter), " on a variable that is not ", $name)),
-                    }
+                scalar_builders! {
+                    #[doc = concat!("An FMI 3.0 `", $name, "` variable (FMI 3.0 only: not in the FMI 2.0 description); read-only until [`Var::", stringify!($setter), "`].")]
+                    $ctor,
+                    #[doc = concat!("Makes a `", $name, "` variable settable. Panics on another type, as [`Var::set_real`].")]
+                    $setter,
+                    $variant($t)
                 }
             )*
 
@@ -572,35 +586,37 @@ impl<S> Var<S> {
         self.settable_states & state.bit() != 0
     }
 
-    /// A Real variable named `name`, read by `get`; read-only until [`Var::set_real`].
-    pub const fn real(name: &'static str, causality: Causality, get: fn(&S) -> f64) -> Self {
-        Self::new(name, causality, Access::Real { get, set: None })
+    scalar_builders! {
+        /// A Real variable named `name`, read by `get`; read-only until [`Var::set_real`].
+        real,
+        /// Makes a Real variable settable. Panics (at compile time in a `static`) on another type.
+        set_real,
+        Real(f64)
     }
 
-    /// An Integer variable; read-only until [`Var::set_integer`].
-    pub const fn integer(name: &'static str, causality: Causality, get: fn(&S) -> i32) -> Self {
-        Self::new(name, causality, Access::Integer { get, set: None })
+    scalar_builders! {
+        /// An Integer variable; read-only until [`Var::set_integer`].
+        integer,
+        /// Makes an Integer variable settable. Panics on another type, as [`Var::set_real`].
+        set_integer,
+        Integer(i32)
     }
 
-    /// A Boolean variable; read-only until [`Var::set_boolean`].
-    pub const fn boolean(name: &'static str, causality: Causality, get: fn(&S) -> bool) -> Self {
-        Self::new(name, causality, Access::Boolean { get, set: None })
+    scalar_builders! {
+        /// A Boolean variable; read-only until [`Var::set_boolean`].
+        boolean,
+        /// Makes a Boolean variable settable. Panics on another type, as [`Var::set_real`].
+        set_boolean,
+        Boolean(bool)
     }
 
-    /// A String variable (UTF-8 text; as a C string it may hold no NUL); read-only until
-    /// [`Var::set_string`].
-    pub const fn string(name: &'static str, causality: Causality, get: fn(&S) -> &str) -> Self {
-        Self::new(name, causality, Access::String { get, set: None })
-    }
-
-    /// Makes a String variable settable. Panics on another type, as [`Var::set_real`].
-    pub const fn set_string(self, f: fn(&mut S, &str)) -> Self {
-        match self.access {
-            Access::String { get, .. } => {
-                Self { access: Access::String { get, set: Some(f) }, ..self }.with_settable_states()
-            }
-            _ => panic!("set_string on a variable that is not String"),
-        }
+    scalar_builders! {
+        /// A String variable (UTF-8 text; as a C string it may hold no NUL); read-only until
+        /// [`Var::set_string`].
+        string,
+        /// Makes a String variable settable. Panics on another type, as [`Var::set_real`].
+        set_string,
+        String(&str)
     }
 
     /// An Enumeration variable of type `of`, whose value is an item's; read-only until
@@ -652,20 +668,13 @@ impl<S> Var<S> {
         }
     }
 
-    /// A Binary variable (bytes; FMI 3.0 only, not in the FMI 2.0 description); read-only until
-    /// [`Var::set_binary`].
-    pub const fn binary(name: &'static str, causality: Causality, get: fn(&S) -> &[u8]) -> Self {
-        Self::new(name, causality, Access::Binary { get, set: None })
-    }
-
-    /// Makes a Binary variable settable. Panics on another type, as [`Var::set_real`].
-    pub const fn set_binary(self, f: fn(&mut S, &[u8])) -> Self {
-        match self.access {
-            Access::Binary { get, .. } => {
-                Self { access: Access::Binary { get, set: Some(f) }, ..self }.with_settable_states()
-            }
-            _ => panic!("set_binary on a variable that is not Binary"),
-        }
+    scalar_builders! {
+        /// A Binary variable (bytes; FMI 3.0 only, not in the FMI 2.0 description); read-only until
+        /// [`Var::set_binary`].
+        binary,
+        /// Makes a Binary variable settable. Panics on another type, as [`Var::set_real`].
+        set_binary,
+        Binary(&[u8])
     }
 
     /// An FMI 3.0 array (FMI 3.0 only: not in the FMI 2.0 description) of `dimensions` (at least
@@ -763,36 +772,6 @@ impl<S> Var<S> {
     pub(crate) fn set_text(&self, slave: &mut S, text: &str) {
         if let Access::String { set: Some(set), .. } = self.access {
             set(slave, text);
-        }
-    }
-
-    /// Makes a Real variable settable. Panics (at compile time in a `static`) on another type.
-    pub const fn set_real(self, f: fn(&mut S, f64)) -> Self {
-        match self.access {
-            Access::Real { get, .. } => {
-                Self { access: Access::Real { get, set: Some(f) }, ..self }.with_settable_states()
-            }
-            _ => panic!("set_real on a variable that is not Real"),
-        }
-    }
-
-    /// Makes an Integer variable settable. Panics on another type, as [`Var::set_real`].
-    pub const fn set_integer(self, f: fn(&mut S, i32)) -> Self {
-        match self.access {
-            Access::Integer { get, .. } => {
-                Self { access: Access::Integer { get, set: Some(f) }, ..self }.with_settable_states()
-            }
-            _ => panic!("set_integer on a variable that is not Integer"),
-        }
-    }
-
-    /// Makes a Boolean variable settable. Panics on another type, as [`Var::set_real`].
-    pub const fn set_boolean(self, f: fn(&mut S, bool)) -> Self {
-        match self.access {
-            Access::Boolean { get, .. } => {
-                Self { access: Access::Boolean { get, set: Some(f) }, ..self }.with_settable_states()
-            }
-            _ => panic!("set_boolean on a variable that is not Boolean"),
         }
     }
 
@@ -1105,34 +1084,33 @@ pub(crate) const fn state_slots<S>(
     slots
 }
 
+/// Whether some index `$i` below `$n` meets `$condition`: a loop, for the `const fn`s on tables
+/// and their states, where iterators are not available.
+macro_rules! any_index {
+    ($n:expr, |$i:ident| $condition:expr) => {{
+        let n = $n;
+        let mut $i = 0;
+        while $i < n && !$condition {
+            $i += 1;
+        }
+        $i < n
+    }};
+}
+
 /// Whether every continuous state of `states` has a Real setter in `vars` (an array one's for
 /// an array).
 pub(crate) const fn states_settable<S>(vars: &[Var<S>], states: &[(&str, &str)]) -> bool {
     let slots = state_slots(vars, states, false);
-    let mut i = 0;
-    while i < states.len() {
-        if !matches!(
-            vars[slots[i]].access,
-            Access::Real { set: Some(_), .. } | Access::Array { set: Some(SetElements::Real(_)), .. }
-        ) {
-            return false;
-        }
-        i += 1;
-    }
-    true
+    !any_index!(states.len(), |i| !matches!(
+        vars[slots[i]].access,
+        Access::Real { set: Some(_), .. } | Access::Array { set: Some(SetElements::Real(_)), .. }
+    ))
 }
 
 /// Whether a continuous state of `states` is an array.
 pub(crate) const fn states_have_arrays<S>(vars: &[Var<S>], states: &[(&str, &str)]) -> bool {
     let slots = state_slots(vars, states, false);
-    let mut i = 0;
-    while i < states.len() {
-        if vars[slots[i]].is_array() {
-            return true;
-        }
-        i += 1;
-    }
-    false
+    any_index!(states.len(), |i| vars[slots[i]].is_array())
 }
 
 /// The values of the variables at `slots` into `x` in turn, an array's elements in row-major
@@ -1185,40 +1163,19 @@ impl<S> Var<S> {
 
 /// Whether the table has a structural parameter (then FMI 3.0's Configuration Mode is offered).
 pub(crate) const fn has_structural_parameters<S>(vars: &[Var<S>]) -> bool {
-    let mut i = 0;
-    while i < vars.len() {
-        if matches!(vars[i].causality, Causality::StructuralParameter) {
-            return true;
-        }
-        i += 1;
-    }
-    false
+    any_index!(vars.len(), |i| matches!(vars[i].causality, Causality::StructuralParameter))
 }
 
 /// Whether the table has an array ([`Var::array`]): then an FMI 3.0 get or set counts values,
 /// not value references.
 pub(crate) const fn has_arrays<S>(vars: &[Var<S>]) -> bool {
-    let mut i = 0;
-    while i < vars.len() {
-        if vars[i].is_array() {
-            return true;
-        }
-        i += 1;
-    }
-    false
+    any_index!(vars.len(), |i| vars[i].is_array())
 }
 
 /// Whether the table declares its independent variable ([`Causality::Independent`]): then both
 /// standards number it and the others by their index, and FMI 3.0 adds no `time`.
 pub(crate) const fn declares_time<S>(vars: &[Var<S>]) -> bool {
-    let mut i = 0;
-    while i < vars.len() {
-        if matches!(vars[i].causality, Causality::Independent) {
-            return true;
-        }
-        i += 1;
-    }
-    false
+    any_index!(vars.len(), |i| matches!(vars[i].causality, Causality::Independent))
 }
 
 /// A value as the XML writes it (a start value).
@@ -1237,26 +1194,28 @@ macro_rules! integer_xml_text {
 }
 integer_xml_text!(i8, u8, i16, u16, u32, i64, u64);
 
+/// The shortest round-trip text of `$x`, a float of type `$t`, with XML's special values;
+/// exponent notation outside [1e-5, 1e16) (in `$t`'s own precision).
+macro_rules! float_text {
+    ($x:ident: $t:ident) => {
+        match $x {
+            $t::INFINITY => "INF".into(),
+            $t::NEG_INFINITY => "-INF".into(),
+            _ if $x.is_nan() => "NaN".into(),
+            _ if $x != 0.0 && !(1e-5..1e16).contains(&$x.abs()) => format!("{:e}", $x),
+            _ => format!("{}", $x),
+        }
+    };
+}
+
 /// Shortest round-trip text of an `xs:float`, as [`format_real`] writes an `xs:double`.
 pub(crate) fn format_float32(x: f32) -> String {
-    match x {
-        f32::INFINITY => "INF".into(),
-        f32::NEG_INFINITY => "-INF".into(),
-        _ if x.is_nan() => "NaN".into(),
-        _ if x != 0.0 && !(1e-5..1e16).contains(&x.abs()) => format!("{x:e}"),
-        _ => format!("{x}"),
-    }
+    float_text!(x: f32)
 }
 
 /// Shortest round-trip text of an `xs:double`: `0.001`, `420`, `8.2`, `1e-9`, `INF`.
 pub(crate) fn format_real(x: f64) -> String {
-    match x {
-        f64::INFINITY => "INF".into(),
-        f64::NEG_INFINITY => "-INF".into(),
-        _ if x.is_nan() => "NaN".into(),
-        _ if x != 0.0 && !(1e-5..1e16).contains(&x.abs()) => format!("{x:e}"),
-        _ => format!("{x}"),
-    }
+    float_text!(x: f64)
 }
 
 /// Type-directed access used by the generic get/set code of the instance.
