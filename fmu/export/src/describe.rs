@@ -209,9 +209,11 @@ fn write_document<S: Model>(w: &mut Xml, generation_tool: &str) -> io::Result<()
     ];
     element(w, "fmiModelDescription", root, |w| {
         if S::MODEL_EXCHANGE {
-            write_model_exchange::<S>(w)?;
+            // No iteration inside the FMU: every equation is explicit.
+            write_interface::<S>(w, "ModelExchange", &[("completedIntegratorStepNotNeeded", true)])?;
         }
-        write_co_simulation::<S>(w)?;
+        let variable_step = S::CAN_HANDLE_VARIABLE_COMMUNICATION_STEP_SIZE;
+        write_interface::<S>(w, "CoSimulation", &[("canHandleVariableCommunicationStepSize", variable_step)])?;
         write_units(w, S::VARIABLES)?;
         write_type_definitions(w, S::VARIABLES, Standard::Fmi2)?;
         write_log_categories_and_experiment::<S>(w, "fmi2")?;
@@ -269,39 +271,19 @@ pub(crate) fn write_log_categories_and_experiment<S: Model>(w: &mut Xml, prefix:
     empty(w, "DefaultExperiment", experiment)
 }
 
-fn write_co_simulation<S: Model>(w: &mut Xml) -> io::Result<()> {
-    let flag = |b: bool| b.to_string();
-    empty(
-        w,
-        "CoSimulation",
-        vec![
-            ("modelIdentifier", S::MODEL_NAME.into()),
-            ("canHandleVariableCommunicationStepSize", flag(S::CAN_HANDLE_VARIABLE_COMMUNICATION_STEP_SIZE)),
-            ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
-            ("canNotUseMemoryManagementFunctions", flag(true)),
-            ("canGetAndSetFMUstate", flag(true)),
-            ("canSerializeFMUstate", flag(true)),
-            ("providesDirectionalDerivative", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)),
-        ],
-    )
-}
-
-fn write_model_exchange<S: Model>(w: &mut Xml) -> io::Result<()> {
-    let flag = |b: bool| b.to_string();
-    empty(
-        w,
-        "ModelExchange",
-        vec![
-            ("modelIdentifier", S::MODEL_NAME.into()),
-            // No iteration inside the FMU: every equation is explicit.
-            ("completedIntegratorStepNotNeeded", flag(true)),
-            ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
-            ("canNotUseMemoryManagementFunctions", flag(true)),
-            ("canGetAndSetFMUstate", flag(true)),
-            ("canSerializeFMUstate", flag(true)),
-            ("providesDirectionalDerivative", flag(S::PROVIDES_DIRECTIONAL_DERIVATIVE)),
-        ],
-    )
+/// The `<CoSimulation>` or `<ModelExchange>` element: the model identifier, the interface's own
+/// `flags`, then the capabilities the two declare alike.
+fn write_interface<S: Model>(w: &mut Xml, interface: &str, flags: &[(&'static str, bool)]) -> io::Result<()> {
+    let common = [
+        ("canBeInstantiatedOnlyOncePerProcess", false),
+        ("canNotUseMemoryManagementFunctions", true),
+        ("canGetAndSetFMUstate", true),
+        ("canSerializeFMUstate", true),
+        ("providesDirectionalDerivative", S::PROVIDES_DIRECTIONAL_DERIVATIVE),
+    ];
+    let mut attrs: Attrs = vec![("modelIdentifier", S::MODEL_NAME.into())];
+    attrs.extend(flags.iter().chain(&common).map(|&(name, b)| (name, b.to_string())));
+    empty(w, interface, attrs)
 }
 
 /// SI base-unit exponents in the order kg, m, s, A, K, mol, cd, rad.
