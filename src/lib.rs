@@ -3,8 +3,8 @@
 //! baseline and the passive reference ([`control`]), Gao's linear ADRC ([`ladrc`]), roads
 //! ([`road`]), figures of merit ([`metrics`]), the native closed loop ([`simulate`]), the
 //! sampling of a controller inside co-simulation steps ([`sampling`]) and the bench's
-//! displacement measurement ([`sensor`]). Pure Rust: no FFI, and no I/O but the sweep engines'
-//! loop over stdin and stdout ([`metrics::serve_cases`], with `std`).
+//! displacement measurement ([`sensor`]). Pure Rust: no FFI, no I/O of its own (the sweep
+//! engines' loop, [`metrics::serve_cases`], reads and writes the streams its caller passes).
 //!
 //! Features: `std` (default) for hosts. Without it the crate is `no_std`, its float functions
 //! from `libm` ([`math`]), for microcontrollers; `alloc` (part of `std`) adds what needs a

@@ -148,33 +148,58 @@ pub fn report_json(id: Option<i64>, result: Result<Metrics, alloc::string::Strin
     out
 }
 
-/// The sweep engines' loop (`sweep_cases`, `cosim_master`): every non-blank line of stdin is a
+/// The sweep engines' loop (`sweep_cases`, `cosim_master`): every non-blank line of `input` is a
 /// case, which `run` parses and runs into its id and result; each gets its [`report_json`] line
-/// on stdout, flushed at once. Exit status 2 where stdin is not text (the message opened by
-/// `program`), 1 where stdout fails.
+/// on `output`, flushed at once so that a caller can time each case. The binaries pass stdin and
+/// stdout and map the error to their exit status ([`ServeError::status`]): the library opens no stream of its own.
 #[cfg(feature = "std")]
 pub fn serve_cases(
-    program: &str,
+    input: impl std::io::BufRead,
+    mut output: impl std::io::Write,
     mut run: impl FnMut(&str) -> (Option<i64>, Result<Metrics, alloc::string::String>),
-) -> std::process::ExitCode {
-    use std::io::{BufRead, Write};
-    use std::process::ExitCode;
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
-    for line in std::io::stdin().lock().lines() {
-        let Ok(line) = line else {
-            eprintln!("{program}: stdin is not readable text");
-            return ExitCode::from(2);
-        };
+) -> Result<(), ServeError> {
+    for line in input.lines() {
+        let line = line.map_err(|_| ServeError::UnreadableInput)?;
         if line.trim().is_empty() {
             continue;
         }
         let (id, result) = run(&line);
-        if writeln!(out, "{}", report_json(id, result)).and_then(|()| out.flush()).is_err() {
-            return ExitCode::FAILURE;
+        writeln!(output, "{}", report_json(id, result))
+            .and_then(|()| output.flush())
+            .map_err(|_| ServeError::Output)?;
+    }
+    Ok(())
+}
+
+/// Why [`serve_cases`] stopped early.
+#[cfg(feature = "std")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ServeError {
+    /// The input is not readable text.
+    UnreadableInput,
+    /// A line could not be written.
+    Output,
+}
+
+#[cfg(feature = "std")]
+impl ServeError {
+    /// The engines' exit status: 2 for unreadable input, 1 for a failed output.
+    pub fn status(self) -> u8 {
+        match self {
+            ServeError::UnreadableInput => 2,
+            ServeError::Output => 1,
         }
     }
-    ExitCode::SUCCESS
+}
+
+#[cfg(feature = "std")]
+impl core::fmt::Display for ServeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            ServeError::UnreadableInput => "stdin is not readable text",
+            ServeError::Output => "stdout failed",
+        })
+    }
 }
 
 #[cfg(test)]

@@ -260,8 +260,15 @@ impl Case {
 }
 
 fn main() -> ExitCode {
-    serve_cases("sweep_cases", |line| {
+    let served = serve_cases(std::io::stdin().lock(), std::io::stdout().lock(), |line| {
         let (id, case) = Case::parse(line);
         (id, case.and_then(|c| c.run()))
-    })
+    });
+    served.map_or_else(
+        |e| {
+            eprintln!("sweep_cases: {e}");
+            ExitCode::from(e.status())
+        },
+        |()| ExitCode::SUCCESS,
+    )
 }

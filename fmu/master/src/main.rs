@@ -357,8 +357,15 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    serve_cases("cosim_master", |line| {
+    let served = serve_cases(std::io::stdin().lock(), std::io::stdout().lock(), |line| {
         let (id, case) = Case::parse(line);
         (id, case.and_then(|c| master.run(&c)))
-    })
+    });
+    served.map_or_else(
+        |e| {
+            eprintln!("cosim_master: {e}");
+            ExitCode::from(e.status())
+        },
+        |()| ExitCode::SUCCESS,
+    )
 }
