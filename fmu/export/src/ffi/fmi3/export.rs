@@ -441,6 +441,66 @@ unsafe fn set_scalars<T>(
     }
 }
 
+/// The numeric types only FMI 3.0 has, with their functions and the core's typed values.
+trait Fmi3Only: Sized {
+    /// `fmi3Get<Type>`.
+    const GET: Function;
+    /// `fmi3Set<Type>`.
+    const SET: Function;
+    /// The values of a get, as the core's typed get takes them.
+    fn to_get(values: &mut [Self]) -> TypedMut<'_>;
+    /// The values of a set, as the core's typed set takes them.
+    fn to_set(values: &[Self]) -> Typed<'_>;
+}
+
+macro_rules! impl_fmi3_only {
+    ($(($variant:ident, $t:ty, $ctor:ident, $setter:ident, $tag:literal, $name:literal, $get:ident, $set:ident)),* $(,)?) => {
+        $(
+            impl Fmi3Only for $t {
+                const GET: Function = Function::$get;
+                const SET: Function = Function::$set;
+                fn to_get(values: &mut [Self]) -> TypedMut<'_> {
+                    TypedMut::$variant(values)
+                }
+                fn to_set(values: &[Self]) -> Typed<'_> {
+                    Typed::$variant(values)
+                }
+            }
+        )*
+    };
+}
+crate::numeric_types::with_fmi3_numeric_types!(impl_fmi3_only);
+
+/// `fmi3Get<Type>` of a type only FMI 3.0 has: [`get_scalars`], then the core's typed get.
+///
+/// # Safety
+/// As [`get_scalars`].
+unsafe fn get_typed<T: Fmi3Only>(
+    instance: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    n_vrs: usize,
+    values: *mut T,
+    n_values: usize,
+) -> fmi3Status {
+    // SAFETY: guaranteed by the caller.
+    unsafe { get_scalars(instance, T::GET, vrs, n_vrs, values, n_values, |i, vrs, v| i.get_typed(vrs, T::to_get(v))) }
+}
+
+/// `fmi3Set<Type>` of a type only FMI 3.0 has: [`set_scalars`], then the core's typed set.
+///
+/// # Safety
+/// As [`set_scalars`].
+unsafe fn set_typed<T: Fmi3Only>(
+    instance: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    n_vrs: usize,
+    values: *const T,
+    n_values: usize,
+) -> fmi3Status {
+    // SAFETY: guaranteed by the caller.
+    unsafe { set_scalars(instance, T::SET, vrs, n_vrs, values, n_values, |i, vrs, v| i.set_typed(vrs, T::to_set(v))) }
+}
+
 /// `fmi3GetFloat64`: the model's variables, and `time`, the independent variable, whose value
 /// reference follows theirs.
 #[unsafe(no_mangle)]
@@ -670,17 +730,16 @@ pub unsafe extern "C" fn fmi3SetString(
     }
 }
 
-/// The get and set functions of types the model declares no variable of, and the clock
-/// functions this FMU does not offer: allowed where `like` is (the entry guard's checks), and
-/// then only an empty call succeeds.
+/// The clock functions this FMU does not offer (`fmi3GetClock`, `fmi3SetClock`, the fractional
+/// and the settable intervals and shifts): allowed where `like` is (the entry guard's checks),
+/// and then only an empty call succeeds.
 ///
 /// # Safety
 /// `instance` is NULL or a live instance; `valueReferences` is NULL or holds
 /// `nValueReferences` elements.
-unsafe fn no_variables_of_type(
+unsafe fn clocks_refused(
     instance: fmi3Instance,
     name: &'static str,
-    type_name: &'static str,
     like: Function,
     valueReferences: *const fmi3ValueReference,
     nValueReferences: usize,
@@ -693,7 +752,7 @@ unsafe fn no_variables_of_type(
             }
             match slice(valueReferences, nValueReferences) {
                 Some([]) => Status::Ok,
-                Some([vr, ..]) if type_name == "Clock" => i.reject_named(
+                Some([vr, ..]) => i.reject_named(
                     name,
                     &format!(
                         "value reference {vr}: this FMU's clocks are only read with fmi3GetIntervalDecimal and \
@@ -701,10 +760,6 @@ unsafe fn no_variables_of_type(
                          supportsFraction=false); the sample clock is activated by fmi3ActivateModelPartition in \
                          Scheduled Execution, and its ticks are time events in Model Exchange and Co-Simulation"
                     ),
-                ),
-                Some([vr, ..]) => i.reject_named(
-                    name,
-                    &format!("value reference {vr} is not a {type_name} variable (this model declares none)"),
                 ),
                 None => i.reject_named(name, NULL_ARRAY),
             }
@@ -724,11 +779,7 @@ pub unsafe extern "C" fn fmi3GetFloat32(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        get_scalars(instance, Function::GetFloat32, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.get_typed(vrs, TypedMut::Float32(v))
-        })
-    }
+    unsafe { get_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3SetFloat32`: sets the model's `Float32` variables, all or nothing, by the rules of
@@ -742,11 +793,7 @@ pub unsafe extern "C" fn fmi3SetFloat32(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        set_scalars(instance, Function::SetFloat32, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.set_typed(vrs, Typed::Float32(v))
-        })
-    }
+    unsafe { set_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3GetInt8`: the model's `Int8` variables (FMI 3.0 only), as `fmi3GetInt32` its Int32s.
@@ -759,11 +806,7 @@ pub unsafe extern "C" fn fmi3GetInt8(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        get_scalars(instance, Function::GetInt8, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.get_typed(vrs, TypedMut::Int8(v))
-        })
-    }
+    unsafe { get_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3SetInt8`: sets the model's `Int8` variables, all or nothing, by the rules of
@@ -777,11 +820,7 @@ pub unsafe extern "C" fn fmi3SetInt8(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        set_scalars(instance, Function::SetInt8, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.set_typed(vrs, Typed::Int8(v))
-        })
-    }
+    unsafe { set_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3GetUInt8`: the model's `UInt8` variables (FMI 3.0 only), as `fmi3GetInt32` its Int32s.
@@ -794,11 +833,7 @@ pub unsafe extern "C" fn fmi3GetUInt8(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        get_scalars(instance, Function::GetUInt8, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.get_typed(vrs, TypedMut::UInt8(v))
-        })
-    }
+    unsafe { get_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3SetUInt8`: sets the model's `UInt8` variables, all or nothing, by the rules of
@@ -812,11 +847,7 @@ pub unsafe extern "C" fn fmi3SetUInt8(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        set_scalars(instance, Function::SetUInt8, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.set_typed(vrs, Typed::UInt8(v))
-        })
-    }
+    unsafe { set_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3GetInt16`: the model's `Int16` variables (FMI 3.0 only), as `fmi3GetInt32` its Int32s.
@@ -829,11 +860,7 @@ pub unsafe extern "C" fn fmi3GetInt16(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        get_scalars(instance, Function::GetInt16, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.get_typed(vrs, TypedMut::Int16(v))
-        })
-    }
+    unsafe { get_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3SetInt16`: sets the model's `Int16` variables, all or nothing, by the rules of
@@ -847,11 +874,7 @@ pub unsafe extern "C" fn fmi3SetInt16(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        set_scalars(instance, Function::SetInt16, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.set_typed(vrs, Typed::Int16(v))
-        })
-    }
+    unsafe { set_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3GetUInt16`: the model's `UInt16` variables (FMI 3.0 only), as `fmi3GetInt32` its Int32s.
@@ -864,11 +887,7 @@ pub unsafe extern "C" fn fmi3GetUInt16(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        get_scalars(instance, Function::GetUInt16, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.get_typed(vrs, TypedMut::UInt16(v))
-        })
-    }
+    unsafe { get_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3SetUInt16`: sets the model's `UInt16` variables, all or nothing, by the rules of
@@ -882,11 +901,7 @@ pub unsafe extern "C" fn fmi3SetUInt16(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        set_scalars(instance, Function::SetUInt16, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.set_typed(vrs, Typed::UInt16(v))
-        })
-    }
+    unsafe { set_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3GetUInt32`: the model's `UInt32` variables (FMI 3.0 only), as `fmi3GetInt32` its Int32s.
@@ -899,11 +914,7 @@ pub unsafe extern "C" fn fmi3GetUInt32(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        get_scalars(instance, Function::GetUInt32, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.get_typed(vrs, TypedMut::UInt32(v))
-        })
-    }
+    unsafe { get_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3SetUInt32`: sets the model's `UInt32` variables, all or nothing, by the rules of
@@ -917,11 +928,7 @@ pub unsafe extern "C" fn fmi3SetUInt32(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        set_scalars(instance, Function::SetUInt32, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.set_typed(vrs, Typed::UInt32(v))
-        })
-    }
+    unsafe { set_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3GetInt64`: the model's `Int64` variables (FMI 3.0 only), as `fmi3GetInt32` its Int32s.
@@ -934,11 +941,7 @@ pub unsafe extern "C" fn fmi3GetInt64(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        get_scalars(instance, Function::GetInt64, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.get_typed(vrs, TypedMut::Int64(v))
-        })
-    }
+    unsafe { get_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3SetInt64`: sets the model's `Int64` variables, all or nothing, by the rules of
@@ -952,11 +955,7 @@ pub unsafe extern "C" fn fmi3SetInt64(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        set_scalars(instance, Function::SetInt64, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.set_typed(vrs, Typed::Int64(v))
-        })
-    }
+    unsafe { set_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3GetUInt64`: the model's `UInt64` variables (FMI 3.0 only), as `fmi3GetInt32` its Int32s.
@@ -969,11 +968,7 @@ pub unsafe extern "C" fn fmi3GetUInt64(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        get_scalars(instance, Function::GetUInt64, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.get_typed(vrs, TypedMut::UInt64(v))
-        })
-    }
+    unsafe { get_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3SetUInt64`: sets the model's `UInt64` variables, all or nothing, by the rules of
@@ -987,11 +982,7 @@ pub unsafe extern "C" fn fmi3SetUInt64(
     nValues: usize,
 ) -> fmi3Status {
     // SAFETY: see the module's safety section.
-    unsafe {
-        set_scalars(instance, Function::SetUInt64, valueReferences, nValueReferences, values, nValues, |i, vrs, v| {
-            i.set_typed(vrs, Typed::UInt64(v))
-        })
-    }
+    unsafe { set_typed(instance, valueReferences, nValueReferences, values, nValues) }
 }
 
 /// `fmi3GetBinary`: the model's Binary variables, each as a pointer and a size; the bytes are
@@ -1081,9 +1072,7 @@ pub unsafe extern "C" fn fmi3GetClock(
 ) -> fmi3Status {
     let _ = values;
     // SAFETY: see the module's safety section; nothing is written.
-    unsafe {
-        no_variables_of_type(instance, "fmi3GetClock", "Clock", Function::GetClock, valueReferences, nValueReferences)
-    }
+    unsafe { clocks_refused(instance, "fmi3GetClock", Function::GetClock, valueReferences, nValueReferences) }
 }
 
 /// `fmi3SetClock`: refused for any clock, as `fmi3GetClock`.
@@ -1096,9 +1085,7 @@ pub unsafe extern "C" fn fmi3SetClock(
 ) -> fmi3Status {
     let _ = values;
     // SAFETY: see the module's safety section; nothing is read.
-    unsafe {
-        no_variables_of_type(instance, "fmi3SetClock", "Clock", Function::SetClock, valueReferences, nValueReferences)
-    }
+    unsafe { clocks_refused(instance, "fmi3SetClock", Function::SetClock, valueReferences, nValueReferences) }
 }
 
 /// `fmi3GetIntervalDecimal`: the sample clock's interval ([`crate::Model::clock_interval`]),
@@ -1145,10 +1132,9 @@ pub unsafe extern "C" fn fmi3GetIntervalFraction(
     let _ = (counters, resolutions, qualifiers);
     // SAFETY: see the module's safety section; nothing is read or written.
     unsafe {
-        no_variables_of_type(
+        clocks_refused(
             instance,
             "fmi3GetIntervalFraction",
-            "Clock",
             Function::GetIntervalDecimal,
             valueReferences,
             nValueReferences,
@@ -1188,14 +1174,7 @@ pub unsafe extern "C" fn fmi3GetShiftFraction(
     let _ = (counters, resolutions);
     // SAFETY: see the module's safety section; nothing is read or written.
     unsafe {
-        no_variables_of_type(
-            instance,
-            "fmi3GetShiftFraction",
-            "Clock",
-            Function::GetShiftDecimal,
-            valueReferences,
-            nValueReferences,
-        )
+        clocks_refused(instance, "fmi3GetShiftFraction", Function::GetShiftDecimal, valueReferences, nValueReferences)
     }
 }
 
@@ -1211,10 +1190,9 @@ pub unsafe extern "C" fn fmi3SetIntervalDecimal(
     let _ = intervals;
     // SAFETY: see the module's safety section; nothing is read or written.
     unsafe {
-        no_variables_of_type(
+        clocks_refused(
             instance,
             "fmi3SetIntervalDecimal",
-            "Clock",
             Function::SetIntervalDecimal,
             valueReferences,
             nValueReferences,
@@ -1234,10 +1212,9 @@ pub unsafe extern "C" fn fmi3SetIntervalFraction(
     let _ = (counters, resolutions);
     // SAFETY: see the module's safety section; nothing is read or written.
     unsafe {
-        no_variables_of_type(
+        clocks_refused(
             instance,
             "fmi3SetIntervalFraction",
-            "Clock",
             Function::SetIntervalDecimal,
             valueReferences,
             nValueReferences,
@@ -1256,14 +1233,7 @@ pub unsafe extern "C" fn fmi3SetShiftDecimal(
     let _ = shifts;
     // SAFETY: see the module's safety section; nothing is read or written.
     unsafe {
-        no_variables_of_type(
-            instance,
-            "fmi3SetShiftDecimal",
-            "Clock",
-            Function::SetIntervalDecimal,
-            valueReferences,
-            nValueReferences,
-        )
+        clocks_refused(instance, "fmi3SetShiftDecimal", Function::SetIntervalDecimal, valueReferences, nValueReferences)
     }
 }
 
@@ -1279,10 +1249,9 @@ pub unsafe extern "C" fn fmi3SetShiftFraction(
     let _ = (counters, resolutions);
     // SAFETY: see the module's safety section; nothing is read or written.
     unsafe {
-        no_variables_of_type(
+        clocks_refused(
             instance,
             "fmi3SetShiftFraction",
-            "Clock",
             Function::SetIntervalDecimal,
             valueReferences,
             nValueReferences,
