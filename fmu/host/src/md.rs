@@ -3,19 +3,8 @@
 
 use std::collections::BTreeMap;
 
-pub use crate::model_description::{DefaultExperiment, Variability};
-use crate::model_description::{Attrs, Shared, Tag, attributes, walk};
-
-/// FMI 2.0 `causality`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-    Independent,
-}
+pub use crate::model_description::{Causality, DefaultExperiment, Variability};
+use crate::model_description::{Attrs, Shared, Tag, attributes, start_boolean, start_number, walk};
 
 /// The type element of a `ScalarVariable`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -59,19 +48,15 @@ pub struct ScalarVariable {
 
 impl ScalarVariable {
     pub fn start_real(&self) -> Option<f64> {
-        self.start.as_deref().and_then(|s| s.trim().parse().ok())
+        start_number(self.start.as_deref())
     }
 
     pub fn start_integer(&self) -> Option<i32> {
-        self.start.as_deref().and_then(|s| s.trim().parse().ok())
+        start_number(self.start.as_deref())
     }
 
     pub fn start_boolean(&self) -> Option<bool> {
-        match self.start.as_deref().map(str::trim) {
-            Some("true" | "1") => Some(true),
-            Some("false" | "0") => Some(false),
-            _ => None,
-        }
+        start_boolean(self.start.as_deref())
     }
 
     /// Parameters and inputs, the variables an importer may ever set (not constants).
@@ -98,7 +83,7 @@ impl ScalarVariable {
 }
 
 /// The parts of a model description the host uses.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct ModelDescription {
     pub fmi_version: String,
     pub model_name: String,
@@ -177,34 +162,10 @@ impl ModelDescription {
     }
 }
 
-fn causality(s: Option<&str>) -> Result<Causality, String> {
-    Ok(match s.unwrap_or("local") {
-        "parameter" => Causality::Parameter,
-        "calculatedParameter" => Causality::CalculatedParameter,
-        "input" => Causality::Input,
-        "output" => Causality::Output,
-        "local" => Causality::Local,
-        "independent" => Causality::Independent,
-        other => return Err(format!("unknown causality \"{other}\"")),
-    })
-}
-
 /// Parses a model description. Unknown elements are ignored.
 pub fn parse(xml: &str) -> Result<ModelDescription, String> {
     let mut shared = Shared::default();
-    let mut md = ModelDescription {
-        fmi_version: String::new(),
-        model_name: String::new(),
-        guid: String::new(),
-        model_identifier: None,
-        co_simulation: Attrs::new(),
-        model_exchange: false,
-        model_exchange_flags: Attrs::new(),
-        number_of_event_indicators: 0,
-        default_experiment: DefaultExperiment::default(),
-        log_categories: Vec::new(),
-        variables: Vec::new(),
-    };
+    let mut md = ModelDescription::default();
     // The ScalarVariable being read: its attributes, until its type element is seen.
     let mut open: Option<Attrs> = None;
     walk(xml, |tag| {
@@ -248,7 +209,7 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
                 let vr = sv.get("valueReference").ok_or_else(|| format!("{var_name} has no valueReference"))?;
                 md.variables.push(ScalarVariable {
                     value_reference: vr.trim().parse().map_err(|_| format!("{var_name}: valueReference \"{vr}\""))?,
-                    causality: causality(sv.get("causality").map(String::as_str))?,
+                    causality: Causality::parse(sv.get("causality").map(String::as_str), false)?,
                     variability: Variability::parse(sv.get("variability").map_or("continuous", String::as_str))?,
                     initial: sv.get("initial").cloned(),
                     var_type,
@@ -266,9 +227,7 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
         }
         Ok(())
     })?;
-    md.fmi_version = shared.required("fmiVersion")?;
-    md.model_name = shared.required("modelName")?;
-    md.guid = shared.required("guid")?;
+    (md.fmi_version, md.model_name, md.guid) = shared.identity("guid")?;
     md.number_of_event_indicators = match shared.optional("numberOfEventIndicators") {
         None => 0,
         Some(n) => n.trim().parse().map_err(|_| format!("numberOfEventIndicators=\"{n}\" is not a count"))?,
@@ -381,6 +340,8 @@ mod tests {
         let bad_vr = XML.replace("valueReference=\"4\"", "valueReference=\"four\"");
         assert!(parse(&bad_vr).unwrap_err().contains("valueReference"));
         assert!(parse(&XML.replace("guid=\"{1234}\"", "")).unwrap_err().contains("guid"));
+        let structural = XML.replace("causality=\"input\"", "causality=\"structuralParameter\"");
+        assert!(parse(&structural).unwrap_err().contains("unknown causality"), "FMI 3.0's causality only");
         assert!(parse("<fmiModelDescription").is_err());
     }
 }

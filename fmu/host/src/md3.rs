@@ -6,20 +6,8 @@
 
 use std::collections::BTreeMap;
 
-use crate::model_description::{Attrs, Shared, Tag, attributes, walk};
-pub use crate::model_description::{DefaultExperiment, Variability};
-
-/// FMI 3.0 `causality` (default `local`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    StructuralParameter,
-    Input,
-    Output,
-    Local,
-    Independent,
-}
+use crate::model_description::{Attrs, Shared, Tag, attributes, start_boolean, start_number, walk};
+pub use crate::model_description::{Causality, DefaultExperiment, Variability};
 
 /// The element a variable is declared with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -129,7 +117,7 @@ pub enum Dimension {
 
 impl Variable {
     pub fn start_f64(&self) -> Option<f64> {
-        self.start.as_deref().and_then(|s| s.trim().parse().ok())
+        start_number(self.start.as_deref())
     }
 
     /// The start values of an array (or of a scalar, one), as numbers; none that do not parse.
@@ -139,15 +127,11 @@ impl Variable {
     }
 
     pub fn start_i32(&self) -> Option<i32> {
-        self.start.as_deref().and_then(|s| s.trim().parse().ok())
+        start_number(self.start.as_deref())
     }
 
     pub fn start_bool(&self) -> Option<bool> {
-        match self.start.as_deref().map(str::trim) {
-            Some("true" | "1") => Some(true),
-            Some("false" | "0") => Some(false),
-            _ => None,
-        }
+        start_boolean(self.start.as_deref())
     }
 
     /// Parameters and inputs that are not constants and not clocks: what an importer may set.
@@ -179,7 +163,7 @@ impl Kind {
 }
 
 /// The parts of an FMI 3.0 model description the host uses.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct ModelDescription3 {
     pub fmi_version: String,
     pub model_name: String,
@@ -313,19 +297,6 @@ impl ModelDescription3 {
     }
 }
 
-fn causality(s: Option<&str>) -> Result<Causality, String> {
-    Ok(match s.unwrap_or("local") {
-        "parameter" => Causality::Parameter,
-        "calculatedParameter" => Causality::CalculatedParameter,
-        "structuralParameter" => Causality::StructuralParameter,
-        "input" => Causality::Input,
-        "output" => Causality::Output,
-        "local" => Causality::Local,
-        "independent" => Causality::Independent,
-        other => return Err(format!("unknown causality \"{other}\"")),
-    })
-}
-
 /// FMI 3.0 `variability`; the default is `continuous` for Float32/Float64, else `discrete`.
 fn variability(s: Option<&str>, t: VarType) -> Result<Variability, String> {
     match s {
@@ -344,18 +315,7 @@ fn value_reference(a: &Attrs, key: &str, what: &str) -> Result<Option<u32>, Stri
 /// Parses an FMI 3.0 model description. Unknown elements are ignored.
 pub fn parse(xml: &str) -> Result<ModelDescription3, String> {
     let mut shared = Shared::default();
-    let mut md = ModelDescription3 {
-        fmi_version: String::new(),
-        model_name: String::new(),
-        instantiation_token: String::new(),
-        interfaces: BTreeMap::new(),
-        default_experiment: DefaultExperiment::default(),
-        log_categories: Vec::new(),
-        variables: Vec::new(),
-        state_derivatives: Vec::new(),
-        number_of_event_indicators: 0,
-        enumerations: BTreeMap::new(),
-    };
+    let mut md = ModelDescription3::default();
     let (mut in_variables, mut in_structure) = (false, false);
     let mut enumeration: Option<String> = None;
     // Depth inside a variable element (its children, e.g. <Dimension>, are not variables).
@@ -444,7 +404,7 @@ pub fn parse(xml: &str) -> Result<ModelDescription3, String> {
                 md.variables.push(Variable {
                     value_reference: vr,
                     var_type,
-                    causality: causality(a.get("causality").map(String::as_str))?,
+                    causality: Causality::parse(a.get("causality").map(String::as_str), true)?,
                     variability: variability(a.get("variability").map(String::as_str), var_type)?,
                     initial: a.remove("initial"),
                     start: a.remove("start"),
@@ -461,9 +421,7 @@ pub fn parse(xml: &str) -> Result<ModelDescription3, String> {
         }
         Ok(())
     })?;
-    md.fmi_version = shared.required("fmiVersion")?;
-    md.model_name = shared.required("modelName")?;
-    md.instantiation_token = shared.required("instantiationToken")?;
+    (md.fmi_version, md.model_name, md.instantiation_token) = shared.identity("instantiationToken")?;
     md.default_experiment = shared.default_experiment;
     md.log_categories = shared.log_categories;
     if md.interfaces.is_empty() {

@@ -1,6 +1,7 @@
 //! What reading a `modelDescription.xml` is in both standards: the walk through its elements,
 //! the attribute helpers, and the elements FMI 2.0 and FMI 3.0 write alike (the root's
-//! attributes, `<DefaultExperiment>`, `<LogCategories>`) with the `variability` they share.
+//! attributes, `<DefaultExperiment>`, `<LogCategories>`) with the `variability`, `causality`
+//! and `start` values they share.
 //! [`crate::md`] and [`crate::md3`] read the rest, each its standard's.
 
 use std::collections::BTreeMap;
@@ -31,6 +32,50 @@ impl Variability {
             "continuous" => Self::Continuous,
             other => return Err(format!("unknown variability \"{other}\"")),
         })
+    }
+}
+
+/// `causality`: FMI 2.0's six values, and `structuralParameter`, which FMI 3.0 adds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    /// FMI 3.0 only.
+    StructuralParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+impl Causality {
+    /// A `causality` attribute's value (`local`, both standards' default, where there is none);
+    /// `structuralParameter` only where the standard has it (`structural`).
+    pub(crate) fn parse(s: Option<&str>, structural: bool) -> Result<Self, String> {
+        Ok(match s.unwrap_or("local") {
+            "parameter" => Self::Parameter,
+            "calculatedParameter" => Self::CalculatedParameter,
+            "structuralParameter" if structural => Self::StructuralParameter,
+            "input" => Self::Input,
+            "output" => Self::Output,
+            "local" => Self::Local,
+            "independent" => Self::Independent,
+            other => return Err(format!("unknown causality \"{other}\"")),
+        })
+    }
+}
+
+/// A `start` attribute as a number (`None` if there is none or it does not parse).
+pub(crate) fn start_number<T: std::str::FromStr>(start: Option<&str>) -> Option<T> {
+    start.and_then(|s| s.trim().parse().ok())
+}
+
+/// A `start` attribute as a Boolean (`true`/`1`, `false`/`0`).
+pub(crate) fn start_boolean(start: Option<&str>) -> Option<bool> {
+    match start.map(str::trim) {
+        Some("true" | "1") => Some(true),
+        Some("false" | "0") => Some(false),
+        _ => None,
     }
 }
 
@@ -122,8 +167,14 @@ impl Shared {
         shared
     }
 
+    /// The root element's `fmiVersion`, `modelName` and the standard's identity attribute
+    /// `token` (`guid`, `instantiationToken`), which both standards require.
+    pub fn identity(&self, token: &str) -> Result<(String, String, String), String> {
+        Ok((self.required("fmiVersion")?, self.required("modelName")?, self.required(token)?))
+    }
+
     /// The root element's attribute `key`, which the standard requires.
-    pub fn required(&self, key: &str) -> Result<String, String> {
+    fn required(&self, key: &str) -> Result<String, String> {
         let root = self.root.as_ref().ok_or("no <fmiModelDescription> element")?;
         root.get(key).cloned().ok_or_else(|| format!("<fmiModelDescription> has no {key}"))
     }
