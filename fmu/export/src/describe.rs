@@ -462,17 +462,32 @@ pub(crate) fn empty(w: &mut Xml, name: &str, attrs: Attrs) -> io::Result<()> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::instance::tests::Toy;
 
+    /// Toy's description in `standard` (FMI 3.0's without a clock), checked to begin with the XML
+    /// declaration and the root element of that version and to carry Toy's GUID or token.
+    pub(crate) fn toy_description(standard: Standard) -> String {
+        let (xml, version, token) = match standard {
+            Standard::Fmi2 => (model_description::<Toy>("test"), "2.0", format!("guid=\"{}\"", guid::<Toy>())),
+            Standard::Fmi3 => (
+                crate::model_description_fmi3::<Toy>("test"),
+                "3.0",
+                format!("instantiationToken=\"{}\"", crate::model::instantiation_token::<Toy>()),
+            ),
+        };
+        let root = format!(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"{version}\" modelName=\"Toy\""
+        );
+        assert!(xml.starts_with(&root));
+        assert!(xml.contains(&token));
+        xml
+    }
+
     #[test]
     fn toy_description_has_the_fmi_shape() {
-        let xml = model_description::<Toy>("test");
-        assert!(xml.starts_with(
-            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"Toy\""
-        ));
-        assert!(xml.contains(&format!("guid=\"{}\"", guid::<Toy>())));
+        let xml = toy_description(Standard::Fmi2);
         assert!(xml.contains("<ScalarVariable name=\"u\" valueReference=\"0\" causality=\"input\" variability=\"continuous\">\n      <Real unit=\"m\" start=\"0\"/>"));
         assert!(xml.contains("<ScalarVariable name=\"y\" valueReference=\"1\" causality=\"output\" variability=\"continuous\">\n      <Real unit=\"m\"/>"));
         assert!(xml.contains("<Real unit=\"1\" start=\"2\"/>"));
@@ -539,20 +554,22 @@ mod tests {
             C::real("k", Causality::Parameter, |s| s.k).set_real(|s, v| s.k = v),
             C::real("y", Causality::Output, |s| s.u).depends_on(&["k"]),
         ];
-        let err = check_table(&OUTPUT_ON_PARAMETER, &[], &[]).unwrap_err();
-        assert!(err.contains("y depends on k, which is not an input or a continuous state"), "{err}");
         static CALCULATED_ON_OUTPUT: [C; 2] = [
             C::real("y", Causality::Output, |s| s.u),
             C::real("c", Causality::CalculatedParameter, |s| s.k).depends_on(&["y"]),
         ];
-        let err = check_table(&CALCULATED_ON_OUTPUT, &[], &[]).unwrap_err();
-        assert!(err.contains("c depends on y, which is not an input or exact parameter"), "{err}");
         static LOCAL_WITH_DEPENDENCIES: [C; 2] = [
             C::real("u", Causality::Input, |s| s.u).set_real(|s, v| s.u = v),
             C::real("l", Causality::Local, |s| s.k).depends_on(&["u"]),
         ];
-        let err = check_table(&LOCAL_WITH_DEPENDENCIES, &[], &[]).unwrap_err();
-        assert!(err.contains("only outputs, state derivatives"), "{err}");
+        for (table, why) in [
+            (&OUTPUT_ON_PARAMETER, "y depends on k, which is not an input or a continuous state"),
+            (&CALCULATED_ON_OUTPUT, "c depends on y, which is not an input or exact parameter"),
+            (&LOCAL_WITH_DEPENDENCIES, "only outputs, state derivatives"),
+        ] {
+            let err = check_table(table, &[], &[]).unwrap_err();
+            assert!(err.contains(why), "{err}");
+        }
         // A state derivative may depend on inputs and states.
         static DERIVATIVE: [C; 3] = [
             C::real("u", Causality::Input, |s| s.u).set_real(|s, v| s.u = v),

@@ -277,11 +277,7 @@ mod tests {
 
     #[test]
     fn toy_description_has_the_fmi3_shape() {
-        let xml = model_description_fmi3::<Toy>("test");
-        assert!(xml.starts_with(
-            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"3.0\" modelName=\"Toy\""
-        ));
-        assert!(xml.contains(&format!("instantiationToken=\"{}\"", instantiation_token::<Toy>())));
+        let xml = crate::describe::tests::toy_description(Standard::Fmi3);
         assert!(!xml.contains("guid="));
         let time = time_value_reference::<Toy>();
         assert!(xml.contains(&format!(
