@@ -242,6 +242,13 @@ const ALL_STATES: &[&str] =
 
 type V = Var<VcmQuarterCar>;
 
+/// An input of the plant, named as its field of `PlantInputs`.
+macro_rules! input {
+    ($field:ident) => {
+        V::real(stringify!($field), Input, |s| s.inputs.$field).set_real(|s, v| s.inputs.$field = v)
+    };
+}
+
 /// A real parameter that reads and writes the field at `$field` (such as `limits.stroke`).
 macro_rules! parameter {
     ($name:literal, $($field:ident).+) => {
@@ -266,14 +273,8 @@ macro_rules! state_output {
 }
 
 static VARIABLES: [V; 55] = [
-    V::real("voltage", Input, |s| s.inputs.voltage)
-        .set_real(|s, v| s.inputs.voltage = v)
-        .unit("V")
-        .describe("coil voltage va, held over the communication step"),
-    V::real("road_height", Input, |s| s.inputs.road_height)
-        .set_real(|s, v| s.inputs.road_height = v)
-        .unit("m")
-        .describe("road height under the tyre xr, held over the communication step"),
+    input!(voltage).unit("V").describe("coil voltage va, held over the communication step"),
+    input!(road_height).unit("m").describe("road height under the tyre xr, held over the communication step"),
     state_output!(body_displacement).unit("m").describe("body displacement x from static equilibrium"),
     state_output!(body_velocity).unit("m/s").describe("body velocity x'"),
     V::real("body_acceleration", Output, VcmQuarterCar::body_acceleration)
