@@ -20,6 +20,7 @@ use super::fmu_state_calls;
 use super::hot::hot_calls;
 use super::types::*;
 use crate::calls::{Function, Interface, Standard, Status};
+use crate::instance::Component;
 use crate::logging::{Category, Logger, Message};
 use crate::model_exchange::Derivative;
 use crate::var::CBool;
@@ -186,6 +187,39 @@ pub unsafe extern "C" fn fmi2GetReal(
     unsafe { (hot_calls().get_real)(c, vr, nvr, value) }
 }
 
+/// What the typed gets but `fmi2GetReal` share: both arrays of `nvr` elements checked against
+/// NULL, then `body` on the instance.
+///
+/// # Safety
+/// `c` is NULL or from `fmi2Instantiate`; `vr` and `value` are NULL or hold `nvr` elements.
+unsafe fn get<T>(
+    c: fmi2Component,
+    f: Function,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut T,
+    body: impl FnOnce(&mut dyn Component, &[u32], &mut [T]) -> Status,
+) -> fmi2Status {
+    // SAFETY: guaranteed by the caller.
+    unsafe { with_instance(c, f, |i| get_values(i, f, vr, nvr, value, nvr, body)) }
+}
+
+/// As [`get`], for the typed sets but `fmi2SetReal`: `value` is read only.
+///
+/// # Safety
+/// As [`get`].
+unsafe fn set<T>(
+    c: fmi2Component,
+    f: Function,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const T,
+    body: impl FnOnce(&mut dyn Component, &[u32], &[T]) -> Status,
+) -> fmi2Status {
+    // SAFETY: guaranteed by the caller.
+    unsafe { with_instance(c, f, |i| set_values(i, f, vr, nvr, value, nvr, body)) }
+}
+
 /// `fmi2GetInteger`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetInteger(
@@ -194,9 +228,8 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    let f = Function::GetInteger;
     // SAFETY: `vr` and `value` are NULL or hold `nvr` elements.
-    unsafe { with_instance(c, f, |i| get_values(i, f, vr, nvr, value, nvr, |i, vr, value| i.get_integer(vr, value))) }
+    unsafe { get(c, Function::GetInteger, vr, nvr, value, |i, vr, value| i.get_integer(vr, value)) }
 }
 
 /// `fmi2GetBoolean`.
@@ -207,13 +240,8 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     nvr: usize,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    let f = Function::GetBoolean;
     // SAFETY: `vr` and `value` are NULL or hold `nvr` elements; `CBool` is a transparent `c_int`.
-    unsafe {
-        with_instance(c, f, |i| {
-            get_values(i, f, vr, nvr, value.cast::<CBool>(), nvr, |i, vr, value| i.get_boolean(vr, value))
-        })
-    }
+    unsafe { get(c, Function::GetBoolean, vr, nvr, value.cast::<CBool>(), |i, vr, value| i.get_boolean(vr, value)) }
 }
 
 /// `fmi2GetString`: the model has no String variables, so only `nvr == 0` succeeds.
@@ -224,19 +252,16 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    let f = Function::GetString;
     // SAFETY: `vr` and `value` are NULL or hold `nvr` elements.
     unsafe {
-        with_instance(c, f, |i| {
-            get_values(i, f, vr, nvr, value, nvr, |i, vr, out| match i.get_string(vr) {
-                Ok(strings) => {
-                    for (slot, text) in out.iter_mut().zip(strings) {
-                        *slot = text.as_ptr();
-                    }
-                    Status::Ok
+        get(c, Function::GetString, vr, nvr, value, |i, vr, out| match i.get_string(vr) {
+            Ok(strings) => {
+                for (slot, text) in out.iter_mut().zip(strings) {
+                    *slot = text.as_ptr();
                 }
-                Err(status) => status,
-            })
+                Status::Ok
+            }
+            Err(status) => status,
         })
     }
 }
@@ -262,9 +287,8 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
-    let f = Function::SetInteger;
     // SAFETY: `vr` and `value` are NULL or hold `nvr` elements.
-    unsafe { with_instance(c, f, |i| set_values(i, f, vr, nvr, value, nvr, |i, vr, value| i.set_integer(vr, value))) }
+    unsafe { set(c, Function::SetInteger, vr, nvr, value, |i, vr, value| i.set_integer(vr, value)) }
 }
 
 /// `fmi2SetBoolean`; any non-zero value is true.
@@ -275,13 +299,8 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
-    let f = Function::SetBoolean;
     // SAFETY: `vr` and `value` are NULL or hold `nvr` elements; `CBool` is a transparent `c_int`.
-    unsafe {
-        with_instance(c, f, |i| {
-            set_values(i, f, vr, nvr, value.cast::<CBool>(), nvr, |i, vr, value| i.set_boolean(vr, value))
-        })
-    }
+    unsafe { set(c, Function::SetBoolean, vr, nvr, value.cast::<CBool>(), |i, vr, value| i.set_boolean(vr, value)) }
 }
 
 /// `fmi2SetString`: the model has no String variables, so only `nvr == 0` succeeds.
@@ -296,11 +315,9 @@ pub unsafe extern "C" fn fmi2SetString(
     // SAFETY: `vr` and `value` are NULL or hold `nvr` elements; each string is NULL or
     // NUL-terminated (FMI 2.0 §2.1.7), which `texts` checks.
     unsafe {
-        with_instance(c, f, |i| {
-            set_values(i, f, vr, nvr, value, nvr, |i, vr, values| match texts(values) {
-                Ok(values) => i.set_string(vr, &values),
-                Err(message) => i.reject(f, &message),
-            })
+        set(c, f, vr, nvr, value, |i, vr, values| match texts(values) {
+            Ok(values) => i.set_string(vr, &values),
+            Err(message) => i.reject(f, &message),
         })
     }
 }
@@ -469,7 +486,7 @@ unsafe fn get_status<T>(
     f: Function,
     s: fmi2StatusKind,
     value: *mut T,
-    query: impl FnOnce(&mut dyn crate::instance::Component, crate::calls::StatusKind) -> Result<T, Status>,
+    query: impl FnOnce(&mut dyn Component, crate::calls::StatusKind) -> Result<T, Status>,
 ) -> fmi2Status {
     // SAFETY: `c` forwarded from the caller; `value` is checked for NULL before the write.
     unsafe {
