@@ -524,23 +524,13 @@ impl<'a> Fuzzer<'a> {
             Function::Reset => Op::Reset,
             Function::CancelStep => Op::CancelStep,
             Function::GetReal | Function::GetInteger | Function::GetBoolean | Function::GetString => {
-                let t = match f {
-                    Function::GetReal => VarType::Real,
-                    Function::GetInteger => VarType::Integer,
-                    Function::GetBoolean => VarType::Boolean,
-                    _ => VarType::String,
-                };
+                let t = value_type(f);
                 let (vrs, n) = self.random_vrs(t, valid);
                 let out = valid || !self.rng.chance(0.04);
                 Op::Get { t, vrs, n, out }
             }
             Function::SetReal | Function::SetInteger | Function::SetBoolean | Function::SetString => {
-                let t = match f {
-                    Function::SetReal => VarType::Real,
-                    Function::SetInteger => VarType::Integer,
-                    Function::SetBoolean => VarType::Boolean,
-                    _ => VarType::String,
-                };
+                let t = value_type(f);
                 let (vrs, n) = if valid {
                     // Variables the state allows setting.
                     let allowed: Vec<u32> =
@@ -558,35 +548,23 @@ impl<'a> Fuzzer<'a> {
                 let vars: Vec<Option<&ScalarVariable>> =
                     vrs.iter().flatten().take(n).map(|&vr| self.variable(vr)).collect::<Vec<_>>();
                 let len = vrs.as_ref().map_or(n, Vec::len);
+                let var = |k: usize| vars.get(k).copied().flatten();
                 match t {
                     VarType::Real => {
-                        let values = (!null_values).then(|| {
-                            (0..len)
-                                .map(|k| random_real(&mut self.rng, vars.get(k).copied().flatten(), valid))
-                                .collect()
-                        });
+                        let values = values(null_values, len, |k| random_real(&mut self.rng, var(k), valid));
                         Op::SetReal { vrs, n, values }
                     }
                     VarType::Integer => {
-                        let values = (!null_values).then(|| {
-                            (0..len)
-                                .map(|k| random_integer(&mut self.rng, vars.get(k).copied().flatten(), valid))
-                                .collect()
-                        });
+                        let values = values(null_values, len, |k| random_integer(&mut self.rng, var(k), valid));
                         Op::SetInteger { vrs, n, values }
                     }
                     VarType::Boolean => {
-                        let values =
-                            (!null_values).then(|| (0..len).map(|_| random_boolean(&mut self.rng, valid)).collect());
+                        let values = values(null_values, len, |_| random_boolean(&mut self.rng, valid));
                         Op::SetBoolean { vrs, n, values }
                     }
                     _ => {
-                        let values = (!null_values).then(|| {
-                            (0..len)
-                                .map(|_| if self.rng.chance(0.2) { None } else { CString::new("text").ok() })
-                                .collect()
-                        });
-                        Op::SetString { vrs, n, values }
+                        let text = |_| if self.rng.chance(0.2) { None } else { CString::new("text").ok() };
+                        Op::SetString { vrs, n, values: values(null_values, len, text) }
                     }
                 }
             }
@@ -1400,6 +1378,21 @@ impl<'a> Fuzzer<'a> {
             }
         }
     }
+}
+
+/// The type a `fmi2Get…` or `fmi2Set…` accesses.
+fn value_type(f: Function) -> VarType {
+    match f {
+        Function::GetReal | Function::SetReal => VarType::Real,
+        Function::GetInteger | Function::SetInteger => VarType::Integer,
+        Function::GetBoolean | Function::SetBoolean => VarType::Boolean,
+        _ => VarType::String,
+    }
+}
+
+/// `len` values drawn by `draw` (from each one's index), or NULL (`None`) if `null`.
+fn values<T>(null: bool, len: usize, draw: impl FnMut(usize) -> T) -> Option<Vec<T>> {
+    (!null).then(|| (0..len).map(draw).collect())
 }
 
 /// `n` shrunk to what non-NULL arrays hold (the generator keeps them consistent; this is a
