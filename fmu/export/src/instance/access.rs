@@ -60,37 +60,33 @@ impl<S: Model> Instance<S> {
 
     #[inline(never)]
     pub(super) fn get_checked<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], out: &mut [T]) -> Status {
-        Self::status(self.call(
-            f,
-            |w| write!(w, "nvr={}", vrs.len()),
-            |this| {
-                if const { crate::var::has_arrays(S::VARIABLES) } {
-                    return this.get_elements(vrs, out);
+        Self::status(self.call_for_vrs(f, vrs, |this| {
+            if const { crate::var::has_arrays(S::VARIABLES) } {
+                return this.get_elements(vrs, out);
+            }
+            check_lengths(vrs.len(), out.len())?;
+            // In state Error values are for debugging only (FMI 2.0.4 §2.1.3) and may be anything.
+            let debugging = this.state() == State::Error;
+            for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
+                let var = this.var(vr, T::TYPE)?;
+                // The type was checked just above, so `read` cannot miss (an Enumeration
+                // is read as the type its standard gets it as).
+                let value = T::read(&var.access, &this.slave)
+                    .or_else(|| var.enumeration_value(&this.slave).and_then(T::from_enumeration));
+                let value = value.ok_or_else(|| {
+                    Failure::rejected(format_args!(
+                        "variable {} (vr {}) cannot be read",
+                        var.name(),
+                        this.reference(vr)
+                    ))
+                })?;
+                if !debugging && value.reject().is_some() {
+                    return Err(overflowed(var.name(), this.reference(vr), format_args!("{value:?}")));
                 }
-                check_lengths(vrs.len(), out.len())?;
-                // In state Error values are for debugging only (FMI 2.0.4 §2.1.3) and may be anything.
-                let debugging = this.state() == State::Error;
-                for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-                    let var = this.var(vr, T::TYPE)?;
-                    // The type was checked just above, so `read` cannot miss (an Enumeration
-                    // is read as the type its standard gets it as).
-                    let value = T::read(&var.access, &this.slave)
-                        .or_else(|| var.enumeration_value(&this.slave).and_then(T::from_enumeration));
-                    let value = value.ok_or_else(|| {
-                        Failure::rejected(format_args!(
-                            "variable {} (vr {}) cannot be read",
-                            var.name(),
-                            this.reference(vr)
-                        ))
-                    })?;
-                    if !debugging && value.reject().is_some() {
-                        return Err(overflowed(var.name(), this.reference(vr), format_args!("{value:?}")));
-                    }
-                    *slot = value;
-                }
-                Ok(())
-            },
-        ))
+                *slot = value;
+            }
+            Ok(())
+        }))
     }
 
     /// The common case of a set in a few instructions per value; the rest: [`Self::set_checked`].
@@ -160,29 +156,25 @@ impl<S: Model> Instance<S> {
     /// Validates every value reference and value before writing any of them.
     #[inline(never)]
     pub(super) fn set_checked<T: Scalar + fmt::Debug>(&mut self, f: Function, vrs: &[u32], values: &[T]) -> Status {
-        Self::status(self.call(
-            f,
-            |w| write!(w, "nvr={}", vrs.len()),
-            |this| {
-                if const { crate::var::has_arrays(S::VARIABLES) } {
-                    return this.set_elements(vrs, values);
+        Self::status(self.call_for_vrs(f, vrs, |this| {
+            if const { crate::var::has_arrays(S::VARIABLES) } {
+                return this.set_elements(vrs, values);
+            }
+            check_lengths(vrs.len(), values.len())?;
+            for (&vr, &value) in vrs.iter().zip(values) {
+                let var = this.var(vr, T::TYPE)?;
+                this.check_settable(var, vr)?;
+                this.check_value(var, vr, value)?;
+            }
+            // All checked: write without allocating (this is on every step's path).
+            for (&vr, &value) in vrs.iter().zip(values) {
+                let var = &S::VARIABLES[vr as usize];
+                if !T::write(&var.access, &mut this.slave, value) {
+                    value.to_enumeration().map(|v| var.set_enumeration_value(&mut this.slave, v));
                 }
-                check_lengths(vrs.len(), values.len())?;
-                for (&vr, &value) in vrs.iter().zip(values) {
-                    let var = this.var(vr, T::TYPE)?;
-                    this.check_settable(var, vr)?;
-                    this.check_value(var, vr, value)?;
-                }
-                // All checked: write without allocating (this is on every step's path).
-                for (&vr, &value) in vrs.iter().zip(values) {
-                    let var = &S::VARIABLES[vr as usize];
-                    if !T::write(&var.access, &mut this.slave, value) {
-                        value.to_enumeration().map(|v| var.set_enumeration_value(&mut this.slave, v));
-                    }
-                }
-                Ok(())
-            },
-        ))
+            }
+            Ok(())
+        }))
     }
 
     /// Why `value` cannot be `var`'s: not finite, out of its range, not one of its items.

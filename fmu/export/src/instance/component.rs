@@ -184,10 +184,7 @@ impl<S: Model> Component for Instance<S> {
     }
 
     fn terminate(&mut self) -> Status {
-        Self::status(self.call(Function::Terminate, no_args, |this| {
-            this.set_state(State::Terminated);
-            Ok(())
-        }))
+        self.only_enter(Function::Terminate, State::Terminated)
     }
 
     fn reset(&mut self) -> Status {
@@ -214,27 +211,23 @@ impl<S: Model> Component for Instance<S> {
     }
 
     fn get_string(&mut self, vrs: &[u32]) -> Result<&[std::ffi::CString], Status> {
-        let result = self.call(
-            Function::GetString,
-            |w| write!(w, "nvr={}", vrs.len()),
-            |this| {
-                let mut texts = std::mem::take(&mut this.strings);
-                texts.clear();
-                for &vr in vrs {
-                    let var = this.var(vr, VarType::String)?;
-                    let text = std::ffi::CString::new(var.text(&this.slave)).map_err(|_| {
-                        Failure::rejected(format_args!(
-                            "variable {} (vr {}) holds a NUL character, which a C string cannot",
-                            var.name(),
-                            this.reference(vr)
-                        ))
-                    })?;
-                    texts.push(text);
-                }
-                this.strings = texts;
-                Ok(())
-            },
-        );
+        let result = self.call_for_vrs(Function::GetString, vrs, |this| {
+            let mut texts = std::mem::take(&mut this.strings);
+            texts.clear();
+            for &vr in vrs {
+                let var = this.var(vr, VarType::String)?;
+                let text = std::ffi::CString::new(var.text(&this.slave)).map_err(|_| {
+                    Failure::rejected(format_args!(
+                        "variable {} (vr {}) holds a NUL character, which a C string cannot",
+                        var.name(),
+                        this.reference(vr)
+                    ))
+                })?;
+                texts.push(text);
+            }
+            this.strings = texts;
+            Ok(())
+        });
         result.map(|()| self.strings.as_slice())
     }
 
@@ -256,21 +249,17 @@ impl<S: Model> Component for Instance<S> {
     }
 
     fn get_binary(&mut self, vrs: &[u32]) -> Result<&[Vec<u8>], Status> {
-        let result = self.call(
-            Function::GetBinary,
-            |w| write!(w, "nvr={}", vrs.len()),
-            |this| {
-                let mut copies = std::mem::take(&mut this.binaries);
-                copies.resize_with(vrs.len(), Vec::new);
-                for (copy, &vr) in copies.iter_mut().zip(vrs) {
-                    let var = this.var(vr, VarType::Binary)?;
-                    copy.clear();
-                    copy.extend_from_slice(var.bytes(&this.slave));
-                }
-                this.binaries = copies;
-                Ok(())
-            },
-        );
+        let result = self.call_for_vrs(Function::GetBinary, vrs, |this| {
+            let mut copies = std::mem::take(&mut this.binaries);
+            copies.resize_with(vrs.len(), Vec::new);
+            for (copy, &vr) in copies.iter_mut().zip(vrs) {
+                let var = this.var(vr, VarType::Binary)?;
+                copy.clear();
+                copy.extend_from_slice(var.bytes(&this.slave));
+            }
+            this.binaries = copies;
+            Ok(())
+        });
         result.map(|()| &self.binaries[..vrs.len()])
     }
 
@@ -467,10 +456,7 @@ impl<S: Model> Component for Instance<S> {
     }
 
     fn enter_step_mode(&mut self) -> Status {
-        Self::status(self.call(Function::EnterStepMode, no_args, |this| {
-            this.set_state(State::StepComplete);
-            Ok(())
-        }))
+        self.only_enter(Function::EnterStepMode, State::StepComplete)
     }
 
     fn enter_configuration_mode(&mut self) -> Status {
@@ -484,10 +470,7 @@ impl<S: Model> Component for Instance<S> {
     }
 
     fn exit_configuration_mode(&mut self) -> Status {
-        Self::status(self.call(Function::ExitConfigurationMode, no_args, |this| {
-            this.set_state(State::Instantiated);
-            Ok(())
-        }))
+        self.only_enter(Function::ExitConfigurationMode, State::Instantiated)
     }
 
     fn activate_model_partition(&mut self, clock: u32, time: f64) -> Status {
@@ -527,6 +510,14 @@ impl<S: Model> Component for Instance<S> {
 }
 
 impl<S: Model> Instance<S> {
+    /// Call `f`, which only moves the instance to state `to`.
+    fn only_enter(&mut self, f: Function, to: State) -> Status {
+        Self::status(self.call(f, no_args, |this| {
+            this.set_state(to);
+            Ok(())
+        }))
+    }
+
     /// A set of Strings or Binaries (`t`), all or nothing: every value reference is checked to
     /// be a settable `t` before `write` writes any.
     fn set_each<T: ?Sized>(
@@ -537,21 +528,17 @@ impl<S: Model> Instance<S> {
         values: &[&T],
         write: fn(&Var<S>, &mut S, &T),
     ) -> Status {
-        Self::status(self.call(
-            f,
-            |w| write!(w, "nvr={}", vrs.len()),
-            |this| {
-                check_lengths(vrs.len(), values.len())?;
-                for &vr in vrs {
-                    let var = this.var(vr, t)?;
-                    this.check_settable(var, vr)?;
-                }
-                for (&vr, value) in vrs.iter().zip(values) {
-                    write(&S::VARIABLES[vr as usize], &mut this.slave, value);
-                }
-                Ok(())
-            },
-        ))
+        Self::status(self.call_for_vrs(f, vrs, |this| {
+            check_lengths(vrs.len(), values.len())?;
+            for &vr in vrs {
+                let var = this.var(vr, t)?;
+                this.check_settable(var, vr)?;
+            }
+            for (&vr, value) in vrs.iter().zip(values) {
+                write(&S::VARIABLES[vr as usize], &mut this.slave, value);
+            }
+            Ok(())
+        }))
     }
 
     /// What the clock getters share: every value reference is the clock, then `value` for each.

@@ -181,6 +181,17 @@ impl<S: Model> Instance<S> {
         }
     }
 
+    /// [`Self::call`] of a get or set of the value references `vrs`, logged with their count.
+    #[inline(always)]
+    pub(crate) fn call_for_vrs<T>(
+        &mut self,
+        f: Function,
+        vrs: &[u32],
+        body: impl FnOnce(&mut Self) -> Outcome<T>,
+    ) -> Result<T, Status> {
+        self.call(f, |w| write!(w, "nvr={}", vrs.len()), body)
+    }
+
     #[inline(never)]
     fn log_call(&self, f: Function, args: impl fmt::Display) {
         let mut message = Message::of(format_args!("{}({args})", f.c_name_in(self.standard)));
