@@ -1259,6 +1259,10 @@ pub unsafe extern "C" fn fmi3SetShiftFraction(
     }
 }
 
+/// Why the two variable-dependency functions are refused.
+const NO_DEPENDENCIES: &str =
+    "not supported (providesPerElementDependencies=false; the dependencies are in modelDescription.xml)";
+
 /// `fmi3GetNumberOfVariableDependencies`: not supported (the dependencies are in
 /// modelDescription.xml): `fmi3Error`.
 #[unsafe(no_mangle)]
@@ -1269,13 +1273,7 @@ pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
 ) -> fmi3Status {
     let _ = (valueReference, nDependencies);
     // SAFETY: see the module's safety section.
-    unsafe {
-        not_offered(
-            instance,
-            "fmi3GetNumberOfVariableDependencies",
-            "not supported (providesPerElementDependencies=false; the dependencies are in modelDescription.xml)",
-        )
-    }
+    unsafe { not_offered(instance, "fmi3GetNumberOfVariableDependencies", NO_DEPENDENCIES) }
 }
 
 /// `fmi3GetVariableDependencies`: not supported: `fmi3Error`.
@@ -1292,13 +1290,7 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
     let _ = (dependent, elementIndicesOfDependent, independents, elementIndicesOfIndependents, dependencyKinds);
     let _ = nDependencies;
     // SAFETY: see the module's safety section.
-    unsafe {
-        not_offered(
-            instance,
-            "fmi3GetVariableDependencies",
-            "not supported (providesPerElementDependencies=false; the dependencies are in modelDescription.xml)",
-        )
-    }
+    unsafe { not_offered(instance, "fmi3GetVariableDependencies", NO_DEPENDENCIES) }
 }
 
 // --- FMU state -------------------------------------------------------------------------------
