@@ -18,14 +18,11 @@ pub trait Factory: Sync {
     fn token(&self, standard: Standard) -> String;
     /// Checks the GUID or token and the interface and creates a fresh instance in state
     /// Instantiated.
-    fn instantiate(
-        &self,
-        standard: Standard,
-        token: &str,
-        interface: Interface,
-        logger: Logger,
-    ) -> Result<Box<dyn Component>, (Logger, String)>;
+    fn instantiate(&self, standard: Standard, token: &str, interface: Interface, logger: Logger) -> Instantiation;
 }
+
+/// What [`Factory::instantiate`] gives: the instance, or the logger back with why there is none.
+pub type Instantiation = Result<Box<dyn Component>, (Logger, String)>;
 
 /// The [`Factory`] of slave type `S`.
 pub struct FactoryOf<S>(std::marker::PhantomData<fn() -> S>);
@@ -46,13 +43,7 @@ impl<S: Model> Factory for FactoryOf<S> {
         token::<S>(standard)
     }
 
-    fn instantiate(
-        &self,
-        standard: Standard,
-        token: &str,
-        interface: Interface,
-        logger: Logger,
-    ) -> Result<Box<dyn Component>, (Logger, String)> {
+    fn instantiate(&self, standard: Standard, token: &str, interface: Interface, logger: Logger) -> Instantiation {
         if standard == Standard::Fmi2 && !S::FMI2 {
             return Err((logger, format!("{} is an FMI 3.0 model only: it has no FMI 2.0 interface", S::MODEL_NAME)));
         }
