@@ -46,6 +46,16 @@ unsafe fn configure(i: fmi3Instance, sizes: [u64; 3]) {
     }
 }
 
+/// Runs `test` on a Co-Simulation instance with `m`, `n`, `r` set to `sizes` and its log;
+/// `test` frees it.
+fn configured<T>(sizes: [u64; 3], test: impl FnOnce(fmi3Instance, &Log3) -> T) -> T {
+    let log = Log3::default();
+    let i = co_simulation(&log);
+    // SAFETY: `i` is a live instance in state Instantiated.
+    unsafe { configure(i, sizes) };
+    test(i, &log)
+}
+
 #[test]
 fn structural_parameters_are_set_in_configuration_mode_only_and_within_their_range() {
     let log = Log3::default();
@@ -74,86 +84,87 @@ fn structural_parameters_are_set_in_configuration_mode_only_and_within_their_ran
 
 #[test]
 fn an_array_counts_its_elements_and_bad_counts_and_values_are_refused() {
-    let log = Log3::default();
-    let i = co_simulation(&log);
-    // SAFETY: `i` is live; every array holds at least the lengths passed.
-    unsafe {
-        configure(i, [1, 2, 2]);
-        assert_eq!(fmi3EnterInitializationMode(i, false, 0.0, 0.0, false, 0.0), fmi3OK);
-        let mut a = [0.0; 4];
-        assert_eq!(fmi3GetFloat64(i, &A, 1, a.as_mut_ptr(), 4), fmi3OK);
-        assert_eq!(a, [1.0, 0.0, 0.0, 1.0], "a 2 x 2 identity");
-        let mut nine = [0.0; 9];
-        assert_eq!(fmi3GetFloat64(i, &A, 1, nine.as_mut_ptr(), 9), fmi3Error);
-        assert!(log.last().contains("nValues = 9") && log.last().contains("4 values"), "{}", log.last());
-        // Several variables in one call: their elements in turn (A 4, B 2, u 1).
-        let mut abu = [0.0; 7];
-        assert_eq!(fmi3GetFloat64(i, [A, B, U].as_ptr(), 3, abu.as_mut_ptr(), 7), fmi3OK);
-        assert_eq!(abu, [1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 1.0]);
-        let a_new = [-1.0, 2.0, 0.0, -3.0];
-        assert_eq!(fmi3SetFloat64(i, &A, 1, a_new.as_ptr(), 4), fmi3OK);
-        assert_eq!(fmi3SetFloat64(i, &A, 1, [f64::NAN, 0.0, 0.0, 0.0].as_ptr(), 4), fmi3Error);
-        assert!(log.last().contains("finite"), "{}", log.last());
-        assert_eq!(fmi3SetFloat64(i, [A, X0].as_ptr(), 2, [0.0; 5].as_ptr(), 5), fmi3Error, "A 4 + x0 2 = 6");
-        assert_eq!(fmi3SetFloat64(i, &A, 1, ptr::null(), 4), fmi3Error, "NULL values");
-        assert_eq!(fmi3GetFloat64(i, &A, 1, a.as_mut_ptr(), 4), fmi3OK);
-        assert_eq!(a, a_new, "refused sets change nothing");
-        assert_eq!(fmi3SetFloat64(i, &Y, 1, [0.0; 2].as_ptr(), 2), fmi3Error, "an output");
-        let mut q = [0u64; 4];
-        assert_eq!(fmi3GetUInt64(i, &A, 1, q.as_mut_ptr(), 4), fmi3Error, "A is no UInt64 array");
-        fmi3FreeInstance(i);
-    }
+    configured([1, 2, 2], |i, log| {
+        // SAFETY: `i` is live; every array holds at least the lengths passed.
+        unsafe {
+            assert_eq!(fmi3EnterInitializationMode(i, false, 0.0, 0.0, false, 0.0), fmi3OK);
+            let mut a = [0.0; 4];
+            assert_eq!(fmi3GetFloat64(i, &A, 1, a.as_mut_ptr(), 4), fmi3OK);
+            assert_eq!(a, [1.0, 0.0, 0.0, 1.0], "a 2 x 2 identity");
+            let mut nine = [0.0; 9];
+            assert_eq!(fmi3GetFloat64(i, &A, 1, nine.as_mut_ptr(), 9), fmi3Error);
+            assert!(log.last().contains("nValues = 9") && log.last().contains("4 values"), "{}", log.last());
+            // Several variables in one call: their elements in turn (A 4, B 2, u 1).
+            let mut abu = [0.0; 7];
+            assert_eq!(fmi3GetFloat64(i, [A, B, U].as_ptr(), 3, abu.as_mut_ptr(), 7), fmi3OK);
+            assert_eq!(abu, [1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 1.0]);
+            let a_new = [-1.0, 2.0, 0.0, -3.0];
+            assert_eq!(fmi3SetFloat64(i, &A, 1, a_new.as_ptr(), 4), fmi3OK);
+            assert_eq!(fmi3SetFloat64(i, &A, 1, [f64::NAN, 0.0, 0.0, 0.0].as_ptr(), 4), fmi3Error);
+            assert!(log.last().contains("finite"), "{}", log.last());
+            assert_eq!(fmi3SetFloat64(i, [A, X0].as_ptr(), 2, [0.0; 5].as_ptr(), 5), fmi3Error, "A 4 + x0 2 = 6");
+            assert_eq!(fmi3SetFloat64(i, &A, 1, ptr::null(), 4), fmi3Error, "NULL values");
+            assert_eq!(fmi3GetFloat64(i, &A, 1, a.as_mut_ptr(), 4), fmi3OK);
+            assert_eq!(a, a_new, "refused sets change nothing");
+            assert_eq!(fmi3SetFloat64(i, &Y, 1, [0.0; 2].as_ptr(), 2), fmi3Error, "an output");
+            let mut q = [0u64; 4];
+            assert_eq!(fmi3GetUInt64(i, &A, 1, q.as_mut_ptr(), 4), fmi3Error, "A is no UInt64 array");
+            fmi3FreeInstance(i);
+        }
+    });
 }
 
 #[test]
 fn co_simulation_of_a_resized_system_and_its_state_restored_into_a_fresh_instance() {
-    let log = Log3::default();
-    let i = co_simulation(&log);
-    // SAFETY: `i` and `j` are live; every array holds the lengths passed.
-    unsafe {
-        // One state, x' = -x + 2 u, y = (x, 3 u): x(t) = 2 u (1 - e^-t) from x(0) = 0.
-        configure(i, [1, 1, 2]);
-        assert_eq!(fmi3SetFloat64(i, [A, B, C, D].as_ptr(), 4, [-1.0, 2.0, 1.0, 0.0, 0.0, 3.0].as_ptr(), 6), fmi3OK);
-        assert_eq!(fmi3SetFloat64(i, &U, 1, &0.5, 1), fmi3OK);
-        assert_eq!(fmi3EnterInitializationMode(i, false, 0.0, 0.0, false, 0.0), fmi3OK);
-        assert_eq!(fmi3ExitInitializationMode(i), fmi3OK);
-        let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
-        for k in 0..10 {
-            let t = f64::from(k) * 0.1;
-            let status = fmi3DoStep(i, t, 0.1, false, &mut event, &mut terminate, &mut early, &mut last);
+    // One state, x' = -x + 2 u, y = (x, 3 u): x(t) = 2 u (1 - e^-t) from x(0) = 0.
+    configured([1, 1, 2], |i, log| {
+        // SAFETY: `i` and `j` are live; every array holds the lengths passed.
+        unsafe {
+            assert_eq!(
+                fmi3SetFloat64(i, [A, B, C, D].as_ptr(), 4, [-1.0, 2.0, 1.0, 0.0, 0.0, 3.0].as_ptr(), 6),
+                fmi3OK
+            );
+            assert_eq!(fmi3SetFloat64(i, &U, 1, &0.5, 1), fmi3OK);
+            assert_eq!(fmi3EnterInitializationMode(i, false, 0.0, 0.0, false, 0.0), fmi3OK);
+            assert_eq!(fmi3ExitInitializationMode(i), fmi3OK);
+            let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
+            for k in 0..10 {
+                let t = f64::from(k) * 0.1;
+                let status = fmi3DoStep(i, t, 0.1, false, &mut event, &mut terminate, &mut early, &mut last);
+                assert_eq!(status, fmi3OK);
+            }
+            let mut y = [0.0; 2];
+            assert_eq!(fmi3GetFloat64(i, &Y, 1, y.as_mut_ptr(), 2), fmi3OK);
+            let exact = 1.0 - (-1f64).exp();
+            assert!((y[0] - exact).abs() < 1e-12 && y[1] == 1.5, "{y:?} against {exact}");
+            // The state, serialized, into an instance of the default sizes (3, 3, 3).
+            let mut state: fmi3FMUState = ptr::null_mut();
+            assert_eq!(fmi3GetFMUState(i, &mut state), fmi3OK);
+            let mut size = 0;
+            assert_eq!(fmi3SerializedFMUStateSize(i, state, &mut size), fmi3OK);
+            let mut bytes = vec![0u8; size];
+            assert_eq!(fmi3SerializeFMUState(i, state, bytes.as_mut_ptr(), size), fmi3OK);
+            let j = co_simulation(log);
+            let mut restored: fmi3FMUState = ptr::null_mut();
+            assert_eq!(fmi3DeserializeFMUState(j, bytes.as_ptr(), size, &mut restored), fmi3OK);
+            assert_eq!(fmi3SetFMUState(j, restored), fmi3OK);
+            let mut sizes = [0u64; 3];
+            assert_eq!(fmi3GetUInt64(j, [M, N, R].as_ptr(), 3, sizes.as_mut_ptr(), 3), fmi3OK);
+            assert_eq!(sizes, [1, 1, 2]);
+            let mut again = [0.0; 2];
+            assert_eq!(fmi3GetFloat64(j, &Y, 1, again.as_mut_ptr(), 2), fmi3OK);
+            assert_eq!(again, y);
+            // A flipped byte is refused by the checksum; the restored instance keeps going.
+            bytes[size / 2] ^= 0x40;
+            assert_eq!(fmi3DeserializeFMUState(j, bytes.as_ptr(), size, &mut restored), fmi3Error);
+            let status = fmi3DoStep(j, 1.0, 0.1, false, &mut event, &mut terminate, &mut early, &mut last);
             assert_eq!(status, fmi3OK);
+            fmi3FreeFMUState(i, &mut state);
+            fmi3FreeFMUState(j, &mut restored);
+            fmi3FreeInstance(i);
+            fmi3FreeInstance(j);
         }
-        let mut y = [0.0; 2];
-        assert_eq!(fmi3GetFloat64(i, &Y, 1, y.as_mut_ptr(), 2), fmi3OK);
-        let exact = 1.0 - (-1f64).exp();
-        assert!((y[0] - exact).abs() < 1e-12 && y[1] == 1.5, "{y:?} against {exact}");
-        // The state, serialized, into an instance of the default sizes (3, 3, 3).
-        let mut state: fmi3FMUState = ptr::null_mut();
-        assert_eq!(fmi3GetFMUState(i, &mut state), fmi3OK);
-        let mut size = 0;
-        assert_eq!(fmi3SerializedFMUStateSize(i, state, &mut size), fmi3OK);
-        let mut bytes = vec![0u8; size];
-        assert_eq!(fmi3SerializeFMUState(i, state, bytes.as_mut_ptr(), size), fmi3OK);
-        let j = co_simulation(&log);
-        let mut restored: fmi3FMUState = ptr::null_mut();
-        assert_eq!(fmi3DeserializeFMUState(j, bytes.as_ptr(), size, &mut restored), fmi3OK);
-        assert_eq!(fmi3SetFMUState(j, restored), fmi3OK);
-        let mut sizes = [0u64; 3];
-        assert_eq!(fmi3GetUInt64(j, [M, N, R].as_ptr(), 3, sizes.as_mut_ptr(), 3), fmi3OK);
-        assert_eq!(sizes, [1, 1, 2]);
-        let mut again = [0.0; 2];
-        assert_eq!(fmi3GetFloat64(j, &Y, 1, again.as_mut_ptr(), 2), fmi3OK);
-        assert_eq!(again, y);
-        // A flipped byte is refused by the checksum; the restored instance keeps going.
-        bytes[size / 2] ^= 0x40;
-        assert_eq!(fmi3DeserializeFMUState(j, bytes.as_ptr(), size, &mut restored), fmi3Error);
-        let status = fmi3DoStep(j, 1.0, 0.1, false, &mut event, &mut terminate, &mut early, &mut last);
-        assert_eq!(status, fmi3OK);
-        fmi3FreeFMUState(i, &mut state);
-        fmi3FreeFMUState(j, &mut restored);
-        fmi3FreeInstance(i);
-        fmi3FreeInstance(j);
-    }
+    });
 }
 
 #[test]
@@ -212,23 +223,22 @@ fn there_is_no_fmi2_state_space() {
 /// `sizes` configured, 100 steps of 10 ms (5 under Miri, which is slow): `y` at the end.
 fn run(sizes: [u64; 3]) -> Vec<f64> {
     let steps = if cfg!(miri) { 5 } else { 100 };
-    let log = Log3::default();
-    let i = co_simulation(&log);
-    // SAFETY: `i` is live; every array holds the lengths passed.
-    unsafe {
-        configure(i, sizes);
-        assert_eq!(fmi3EnterInitializationMode(i, false, 0.0, 0.0, false, 0.0), fmi3OK);
-        assert_eq!(fmi3ExitInitializationMode(i), fmi3OK);
-        let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
-        for k in 0..steps {
-            let t = f64::from(k) * 0.01;
-            assert_eq!(fmi3DoStep(i, t, 0.01, false, &mut event, &mut terminate, &mut early, &mut last), fmi3OK);
+    configured(sizes, |i, _| {
+        // SAFETY: `i` is live; every array holds the lengths passed.
+        unsafe {
+            assert_eq!(fmi3EnterInitializationMode(i, false, 0.0, 0.0, false, 0.0), fmi3OK);
+            assert_eq!(fmi3ExitInitializationMode(i), fmi3OK);
+            let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
+            for k in 0..steps {
+                let t = f64::from(k) * 0.01;
+                assert_eq!(fmi3DoStep(i, t, 0.01, false, &mut event, &mut terminate, &mut early, &mut last), fmi3OK);
+            }
+            let mut y = vec![0.0; sizes[2] as usize];
+            assert_eq!(fmi3GetFloat64(i, &Y, 1, y.as_mut_ptr(), y.len()), fmi3OK);
+            fmi3FreeInstance(i);
+            y
         }
-        let mut y = vec![0.0; sizes[2] as usize];
-        assert_eq!(fmi3GetFloat64(i, &Y, 1, y.as_mut_ptr(), y.len()), fmi3OK);
-        fmi3FreeInstance(i);
-        y
-    }
+    })
 }
 
 /// Instances of different sizes on threads at once give what each gives alone (for the
