@@ -15,7 +15,7 @@ use std::ptr;
 use crate::ffi::*;
 use crate::loader::{self, Layout, c_text, call, fmu_state_methods};
 use crate::md::{self, ModelDescription};
-use crate::pointers::{array, array_mut};
+use crate::pointers::{self, array, array_mut, c_string, out, strings};
 use crate::recorder::{Message, Recorder, Status};
 
 /// The logger with its variadic tail declared as one `char*`: stable Rust cannot define a
@@ -204,16 +204,15 @@ impl Fmu {
             Callbacks::Null => ptr::null(),
             Callbacks::NoLogger => &no_logger,
         };
-        let cstr = |s: &Option<CString>| s.as_ref().map_or(ptr::null(), |s| s.as_ptr());
         // SAFETY: every string is NULL or NUL-terminated and `functions` is NULL or valid for the
         // call; the FMU copies what it keeps (FMI 2.0 §2.1.5). The recorder it keeps a pointer
         // to is boxed and owned by the instance, which frees the FMU instance first.
         let c = unsafe {
             (self.api.instantiate)(
-                cstr(&args.name),
+                c_string(&args.name),
                 args.fmu_type,
-                cstr(&args.guid),
-                cstr(&args.resource_location),
+                c_string(&args.guid),
+                c_string(&args.resource_location),
                 functions,
                 fmi2Boolean::from(args.visible),
                 fmi2Boolean::from(args.logging_on),
@@ -259,11 +258,6 @@ impl Fmu {
         // SAFETY: FMI 2.0 allows any function to be called with NULL; a correct FMU does nothing.
         unsafe { (self.api.free_instance)(ptr::null_mut()) }
     }
-}
-
-/// Converts optional C strings to an array of pointers (NULL for `None`).
-fn string_array(strings: &[Option<&CStr>]) -> Vec<fmi2String> {
-    strings.iter().map(|s| s.map_or(ptr::null(), CStr::as_ptr)).collect()
 }
 
 /// One FMU instance; freed (`fmi2FreeInstance`) when dropped.
@@ -312,7 +306,7 @@ impl<'a> Instance<'a> {
     }
 
     pub fn set_debug_logging(&self, on: bool, n: usize, categories: Option<&[Option<&CStr>]>) -> Status {
-        let owned = categories.map(string_array);
+        let owned = categories.map(strings);
         call!(self, set_debug_logging(fmi2Boolean::from(on), n, array(owned.as_deref(), n)))
     }
 
@@ -363,11 +357,7 @@ impl<'a> Instance<'a> {
 
     /// `fmi2GetString`; the returned pointers are not read (no FMU here declares a String).
     pub fn get_string(&self, vr: Option<&[u32]>, n: usize, out: Option<&mut [usize]>) -> Status {
-        let out = out.map(|o| {
-            assert!(o.len() >= n);
-            o.as_mut_ptr().cast::<fmi2String>()
-        });
-        call!(self, get_string(array(vr, n), n, out.unwrap_or(ptr::null_mut())))
+        call!(self, get_string(array(vr, n), n, array_mut(out, n).cast::<fmi2String>()))
     }
 
     pub fn set_real(&self, vr: Option<&[u32]>, n: usize, values: Option<&[f64]>) -> Status {
@@ -383,7 +373,7 @@ impl<'a> Instance<'a> {
     }
 
     pub fn set_string(&self, vr: Option<&[u32]>, n: usize, values: Option<&[Option<&CStr>]>) -> Status {
-        let owned = values.map(string_array);
+        let owned = values.map(strings);
         call!(self, set_string(array(vr, n), n, array(owned.as_deref(), n)))
     }
 
@@ -437,25 +427,24 @@ impl<'a> Instance<'a> {
     }
 
     pub fn get_status(&self, kind: fmi2StatusKind, out: Option<&mut fmi2Status>) -> Status {
-        call!(self, get_status(kind, out.map_or(ptr::null_mut(), ptr::from_mut)))
+        call!(self, get_status(kind, pointers::out(out)))
     }
 
     pub fn get_real_status(&self, kind: fmi2StatusKind, out: Option<&mut f64>) -> Status {
-        call!(self, get_real_status(kind, out.map_or(ptr::null_mut(), ptr::from_mut)))
+        call!(self, get_real_status(kind, pointers::out(out)))
     }
 
     pub fn get_integer_status(&self, kind: fmi2StatusKind, out: Option<&mut i32>) -> Status {
-        call!(self, get_integer_status(kind, out.map_or(ptr::null_mut(), ptr::from_mut)))
+        call!(self, get_integer_status(kind, pointers::out(out)))
     }
 
     pub fn get_boolean_status(&self, kind: fmi2StatusKind, out: Option<&mut c_int>) -> Status {
-        call!(self, get_boolean_status(kind, out.map_or(ptr::null_mut(), ptr::from_mut)))
+        call!(self, get_boolean_status(kind, pointers::out(out)))
     }
 
     /// `fmi2GetStringStatus`; the returned pointer is not read.
     pub fn get_string_status(&self, kind: fmi2StatusKind, out: Option<&mut usize>) -> Status {
-        let out = out.map_or(ptr::null_mut(), |o| ptr::from_mut(o).cast::<fmi2String>());
-        call!(self, get_string_status(kind, out))
+        call!(self, get_string_status(kind, pointers::out(out).cast::<fmi2String>()))
     }
 }
 
@@ -475,7 +464,7 @@ impl Instance<'_> {
     }
 
     pub fn new_discrete_states(&self, info: Option<&mut fmi2EventInfo>) -> Status {
-        me_call!(self, new_discrete_states(info.map_or(ptr::null_mut(), ptr::from_mut)))
+        me_call!(self, new_discrete_states(out(info)))
     }
 
     pub fn enter_continuous_time_mode(&self) -> Status {
@@ -492,8 +481,8 @@ impl Instance<'_> {
             self,
             completed_integrator_step(
                 fmi2Boolean::from(no_set_prior),
-                enter_event_mode.map_or(ptr::null_mut(), ptr::from_mut),
-                terminate_simulation.map_or(ptr::null_mut(), ptr::from_mut)
+                out(enter_event_mode),
+                out(terminate_simulation)
             )
         )
     }

@@ -13,7 +13,7 @@ use std::ptr;
 use crate::ffi3::*;
 use crate::loader::{self, Layout, c_text, call, fmu_state_methods};
 use crate::md3::{self, ModelDescription3, VarType};
-use crate::pointers::{array, array_mut, out};
+use crate::pointers::{array, array_mut, c_string, out, strings};
 use crate::recorder::{Message, Recorder, Status};
 use crate::standard3::Interface;
 
@@ -141,9 +141,8 @@ impl Fmu3 {
         let name = args.name.as_ref().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         let env = Box::new(Env { name: name.clone(), recorder: Recorder::default() });
         let env_ptr = ptr::from_ref::<Env>(&env).cast_mut().cast::<c_void>();
-        let cstr = |s: &Option<CString>| s.as_ref().map_or(ptr::null(), |s| s.as_ptr());
         // The arguments all three functions begin with.
-        let (name_ptr, token, resources) = (cstr(&args.name), cstr(&args.token), cstr(&args.resource_path));
+        let (name_ptr, token, resources) = (c_string(&args.name), c_string(&args.token), c_string(&args.resource_path));
         let (visible, logging_on) = (args.visible, args.logging_on);
         let logger: fmi3LogMessageCallback = if args.logger { Some(record) } else { None };
         // SAFETY: every string is NULL or NUL-terminated and valid for the call; the FMU copies
@@ -360,8 +359,7 @@ impl<'a> Instance3<'a> {
     }
 
     pub fn set_debug_logging(&self, on: bool, n: usize, categories: Option<&[Option<&CStr>]>) -> Status {
-        let owned: Option<Vec<fmi3String>> =
-            categories.map(|c| c.iter().map(|s| s.map_or(ptr::null(), CStr::as_ptr)).collect());
+        let owned = categories.map(strings);
         call!(self, set_debug_logging(on, n, array(owned.as_deref(), n)))
     }
 

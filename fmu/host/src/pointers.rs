@@ -1,9 +1,9 @@
 //! The pointer arguments of an FMI call, made from what the host's methods take: a slice or
 //! `None` for NULL, checked to hold at least as many elements as the count passed with it (so
 //! the host itself never hands an FMU a pointer it may not read), and FMU-state slots and
-//! handles, whatever the standard.
+//! handles and strings, whatever the standard.
 
-use std::ffi::c_void;
+use std::ffi::{CStr, CString, c_char, c_void};
 use std::ptr;
 
 /// Pointer for an array argument: NULL for `None`, else the slice, which holds at least `n`
@@ -45,4 +45,14 @@ pub(crate) fn slot(s: Option<&mut usize>) -> *mut *mut c_void {
 /// under test must never dereference a handle it did not hand out.
 pub(crate) fn handle(h: usize) -> *mut c_void {
     ptr::without_provenance_mut(h)
+}
+
+/// A string argument: NULL for `None`.
+pub(crate) fn c_string(s: &Option<CString>) -> *const c_char {
+    s.as_ref().map_or(ptr::null(), |s| s.as_ptr())
+}
+
+/// An array of string arguments (`fmi2String[]`, `fmi3String[]`): NULL for each `None`.
+pub(crate) fn strings(strings: &[Option<&CStr>]) -> Vec<*const c_char> {
+    strings.iter().map(|s| s.map_or(ptr::null(), CStr::as_ptr)).collect()
 }
