@@ -111,8 +111,8 @@ mod tests {
     use crate::var::VarType;
 
     /// Through the constants, every variable a loop reads or sets at every step reads and writes
-    /// as through the table; the others (Toy's fixed `k`, and tunable `g` for reading) are left
-    /// to the table.
+    /// as through the table; the others (Toy's fixed `k`, and tunable `g` for reading, bounded
+    /// `w` for writing) are left to the table.
     #[test]
     fn while_stepping_is_the_states_after_initialization_that_allow_set_real() {
         let states = [State::StepComplete, State::EventMode, State::ContinuousTimeMode, State::ClockActivationMode];
@@ -135,6 +135,7 @@ mod tests {
                     v.var_type() == VarType::Real
                         && v.is_settable_now(state)
                         && v.settable_states() & WHILE_STEPPING != 0
+                        && !v.is_bounded()
                 });
                 assert_eq!(write_real(&mut toy, state, vr, 0.25), may, "{} in {state:?}", var.name());
                 if may {

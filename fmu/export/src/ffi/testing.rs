@@ -428,7 +428,8 @@ impl Drop for TestInstance {
 /// The layer's own test model, for its unit tests and its C ABI tests (which export it with
 /// `export_fmu!`): y = k * g * u, sampled at `do_step`. u = 13 panics, u < 0 is a model error
 /// whose message contains `%`, k > 100 is refused at initialization, and the input 42 ends the
-/// simulation (for the termination tests).
+/// simulation (for the termination tests); the parameter `mode` (0..=3) and the input `w`
+/// ([-1, 1]) declare ranges (for the range tests).
 #[derive(Debug)]
 pub struct Toy {
     pub(crate) u: f64,
@@ -437,18 +438,22 @@ pub struct Toy {
     pub(crate) g: f64,
     pub(crate) n: i32,
     pub(crate) on: bool,
+    pub(crate) mode: i32,
+    pub(crate) w: f64,
 }
 
 /// Written `V::real`, not `Var::real`: the element type cannot reach a closure inside a method chain.
 type V = Var<Toy>;
 
-static TOY_VARS: [V; 6] = [
+static TOY_VARS: [V; 8] = [
     V::real("u", Input, |s| s.u).set_real(|s, v| s.u = v).unit("m"),
     V::real("y", Output, |s| s.y).unit("m"),
     V::real("k", Parameter, |s| s.k).set_real(|s, v| s.k = v).unit("1"),
     V::real("g", Parameter, |s| s.g).set_real(|s, v| s.g = v).variability(Variability::Tunable),
     V::integer("n", Output, |s| s.n),
     V::boolean("on", Input, |s| s.on).set_boolean(|s, v| s.on = v),
+    V::integer("mode", Parameter, |s| s.mode).set_integer(|s, v| s.mode = v).min(0.0).max(3.0),
+    V::real("w", Input, |s| s.w).set_real(|s, v| s.w = v).min(-1.0).max(1.0),
 ];
 
 impl Model for Toy {
@@ -457,7 +462,7 @@ impl Model for Toy {
     const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(1.0).with_step(0.1);
     const VARIABLES: &'static [Var<Self>] = &TOY_VARS;
     fn new() -> Self {
-        Self { u: 0.0, y: 0.0, k: 2.0, g: 1.0, n: 0, on: true }
+        Self { u: 0.0, y: 0.0, k: 2.0, g: 1.0, n: 0, on: true, mode: 1, w: 0.0 }
     }
     fn exit_initialization(&mut self, _: f64) -> Result<(), ModelError> {
         if self.k > 100.0 { Err("k too large".into()) } else { Ok(()) }

@@ -5,15 +5,14 @@ use super::*;
 use crate::calls::StatusKind;
 use crate::model::{guid, instantiation_token};
 use crate::var::CBool;
-use crate::{Causality::*, DefaultExperiment, ModelError};
 
 /// In `ffi::testing`, since the C ABI tests (tests/abi.rs) export it too.
 pub(crate) use crate::ffi::testing::Toy;
 
 type Messages = Arc<Mutex<Vec<(Status, String, String)>>>;
 
-/// An instance of `M` whose logger records into the messages returned.
-fn instance_of<M: Model>() -> (Instance<M>, Messages) {
+/// An instance whose logger records into the messages returned.
+fn instance() -> (Instance<Toy>, Messages) {
     let messages = Messages::default();
     let sink = messages.clone();
     let logger = Logger::new(
@@ -21,10 +20,6 @@ fn instance_of<M: Model>() -> (Instance<M>, Messages) {
         false,
     );
     (Instance::new(logger), messages)
-}
-
-fn instance() -> (Instance<Toy>, Messages) {
-    instance_of()
 }
 
 fn initialized() -> (Instance<Toy>, Messages) {
@@ -345,62 +340,33 @@ fn an_overflowed_value_is_an_error_not_a_result() {
     assert_eq!((i.get_real(&[1], &mut y), y), (Status::Ok, [20.0]));
 }
 
-/// A model with declared bounds: an Integer parameter in 0..=3 and a Real input in [-1, 1].
-#[derive(Debug)]
-struct Bounded {
-    mode: i32,
-    u: f64,
-}
-
-static BOUNDED_VARS: [Var<Bounded>; 2] = [
-    Var::integer("mode", Parameter, |s: &Bounded| s.mode).set_integer(|s, v| s.mode = v).min(0.0).max(3.0),
-    Var::real("u", Input, |s: &Bounded| s.u).set_real(|s, v| s.u = v).min(-1.0).max(1.0),
-];
-
-impl Model for Bounded {
-    const MODEL_NAME: &'static str = "Bounded";
-    const DESCRIPTION: &'static str = "declared bounds";
-    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::until(1.0).with_step(0.1);
-    const VARIABLES: &'static [Var<Self>] = &BOUNDED_VARS;
-    fn new() -> Self {
-        Self { mode: 1, u: 0.0 }
-    }
-    fn exit_initialization(&mut self, _: f64) -> Result<(), ModelError> {
-        Ok(())
-    }
-    fn do_step(&mut self, _: f64, _: f64) -> Result<(), ModelError> {
-        Ok(())
-    }
-    fn state_fields(&mut self, _: &mut crate::StateFields<'_>) {}
-}
-
 #[test]
 fn a_value_outside_the_declared_range_is_refused_at_set_whatever_the_path() {
-    let (mut i, messages) = instance_of::<Bounded>();
+    let (mut i, messages) = instance();
     for (mode, accepted) in [(0, true), (3, true), (4, false), (-1, false)] {
-        assert_eq!(i.set_integer(&[0], &[mode]) == Status::Ok, accepted, "mode = {mode}");
+        assert_eq!(i.set_integer(&[6], &[mode]) == Status::Ok, accepted, "mode = {mode}");
     }
     assert!(
-        last(&messages).contains("variable mode (vr 0): -1 is outside its declared range [0, 3]"),
+        last(&messages).contains("variable mode (vr 6): -1 is outside its declared range [0, 3]"),
         "{}",
         last(&messages)
     );
     assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     let mut mode = [0];
-    assert_eq!((i.get_integer(&[0], &mut mode), mode), (Status::Ok, [3]), "the refused sets wrote nothing");
+    assert_eq!((i.get_integer(&[6], &mut mode), mode), (Status::Ok, [3]), "the refused sets wrote nothing");
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
-    // While stepping, the one-value and the many-value sets of the input, quiet or not.
-    assert_eq!(i.set_real(&[1], &[0.5]), Status::Ok);
-    assert_eq!(i.set_real(&[1], &[1.5]), Status::Error);
+    // While stepping, the one-value and the many-value sets of the bounded input, quiet or not.
+    assert_eq!(i.set_real(&[7], &[0.5]), Status::Ok);
+    assert_eq!(i.set_real(&[7], &[1.5]), Status::Error);
     assert!(
-        last(&messages).contains("variable u (vr 1): 1.5 is outside its declared range [-1, 1]"),
+        last(&messages).contains("variable w (vr 7): 1.5 is outside its declared range [-1, 1]"),
         "{}",
         last(&messages)
     );
-    assert_eq!(i.set_real(&[1, 1], &[-0.25, -2.0]), Status::Error);
-    let mut u = [0.0];
-    assert_eq!((i.get_real(&[1], &mut u), u), (Status::Ok, [0.5]), "nothing written");
-    assert_eq!(i.set_real(&[1, 1], &[-0.25, -1.0]), Status::Ok);
-    assert_eq!((i.get_real(&[1], &mut u), u), (Status::Ok, [-1.0]));
+    assert_eq!(i.set_real(&[7, 7], &[-0.25, -2.0]), Status::Error);
+    let mut w = [0.0];
+    assert_eq!((i.get_real(&[7], &mut w), w), (Status::Ok, [0.5]), "nothing written");
+    assert_eq!(i.set_real(&[7, 7], &[-0.25, -1.0]), Status::Ok);
+    assert_eq!((i.get_real(&[7], &mut w), w), (Status::Ok, [-1.0]));
 }
