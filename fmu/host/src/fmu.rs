@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::ptr;
 
 use crate::ffi::*;
-use crate::loader::{self, Layout, c_text, call, fmu_state_methods};
+use crate::loader::{self, Layout, c_text, call, fmu_state_methods, free_methods};
 use crate::md::{self, ModelDescription};
 use crate::pointers::{self, array, array_mut, c_string, out, strings};
 use crate::recorder::{Message, Recorder, Status};
@@ -290,20 +290,7 @@ impl<'a> Instance<'a> {
         self.free_now();
     }
 
-    /// `fmi2FreeInstance`, returning what the FMU logged during it.
-    pub fn free_logged(mut self) -> Vec<Message> {
-        let mark = self.recorder.len();
-        self.free_now();
-        self.recorder.since(mark)
-    }
-
-    fn free_now(&mut self) {
-        if !self.freed {
-            self.freed = true;
-            // SAFETY: `c` is live and freed exactly once.
-            unsafe { (self.fmu.api.free_instance)(self.c) }
-        }
-    }
+    free_methods!();
 
     pub fn set_debug_logging(&self, on: bool, n: usize, categories: Option<&[Option<&CStr>]>) -> Status {
         let owned = categories.map(strings);

@@ -148,6 +148,28 @@ macro_rules! fmu_state_methods {
 }
 pub(crate) use fmu_state_methods;
 
+/// The freeing of an instance, alike in both standards: `free_logged`, and `free_now`, which
+/// calls `FreeInstance` once whoever asks first (these methods or the instance's `Drop`).
+macro_rules! free_methods {
+    () => {
+        /// `FreeInstance`, returning what the FMU logged during it.
+        pub fn free_logged(mut self) -> Vec<$crate::recorder::Message> {
+            let mark = self.recorder().len();
+            self.free_now();
+            self.recorder().since(mark)
+        }
+
+        fn free_now(&mut self) {
+            if !self.freed {
+                self.freed = true;
+                // SAFETY: `c` is live and freed exactly once.
+                unsafe { (self.fmu.api.free_instance)(self.c) }
+            }
+        }
+    };
+}
+pub(crate) use free_methods;
+
 /// A standard's table of C functions: a struct with a field per function, of its type, and an
 /// `unsafe fn resolve` that looks each up ([`sym!`]) by the symbol name written beside it, so a
 /// function is named once. The attributes before `resolve` are its documentation (with the
