@@ -24,15 +24,6 @@ const U: u32 = 9;
 const Y: u32 = 10;
 const X: u32 = 11;
 
-fn token() -> CString {
-    CString::new(fmi_export::instantiation_token::<StateSpace>()).unwrap()
-}
-
-/// A Co-Simulation instance in state Instantiated, logging into `log`.
-fn co_simulation(log: &Log3) -> fmi3Instance {
-    co_simulation3("ss", log)
-}
-
 /// Sets `m`, `n`, `r` in Configuration Mode.
 ///
 /// # Safety
@@ -46,40 +37,45 @@ unsafe fn configure(i: fmi3Instance, sizes: [u64; 3]) {
     }
 }
 
-/// Runs `test` on a Co-Simulation instance with `m`, `n`, `r` set to `sizes` and its log;
-/// `test` frees it.
-fn configured<T>(sizes: [u64; 3], test: impl FnOnce(fmi3Instance, &Log3) -> T) -> T {
+/// Runs `test` on a Co-Simulation instance in state Instantiated and its log; `test` frees it.
+fn instantiated<T>(test: impl FnOnce(fmi3Instance, &Log3) -> T) -> T {
     let log = Log3::default();
-    let i = co_simulation(&log);
-    // SAFETY: `i` is a live instance in state Instantiated.
-    unsafe { configure(i, sizes) };
-    test(i, &log)
+    test(co_simulation3("ss", &log), &log)
+}
+
+/// [`instantiated`], with `m`, `n`, `r` set to `sizes`.
+fn configured<T>(sizes: [u64; 3], test: impl FnOnce(fmi3Instance, &Log3) -> T) -> T {
+    instantiated(|i, log| {
+        // SAFETY: `i` is a live instance in state Instantiated.
+        unsafe { configure(i, sizes) };
+        test(i, log)
+    })
 }
 
 #[test]
 fn structural_parameters_are_set_in_configuration_mode_only_and_within_their_range() {
-    let log = Log3::default();
-    let i = co_simulation(&log);
-    // SAFETY: `i` is live; every array holds the lengths passed.
-    unsafe {
-        assert_eq!(fmi3SetUInt64(i, &N, 1, &2, 1), fmi3Error);
-        assert!(log.last().contains("Configuration Mode"), "{}", log.last());
-        assert_eq!(fmi3EnterConfigurationMode(i), fmi3OK);
-        assert_eq!(fmi3SetUInt64(i, &N, 1, &6, 1), fmi3Error, "beyond max = 5");
-        assert!(log.last().contains("outside its declared range"), "{}", log.last());
-        assert_eq!(fmi3SetFloat64(i, &A, 1, [0.0; 9].as_ptr(), 9), fmi3Error, "only structural parameters");
-        assert_eq!(fmi3EnterInitializationMode(i, false, 0.0, 0.0, false, 0.0), fmi3Error, "not from here");
-        let mut n = 0u64;
-        assert_eq!(fmi3GetUInt64(i, &N, 1, &mut n, 1), fmi3Error, "values are read from Initialization Mode on");
-        assert_eq!(fmi3SetUInt64(i, &R, 1, &2, 1), fmi3OK);
-        assert_eq!(fmi3ExitConfigurationMode(i), fmi3OK);
-        assert_eq!(fmi3ExitConfigurationMode(i), fmi3Error, "not in Configuration Mode");
-        assert_eq!(fmi3EnterInitializationMode(i, false, 0.0, 0.0, false, 0.0), fmi3OK);
-        let mut sizes = [0u64; 3];
-        assert_eq!(fmi3GetUInt64(i, [M, N, R].as_ptr(), 3, sizes.as_mut_ptr(), 3), fmi3OK);
-        assert_eq!(sizes, [3, 3, 2], "the refused n = 6 changed nothing");
-        fmi3FreeInstance(i);
-    }
+    instantiated(|i, log| {
+        // SAFETY: `i` is live; every array holds the lengths passed.
+        unsafe {
+            assert_eq!(fmi3SetUInt64(i, &N, 1, &2, 1), fmi3Error);
+            assert!(log.last().contains("Configuration Mode"), "{}", log.last());
+            assert_eq!(fmi3EnterConfigurationMode(i), fmi3OK);
+            assert_eq!(fmi3SetUInt64(i, &N, 1, &6, 1), fmi3Error, "beyond max = 5");
+            assert!(log.last().contains("outside its declared range"), "{}", log.last());
+            assert_eq!(fmi3SetFloat64(i, &A, 1, [0.0; 9].as_ptr(), 9), fmi3Error, "only structural parameters");
+            assert_eq!(fmi3EnterInitializationMode(i, false, 0.0, 0.0, false, 0.0), fmi3Error, "not from here");
+            let mut n = 0u64;
+            assert_eq!(fmi3GetUInt64(i, &N, 1, &mut n, 1), fmi3Error, "values are read from Initialization Mode on");
+            assert_eq!(fmi3SetUInt64(i, &R, 1, &2, 1), fmi3OK);
+            assert_eq!(fmi3ExitConfigurationMode(i), fmi3OK);
+            assert_eq!(fmi3ExitConfigurationMode(i), fmi3Error, "not in Configuration Mode");
+            assert_eq!(fmi3EnterInitializationMode(i, false, 0.0, 0.0, false, 0.0), fmi3OK);
+            let mut sizes = [0u64; 3];
+            assert_eq!(fmi3GetUInt64(i, [M, N, R].as_ptr(), 3, sizes.as_mut_ptr(), 3), fmi3OK);
+            assert_eq!(sizes, [3, 3, 2], "the refused n = 6 changed nothing");
+            fmi3FreeInstance(i);
+        }
+    });
 }
 
 #[test]
@@ -144,7 +140,7 @@ fn co_simulation_of_a_resized_system_and_its_state_restored_into_a_fresh_instanc
             assert_eq!(fmi3SerializedFMUStateSize(i, state, &mut size), fmi3OK);
             let mut bytes = vec![0u8; size];
             assert_eq!(fmi3SerializeFMUState(i, state, bytes.as_mut_ptr(), size), fmi3OK);
-            let j = co_simulation(log);
+            let j = co_simulation3("ss", log);
             let mut restored: fmi3FMUState = ptr::null_mut();
             assert_eq!(fmi3DeserializeFMUState(j, bytes.as_ptr(), size, &mut restored), fmi3OK);
             assert_eq!(fmi3SetFMUState(j, restored), fmi3OK);
@@ -171,7 +167,7 @@ fn co_simulation_of_a_resized_system_and_its_state_restored_into_a_fresh_instanc
 fn model_exchange_has_the_elements_of_the_array_state_as_its_states() {
     let log = Log3::default();
     let name = CString::new("ss").unwrap();
-    let token = token();
+    let token = CString::new(fmi_export::instantiation_token::<StateSpace>()).unwrap();
     // SAFETY: valid strings and logger; `i` is live; every array holds the lengths passed.
     unsafe {
         let i = fmi3InstantiateModelExchange(
