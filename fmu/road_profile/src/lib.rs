@@ -3,18 +3,13 @@
 #![forbid(unsafe_code)]
 
 use fmi_export::{Causality::*, DefaultExperiment, Model, ModelError, StateFields, Var};
-use vcm_adrc::road::{Cam, HalfSineBump, Iso8608, RoadCursor, RoadParams, RoadProfile as Road};
+use vcm_adrc::road::{RoadCursor, RoadParams, RoadProfile as Road};
 
 /// The FMU's variables and the realised road.
 #[derive(Debug)]
 pub struct RoadProfile {
-    profile: i32,
-    bump: HalfSineBump,
-    cam: Cam,
-    road_class: i32,
-    vehicle_speed: f64,
-    seed: i32,
-    harmonics: i32,
+    /// The parameters as the importer set them (their integers as `i64`, set as `i32`).
+    params: RoadParams,
     time: f64,
     /// The realised road, from fmi2ExitInitializationMode on, read at each new time as the
     /// master steps (so that the random road advances its harmonics instead of summing them).
@@ -23,13 +18,14 @@ pub struct RoadProfile {
 
 type V = Var<RoadProfile>;
 
-/// A `real` or `integer` parameter that reads and writes the field at `$field` (such as `bump.height`).
+/// A `real` or `integer` parameter that reads and writes the field at `$field` of `params` (such
+/// as `bump.height`); an integer is set as an `i32`, so it reads back as one.
 macro_rules! parameter {
     (real $name:literal, $($field:ident).+) => {
-        V::real($name, Parameter, |s| s.$($field).+).set_real(|s, v| s.$($field).+ = v)
+        V::real($name, Parameter, |s| s.params.$($field).+).set_real(|s, v| s.params.$($field).+ = v)
     };
-    (integer $name:literal, $($field:ident).+) => {
-        V::integer($name, Parameter, |s| s.$($field).+).set_integer(|s, v| s.$($field).+ = v)
+    (integer $name:literal, $field:ident) => {
+        V::integer($name, Parameter, |s| s.params.$field as i32).set_integer(|s, v| s.params.$field = v.into())
     };
 }
 
@@ -85,16 +81,7 @@ impl RoadProfile {
     }
 
     fn realise(&self) -> Result<Road, ModelError> {
-        let params = RoadParams {
-            profile: self.profile.into(),
-            bump: self.bump,
-            cam: self.cam,
-            road_class: self.road_class.into(),
-            vehicle_speed: self.vehicle_speed,
-            seed: self.seed.into(),
-            harmonics: self.harmonics.into(),
-        };
-        Road::from_params(&params).map_err(|e| e.to_string().into())
+        Road::from_params(&self.params).map_err(|e| e.to_string().into())
     }
 }
 
@@ -106,18 +93,7 @@ impl Model for RoadProfile {
     const VARIABLES: &'static [Var<Self>] = &VARIABLES;
 
     fn new() -> Self {
-        let iso = Iso8608::default();
-        Self {
-            profile: 1,
-            bump: HalfSineBump::default(),
-            cam: Cam::default(),
-            road_class: iso.class as i32,
-            vehicle_speed: iso.speed,
-            seed: iso.seed as i32,
-            harmonics: iso.harmonics as i32,
-            time: 0.0,
-            road: None,
-        }
+        Self { params: RoadParams::default(), time: 0.0, road: None }
     }
 
     fn enter_initialization(&mut self, start_time: f64) {
@@ -153,10 +129,11 @@ impl Model for RoadProfile {
     /// Model Exchange: the half-sine bump's start and end, where its slope jumps, are time
     /// events, so that solvers step onto them instead of across. Other profiles are smooth.
     fn update_discrete_states(&mut self, time: f64) -> Result<Option<f64>, ModelError> {
-        if self.profile != 1 {
+        if self.params.profile != 1 {
             return Ok(None);
         }
-        let (start, end) = (self.bump.start, self.bump.start + std::f64::consts::PI / self.bump.frequency);
+        let bump = self.params.bump;
+        let (start, end) = (bump.start, bump.start + std::f64::consts::PI / bump.frequency);
         // An event within a hair of `time` is the one being handled now.
         let after = |t: f64| t > time + 1e-12 * time.abs().max(1.0);
         Ok([start, end].into_iter().find(|&t| after(t)))
@@ -168,7 +145,7 @@ fmi_export::export_fmu!(RoadProfile);
 #[cfg(test)]
 mod tests {
     use super::*;
-    use vcm_adrc::road::RandomRoad;
+    use vcm_adrc::road::{Iso8608, RandomRoad};
 
     /// Model Exchange through the slave's own calls: a solver sets the time, forward in small
     /// steps, back to retry, to the same time again, and reads the road each time; a fixed-step
@@ -176,7 +153,7 @@ mod tests {
     #[test]
     fn model_exchange_times_in_any_order_read_the_definition() {
         let mut s = RoadProfile::new();
-        s.profile = 3;
+        s.params.profile = 3;
         s.enter_initialization(0.0);
         s.exit_initialization(0.0).unwrap();
         let road = RandomRoad::new(&Iso8608::default()).unwrap();
