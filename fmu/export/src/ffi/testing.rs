@@ -432,14 +432,14 @@ impl Drop for TestInstance {
 /// ([-1, 1]) declare ranges (for the range tests).
 #[derive(Debug)]
 pub struct Toy {
-    pub(crate) u: f64,
-    pub(crate) y: f64,
-    pub(crate) k: f64,
-    pub(crate) g: f64,
-    pub(crate) n: i32,
-    pub(crate) on: bool,
-    pub(crate) mode: i32,
-    pub(crate) w: f64,
+    pub u: f64,
+    pub y: f64,
+    pub k: f64,
+    pub g: f64,
+    pub n: i32,
+    pub on: bool,
+    pub mode: i32,
+    pub w: f64,
 }
 
 /// Written `V::real`, not `Var::real`: the element type cannot reach a closure inside a method chain.
