@@ -432,13 +432,21 @@ impl Drop for TestInstance {
 /// ([-1, 1]) declare ranges (for the range tests).
 #[derive(Debug)]
 pub struct Toy {
+    /// The input.
     pub u: f64,
+    /// The output, k * g * u at the last step.
     pub y: f64,
+    /// The fixed gain.
     pub k: f64,
+    /// The tunable gain.
     pub g: f64,
+    /// The steps taken.
     pub n: i32,
+    /// A Boolean input.
     pub on: bool,
+    /// A parameter declared in 0..=3.
     pub mode: i32,
+    /// An input declared in [-1, 1].
     pub w: f64,
 }
 
