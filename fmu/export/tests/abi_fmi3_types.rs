@@ -8,7 +8,7 @@ use std::ffi::{CStr, c_char};
 use std::ptr;
 
 use fmi_export::ffi::fmi3::*;
-use fmi_export::ffi::testing::{Log3, co_simulation3};
+use fmi_export::ffi::testing::{Log3, co_simulation3, serialized_state3};
 use fmi_export::{Causality::*, DefaultExperiment, EnumerationItem, EnumerationType, Model, Var};
 
 /// Each output is its input.
@@ -180,12 +180,8 @@ fn a_serialized_state_keeps_every_type() {
             assert_eq!(fmi3SetString(i, &S_IN, 1, &c"saved".as_ptr(), 1), fmi3OK);
             assert_eq!(fmi3SetBinary(i, &Y_IN, 1, &2, &[7u8, 9].as_ptr(), 1), fmi3OK);
             assert_eq!(fmi3SetFloat32(i, &F_IN, 1, &-3.5, 1), fmi3OK);
-            let mut state: fmi3FMUState = ptr::null_mut();
-            assert_eq!(fmi3GetFMUState(i, &mut state), fmi3OK);
-            let mut size = 0;
-            assert_eq!(fmi3SerializedFMUStateSize(i, state, &mut size), fmi3OK);
-            let mut blob = vec![0u8; size];
-            assert_eq!(fmi3SerializeFMUState(i, state, blob.as_mut_ptr(), size), fmi3OK);
+            let (mut state, blob) = serialized_state3(i);
+            let size = blob.len();
             let j = instantiate(log);
             let mut restored: fmi3FMUState = ptr::null_mut();
             assert_eq!(fmi3DeserializeFMUState(j, blob.as_ptr(), size, &mut restored), fmi3OK);

@@ -186,6 +186,26 @@ pub unsafe extern "C" fn record3(
     log.0.lock().unwrap_or_else(|e| e.into_inner()).push(text.to_string_lossy().into_owned());
 }
 
+/// The FMU state of an FMI 3.0 instance (`fmi3GetFMUState`) and its serialization
+/// (`fmi3SerializedFMUStateSize`, `fmi3SerializeFMUState`); panics unless every call succeeds.
+/// The caller frees the state (`fmi3FreeFMUState`).
+///
+/// # Safety
+/// `i` is a live FMI 3.0 instance.
+pub unsafe fn serialized_state3(i: super::fmi3::fmi3Instance) -> (super::fmi3::fmi3FMUState, Vec<u8>) {
+    use super::fmi3::*;
+    let (mut state, mut size) = (ptr::null_mut(), 0);
+    // SAFETY: `i` is live, as the function's contract says; the state, size and bytes are
+    // writable, the bytes `size` long.
+    unsafe {
+        assert_eq!(fmi3GetFMUState(i, &mut state), fmi3OK);
+        assert_eq!(fmi3SerializedFMUStateSize(i, state, &mut size), fmi3OK);
+        let mut bytes = vec![0u8; size];
+        assert_eq!(fmi3SerializeFMUState(i, state, bytes.as_mut_ptr(), size), fmi3OK);
+        (state, bytes)
+    }
+}
+
 /// The callbacks of an instance that logs into `log` (no allocator: FMI 2.0's are unused); `log`
 /// must outlive the instance.
 pub fn callbacks(log: ptr::NonNull<Log>) -> fmi2CallbackFunctions {
