@@ -1,52 +1,14 @@
-//! The FMI 2.0 C types and function signatures, declared here from the standard's headers
-//! (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`), independently of the FMUs' own crates, and
-//! the table of every function an FMU binary exports, resolved once by `dlsym`.
+//! The FMI 2.0 function signatures, declared here from the standard's `fmi2FunctionTypes.h`, and
+//! the table of every function an FMU binary exports, resolved once by `dlsym`. The C types are
+//! the standard's one transcription ([`fmi_types::fmi2`]), which the layer uses too; the
+//! signatures, the calling sequences and every check are the host's own, independent of the
+//! FMUs' crates.
 #![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
 
 use crate::loader::{function_table, status_functions};
-use std::ffi::{c_char, c_double, c_int, c_uint, c_void};
+use std::ffi::c_char;
 
-pub type fmi2Component = *mut c_void;
-pub type fmi2ComponentEnvironment = *mut c_void;
-pub type fmi2FMUstate = *mut c_void;
-pub type fmi2ValueReference = c_uint;
-pub type fmi2Real = c_double;
-pub type fmi2Integer = c_int;
-pub type fmi2Boolean = c_int;
-pub type fmi2Char = c_char;
-pub type fmi2String = *const fmi2Char;
-pub type fmi2Byte = c_char;
-pub type fmi2Status = c_int;
-pub type fmi2Type = c_int;
-pub type fmi2StatusKind = c_int;
-
-pub const fmi2ModelExchange: fmi2Type = 0;
-pub const fmi2CoSimulation: fmi2Type = 1;
-
-pub const fmi2DoStepStatus: fmi2StatusKind = 0;
-pub const fmi2PendingStatus: fmi2StatusKind = 1;
-pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
-pub const fmi2Terminated: fmi2StatusKind = 3;
-
-pub const fmi2True: fmi2Boolean = 1;
-pub const fmi2False: fmi2Boolean = 0;
-
-/// `fmi2CallbackLogger`: `(env, instanceName, status, category, message, ...)`, C-variadic.
-pub type fmi2CallbackLogger =
-    Option<unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...)>;
-pub type fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>;
-pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(*mut c_void)>;
-pub type fmi2StepFinished = Option<unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2Status)>;
-
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct fmi2CallbackFunctions {
-    pub logger: fmi2CallbackLogger,
-    pub allocateMemory: fmi2CallbackAllocateMemory,
-    pub freeMemory: fmi2CallbackFreeMemory,
-    pub stepFinished: fmi2StepFinished,
-    pub componentEnvironment: fmi2ComponentEnvironment,
-}
+pub use fmi_types::fmi2::*;
 
 pub type GetTypesPlatformFn = unsafe extern "C" fn() -> *const c_char;
 pub type GetVersionFn = unsafe extern "C" fn() -> *const c_char;
@@ -98,18 +60,6 @@ pub type InstantiateFn = unsafe extern "C" fn(
     fmi2Boolean,
 ) -> fmi2Component;
 pub type FreeInstanceFn = unsafe extern "C" fn(fmi2Component);
-
-/// `fmi2EventInfo` (filled by `fmi2NewDiscreteStates`).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct fmi2EventInfo {
-    pub newDiscreteStatesNeeded: fmi2Boolean,
-    pub terminateSimulation: fmi2Boolean,
-    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
-    pub valuesOfContinuousStatesChanged: fmi2Boolean,
-    pub nextEventTimeDefined: fmi2Boolean,
-    pub nextEventTime: fmi2Real,
-}
 
 function_table! {
     /// The ten FMI 2.0 Model Exchange functions, resolved from one loaded binary.

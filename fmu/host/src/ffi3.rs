@@ -1,62 +1,13 @@
-//! The FMI 3.0 C types and function signatures, declared here from the standard's headers
-//! (`fmi3PlatformTypes.h`, `fmi3FunctionTypes.h` of FMI 3.0), independently of the FMUs' own
-//! crates, and the table of every function an FMI 3.0 binary exports, resolved once by `dlsym`.
+//! The FMI 3.0 function signatures, declared here from the standard's `fmi3FunctionTypes.h`, and
+//! the table of every function an FMI 3.0 binary exports, resolved once by `dlsym`. The C types
+//! are the standard's one transcription ([`fmi_types::fmi3`]), shared with the layer as the FMI
+//! 2.0 ones are (see `ffi.rs`).
 #![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
 
 use crate::loader::{function_table, status_functions};
-use std::ffi::{c_char, c_double, c_float, c_void};
+use std::ffi::c_char;
 
-pub type fmi3Instance = *mut c_void;
-pub type fmi3InstanceEnvironment = *mut c_void;
-pub type fmi3FMUState = *mut c_void;
-pub type fmi3ValueReference = u32;
-pub type fmi3Float32 = c_float;
-pub type fmi3Float64 = c_double;
-pub type fmi3Int8 = i8;
-pub type fmi3UInt8 = u8;
-pub type fmi3Int16 = i16;
-pub type fmi3UInt16 = u16;
-pub type fmi3Int32 = i32;
-pub type fmi3UInt32 = u32;
-pub type fmi3Int64 = i64;
-pub type fmi3UInt64 = u64;
-/// C99 `bool` (one byte on every FMI platform).
-pub type fmi3Boolean = bool;
-pub type fmi3Char = c_char;
-pub type fmi3String = *const fmi3Char;
-pub type fmi3Byte = u8;
-pub type fmi3Binary = *const fmi3Byte;
-/// C99 `bool`: `fmi3ClockActive` = true, `fmi3ClockInactive` = false.
-pub type fmi3Clock = bool;
-/// `fmi3Status` (an enum: `int`): fmi3OK 0, fmi3Warning 1, fmi3Discard 2, fmi3Error 3, fmi3Fatal 4.
-pub type fmi3Status = i32;
-/// `fmi3DependencyKind` (an enum).
-pub type fmi3DependencyKind = i32;
-/// `fmi3IntervalQualifier` (an enum): NotYetKnown 0, Unchanged 1, Changed 2.
-pub type fmi3IntervalQualifier = i32;
-
-pub const fmi3IntervalNotYetKnown: fmi3IntervalQualifier = 0;
-pub const fmi3IntervalUnchanged: fmi3IntervalQualifier = 1;
-pub const fmi3IntervalChanged: fmi3IntervalQualifier = 2;
-
-/// `fmi3LogMessageCallback`: `(instanceEnvironment, status, category, message)`, not variadic.
-pub type fmi3LogMessageCallback =
-    Option<unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String)>;
-pub type fmi3ClockUpdateCallback = Option<unsafe extern "C" fn(fmi3InstanceEnvironment)>;
-pub type fmi3IntermediateUpdateCallback = Option<
-    unsafe extern "C" fn(
-        fmi3InstanceEnvironment,
-        fmi3Float64,
-        fmi3Boolean,
-        fmi3Boolean,
-        fmi3Boolean,
-        fmi3Boolean,
-        *mut fmi3Boolean,
-        *mut fmi3Float64,
-    ),
->;
-pub type fmi3LockPreemptionCallback = Option<unsafe extern "C" fn()>;
-pub type fmi3UnlockPreemptionCallback = Option<unsafe extern "C" fn()>;
+pub use fmi_types::fmi3::*;
 
 pub type GetVersionFn = unsafe extern "C" fn() -> *const c_char;
 // The functions on an instance that return a status: `unsafe extern "C" fn(fmi3Instance, …) -> status`.
