@@ -11,12 +11,6 @@ use fmi_export::ffi::*;
 
 fmi_export::export_fmu!(Toy);
 
-const U: u32 = 0;
-const Y: u32 = 1;
-const K: u32 = 2;
-const N: u32 = 4;
-const ON: u32 = 5;
-
 fn guid() -> CString {
     CString::new(fmi_export::guid::<Toy>()).unwrap()
 }
@@ -157,17 +151,17 @@ fn do_step_before_initialization_is_an_illegal_call() {
 fn a_full_run_produces_outputs() {
     let recorder = Log::default();
     let fmu = Fmu::initialized(&recorder);
-    assert_eq!(fmu.set_real(&[U], &[1.5]), fmi2OK);
+    assert_eq!(fmu.set_real(&[Toy::U], &[1.5]), fmi2OK);
     let mut t = 0.0;
     for _ in 0..10 {
         assert_eq!(fmu.do_step(t, 0.1), fmi2OK, "{:?}", recorder.texts());
         t += 0.1;
     }
-    assert_eq!(fmu.get_real(Y), 3.0);
+    assert_eq!(fmu.get_real(Toy::Y), 3.0);
     let (mut n, mut last_time, mut terminated) = (0, 0.0, 1);
     // SAFETY: live instance, one-element arrays.
     unsafe {
-        assert_eq!(fmi2GetInteger(fmu.0, &N, 1, &mut n), fmi2OK);
+        assert_eq!(fmi2GetInteger(fmu.0, &Toy::N, 1, &mut n), fmi2OK);
         assert_eq!(fmi2GetRealStatus(fmu.0, fmi2LastSuccessfulTime, &mut last_time), fmi2OK);
         assert_eq!(fmi2GetBooleanStatus(fmu.0, fmi2Terminated, &mut terminated), fmi2OK);
         assert_eq!(fmi2GetBooleanStatus(fmu.0, 42, &mut terminated), fmi2Error);
@@ -187,24 +181,24 @@ fn bad_value_references_and_types_are_rejected() {
     let mut flag: fmi2Boolean = 7;
     // SAFETY: live instance; arrays of nvr elements, or NULL with nvr = 0 / > 0 as tested.
     unsafe {
-        assert_eq!(fmi2GetReal(fmu.0, [Y, 99].as_ptr(), 2, out.as_mut_ptr()), fmi2Error);
+        assert_eq!(fmi2GetReal(fmu.0, [Toy::Y, 99].as_ptr(), 2, out.as_mut_ptr()), fmi2Error);
         assert!(recorder.last_message().text.contains("value reference 99 does not exist"));
-        assert_eq!(fmi2GetReal(fmu.0, [Y, N].as_ptr(), 2, out.as_mut_ptr()), fmi2Error);
+        assert_eq!(fmi2GetReal(fmu.0, [Toy::Y, Toy::N].as_ptr(), 2, out.as_mut_ptr()), fmi2Error);
         assert!(recorder.last_message().text.contains("variable n (vr 4) is Integer, not Real"));
         assert_eq!(fmi2GetReal(fmu.0, ptr::null(), 0, ptr::null_mut()), fmi2OK);
         assert_eq!(fmi2GetReal(fmu.0, ptr::null(), 1, out.as_mut_ptr()), fmi2Error);
         assert!(recorder.last_message().text.contains("NULL"));
-        assert_eq!(fmi2GetString(fmu.0, &U, 1, &mut ptr::null()), fmi2Error);
+        assert_eq!(fmi2GetString(fmu.0, &Toy::U, 1, &mut ptr::null()), fmi2Error);
         assert_eq!(fmi2GetString(fmu.0, ptr::null(), 0, ptr::null_mut()), fmi2OK);
-        assert_eq!(fmi2GetBoolean(fmu.0, &ON, 1, &mut flag), fmi2OK);
+        assert_eq!(fmi2GetBoolean(fmu.0, &Toy::ON, 1, &mut flag), fmi2OK);
         assert_eq!(flag, fmi2True);
-        assert_eq!(fmi2SetBoolean(fmu.0, &ON, 1, &-5), fmi2OK); // nonzero is true
-        assert_eq!(fmi2SetInteger(fmu.0, &N, 1, &1), fmi2Error);
+        assert_eq!(fmi2SetBoolean(fmu.0, &Toy::ON, 1, &-5), fmi2OK); // nonzero is true
+        assert_eq!(fmi2SetInteger(fmu.0, &Toy::N, 1, &1), fmi2Error);
         assert!(recorder.last_message().text.ends_with("variable n (vr 4) cannot be set"));
     }
-    assert_eq!(fmu.set_real(&[Y], &[1.0]), fmi2Error);
+    assert_eq!(fmu.set_real(&[Toy::Y], &[1.0]), fmi2Error);
     assert!(recorder.last_message().text.ends_with("variable y (vr 1) cannot be set"));
-    assert_eq!(fmu.set_real(&[K], &[1.0]), fmi2Error, "fixed parameter in step mode");
+    assert_eq!(fmu.set_real(&[Toy::K], &[1.0]), fmi2Error, "fixed parameter in step mode");
     assert!(
         recorder.last_message().text.contains("variable k (vr 2) is fixed and cannot be set in state StepComplete")
     );
@@ -215,12 +209,12 @@ fn non_finite_reals_are_rejected_before_anything_is_written() {
     let recorder = Log::default();
     let fmu = Fmu::new(&recorder);
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-        assert_eq!(fmu.set_real(&[K, U], &[5.0, bad]), fmi2Error);
+        assert_eq!(fmu.set_real(&[Toy::K, Toy::U], &[5.0, bad]), fmi2Error);
         assert!(recorder.last_message().text.contains("variable u (vr 0): a Real value must be finite"));
     }
     // SAFETY: live instance.
     unsafe { assert_eq!(fmi2EnterInitializationMode(fmu.0), fmi2OK) };
-    assert_eq!(fmu.get_real(K), 2.0, "k untouched");
+    assert_eq!(fmu.get_real(Toy::K), 2.0, "k untouched");
 }
 
 #[test]
@@ -228,15 +222,15 @@ fn a_panicking_model_poisons_only_its_instance() {
     let recorder = Log::default();
     let fmu = Fmu::initialized(&recorder);
     let other = Fmu::initialized(&recorder);
-    assert_eq!(fmu.set_real(&[U], &[13.0]), fmi2OK);
+    assert_eq!(fmu.set_real(&[Toy::U], &[13.0]), fmi2OK);
     assert_eq!(fmu.do_step(0.0, 0.1), fmi2Error);
     let m = recorder.last_message();
     assert_eq!((m.status, m.category.as_str()), (fmi2Error, "logStatusError"));
     assert_eq!(m.text, "fmi2DoStep: panic: unlucky input");
     assert_eq!(fmu.do_step(0.0, 0.1), fmi2Error);
     assert_eq!(recorder.last_message().text, "fmi2DoStep: Illegal call sequence (state Error).");
-    assert_eq!(fmu.get_real(U), 13.0, "getters still work for debugging");
-    assert_eq!(other.set_real(&[U], &[1.0]), fmi2OK);
+    assert_eq!(fmu.get_real(Toy::U), 13.0, "getters still work for debugging");
+    assert_eq!(other.set_real(&[Toy::U], &[1.0]), fmi2OK);
     assert_eq!(other.do_step(0.0, 0.1), fmi2OK);
     // SAFETY: live instance.
     unsafe { assert_eq!(fmi2Reset(fmu.0), fmi2OK) };
@@ -246,7 +240,7 @@ fn a_panicking_model_poisons_only_its_instance() {
 fn model_errors_are_logged_verbatim_even_with_percent_signs() {
     let recorder = Log::default();
     let fmu = Fmu::initialized(&recorder);
-    assert_eq!(fmu.set_real(&[U], &[-1.0]), fmi2OK);
+    assert_eq!(fmu.set_real(&[Toy::U], &[-1.0]), fmi2OK);
     assert_eq!(fmu.do_step(0.0, 0.1), fmi2Error);
     assert_eq!(recorder.last_message().text, "fmi2DoStep: u = -1 < 0 is 100% invalid: %s %n %d");
     // SAFETY: live instance.
@@ -257,10 +251,10 @@ fn model_errors_are_logged_verbatim_even_with_percent_signs() {
 fn instances_are_independent() {
     let (ra, rb) = (Log::default(), Log::default());
     let (a, b) = (Fmu::initialized(&ra), Fmu::initialized(&rb));
-    a.set_real(&[U], &[1.0]);
-    b.set_real(&[U], &[4.0]);
+    a.set_real(&[Toy::U], &[1.0]);
+    b.set_real(&[Toy::U], &[4.0]);
     assert_eq!((a.do_step(0.0, 0.5), b.do_step(0.0, 0.25)), (fmi2OK, fmi2OK));
-    assert_eq!((a.get_real(Y), b.get_real(Y)), (2.0, 8.0));
+    assert_eq!((a.get_real(Toy::Y), b.get_real(Toy::Y)), (2.0, 8.0));
     assert_eq!(b.do_step(0.5, 0.25), fmi2Error, "b is at t = 0.25, not a's 0.5");
     assert!(rb.last_message().text.contains("currentCommunicationPoint 0.5 does not match"));
     assert!(ra.texts().is_empty(), "a's logger saw nothing of b");
@@ -270,7 +264,7 @@ fn instances_are_independent() {
 fn reset_returns_to_start_values() {
     let recorder = Log::default();
     let fmu = Fmu::initialized(&recorder);
-    fmu.set_real(&[U], &[1.0]);
+    fmu.set_real(&[Toy::U], &[1.0]);
     assert_eq!(fmu.do_step(0.0, 0.1), fmi2OK);
     // SAFETY: live instance.
     unsafe {
@@ -279,7 +273,7 @@ fn reset_returns_to_start_values() {
         assert_eq!(fmi2EnterInitializationMode(fmu.0), fmi2OK);
         assert_eq!(fmi2ExitInitializationMode(fmu.0), fmi2OK);
     }
-    assert_eq!((fmu.get_real(U), fmu.get_real(Y)), (0.0, 0.0));
+    assert_eq!((fmu.get_real(Toy::U), fmu.get_real(Toy::Y)), (0.0, 0.0));
     assert_eq!(fmu.do_step(5.0, 0.1), fmi2OK, "new start time");
 }
 
@@ -346,7 +340,7 @@ fn unsupported_functions_explain_themselves() {
             fmi2GetDirectionalDerivative(fmu.0, ptr::null(), 0, ptr::null(), 0, ptr::null(), ptr::null_mut()),
             fmi2Error
         );
-        assert_eq!(fmi2SetRealInputDerivatives(fmu.0, &U, 1, &1, &0.0), fmi2Error);
+        assert_eq!(fmi2SetRealInputDerivatives(fmu.0, &Toy::U, 1, &1, &0.0), fmi2Error);
         assert!(recorder.last_message().text.contains("canInterpolateInputs=false"));
         assert_eq!(fmi2CancelStep(fmu.0), fmi2Error);
         assert_eq!(fmi2GetStatus(fmu.0, fmi2DoStepStatus, &mut status), fmi2Discard);
@@ -359,7 +353,7 @@ fn fmu_state_through_the_c_functions() {
     let recorder = Log::default();
     let fmu = Fmu::initialized(&recorder);
     let other = Fmu::initialized(&recorder);
-    assert_eq!(fmu.set_real(&[U], &[1.5]), fmi2OK);
+    assert_eq!(fmu.set_real(&[Toy::U], &[1.5]), fmi2OK);
     assert_eq!(fmu.do_step(0.0, 0.1), fmi2OK);
     let mut state: fmi2FMUstate = ptr::null_mut();
     let mut size = 0usize;
@@ -375,7 +369,7 @@ fn fmu_state_through_the_c_functions() {
         assert_eq!(fmi2SerializeFMUstate(fmu.0, state, ptr::null_mut(), size), fmi2Error);
         assert_eq!(fmi2SerializeFMUstate(fmu.0, state, bytes.as_mut_ptr(), size), fmi2OK);
         assert_eq!(fmu.do_step(0.1, 0.1), fmi2OK);
-        let after_two = fmu.get_real(Y);
+        let after_two = fmu.get_real(Toy::Y);
         let mut copy: fmi2FMUstate = ptr::null_mut();
         assert_eq!(fmi2DeSerializeFMUstate(other.0, bytes.as_ptr(), size, ptr::null_mut()), fmi2Error);
         assert_eq!(fmi2DeSerializeFMUstate(other.0, ptr::null(), size, &mut copy), fmi2Error);
@@ -384,7 +378,7 @@ fn fmu_state_through_the_c_functions() {
         assert_eq!(fmi2DeSerializeFMUstate(other.0, bytes.as_ptr(), size, &mut copy), fmi2OK);
         assert_eq!(fmi2SetFMUstate(other.0, copy), fmi2OK);
         assert_eq!(other.do_step(0.1, 0.1), fmi2OK, "continues at t = 0.1 without initialization");
-        assert_eq!(other.get_real(Y).to_bits(), after_two.to_bits());
+        assert_eq!(other.get_real(Toy::Y).to_bits(), after_two.to_bits());
         assert_eq!(fmi2SetFMUstate(other.0, ptr::null_mut()), fmi2Error);
         let forged: fmi2FMUstate = ptr::without_provenance_mut(0x1000);
         assert_eq!(fmi2SetFMUstate(other.0, forged), fmi2Error);

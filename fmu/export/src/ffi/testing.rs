@@ -484,6 +484,31 @@ static TOY_VARS: [V; 8] = [
     V::real("w", Input, |s| s.w).set_real(|s, v| s.w = v).min(-1.0).max(1.0),
 ];
 
+/// Toy's FMI 2.0 value references: each variable's index in [`Toy::VARIABLES`] (a unit test
+/// checks them against the table), for the tests that address its variables.
+///
+/// cbindgen:ignore
+// (The line above keeps them out of include/fmi_export.h: cbindgen writes a #define for every
+// public associated constant it reads, and these are no C API.)
+impl Toy {
+    /// The input `u`.
+    pub const U: u32 = 0;
+    /// The output `y`.
+    pub const Y: u32 = 1;
+    /// The fixed gain `k`.
+    pub const K: u32 = 2;
+    /// The tunable gain `g`.
+    pub const G: u32 = 3;
+    /// The step count `n`, an Integer output.
+    pub const N: u32 = 4;
+    /// The Boolean input `on`.
+    pub const ON: u32 = 5;
+    /// The Integer parameter `mode`, declared in 0..=3.
+    pub const MODE: u32 = 6;
+    /// The input `w`, declared in [-1, 1].
+    pub const W: u32 = 7;
+}
+
 impl Model for Toy {
     const MODEL_NAME: &'static str = "Toy";
     const DESCRIPTION: &'static str = "gain";
@@ -916,4 +941,27 @@ macro_rules! scale_check {
             );
         }
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Model, Toy, vr};
+
+    #[test]
+    fn toys_value_references_are_its_table_indices() {
+        let declared = [
+            ("u", Toy::U),
+            ("y", Toy::Y),
+            ("k", Toy::K),
+            ("g", Toy::G),
+            ("n", Toy::N),
+            ("on", Toy::ON),
+            ("mode", Toy::MODE),
+            ("w", Toy::W),
+        ];
+        for (name, reference) in declared {
+            assert_eq!(reference, vr::<Toy>(name), "{name}");
+        }
+        assert_eq!(declared.len(), Toy::VARIABLES.len(), "every variable has its constant");
+    }
 }

@@ -56,10 +56,10 @@ fn state_table_matches_fmi_2_0_4() {
 #[test]
 fn normal_sequence_steps_and_terminates() {
     let (mut i, _) = initialized();
-    assert_eq!(i.set_real(&[0], &[1.5]), Status::Ok);
+    assert_eq!(i.set_real(&[Toy::U], &[1.5]), Status::Ok);
     assert_eq!(i.do_step(0.0, 0.5), Status::Ok);
     let mut out = [0.0];
-    assert_eq!(i.get_real(&[1], &mut out), Status::Ok);
+    assert_eq!(i.get_real(&[Toy::Y], &mut out), Status::Ok);
     assert_eq!(out, [3.0]);
     assert_eq!(i.real_status(StatusKind::LastSuccessfulTime), Ok(0.5));
     assert_eq!(i.boolean_status(StatusKind::Terminated), Ok(false));
@@ -70,13 +70,13 @@ fn normal_sequence_steps_and_terminates() {
 #[test]
 fn a_model_that_ends_the_simulation_discards_the_step_in_fmi2() {
     let (mut i, _) = initialized();
-    assert_eq!(i.set_real(&[0], &[42.0]), Status::Ok);
+    assert_eq!(i.set_real(&[Toy::U], &[42.0]), Status::Ok);
     assert_eq!(i.do_step(0.0, 0.25), Status::Discard);
     assert_eq!(i.state(), State::StepFailed);
     assert_eq!(i.boolean_status(StatusKind::Terminated), Ok(true));
     assert_eq!(i.real_status(StatusKind::LastSuccessfulTime), Ok(0.25));
     let mut out = [0.0];
-    assert_eq!(i.get_real(&[1], &mut out), Status::Ok, "the results stay readable");
+    assert_eq!(i.get_real(&[Toy::Y], &mut out), Status::Ok, "the results stay readable");
     assert_eq!(i.do_step(0.25, 0.25), Status::Error, "no step after the end");
     assert_eq!(i.terminate(), Status::Ok);
 }
@@ -92,16 +92,16 @@ fn illegal_call_is_logged_and_changes_nothing() {
 #[test]
 fn set_validates_everything_before_writing() {
     let (mut i, m) = instance();
-    assert_eq!(i.set_real(&[0, 2], &[1.0, f64::NAN]), Status::Error);
+    assert_eq!(i.set_real(&[Toy::U, Toy::K], &[1.0, f64::NAN]), Status::Error);
     assert!(last(&m).contains("variable k (vr 2)"), "{}", last(&m));
     assert_eq!(i.slave().u, 0.0);
-    assert_eq!(i.set_real(&[0, 1], &[1.0, 1.0]), Status::Error);
+    assert_eq!(i.set_real(&[Toy::U, Toy::Y], &[1.0, 1.0]), Status::Error);
     assert!(last(&m).ends_with("variable y (vr 1) cannot be set"));
-    assert_eq!(i.set_real(&[0, 4], &[1.0, 1.0]), Status::Error);
+    assert_eq!(i.set_real(&[Toy::U, Toy::N], &[1.0, 1.0]), Status::Error);
     assert!(last(&m).contains("is Integer, not Real"));
     assert_eq!(i.set_real(&[99], &[1.0]), Status::Error);
     assert_eq!(i.set_real(&[], &[]), Status::Ok);
-    assert_eq!(i.set_boolean(&[5], &[CBool(0)]), Status::Ok);
+    assert_eq!(i.set_boolean(&[Toy::ON], &[CBool(0)]), Status::Ok);
     assert!(!i.slave().on);
     assert_eq!(i.slave().u, 0.0);
 }
@@ -109,15 +109,15 @@ fn set_validates_everything_before_writing() {
 #[test]
 fn fixed_parameters_are_frozen_in_step_mode() {
     let (mut i, m) = initialized();
-    assert_eq!(i.set_real(&[2], &[3.0]), Status::Error);
+    assert_eq!(i.set_real(&[Toy::K], &[3.0]), Status::Error);
     assert!(last(&m).contains("is fixed and cannot be set in state StepComplete"));
-    assert_eq!(i.set_real(&[3, 0], &[2.0, 1.0]), Status::Ok);
+    assert_eq!(i.set_real(&[Toy::G, Toy::U], &[2.0, 1.0]), Status::Ok);
 }
 
 #[test]
 fn model_error_poisons_until_reset() {
     let (mut i, m) = initialized();
-    i.set_real(&[0], &[-1.0]);
+    i.set_real(&[Toy::U], &[-1.0]);
     assert_eq!(i.do_step(0.0, 0.1), Status::Error);
     assert_eq!(last(&m), "logStatusError: fmi2DoStep: u = -1 < 0 is 100% invalid: %s %n %d");
     assert_eq!(i.state(), State::Error);
@@ -129,7 +129,7 @@ fn model_error_poisons_until_reset() {
 #[test]
 fn exit_initialization_reports_model_errors() {
     let (mut i, _) = instance();
-    i.set_real(&[2], &[1000.0]);
+    i.set_real(&[Toy::K], &[1000.0]);
     i.enter_initialization_mode();
     assert_eq!(i.exit_initialization_mode(), Status::Error);
     assert_eq!(i.state(), State::Error);
@@ -177,7 +177,7 @@ fn debug_logging_filters_calls_but_never_errors() {
 fn strings_and_unsupported_functions_fail_cleanly() {
     let (mut i, m) = initialized();
     assert_eq!(i.get_string(&[]).map(<[_]>::len), Ok(0));
-    assert_eq!(i.get_string(&[0]).err(), Some(Status::Error), "u is a Real");
+    assert_eq!(i.get_string(&[Toy::U]).err(), Some(Status::Error), "u is a Real");
     assert_eq!(i.unsupported(Function::GetDirectionalDerivative), Status::Error);
     assert_eq!(
         last(&m),
@@ -209,11 +209,11 @@ fn factory_checks_the_guid() {
 fn run(i: &mut Instance<Toy>, from: usize, to: usize) -> Vec<(f64, i32)> {
     (from..to)
         .map(|k| {
-            assert_eq!(i.set_real(&[0], &[k as f64 * 0.25]), Status::Ok);
+            assert_eq!(i.set_real(&[Toy::U], &[k as f64 * 0.25]), Status::Ok);
             assert_eq!(i.do_step(k as f64 * 0.1, 0.1), Status::Ok);
             let (mut y, mut n) = ([0.0], [0]);
-            i.get_real(&[1], &mut y);
-            i.get_integer(&[4], &mut n);
+            i.get_real(&[Toy::Y], &mut y);
+            i.get_integer(&[Toy::N], &mut n);
             (y[0], n[0])
         })
         .collect()
@@ -244,7 +244,7 @@ fn a_saved_state_replays_bit_for_bit_here_and_in_another_instance() {
 #[test]
 fn a_state_keeps_the_instance_state_and_parameters() {
     let (mut i, _) = instance();
-    i.set_real(&[2], &[5.0]);
+    i.set_real(&[Toy::K], &[5.0]);
     let fresh = i.get_fmu_state(None).unwrap();
     i.setup_experiment(None, 0.0, Some(1.0));
     i.enter_initialization_mode();
@@ -306,7 +306,7 @@ fn states_are_freed_by_free_and_with_their_instance() {
 fn an_instance_in_state_error_is_not_saved_but_can_be_restored() {
     let (mut i, m) = initialized();
     let good = i.get_fmu_state(None).unwrap();
-    i.set_real(&[0], &[-1.0]);
+    i.set_real(&[Toy::U], &[-1.0]);
     assert_eq!(i.do_step(0.0, 0.1), Status::Error);
     assert_eq!(i.get_fmu_state(None), Err(Status::Error));
     assert!(last(&m).contains("state Error"));
@@ -329,22 +329,22 @@ fn stop_time_belongs_to_the_restoring_instance() {
 #[test]
 fn an_overflowed_value_is_an_error_not_a_result() {
     let (mut i, m) = initialized();
-    assert_eq!(i.set_real(&[0, 3], &[1e308, 10.0]), Status::Ok);
+    assert_eq!(i.set_real(&[Toy::U, Toy::G], &[1e308, 10.0]), Status::Ok);
     assert_eq!(i.do_step(0.0, 0.1), Status::Ok);
     let mut y = [0.0];
-    assert_eq!(i.get_real(&[1], &mut y), Status::Error, "y = 2*10*1e308 overflows");
+    assert_eq!(i.get_real(&[Toy::Y], &mut y), Status::Error, "y = 2*10*1e308 overflows");
     assert!(last(&m).contains("variable y (vr 1) evaluates to inf"), "{}", last(&m));
     assert_eq!(i.state(), State::StepComplete);
-    assert_eq!(i.set_real(&[0], &[1.0]), Status::Ok);
+    assert_eq!(i.set_real(&[Toy::U], &[1.0]), Status::Ok);
     assert_eq!(i.do_step(0.1, 0.1), Status::Ok);
-    assert_eq!((i.get_real(&[1], &mut y), y), (Status::Ok, [20.0]));
+    assert_eq!((i.get_real(&[Toy::Y], &mut y), y), (Status::Ok, [20.0]));
 }
 
 #[test]
 fn a_value_outside_the_declared_range_is_refused_at_set_whatever_the_path() {
     let (mut i, messages) = instance();
     for (mode, accepted) in [(0, true), (3, true), (4, false), (-1, false)] {
-        assert_eq!(i.set_integer(&[6], &[mode]) == Status::Ok, accepted, "mode = {mode}");
+        assert_eq!(i.set_integer(&[Toy::MODE], &[mode]) == Status::Ok, accepted, "mode = {mode}");
     }
     assert!(
         last(&messages).contains("variable mode (vr 6): -1 is outside its declared range [0, 3]"),
@@ -354,19 +354,19 @@ fn a_value_outside_the_declared_range_is_refused_at_set_whatever_the_path() {
     assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     let mut mode = [0];
-    assert_eq!((i.get_integer(&[6], &mut mode), mode), (Status::Ok, [3]), "the refused sets wrote nothing");
+    assert_eq!((i.get_integer(&[Toy::MODE], &mut mode), mode), (Status::Ok, [3]), "the refused sets wrote nothing");
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
     // While stepping, the one-value and the many-value sets of the bounded input, quiet or not.
-    assert_eq!(i.set_real(&[7], &[0.5]), Status::Ok);
-    assert_eq!(i.set_real(&[7], &[1.5]), Status::Error);
+    assert_eq!(i.set_real(&[Toy::W], &[0.5]), Status::Ok);
+    assert_eq!(i.set_real(&[Toy::W], &[1.5]), Status::Error);
     assert!(
         last(&messages).contains("variable w (vr 7): 1.5 is outside its declared range [-1, 1]"),
         "{}",
         last(&messages)
     );
-    assert_eq!(i.set_real(&[7, 7], &[-0.25, -2.0]), Status::Error);
+    assert_eq!(i.set_real(&[Toy::W, Toy::W], &[-0.25, -2.0]), Status::Error);
     let mut w = [0.0];
-    assert_eq!((i.get_real(&[7], &mut w), w), (Status::Ok, [0.5]), "nothing written");
-    assert_eq!(i.set_real(&[7, 7], &[-0.25, -1.0]), Status::Ok);
-    assert_eq!((i.get_real(&[7], &mut w), w), (Status::Ok, [-1.0]));
+    assert_eq!((i.get_real(&[Toy::W], &mut w), w), (Status::Ok, [0.5]), "nothing written");
+    assert_eq!(i.set_real(&[Toy::W, Toy::W], &[-0.25, -1.0]), Status::Ok);
+    assert_eq!((i.get_real(&[Toy::W], &mut w), w), (Status::Ok, [-1.0]));
 }
