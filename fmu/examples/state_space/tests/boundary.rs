@@ -8,7 +8,7 @@ use std::ffi::CString;
 use std::ptr;
 
 use fmi_export::ffi::fmi3::*;
-use fmi_export::ffi::testing::{Log3, co_simulation3, record3};
+use fmi_export::ffi::testing::{Log3, co_simulation3, record3, serialized_state3};
 use state_space::StateSpace;
 
 // The Reference FMUs' value references (`time` 0).
@@ -134,12 +134,8 @@ fn co_simulation_of_a_resized_system_and_its_state_restored_into_a_fresh_instanc
             let exact = 1.0 - (-1f64).exp();
             assert!((y[0] - exact).abs() < 1e-12 && y[1] == 1.5, "{y:?} against {exact}");
             // The state, serialized, into an instance of the default sizes (3, 3, 3).
-            let mut state: fmi3FMUState = ptr::null_mut();
-            assert_eq!(fmi3GetFMUState(i, &mut state), fmi3OK);
-            let mut size = 0;
-            assert_eq!(fmi3SerializedFMUStateSize(i, state, &mut size), fmi3OK);
-            let mut bytes = vec![0u8; size];
-            assert_eq!(fmi3SerializeFMUState(i, state, bytes.as_mut_ptr(), size), fmi3OK);
+            let (mut state, mut bytes) = serialized_state3(i);
+            let size = bytes.len();
             let j = co_simulation3("ss", log);
             let mut restored: fmi3FMUState = ptr::null_mut();
             assert_eq!(fmi3DeserializeFMUState(j, bytes.as_ptr(), size, &mut restored), fmi3OK);
