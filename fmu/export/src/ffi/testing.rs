@@ -484,29 +484,50 @@ static TOY_VARS: [V; 8] = [
     V::real("w", Input, |s| s.w).set_real(|s, v| s.w = v).min(-1.0).max(1.0),
 ];
 
-/// Toy's FMI 2.0 value references: each variable's index in [`Toy::VARIABLES`] (a unit test
-/// checks them against the table), for the tests that address its variables.
+/// Toy's FMI 2.0 value references, for the tests that address its variables: each the index of
+/// the variable of that name in [`Toy::VARIABLES`], found at compile time.
 ///
 /// cbindgen:ignore
 // (The line above keeps them out of include/fmi_export.h: cbindgen writes a #define for every
 // public associated constant it reads, and these are no C API.)
 impl Toy {
     /// The input `u`.
-    pub const U: u32 = 0;
+    pub const U: u32 = Self::vr("u");
     /// The output `y`.
-    pub const Y: u32 = 1;
+    pub const Y: u32 = Self::vr("y");
     /// The fixed gain `k`.
-    pub const K: u32 = 2;
+    pub const K: u32 = Self::vr("k");
     /// The tunable gain `g`.
-    pub const G: u32 = 3;
+    pub const G: u32 = Self::vr("g");
     /// The step count `n`, an Integer output.
-    pub const N: u32 = 4;
+    pub const N: u32 = Self::vr("n");
     /// The Boolean input `on`.
-    pub const ON: u32 = 5;
+    pub const ON: u32 = Self::vr("on");
     /// The Integer parameter `mode`, declared in 0..=3.
-    pub const MODE: u32 = 6;
+    pub const MODE: u32 = Self::vr("mode");
     /// The input `w`, declared in [-1, 1].
-    pub const W: u32 = 7;
+    pub const W: u32 = Self::vr("w");
+
+    /// The index of variable `name` in the table (the module's [`vr`] at compile time: a name
+    /// that is not there fails the build).
+    const fn vr(name: &str) -> u32 {
+        /// `a == b` (`==` on slices is not `const`).
+        const fn same(a: &[u8], b: &[u8]) -> bool {
+            match (a, b) {
+                ([x, a @ ..], [y, b @ ..]) => *x == *y && same(a, b),
+                ([], []) => true,
+                _ => false,
+            }
+        }
+        let mut index = 0;
+        while index < TOY_VARS.len() {
+            if same(TOY_VARS[index].name().as_bytes(), name.as_bytes()) {
+                return index as u32;
+            }
+            index += 1;
+        }
+        panic!("Toy has no variable of that name")
+    }
 }
 
 impl Model for Toy {
@@ -945,23 +966,12 @@ macro_rules! scale_check {
 
 #[cfg(test)]
 mod tests {
-    use super::{Model, Toy, vr};
+    use super::{Model, Toy};
 
     #[test]
-    fn toys_value_references_are_its_table_indices() {
-        let declared = [
-            ("u", Toy::U),
-            ("y", Toy::Y),
-            ("k", Toy::K),
-            ("g", Toy::G),
-            ("n", Toy::N),
-            ("on", Toy::ON),
-            ("mode", Toy::MODE),
-            ("w", Toy::W),
-        ];
-        for (name, reference) in declared {
-            assert_eq!(reference, vr::<Toy>(name), "{name}");
-        }
-        assert_eq!(declared.len(), Toy::VARIABLES.len(), "every variable has its constant");
+    fn toys_value_references_name_each_variable_in_table_order() {
+        let declared = [Toy::U, Toy::Y, Toy::K, Toy::G, Toy::N, Toy::ON, Toy::MODE, Toy::W];
+        let indices: Vec<u32> = (0..Toy::VARIABLES.len() as u32).collect();
+        assert_eq!(declared[..], indices, "one constant for each variable");
     }
 }
