@@ -486,10 +486,7 @@ static TOY_VARS: [V; 8] = [
 
 /// Toy's FMI 2.0 value references, for the tests that address its variables: each the index of
 /// the variable of that name in [`Toy::VARIABLES`], found at compile time.
-///
-/// cbindgen:ignore
-// (The line above keeps them out of include/fmi_export.h: cbindgen writes a #define for every
-// public associated constant it reads, and these are no C API.)
+// `cbindgen.toml` excludes `Toy`: cbindgen would write these as #defines, and they are no C API.
 impl Toy {
     /// The input `u`.
     pub const U: u32 = Self::vr("u");
