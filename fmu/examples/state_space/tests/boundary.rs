@@ -124,14 +124,18 @@ fn co_simulation_of_a_resized_system_and_its_state_restored_into_a_fresh_instanc
             assert_eq!(fmi3EnterInitializationMode(i, false, 0.0, 0.0, false, 0.0), fmi3OK);
             assert_eq!(fmi3ExitInitializationMode(i), fmi3OK);
             let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
-            for k in 0..10 {
+            // Ten steps of 0.1 s; one under Miri, which interprets a step's hundred RK4 substeps
+            // in seconds.
+            let steps = if cfg!(miri) { 1 } else { 10 };
+            for k in 0..steps {
                 let t = f64::from(k) * 0.1;
                 let status = fmi3DoStep(i, t, 0.1, false, &mut event, &mut terminate, &mut early, &mut last);
                 assert_eq!(status, fmi3OK);
             }
             let mut y = [0.0; 2];
             assert_eq!(fmi3GetFloat64(i, &Y, 1, y.as_mut_ptr(), 2), fmi3OK);
-            let exact = 1.0 - (-1f64).exp();
+            let end = f64::from(steps) * 0.1;
+            let exact = 1.0 - (-end).exp();
             assert!((y[0] - exact).abs() < 1e-12 && y[1] == 1.5, "{y:?} against {exact}");
             // The state, serialized, into an instance of the default sizes (3, 3, 3).
             let (mut state, mut bytes) = serialized_state3(i);
@@ -149,7 +153,7 @@ fn co_simulation_of_a_resized_system_and_its_state_restored_into_a_fresh_instanc
             // A flipped byte is refused by the checksum; the restored instance keeps going.
             bytes[size / 2] ^= 0x40;
             assert_eq!(fmi3DeserializeFMUState(j, bytes.as_ptr(), size, &mut restored), fmi3Error);
-            let status = fmi3DoStep(j, 1.0, 0.1, false, &mut event, &mut terminate, &mut early, &mut last);
+            let status = fmi3DoStep(j, end, 0.1, false, &mut event, &mut terminate, &mut early, &mut last);
             assert_eq!(status, fmi3OK);
             fmi3FreeFMUState(i, &mut state);
             fmi3FreeFMUState(j, &mut restored);
@@ -212,9 +216,9 @@ fn there_is_no_fmi2_state_space() {
     assert!(c.is_null(), "StateSpace is FMI 3.0 only");
 }
 
-/// `sizes` configured, 100 steps of 10 ms (5 under Miri, which is slow): `y` at the end.
+/// `sizes` configured, 100 steps of 10 ms (one under Miri, which is slow): `y` at the end.
 fn run(sizes: [u64; 3]) -> Vec<f64> {
-    let steps = if cfg!(miri) { 5 } else { 100 };
+    let steps = if cfg!(miri) { 1 } else { 100 };
     configured(sizes, |i, _| {
         // SAFETY: `i` is live; every array holds the lengths passed.
         unsafe {
