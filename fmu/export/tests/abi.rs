@@ -352,7 +352,6 @@ fn unsupported_functions_explain_themselves() {
 fn fmu_state_through_the_c_functions() {
     let recorder = Log::default();
     let fmu = Fmu::initialized(&recorder);
-    let other = Fmu::initialized(&recorder);
     assert_eq!(fmu.set_real(&[Toy::U], &[1.5]), fmi2OK);
     assert_eq!(fmu.do_step(0.0, 0.1), fmi2OK);
     let mut state: fmi2FMUstate = ptr::null_mut();
@@ -370,6 +369,8 @@ fn fmu_state_through_the_c_functions() {
         assert_eq!(fmi2SerializeFMUstate(fmu.0, state, bytes.as_mut_ptr(), size), fmi2OK);
         assert_eq!(fmu.do_step(0.1, 0.1), fmi2OK);
         let after_two = fmu.get_real(Toy::Y);
+        // The state goes into a second instance, fresh from initialization.
+        let other = Fmu::initialized(&recorder);
         let mut copy: fmi2FMUstate = ptr::null_mut();
         assert_eq!(fmi2DeSerializeFMUstate(other.0, bytes.as_ptr(), size, ptr::null_mut()), fmi2Error);
         assert_eq!(fmi2DeSerializeFMUstate(other.0, ptr::null(), size, &mut copy), fmi2Error);
