@@ -466,28 +466,20 @@ pub(crate) mod tests {
     use super::*;
     use crate::instance::tests::Toy;
 
-    /// Toy's description in `standard` (FMI 3.0's without a clock), checked to begin with the XML
-    /// declaration and the root element of that version and to carry Toy's GUID or token.
-    pub(crate) fn toy_description(standard: Standard) -> String {
-        let (xml, version, token) = match standard {
-            Standard::Fmi2 => (model_description::<Toy>("test"), "2.0", format!("guid=\"{}\"", guid::<Toy>())),
-            Standard::Fmi3 => (
-                crate::model_description_fmi3::<Toy>("test"),
-                "3.0",
-                format!("instantiationToken=\"{}\"", crate::model::instantiation_token::<Toy>()),
-            ),
-        };
+    /// Checks that a model description of Toy begins with the XML declaration and the root
+    /// element of `version`, and carries `token` (the GUID or instantiation token attribute).
+    pub(crate) fn assert_toy_header(xml: &str, version: &str, token: &str) {
         let root = format!(
             "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"{version}\" modelName=\"Toy\""
         );
         assert!(xml.starts_with(&root));
-        assert!(xml.contains(&token));
-        xml
+        assert!(xml.contains(token));
     }
 
     #[test]
     fn toy_description_has_the_fmi_shape() {
-        let xml = toy_description(Standard::Fmi2);
+        let xml = model_description::<Toy>("test");
+        assert_toy_header(&xml, "2.0", &format!("guid=\"{}\"", guid::<Toy>()));
         assert!(xml.contains("<ScalarVariable name=\"u\" valueReference=\"0\" causality=\"input\" variability=\"continuous\">\n      <Real unit=\"m\" start=\"0\"/>"));
         assert!(xml.contains("<ScalarVariable name=\"y\" valueReference=\"1\" causality=\"output\" variability=\"continuous\">\n      <Real unit=\"m\"/>"));
         assert!(xml.contains("<Real unit=\"1\" start=\"2\"/>"));

@@ -277,7 +277,9 @@ mod tests {
 
     #[test]
     fn toy_description_has_the_fmi3_shape() {
-        let xml = crate::describe::tests::toy_description(Standard::Fmi3);
+        let xml = crate::model_description_fmi3::<Toy>("test");
+        let token = format!("instantiationToken=\"{}\"", crate::model::instantiation_token::<Toy>());
+        crate::describe::tests::assert_toy_header(&xml, "3.0", &token);
         assert!(!xml.contains("guid="));
         let time = time_value_reference::<Toy>();
         assert!(xml.contains(&format!(
