@@ -31,8 +31,8 @@ pub enum Start {
 }
 
 impl Start {
-    /// The columns that exist for an interface, in order (Configuration Mode for a model with
-    /// structural parameters: [`Self::reaches`]).
+    /// The columns that exist for an interface, in order (Configuration Mode is reached only in
+    /// a model with structural parameters).
     pub fn columns(i: Interface) -> Vec<Start> {
         let mut v = vec![Self::Instantiated, Self::ConfigurationMode, Self::InitializationMode];
         match i {

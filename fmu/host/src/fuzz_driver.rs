@@ -1,7 +1,7 @@
 //! The fuzz driver both standards' fuzzers run under: one thread per FMU, each reporting what
 //! it is doing ([`Progress`]), watched by the calling thread so that a call that does not
 //! return is reported with the calls leading to it ([`run_watched`]); an FMU's random stream
-//! ([`stream_of`]) and the kind of a failure, for counting them ([`kind_of`]).
+//! (`stream_of`) and the kind of a failure, for counting them (`kind_of`).
 
 use std::collections::BTreeMap;
 use std::sync::Arc;

@@ -1,6 +1,6 @@
 //! Loading an `.fmu`, whatever its standard: unzip the archive, read `modelDescription.xml`,
 //! write the binary into a private temporary directory and `dlopen` it, never to unload it;
-//! resolving the binary's functions by name ([`sym!`]) into a standard's table of them
+//! resolving the binary's functions by name (`sym!`) into a standard's table of them
 //! (`function_table!`, its C types by `status_functions!`); and reading the C strings an
 //! FMU hands back. The per-standard parts (which model description, which binary folder, which
 //! function table) are the arguments of [`load`].
@@ -171,7 +171,7 @@ macro_rules! free_methods {
 pub(crate) use free_methods;
 
 /// A standard's table of C functions: a struct with a field per function, of its type, and an
-/// `unsafe fn resolve` that looks each up ([`sym!`]) by the symbol name written beside it, so a
+/// `unsafe fn resolve` that looks each up (`sym!`) by the symbol name written beside it, so a
 /// function is named once. The attributes before `resolve` are its documentation (with the
 /// `# Safety` its caller must guarantee).
 macro_rules! function_table {

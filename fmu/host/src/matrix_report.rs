@@ -1,6 +1,6 @@
 //! `fmi-host matrix`'s report: for each FMU its facts, the call × state matrix of
-//! co-simulation ([`matrix`]) with the Model Exchange functions on a co-simulation instance,
-//! the bad inputs, and then the Model Exchange matrices ([`matrix_me`]); written as markdown.
+//! co-simulation (`matrix.rs`) with the Model Exchange functions on a co-simulation instance,
+//! the bad inputs, and then the Model Exchange matrices (`matrix_me.rs`); written as markdown.
 
 use std::fmt::Write as _;
 
