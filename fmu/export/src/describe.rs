@@ -464,7 +464,7 @@ pub(crate) fn empty(w: &mut Xml, name: &str, attrs: Attrs) -> io::Result<()> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::instance::tests::Toy;
+    use crate::ffi::testing::Toy;
 
     /// Checks that a model description of Toy begins with the XML declaration and the root
     /// element of `version`, and carries `token` (the GUID or instantiation token attribute).

@@ -273,7 +273,7 @@ fn write_unknown<S>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::instance::tests::Toy;
+    use crate::ffi::testing::Toy;
 
     #[test]
     fn toy_description_has_the_fmi3_shape() {

@@ -107,7 +107,7 @@ pub(crate) fn write_real<S: Model>(slave: &mut S, state: State, vr: u32, value: 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::instance::tests::Toy;
+    use crate::ffi::testing::Toy;
     use crate::var::VarType;
 
     /// Through the constants, every variable a loop reads or sets at every step reads and writes

@@ -24,4 +24,4 @@ pub use types::*;
 
 // The crate's own unit tests link the exports, so they need the hook too.
 #[cfg(test)]
-crate::export_fmu!(crate::instance::tests::Toy);
+crate::export_fmu!(crate::ffi::testing::Toy);

@@ -6,8 +6,8 @@ use crate::calls::StatusKind;
 use crate::model::{guid, instantiation_token};
 use crate::var::CBool;
 
-/// In `ffi::testing`, since the C ABI tests (tests/abi.rs) export it too.
-pub(crate) use crate::ffi::testing::Toy;
+// In `ffi::testing`, since the C ABI tests (tests/abi.rs) export it too.
+use crate::ffi::testing::Toy;
 
 type Messages = Arc<Mutex<Vec<(Status, String, String)>>>;
 
